@@ -1,0 +1,133 @@
+//! Performance benchmarks of the engine: collisions per second and simulated time per wall
+//! second, events of every kind counted separately. Measured, never asserted.
+
+use crate::edmd::{self, Engine, EventCounts, TournamentTree};
+use crate::error::EngineError;
+use crate::scene::Scene;
+use serde::Serialize;
+use std::time::Instant;
+
+/// How a case is measured.
+#[derive(Debug, Clone, Copy)]
+pub enum Span {
+    /// A number of pair collisions.
+    Collisions(u64),
+    /// A stretch of simulated time.
+    Time(f64),
+}
+
+/// One benchmark case.
+#[derive(Debug, Clone)]
+pub struct Case {
+    /// Short name.
+    pub name: String,
+    /// The scene simulated.
+    pub scene: Scene,
+    /// Warm-up before the clock starts.
+    pub warmup: Span,
+    /// What is timed.
+    pub measure: Span,
+}
+
+/// One benchmark result.
+#[derive(Debug, Clone, Serialize)]
+pub struct CaseResult {
+    /// Case name.
+    pub name: String,
+    /// Number of disks.
+    pub n: usize,
+    /// Area fraction.
+    pub area_fraction: f64,
+    /// Events in the timed stretch, by kind.
+    pub events: EventCounts,
+    /// Wall-clock seconds of the timed stretch.
+    pub wall_seconds: f64,
+    /// Simulated time of the timed stretch.
+    pub simulated_time: f64,
+    /// Pair collisions per wall-clock second.
+    pub collisions_per_second: f64,
+    /// Events of all kinds per wall-clock second.
+    pub events_per_second: f64,
+    /// Simulated time per wall-clock second.
+    pub simulated_time_per_wall_second: f64,
+    /// Seconds spent in set-up and warm-up (not timed).
+    pub warmup_seconds: f64,
+}
+
+fn periodic_scene(n: usize, phi: f64, seed: u64) -> Scene {
+    let side = (n as f64 * std::f64::consts::PI / 4.0 / phi).sqrt();
+    let text = format!(
+        "[container]\nkind = \"periodic\"\nside = {side}\n[particles]\nn = {n}\nplacement = \"lattice\"\n\
+         [collisions]\nrestitution = 1.0\n[run]\nseed = {seed}\nproduction = 1.0\n"
+    );
+    Scene::parse(&text, &[]).expect("benchmark scene is valid")
+}
+
+/// The standard cases of the engine issue; `scale` < 1 shortens them (for a quick look).
+pub fn standard_cases(scale: f64) -> Vec<Case> {
+    let c = |x: f64| ((x * scale) as u64).max(1000);
+    let seed_scene = Scene::parse(crate::scene::DEFAULT_SCENE, &["particles.n=2761".into()]).expect("valid");
+    vec![
+        Case {
+            name: "periodic elastic phi=0.7 N=1e4".into(),
+            scene: periodic_scene(10_000, 0.7, 1),
+            warmup: Span::Collisions(c(2e6)),
+            measure: Span::Collisions(c(2e7)),
+        },
+        Case {
+            name: "periodic elastic phi=0.7 N=1e5".into(),
+            scene: periodic_scene(100_000, 0.7, 1),
+            warmup: Span::Collisions(c(1e7)),
+            measure: Span::Collisions(c(3e7)),
+        },
+        Case {
+            name: "seed scene N=2761 steady state".into(),
+            scene: seed_scene,
+            warmup: Span::Time(3000.0 * scale.max(0.1)),
+            measure: Span::Time(5000.0 * scale.max(0.02)),
+        },
+    ]
+}
+
+fn advance(e: &mut Engine<TournamentTree>, span: Span) -> Result<(), EngineError> {
+    match span {
+        Span::Collisions(k) => e.advance_collisions(k),
+        Span::Time(t) => {
+            let target = e.now() + t;
+            e.advance_to(target)
+        }
+    }
+}
+
+/// Runs one case.
+pub fn run_case(case: &Case) -> Result<CaseResult, EngineError> {
+    let t0 = Instant::now();
+    let mut e: Engine<TournamentTree> = edmd::build_fresh(&case.scene)?;
+    advance(&mut e, case.warmup)?;
+    let warmup_seconds = t0.elapsed().as_secs_f64();
+    let before = e.counts();
+    let sim0 = e.now();
+    let t1 = Instant::now();
+    advance(&mut e, case.measure)?;
+    let wall = t1.elapsed().as_secs_f64();
+    let after = e.counts();
+    let events = EventCounts {
+        pair_collisions: after.pair_collisions - before.pair_collisions,
+        wall_hits: after.wall_hits - before.wall_hits,
+        cell_crossings: after.cell_crossings - before.cell_crossings,
+        stale_events: after.stale_events - before.stale_events,
+    };
+    let sim = e.now() - sim0;
+    Ok(CaseResult {
+        name: case.name.clone(),
+        n: case.scene.particles.n,
+        area_fraction: case.scene.area_fraction(),
+        events,
+        wall_seconds: wall,
+        simulated_time: sim,
+        collisions_per_second: events.pair_collisions as f64 / wall,
+        events_per_second: events.total() as f64 / wall,
+        simulated_time_per_wall_second: sim / wall,
+        warmup_seconds,
+    })
+}

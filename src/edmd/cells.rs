@@ -1,0 +1,199 @@
+//! The cell list: a square grid of cells at least one diameter wide, intrusive doubly linked
+//! lists of the particles in each cell, and the 3×3 neighbourhood table. Cell crossings are
+//! events: a particle changes cell by exactly one step, never by re-binning its position.
+
+/// Sentinel for "no particle".
+pub const NONE: u32 = u32::MAX;
+
+/// Direction of a cell crossing.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u8)]
+pub enum Dir {
+    /// +x.
+    East = 0,
+    /// −x.
+    West = 1,
+    /// +y.
+    North = 2,
+    /// −y.
+    South = 3,
+}
+
+impl Dir {
+    /// From the code stored in an event.
+    pub fn from_code(c: u32) -> Dir {
+        match c {
+            0 => Dir::East,
+            1 => Dir::West,
+            2 => Dir::North,
+            _ => Dir::South,
+        }
+    }
+
+    /// Offsets (dx, dy) of the three cells that join the 3×3 neighbourhood after a step in
+    /// this direction.
+    pub fn new_neighbours(self) -> [(isize, isize); 3] {
+        match self {
+            Dir::East => [(1, -1), (1, 0), (1, 1)],
+            Dir::West => [(-1, -1), (-1, 0), (-1, 1)],
+            Dir::North => [(-1, 1), (0, 1), (1, 1)],
+            Dir::South => [(-1, -1), (0, -1), (1, -1)],
+        }
+    }
+}
+
+/// The grid and its linked lists.
+#[derive(Debug, Clone)]
+pub struct CellGrid {
+    /// Cells per side.
+    pub m: usize,
+    /// Lower-left corner (both coordinates).
+    pub origin: f64,
+    /// Cell width.
+    pub width: f64,
+    /// Periodic side length, when the box is periodic.
+    pub periodic: Option<f64>,
+    /// First particle of each cell (plus one always-empty sentinel cell at index m²).
+    pub head: Vec<u32>,
+    /// Next particle in the same cell.
+    pub next: Vec<u32>,
+    prev: Vec<u32>,
+}
+
+impl CellGrid {
+    /// A grid of `m`×`m` cells covering [origin, origin + m·width)².
+    pub fn new(m: usize, origin: f64, width: f64, periodic: Option<f64>, n_particles: usize) -> CellGrid {
+        CellGrid {
+            m,
+            origin,
+            width,
+            periodic,
+            head: vec![NONE; m * m + 1],
+            next: vec![NONE; n_particles],
+            prev: vec![NONE; n_particles],
+        }
+    }
+
+    /// The cell at offset (dx, dy) ∈ {−1, 0, 1}² from `c`: wrapped when periodic, the
+    /// always-empty sentinel m² when off the grid. Computed, not tabulated, so that a huge
+    /// sparse grid costs only its head array.
+    #[inline]
+    pub fn neighbour(&self, c: usize, dx: isize, dy: isize) -> usize {
+        let m = self.m as isize;
+        let (cx, cy) = ((c % self.m) as isize + dx, (c / self.m) as isize + dy);
+        if self.periodic.is_some() {
+            (cy.rem_euclid(m) * m + cx.rem_euclid(m)) as usize
+        } else if cx < 0 || cy < 0 || cx >= m || cy >= m {
+            self.m * self.m
+        } else {
+            (cy * m + cx) as usize
+        }
+    }
+
+    /// Cell containing a position (used only at set-up; afterwards cells change by events).
+    pub fn locate(&self, x: [f64; 2]) -> usize {
+        let f = |v: f64| (((v - self.origin) / self.width).floor() as isize).clamp(0, self.m as isize - 1) as usize;
+        f(x[1]) * self.m + f(x[0])
+    }
+
+    /// (cx, cy) of a cell.
+    #[inline]
+    pub fn coords(&self, c: usize) -> (usize, usize) {
+        (c % self.m, c / self.m)
+    }
+
+    /// Lower and upper bounds of a cell along x and y.
+    #[inline]
+    pub fn bounds(&self, c: usize) -> ([f64; 2], [f64; 2]) {
+        let (cx, cy) = self.coords(c);
+        let lo = [self.origin + cx as f64 * self.width, self.origin + cy as f64 * self.width];
+        (lo, [lo[0] + self.width, lo[1] + self.width])
+    }
+
+    /// Inserts particle `i` at the head of cell `c`.
+    #[inline]
+    pub fn insert(&mut self, i: usize, c: usize) {
+        let h = self.head[c];
+        self.next[i] = h;
+        self.prev[i] = NONE;
+        if h != NONE {
+            self.prev[h as usize] = i as u32;
+        }
+        self.head[c] = i as u32;
+    }
+
+    /// Removes particle `i` from cell `c`.
+    #[inline]
+    pub fn remove(&mut self, i: usize, c: usize) {
+        let (p, n) = (self.prev[i], self.next[i]);
+        if p == NONE {
+            self.head[c] = n;
+        } else {
+            self.next[p as usize] = n;
+        }
+        if n != NONE {
+            self.prev[n as usize] = p;
+        }
+    }
+
+    /// The cell one step from `c` in direction `dir`, and the periodic shift of the position
+    /// (±L along the axis when wrapping, else 0). None when leaving a non-periodic grid.
+    #[inline]
+    pub fn step(&self, c: usize, dir: Dir) -> Option<(usize, [f64; 2])> {
+        let (cx, cy) = self.coords(c);
+        let m = self.m;
+        let l = self.periodic.unwrap_or(0.0);
+        let (nx, ny, shift, wrapped) = match dir {
+            Dir::East if cx + 1 < m => (cx + 1, cy, [0.0, 0.0], false),
+            Dir::East => (0, cy, [-l, 0.0], true),
+            Dir::West if cx > 0 => (cx - 1, cy, [0.0, 0.0], false),
+            Dir::West => (m - 1, cy, [l, 0.0], true),
+            Dir::North if cy + 1 < m => (cx, cy + 1, [0.0, 0.0], false),
+            Dir::North => (cx, 0, [0.0, -l], true),
+            Dir::South if cy > 0 => (cx, cy - 1, [0.0, 0.0], false),
+            Dir::South => (cx, m - 1, [0.0, l], true),
+        };
+        if wrapped && self.periodic.is_none() {
+            return None;
+        }
+        Some((ny * m + nx, shift))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn linked_lists_insert_and_remove() {
+        let mut g = CellGrid::new(3, 0.0, 1.0, Some(3.0), 4);
+        for i in 0..4 {
+            g.insert(i, 4);
+        }
+        g.remove(2, 4);
+        g.remove(3, 4);
+        let mut seen = vec![];
+        let mut j = g.head[4];
+        while j != NONE {
+            seen.push(j);
+            j = g.next[j as usize];
+        }
+        assert_eq!(seen, vec![1, 0]);
+    }
+
+    #[test]
+    fn periodic_step_wraps_with_shift() {
+        let g = CellGrid::new(4, 0.0, 2.5, Some(10.0), 0);
+        assert_eq!(g.step(3, Dir::East), Some((0, [-10.0, 0.0])));
+        assert_eq!(g.step(0, Dir::South), Some((12, [0.0, 10.0])));
+        let h = CellGrid::new(4, 0.0, 2.5, None, 0);
+        assert_eq!(h.step(3, Dir::East), None);
+        // Every cell of a periodic 4×4 grid has 9 distinct neighbours.
+        for c in 0..16 {
+            let mut v: Vec<usize> = (-1..=1).flat_map(|dy| (-1..=1).map(move |dx| (dx, dy))).map(|(dx, dy)| g.neighbour(c, dx, dy)).collect();
+            v.sort();
+            v.dedup();
+            assert_eq!(v.len(), 9);
+        }
+    }
+}

@@ -1,0 +1,611 @@
+//! The event loop: pop the earliest event, re-check it, execute it, re-predict what changed.
+//!
+//! Algorithm (one event per particle, Lubachevsky-style; cf. DynamO's design): each particle
+//! holds only its earliest event (a pair collision, a wall hit or a cell crossing) in the
+//! calendar. A pair event remembers the partner's collision counter; if the partner's velocity
+//! changed since the prediction the event is stale and the particle is re-predicted. States
+//! are delayed: a particle's position is stored at the time of its last velocity change and
+//! advanced in free flight only when needed. The best pair candidate is kept separately so
+//! that a cell crossing scans only the three cells that join the neighbourhood.
+
+use super::cells::{CellGrid, Dir, NONE};
+use super::collide::{TcModel, restitution};
+use super::event::{Event, EventCounts, Executed, Kind};
+use super::queue::{EventQueue, TournamentTree};
+use super::wall::{WallRule, time_to_wall};
+use crate::error::EngineError;
+use crate::scene::{Container, Scene, Wall};
+use rand_chacha::ChaCha8Rng;
+
+/// Largest number of cells per side (bounds the head array at 8192² entries for huge boxes).
+const MAX_CELLS_PER_SIDE: usize = 8192;
+
+/// Delayed state of one disk.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Particle {
+    /// Position at local time `t`.
+    pub x: [f64; 2],
+    /// Velocity.
+    pub v: [f64; 2],
+    /// Local time of the stored position.
+    pub t: f64,
+    /// Number of velocity changes (collisions and wall hits).
+    pub count: u64,
+    /// Cell index.
+    pub cell: u32,
+}
+
+/// What the engine is built from: exactly the parts a scene declares.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EngineConfig {
+    /// Container.
+    pub container: Container,
+    /// Disk diameter.
+    pub diameter: f64,
+    /// Disk mass.
+    pub mass: f64,
+    /// Restitution ε.
+    pub restitution: f64,
+    /// TC model duration, if on.
+    pub tc: Option<f64>,
+    /// Wall rule (circle only).
+    pub wall: Option<WallRule>,
+    /// Minimum cell width in diameters.
+    pub cell_size: f64,
+    /// Events per collapse window (0 = automatic).
+    pub collapse_window: u64,
+    /// Minimum simulated time a window must advance.
+    pub collapse_min_advance: f64,
+}
+
+impl EngineConfig {
+    /// The engine parts a scene declares.
+    pub fn from_scene(s: &Scene) -> EngineConfig {
+        EngineConfig {
+            container: s.container,
+            diameter: s.particles.diameter,
+            mass: s.particles.mass,
+            restitution: s.collisions.restitution,
+            tc: s.collisions.tc,
+            wall: s.wall.map(|w| match w {
+                Wall::Thermal { temperature } => WallRule::Thermal { t_over_m: temperature / s.particles.mass },
+                Wall::Elastic => WallRule::Elastic,
+            }),
+            cell_size: s.engine.cell_size,
+            collapse_window: s.engine.collapse_window,
+            collapse_min_advance: s.engine.collapse_min_advance,
+        }
+    }
+}
+
+/// Result of an invariant check.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CheckReport {
+    /// Time of the check.
+    pub time: f64,
+    /// Largest overlap d − |r_ij| found, in units of d (0 if none).
+    pub max_overlap: f64,
+    /// Largest distance of a centre beyond R − d/2, in units of d (0 if none).
+    pub max_wall_excess: f64,
+    /// Particles whose position lies outside their cell by more than 1e-9 d.
+    pub misplaced: usize,
+    /// Particles with a non-finite position or velocity.
+    pub non_finite: usize,
+}
+
+impl CheckReport {
+    /// Whether the state is sound at tolerance `tol` (in units of d).
+    pub fn ok(&self, tol: f64) -> bool {
+        self.max_overlap <= tol && self.max_wall_excess <= tol && self.misplaced == 0 && self.non_finite == 0
+    }
+}
+
+/// The event-driven engine, generic over its event calendar.
+pub struct Engine<Q: EventQueue = TournamentTree> {
+    p: Vec<Particle>,
+    ev: Vec<Event>,
+    best: Vec<Event>,
+    queue: Q,
+    grid: CellGrid,
+    diameter: f64,
+    d2: f64,
+    mass: f64,
+    eps: f64,
+    /// Radius open to centres (circle), ∞ for the periodic box.
+    rw: f64,
+    periodic: Option<f64>,
+    wall: Option<WallRule>,
+    tc: Option<TcModel>,
+    rng: ChaCha8Rng,
+    now: f64,
+    counts: EventCounts,
+    injected: f64,
+    dissipated: f64,
+    virial: f64,
+    window: u64,
+    min_advance: f64,
+    mark_time: f64,
+    since_mark: u64,
+}
+
+impl<Q: EventQueue> Engine<Q> {
+    /// Builds the engine at t = 0 from positions and velocities; refuses overlaps and disks
+    /// outside the container.
+    pub fn new(cfg: &EngineConfig, x: &[[f64; 2]], v: &[[f64; 2]], rng: ChaCha8Rng) -> Result<Self, EngineError> {
+        let n = x.len();
+        if v.len() != n {
+            return Err(EngineError::Placement(format!("{n} positions but {} velocities", v.len())));
+        }
+        let d = cfg.diameter;
+        let (origin, span, rw, periodic) = match cfg.container {
+            Container::Circle { radius } => (-radius, 2.0 * radius, radius - 0.5 * d, None),
+            Container::Periodic { side } => (0.0, side, f64::INFINITY, Some(side)),
+        };
+        let m = ((span / (cfg.cell_size * d)).floor() as usize).clamp(1, MAX_CELLS_PER_SIDE);
+        let width = span / m as f64;
+        let mut grid = CellGrid::new(m, origin, width, periodic, n);
+        let mut p = Vec::with_capacity(n);
+        for i in 0..n {
+            let mut xi = x[i];
+            if !(xi[0].is_finite() && xi[1].is_finite() && v[i][0].is_finite() && v[i][1].is_finite()) {
+                return Err(EngineError::NonFinite { particle: i, time: 0.0, what: "initial state".into() });
+            }
+            if let Some(l) = periodic {
+                xi = [xi[0].rem_euclid(l), xi[1].rem_euclid(l)];
+            } else if xi[0].hypot(xi[1]) > rw * (1.0 + 1e-12) {
+                return Err(EngineError::Placement(format!(
+                    "disk {i} at ({}, {}) lies outside the circle open to centres (radius {rw})",
+                    xi[0], xi[1]
+                )));
+            }
+            let c = grid.locate(xi);
+            grid.insert(i, c);
+            p.push(Particle { x: xi, v: v[i], t: 0.0, count: 0, cell: c as u32 });
+        }
+        let window = if cfg.collapse_window > 0 { cfg.collapse_window } else { (20 * n as u64).max(100_000) };
+        let mut e = Engine {
+            p,
+            ev: vec![Event::NEVER; n],
+            best: vec![Event::NEVER; n],
+            queue: Q::with_len(n),
+            grid,
+            diameter: d,
+            d2: d * d,
+            mass: cfg.mass,
+            eps: cfg.restitution,
+            rw,
+            periodic,
+            wall: cfg.wall,
+            tc: cfg.tc.map(|tc| TcModel::new(tc, n)),
+            rng,
+            now: 0.0,
+            counts: EventCounts::default(),
+            injected: 0.0,
+            dissipated: 0.0,
+            virial: 0.0,
+            window,
+            min_advance: cfg.collapse_min_advance,
+            mark_time: 0.0,
+            since_mark: 0,
+        };
+        let report = e.check();
+        if report.max_overlap > 0.0 {
+            return Err(EngineError::Placement(format!(
+                "initial disks overlap by up to {:.3e} d",
+                report.max_overlap
+            )));
+        }
+        for i in 0..n {
+            e.predict_full(i);
+        }
+        Ok(e)
+    }
+
+    /// Number of particles.
+    pub fn len(&self) -> usize {
+        self.p.len()
+    }
+
+    /// Whether there are no particles.
+    pub fn is_empty(&self) -> bool {
+        self.p.is_empty()
+    }
+
+    /// Current simulated time.
+    pub fn now(&self) -> f64 {
+        self.now
+    }
+
+    /// Events executed so far, by kind.
+    pub fn counts(&self) -> EventCounts {
+        self.counts
+    }
+
+    /// Energy injected by the wall so far.
+    pub fn energy_injected(&self) -> f64 {
+        self.injected
+    }
+
+    /// Energy dissipated by inelastic collisions so far.
+    pub fn energy_dissipated(&self) -> f64 {
+        self.dissipated
+    }
+
+    /// Sum of collision virials r_ij·Δp_i so far.
+    pub fn virial_sum(&self) -> f64 {
+        self.virial
+    }
+
+    /// Collisions made elastic by the TC model (0 when it is off).
+    pub fn tc_elastic_collisions(&self) -> u64 {
+        self.tc.as_ref().map_or(0, |t| t.elastic_collisions)
+    }
+
+    /// Disk mass.
+    pub fn mass(&self) -> f64 {
+        self.mass
+    }
+
+    /// Delayed particle states (positions at each particle's local time).
+    pub fn particles(&self) -> &[Particle] {
+        &self.p
+    }
+
+    /// Position of particle i at the current time.
+    #[inline]
+    pub fn position(&self, i: usize) -> [f64; 2] {
+        self.pos_at(i, self.now)
+    }
+
+    /// Velocity of particle i.
+    #[inline]
+    pub fn velocity(&self, i: usize) -> [f64; 2] {
+        self.p[i].v
+    }
+
+    /// Total kinetic energy.
+    pub fn kinetic_energy(&self) -> f64 {
+        0.5 * self.mass * self.p.iter().map(|q| q.v[0] * q.v[0] + q.v[1] * q.v[1]).sum::<f64>()
+    }
+
+    /// The scheduled event of particle i (for tests and diagnostics).
+    pub fn scheduled(&self, i: usize) -> Event {
+        self.ev[i]
+    }
+
+    #[inline]
+    fn pos_at(&self, i: usize, t: f64) -> [f64; 2] {
+        let q = &self.p[i];
+        let dt = t - q.t;
+        [q.x[0] + q.v[0] * dt, q.x[1] + q.v[1] * dt]
+    }
+
+    #[inline]
+    fn min_image(&self, mut dx: f64, mut dy: f64) -> (f64, f64) {
+        if let Some(l) = self.periodic {
+            let h = 0.5 * l;
+            if dx > h {
+                dx -= l;
+            } else if dx < -h {
+                dx += l;
+            }
+            if dy > h {
+                dy -= l;
+            } else if dy < -h {
+                dy += l;
+            }
+        }
+        (dx, dy)
+    }
+
+    /// Absolute time at which disks i (at `xi` now, velocity `vi`) and j touch, or ∞.
+    /// Approaching pairs found overlapped (round-off) collide at once; receding ones never.
+    #[inline]
+    fn pair_time(&self, xi: [f64; 2], vi: [f64; 2], j: usize, now: f64) -> f64 {
+        let q = &self.p[j];
+        let dtj = now - q.t;
+        let (dx, dy) = self.min_image(xi[0] - (q.x[0] + q.v[0] * dtj), xi[1] - (q.x[1] + q.v[1] * dtj));
+        let (dvx, dvy) = (vi[0] - q.v[0], vi[1] - q.v[1]);
+        let b = dx * dvx + dy * dvy;
+        if b >= 0.0 {
+            return f64::INFINITY;
+        }
+        let c = dx * dx + dy * dy - self.d2;
+        if c <= 0.0 {
+            return now;
+        }
+        let a = dvx * dvx + dvy * dvy;
+        let disc = b * b - a * c;
+        if disc < 0.0 {
+            return f64::INFINITY;
+        }
+        now + c / (-b + disc.sqrt())
+    }
+
+    #[inline]
+    fn scan_cell(&self, c: usize, i: usize, xi: [f64; 2], vi: [f64; 2], best: &mut Event) {
+        let mut j = self.grid.head[c];
+        while j != NONE {
+            let ju = j as usize;
+            if ju != i {
+                let t = self.pair_time(xi, vi, ju, self.now);
+                if t < best.time {
+                    *best = Event { time: t, kind: Kind::Pair, other: j, other_count: self.p[ju].count };
+                }
+            }
+            j = self.grid.next[ju];
+        }
+    }
+
+    /// Re-predicts particle i against its whole 3×3 neighbourhood.
+    fn predict_full(&mut self, i: usize) {
+        let xi = self.pos_at(i, self.now);
+        let vi = self.p[i].v;
+        let c = self.p[i].cell as usize;
+        let mut best = Event::NEVER;
+        for dy in -1..=1 {
+            for dx in -1..=1 {
+                self.scan_cell(self.grid.neighbour(c, dx, dy), i, xi, vi, &mut best);
+            }
+        }
+        self.best[i] = best;
+        self.schedule(i);
+    }
+
+    /// Whether a disk in cell c could reach the wall without leaving the cell.
+    #[inline]
+    fn touches_wall(&self, c: usize) -> bool {
+        let (lo, hi) = self.grid.bounds(c);
+        let fx = lo[0].abs().max(hi[0].abs());
+        let fy = lo[1].abs().max(hi[1].abs());
+        fx * fx + fy * fy > self.rw * self.rw * (1.0 - 1e-12)
+    }
+
+    /// Chooses particle i's earliest event among its best pair, its cell crossing and (in a
+    /// wall cell) the wall, and files it in the calendar.
+    fn schedule(&mut self, i: usize) {
+        let mut e = self.best[i];
+        let q = self.p[i];
+        let c = q.cell as usize;
+        let (lo, hi) = self.grid.bounds(c);
+        let mut tcross = f64::INFINITY;
+        let mut dir = Dir::East;
+        if q.v[0] > 0.0 {
+            tcross = (hi[0] - q.x[0]) / q.v[0];
+        } else if q.v[0] < 0.0 {
+            tcross = (lo[0] - q.x[0]) / q.v[0];
+            dir = Dir::West;
+        }
+        if q.v[1] > 0.0 {
+            let t = (hi[1] - q.x[1]) / q.v[1];
+            if t < tcross {
+                tcross = t;
+                dir = Dir::North;
+            }
+        } else if q.v[1] < 0.0 {
+            let t = (lo[1] - q.x[1]) / q.v[1];
+            if t < tcross {
+                tcross = t;
+                dir = Dir::South;
+            }
+        }
+        let tcross = (q.t + tcross).max(self.now);
+        if tcross < e.time {
+            e = Event { time: tcross, kind: Kind::Cross, other: dir as u32, other_count: 0 };
+        }
+        if self.wall.is_some() && self.touches_wall(c) {
+            let tw = (q.t + time_to_wall(q.x, q.v, self.rw)).max(self.now);
+            if tw < e.time {
+                e = Event { time: tw, kind: Kind::Wall, other: 0, other_count: 0 };
+            }
+        }
+        self.ev[i] = e;
+        self.queue.update(i, e.time);
+    }
+
+    #[inline]
+    fn sync(&mut self, i: usize) {
+        let x = self.pos_at(i, self.now);
+        let q = &mut self.p[i];
+        q.x = x;
+        q.t = self.now;
+    }
+
+    /// Executes the earliest event. Returns None when nothing will ever happen.
+    pub fn step(&mut self) -> Result<Option<Executed>, EngineError> {
+        let (i, t) = self.queue.min();
+        if t == f64::INFINITY {
+            return Ok(None);
+        }
+        self.execute(i, t).map(Some)
+    }
+
+    fn execute(&mut self, i: usize, t: f64) -> Result<Executed, EngineError> {
+        debug_assert!(t >= self.now);
+        self.now = t;
+        self.since_mark += 1;
+        if self.since_mark >= self.window {
+            let advance = t - self.mark_time;
+            if advance < self.min_advance {
+                return Err(EngineError::Collapse {
+                    time: t,
+                    events: self.since_mark,
+                    advance,
+                    threshold: self.min_advance,
+                });
+            }
+            self.mark_time = t;
+            self.since_mark = 0;
+        }
+        let e = self.ev[i];
+        match e.kind {
+            Kind::Pair => {
+                let j = e.other as usize;
+                if self.p[j].count != e.other_count {
+                    self.counts.stale_events += 1;
+                    self.predict_full(i);
+                    return Ok(Executed::Stale { t, i });
+                }
+                self.collide(i, j)?;
+                Ok(Executed::Pair { t, i, j })
+            }
+            Kind::Wall => {
+                self.hit_wall(i)?;
+                Ok(Executed::Wall { t, i })
+            }
+            Kind::Cross => {
+                self.cross(i, Dir::from_code(e.other))?;
+                Ok(Executed::Cross { t, i })
+            }
+            Kind::Never => unreachable!("a never-event is filed at +inf and never popped"),
+        }
+    }
+
+    fn collide(&mut self, i: usize, j: usize) -> Result<(), EngineError> {
+        self.sync(i);
+        self.sync(j);
+        let (dx, dy) = self.min_image(self.p[i].x[0] - self.p[j].x[0], self.p[i].x[1] - self.p[j].x[1]);
+        let eps = match self.tc.as_mut() {
+            Some(tc) => tc.restitution(i, j, self.now, self.eps),
+            None => self.eps,
+        };
+        let o = restitution([dx, dy], self.p[i].v, self.p[j].v, eps, self.mass);
+        if !(o.vi[0].is_finite() && o.vi[1].is_finite() && o.vj[0].is_finite() && o.vj[1].is_finite()) {
+            return Err(EngineError::NonFinite {
+                particle: i,
+                time: self.now,
+                what: format!("collision with particle {j} at distance {}", dx.hypot(dy)),
+            });
+        }
+        self.p[i].v = o.vi;
+        self.p[j].v = o.vj;
+        self.p[i].count += 1;
+        self.p[j].count += 1;
+        self.dissipated += o.dissipated;
+        self.virial += o.virial;
+        self.counts.pair_collisions += 1;
+        self.predict_full(i);
+        self.predict_full(j);
+        Ok(())
+    }
+
+    fn hit_wall(&mut self, i: usize) -> Result<(), EngineError> {
+        let rule = self.wall.expect("wall events are only filed when a wall exists");
+        self.sync(i);
+        let x = self.p[i].x;
+        let r = x[0].hypot(x[1]);
+        if !(r > 0.0 && r.is_finite()) {
+            return Err(EngineError::NonFinite { particle: i, time: self.now, what: "wall hit at the centre".into() });
+        }
+        let n = [x[0] / r, x[1] / r];
+        let v = self.p[i].v;
+        let nv = rule.reflect(v, n, &mut self.rng);
+        self.injected += 0.5 * self.mass * ((nv[0] * nv[0] + nv[1] * nv[1]) - (v[0] * v[0] + v[1] * v[1]));
+        self.p[i].v = nv;
+        self.p[i].count += 1;
+        self.counts.wall_hits += 1;
+        self.predict_full(i);
+        Ok(())
+    }
+
+    fn cross(&mut self, i: usize, dir: Dir) -> Result<(), EngineError> {
+        let old = self.p[i].cell as usize;
+        let (new, shift) = self.grid.step(old, dir).ok_or_else(|| EngineError::Invariant {
+            time: self.now,
+            what: format!("particle {i} left the cell grid through the {dir:?} edge"),
+        })?;
+        self.grid.remove(i, old);
+        self.grid.insert(i, new);
+        let q = &mut self.p[i];
+        q.cell = new as u32;
+        q.x[0] += shift[0];
+        q.x[1] += shift[1];
+        self.counts.cell_crossings += 1;
+        let b = self.best[i];
+        if b.kind == Kind::Never || self.p[b.other as usize].count == b.other_count {
+            // The old neighbourhood's best candidate still stands: scan only the new cells.
+            let xi = self.pos_at(i, self.now);
+            let vi = self.p[i].v;
+            let mut best = b;
+            for (dx, dy) in dir.new_neighbours() {
+                self.scan_cell(self.grid.neighbour(new, dx, dy), i, xi, vi, &mut best);
+            }
+            self.best[i] = best;
+            self.schedule(i);
+        } else {
+            self.predict_full(i);
+        }
+        Ok(())
+    }
+
+    /// Runs all events up to and including time `t`, then sets the clock to `t`.
+    pub fn advance_to(&mut self, t: f64) -> Result<(), EngineError> {
+        loop {
+            let (i, ti) = self.queue.min();
+            if !(ti <= t) || ti == f64::INFINITY {
+                break;
+            }
+            self.execute(i, ti)?;
+        }
+        if t > self.now {
+            self.now = t;
+        }
+        Ok(())
+    }
+
+    /// Runs until `k` more pair collisions have happened (or nothing more can happen).
+    pub fn advance_collisions(&mut self, k: u64) -> Result<(), EngineError> {
+        let target = self.counts.pair_collisions + k;
+        while self.counts.pair_collisions < target {
+            if self.step()?.is_none() {
+                break;
+            }
+        }
+        Ok(())
+    }
+
+    /// Positions and velocities of all particles at the current time.
+    pub fn state(&self) -> (Vec<[f64; 2]>, Vec<[f64; 2]>) {
+        ((0..self.len()).map(|i| self.position(i)).collect(), self.p.iter().map(|q| q.v).collect())
+    }
+
+    /// Checks the invariants at the current time: no overlaps, centres inside the circle,
+    /// every particle inside its cell, all finite. O(N) with the cell list.
+    pub fn check(&self) -> CheckReport {
+        let mut r = CheckReport { time: self.now, max_overlap: 0.0, max_wall_excess: 0.0, misplaced: 0, non_finite: 0 };
+        let tol = 1e-9 * self.diameter;
+        for i in 0..self.len() {
+            let xi = self.position(i);
+            let vi = self.p[i].v;
+            if !(xi[0].is_finite() && xi[1].is_finite() && vi[0].is_finite() && vi[1].is_finite()) {
+                r.non_finite += 1;
+                continue;
+            }
+            if self.periodic.is_none() {
+                let excess = (xi[0].hypot(xi[1]) - self.rw) / self.diameter;
+                r.max_wall_excess = r.max_wall_excess.max(excess);
+            }
+            let c = self.p[i].cell as usize;
+            let (lo, hi) = self.grid.bounds(c);
+            if xi[0] < lo[0] - tol || xi[0] > hi[0] + tol || xi[1] < lo[1] - tol || xi[1] > hi[1] + tol {
+                r.misplaced += 1;
+            }
+            for dy in -1..=1 {
+                for dx in -1..=1 {
+                    let mut j = self.grid.head[self.grid.neighbour(c, dx, dy)];
+                    while j != NONE {
+                        let ju = j as usize;
+                        if ju > i {
+                            let xj = self.position(ju);
+                            let (ddx, ddy) = self.min_image(xi[0] - xj[0], xi[1] - xj[1]);
+                            let ov = (self.diameter - ddx.hypot(ddy)) / self.diameter;
+                            r.max_overlap = r.max_overlap.max(ov);
+                        }
+                        j = self.grid.next[ju];
+                    }
+                }
+            }
+        }
+        r
+    }
+}

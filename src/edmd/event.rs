@@ -1,0 +1,88 @@
+//! Events: the one scheduled event per particle, and records of executed events.
+
+/// Kind of a scheduled event.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u8)]
+pub enum Kind {
+    /// Nothing will ever happen to this particle.
+    Never = 0,
+    /// Collision with `other`.
+    Pair = 1,
+    /// Reaches the circular wall.
+    Wall = 2,
+    /// Leaves its cell in direction `other` (a [`crate::edmd::cells::Dir`] code).
+    Cross = 3,
+}
+
+/// The earliest predicted event of one particle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Event {
+    /// Absolute time.
+    pub time: f64,
+    /// What happens.
+    pub kind: Kind,
+    /// Partner particle (Pair) or direction code (Cross).
+    pub other: u32,
+    /// Partner's collision counter when predicted: the event is stale if it changed.
+    pub other_count: u64,
+}
+
+impl Event {
+    /// The never-happening event.
+    pub const NEVER: Event = Event { time: f64::INFINITY, kind: Kind::Never, other: 0, other_count: 0 };
+}
+
+/// What one engine step did (for tracing and tests).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Executed {
+    /// Binary collision of two particles.
+    Pair {
+        /// Time.
+        t: f64,
+        /// First particle (the one whose event it was).
+        i: usize,
+        /// Partner.
+        j: usize,
+    },
+    /// Wall hit.
+    Wall {
+        /// Time.
+        t: f64,
+        /// Particle.
+        i: usize,
+    },
+    /// Cell crossing.
+    Cross {
+        /// Time.
+        t: f64,
+        /// Particle.
+        i: usize,
+    },
+    /// A stale event dropped and re-predicted.
+    Stale {
+        /// Time.
+        t: f64,
+        /// Particle.
+        i: usize,
+    },
+}
+
+/// Counts of executed events by kind.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct EventCounts {
+    /// Binary collisions.
+    pub pair_collisions: u64,
+    /// Wall hits.
+    pub wall_hits: u64,
+    /// Cell crossings.
+    pub cell_crossings: u64,
+    /// Stale events dropped (partner changed since prediction).
+    pub stale_events: u64,
+}
+
+impl EventCounts {
+    /// All events popped from the calendar.
+    pub fn total(&self) -> u64 {
+        self.pair_collisions + self.wall_hits + self.cell_crossings + self.stale_events
+    }
+}

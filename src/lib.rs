@@ -1,0 +1,9 @@
+//! granclust: event-driven simulation, observables, hydrostatic theory and LAMMPS
+//! cross-validation for dense granular clusters of inelastic hard disks driven by a thermal
+//! wall (Meerson, Díez-Minguito, Schwager & Pöschel, Granular Matter 2008).
+#![warn(missing_docs)]
+
+pub mod bench;
+pub mod edmd;
+pub mod error;
+pub mod scene;

@@ -1,0 +1,347 @@
+//! The scene file: typed structs, validation, defaults and the embedded default scene.
+//! This is the only module that knows TOML.
+
+mod reader;
+
+use crate::error::SceneError;
+use reader::{Section, apply_override, check_sections};
+use serde::Serialize;
+use std::path::PathBuf;
+use toml::Table;
+
+/// The embedded default scene (the study's seed system at a modest N).
+pub const DEFAULT_SCENE: &str = include_str!("default.toml");
+
+/// Everything a run needs, validated.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Scene {
+    /// The container.
+    pub container: Container,
+    /// The disks.
+    pub particles: Particles,
+    /// The collision rule.
+    pub collisions: Collisions,
+    /// The wall (circle only).
+    pub wall: Option<Wall>,
+    /// Run control.
+    pub run: RunControl,
+    /// Engine tuning.
+    pub engine: EngineOptions,
+}
+
+/// The container the disks live in.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Container {
+    /// A circle of radius R; disk centres stay within R − d/2.
+    Circle {
+        /// R.
+        radius: f64,
+    },
+    /// A periodic square of side L (minimum image).
+    Periodic {
+        /// L.
+        side: f64,
+    },
+}
+
+/// How the initial positions are made.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Placement {
+    /// Random insertion when dilute, lattice when dense.
+    Auto,
+    /// Random sequential insertion.
+    Random,
+    /// A random subset of a triangular lattice.
+    Lattice,
+    /// Loaded from a saved state file.
+    File(PathBuf),
+}
+
+/// The disks.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Particles {
+    /// N.
+    pub n: usize,
+    /// d.
+    pub diameter: f64,
+    /// m.
+    pub mass: f64,
+    /// Initial temperature (Maxwellian velocities).
+    pub temperature: f64,
+    /// Placement rule.
+    pub placement: Placement,
+}
+
+/// The collision rule.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Collisions {
+    /// Constant normal restitution ε in (0, 1].
+    pub restitution: f64,
+    /// TC model duration t_c (Luding & McNamara 1998); None = off.
+    pub tc: Option<f64>,
+}
+
+/// The circular wall.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Wall {
+    /// Re-draws the velocity of a disk that hits it from the flux-weighted Maxwellian at T0.
+    Thermal {
+        /// T0.
+        temperature: f64,
+    },
+    /// Specular elastic reflection.
+    Elastic,
+}
+
+/// Run control.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RunControl {
+    /// RNG seed.
+    pub seed: u64,
+    /// Warm-up time (not sampled by snapshots).
+    pub warmup: f64,
+    /// Production time.
+    pub production: f64,
+    /// Snapshot interval during production.
+    pub snapshot_interval: f64,
+    /// Time-series interval over the whole run.
+    pub series_interval: f64,
+    /// Whether to write snapshots.
+    pub snapshots: bool,
+}
+
+/// Engine tuning knobs (defaults are measured choices).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct EngineOptions {
+    /// Minimum cell width in units of d (≥ 1).
+    pub cell_size: f64,
+    /// Simulated time between invariant checks (0 = never).
+    pub check_interval: f64,
+    /// Events per collapse-detection window (0 = automatic).
+    pub collapse_window: u64,
+    /// Minimum simulated time a window must advance.
+    pub collapse_min_advance: f64,
+}
+
+impl Scene {
+    /// Parses the embedded default scene.
+    pub fn default_scene() -> Scene {
+        Scene::parse(DEFAULT_SCENE, &[]).expect("the embedded default scene is valid")
+    }
+
+    /// Parses TOML text, applies `key=value` overrides, validates.
+    pub fn parse(text: &str, overrides: &[String]) -> Result<Scene, SceneError> {
+        let mut root: Table = text
+            .parse::<Table>()
+            .map_err(|e| SceneError::Syntax(e.message().replace('\n', " ")))?;
+        for o in overrides {
+            apply_override(&mut root, o)?;
+        }
+        Scene::from_table(&root)
+    }
+
+    fn from_table(root: &Table) -> Result<Scene, SceneError> {
+        check_sections(root, &["container", "particles", "collisions", "wall", "run", "engine"])?;
+
+        let c = Section::open(root, "container", &["kind", "radius", "side"])?;
+        let kind = c.choice("kind", &["circle", "periodic"], Some("circle"))?;
+        let container = if kind == "circle" {
+            if c.raw("side").is_some() {
+                return Err(c.bad("side", "only a periodic container has a side; a circle has a radius"));
+            }
+            Container::Circle { radius: c.positive("radius", None, false)? }
+        } else {
+            if c.raw("radius").is_some() {
+                return Err(c.bad("radius", "only a circle has a radius; a periodic box has a side"));
+            }
+            Container::Periodic { side: c.positive("side", None, false)? }
+        };
+
+        let p = Section::open(
+            root,
+            "particles",
+            &["n", "diameter", "mass", "temperature", "placement", "state"],
+        )?;
+        let n = p.u64("n", None, 1)?;
+        if n > u32::MAX as u64 / 2 {
+            return Err(p.bad("n", format!("must be at most {}", u32::MAX / 2)));
+        }
+        let diameter = p.positive("diameter", Some(1.0), false)?;
+        let mass = p.positive("mass", Some(1.0), false)?;
+        let temperature = p.positive("temperature", Some(1.0), false)?;
+        let placement = match p
+            .choice("placement", &["auto", "random", "lattice", "file"], Some("auto"))?
+            .as_str()
+        {
+            "auto" => Placement::Auto,
+            "random" => Placement::Random,
+            "lattice" => Placement::Lattice,
+            _ => Placement::File(PathBuf::from(p.string_opt("state")?.ok_or_else(|| {
+                p.missing("state", "placement = \"file\" needs the path of a saved state (e.g. final_state.bin)")
+            })?)),
+        };
+        if p.raw("state").is_some() && !matches!(placement, Placement::File(_)) {
+            return Err(p.bad("state", "is only read with particles.placement = \"file\""));
+        }
+        let particles = Particles { n: n as usize, diameter, mass, temperature, placement };
+
+        let k = Section::open(root, "collisions", &["restitution", "tc"])?;
+        let restitution = k.f64_opt("restitution")?.ok_or_else(|| k.missing("restitution", "must be in (0, 1]"))?;
+        if !(restitution > 0.0 && restitution <= 1.0) {
+            return Err(k.bad("restitution", "must be in (0, 1]"));
+        }
+        let tc = match k.f64_opt("tc").map_err(|_| k.bad("tc", "must be a finite number >= 0 (0 = TC model off)"))? {
+            None => None,
+            Some(x) if x == 0.0 => None,
+            Some(x) if x > 0.0 => Some(x),
+            Some(_) => return Err(k.bad("tc", "must be a finite number >= 0 (0 = TC model off)")),
+        };
+        if tc.is_some() && restitution == 1.0 {
+            return Err(k.bad("tc", "the TC model only acts on inelastic collisions; with collisions.restitution = 1 remove it"));
+        }
+        let collisions = Collisions { restitution, tc };
+
+        let w = Section::open(root, "wall", &["kind", "temperature"])?;
+        let wall = match container {
+            Container::Periodic { .. } => {
+                if w.present() {
+                    return Err(SceneError::BadValue {
+                        key: "wall".into(),
+                        value: "[wall]".into(),
+                        allowed: "a periodic box has no wall; remove the [wall] section or use container.kind = \"circle\"".into(),
+                    });
+                }
+                None
+            }
+            Container::Circle { .. } => {
+                match w.choice("kind", &["thermal", "elastic"], Some("thermal"))?.as_str() {
+                    "thermal" => Some(Wall::Thermal { temperature: w.positive("temperature", Some(1.0), false)? }),
+                    _ => {
+                        if w.raw("temperature").is_some() {
+                            return Err(w.bad("temperature", "an elastic wall has no temperature; remove it or use wall.kind = \"thermal\""));
+                        }
+                        Some(Wall::Elastic)
+                    }
+                }
+            }
+        };
+
+        let r = Section::open(
+            root,
+            "run",
+            &["seed", "warmup", "production", "snapshot_interval", "series_interval", "snapshots"],
+        )?;
+        let run = RunControl {
+            seed: r.u64("seed", Some(1), 0)?,
+            warmup: r.positive("warmup", Some(0.0), true)?,
+            production: r.positive("production", None, false)?,
+            snapshot_interval: r.positive("snapshot_interval", Some(10.0), false)?,
+            series_interval: r.positive("series_interval", Some(1.0), false)?,
+            snapshots: r.bool("snapshots", true)?,
+        };
+        if run.warmup + run.production > 1e15 {
+            return Err(r.bad("production", "run.warmup + run.production must be below 1e15 time units"));
+        }
+
+        let e = Section::open(root, "engine", &["cell_size", "check_interval", "collapse_window", "collapse_min_advance"])?;
+        let cell_size = e.positive("cell_size", Some(1.1), false)?;
+        if cell_size < 1.0 {
+            return Err(e.bad("cell_size", "must be >= 1 (cells narrower than a diameter miss collisions)"));
+        }
+        let engine = EngineOptions {
+            cell_size,
+            check_interval: e.positive("check_interval", Some(0.0), true)?,
+            collapse_window: e.u64("collapse_window", Some(0), 0)?,
+            collapse_min_advance: e.positive("collapse_min_advance", Some(1e-9), false)?,
+        };
+
+        let scene = Scene { container, particles, collisions, wall, run, engine };
+        scene.check_geometry()?;
+        Ok(scene)
+    }
+
+    /// Checks that the disks and cells fit in the container.
+    fn check_geometry(&self) -> Result<(), SceneError> {
+        let d = self.particles.diameter;
+        match self.container {
+            Container::Circle { radius } => {
+                if radius < d {
+                    return Err(SceneError::BadValue {
+                        key: "container.radius".into(),
+                        value: radius.to_string(),
+                        allowed: format!("must be at least one diameter (particles.diameter = {d})"),
+                    });
+                }
+            }
+            Container::Periodic { side } => {
+                let min = 3.0 * d * self.engine.cell_size;
+                if side < min {
+                    return Err(SceneError::BadValue {
+                        key: "container.side".into(),
+                        value: side.to_string(),
+                        allowed: format!("must be at least 3 cells wide: >= {min} (3 x engine.cell_size x particles.diameter)"),
+                    });
+                }
+            }
+        }
+        let max = crate::edmd::placement::max_disks(&self.container, d);
+        if self.particles.n > max {
+            return Err(SceneError::BadValue {
+                key: "particles.n".into(),
+                value: self.particles.n.to_string(),
+                allowed: format!("at most {max} disks of diameter {d} fit in this container (triangular packing)"),
+            });
+        }
+        Ok(())
+    }
+
+    /// Area fraction covered by the disks (for the circle: of the area open to disk centres
+    /// plus the d/2 rim, i.e. of πR²).
+    pub fn area_fraction(&self) -> f64 {
+        let d = self.particles.diameter;
+        let a_disks = self.particles.n as f64 * std::f64::consts::PI * d * d / 4.0;
+        match self.container {
+            Container::Circle { radius } => a_disks / (std::f64::consts::PI * radius * radius),
+            Container::Periodic { side } => a_disks / (side * side),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn err(overrides: &[&str]) -> String {
+        let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+        Scene::parse(DEFAULT_SCENE, &o).unwrap_err().to_string()
+    }
+
+    #[test]
+    fn default_scene_is_the_seed_system() {
+        let s = Scene::default_scene();
+        assert_eq!(s.container, Container::Circle { radius: 100.0 });
+        assert_eq!(s.collisions.restitution, 0.888);
+        assert_eq!(s.wall, Some(Wall::Thermal { temperature: 1.0 }));
+    }
+
+    #[test]
+    fn override_sets_a_key() {
+        let s = Scene::parse(DEFAULT_SCENE, &["particles.n=2761".into()]).unwrap();
+        assert_eq!(s.particles.n, 2761);
+    }
+
+    #[test]
+    fn bad_values_name_key_value_and_allowed() {
+        assert_eq!(err(&["collisions.restitution=0"]), "scene key `collisions.restitution` = 0: must be in (0, 1]");
+        assert_eq!(err(&["collisions.restitution=1.5"]), "scene key `collisions.restitution` = 1.5: must be in (0, 1]");
+        assert!(err(&["particles.foo=1"]).starts_with("scene key `particles.foo` is unknown"));
+        assert!(err(&["particles.n=100000000"]).contains("at most"));
+        assert!(err(&["container.radius=nan"]).contains("container.radius"));
+        assert!(err(&["run.production=-1"]).contains("run.production"));
+        assert!(err(&["collisions.restitution=1", "collisions.tc=1e-3"]).contains("collisions.tc"));
+        assert!(err(&["container.kind=\"periodic\"", "container.side=20"]).contains("container.radius"));
+    }
+}
