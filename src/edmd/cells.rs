@@ -1,6 +1,7 @@
-//! The cell list: a square grid of cells at least one diameter wide, intrusive doubly linked
-//! lists of the particles in each cell, and the 3×3 neighbourhood table. Cell crossings are
-//! events: a particle changes cell by exactly one step, never by re-binning its position.
+//! The cell list: a square grid of cells at least one diameter wide, the head of each cell's
+//! intrusive doubly linked list (the links live in the particles, so a neighbour scan touches
+//! one cache line per particle), and neighbourhood arithmetic. Cell crossings are events: a
+//! particle changes cell by exactly one step, never by re-binning its position.
 
 /// Sentinel for "no particle".
 pub const NONE: u32 = u32::MAX;
@@ -42,7 +43,7 @@ impl Dir {
     }
 }
 
-/// The grid and its linked lists.
+/// The grid and the heads of its linked lists.
 #[derive(Debug, Clone)]
 pub struct CellGrid {
     /// Cells per side.
@@ -55,22 +56,17 @@ pub struct CellGrid {
     pub periodic: Option<f64>,
     /// First particle of each cell (plus one always-empty sentinel cell at index m²).
     pub head: Vec<u32>,
-    /// Next particle in the same cell.
-    pub next: Vec<u32>,
-    prev: Vec<u32>,
 }
 
 impl CellGrid {
     /// A grid of `m`×`m` cells covering [origin, origin + m·width)².
-    pub fn new(m: usize, origin: f64, width: f64, periodic: Option<f64>, n_particles: usize) -> CellGrid {
+    pub fn new(m: usize, origin: f64, width: f64, periodic: Option<f64>) -> CellGrid {
         CellGrid {
             m,
             origin,
             width,
             periodic,
             head: vec![NONE; m * m + 1],
-            next: vec![NONE; n_particles],
-            prev: vec![NONE; n_particles],
         }
     }
 
@@ -90,10 +86,28 @@ impl CellGrid {
         }
     }
 
+    /// The three coordinates along one axis of the neighbourhood of coordinate `c`
+    /// (c − 1, c, c + 1), wrapped when periodic, `usize::MAX` where the grid ends.
+    #[inline]
+    pub fn span(&self, c: usize) -> [usize; 3] {
+        let m = self.m;
+        if self.periodic.is_some() {
+            [if c == 0 { m - 1 } else { c - 1 }, c, if c + 1 == m { 0 } else { c + 1 }]
+        } else {
+            [if c == 0 { usize::MAX } else { c - 1 }, c, if c + 1 == m { usize::MAX } else { c + 1 }]
+        }
+    }
+
     /// Cell containing a position (used only at set-up; afterwards cells change by events).
     pub fn locate(&self, x: [f64; 2]) -> usize {
         let f = |v: f64| (((v - self.origin) / self.width).floor() as isize).clamp(0, self.m as isize - 1) as usize;
         f(x[1]) * self.m + f(x[0])
+    }
+
+    /// Cell index of (cx, cy).
+    #[inline]
+    pub fn coords_to_cell(&self, cx: usize, cy: usize) -> usize {
+        cy * self.m + cx
     }
 
     /// (cx, cy) of a cell.
@@ -110,37 +124,17 @@ impl CellGrid {
         (lo, [lo[0] + self.width, lo[1] + self.width])
     }
 
-    /// Inserts particle `i` at the head of cell `c`.
+    /// Lower bounds of cell (cx, cy) along x and y.
     #[inline]
-    pub fn insert(&mut self, i: usize, c: usize) {
-        let h = self.head[c];
-        self.next[i] = h;
-        self.prev[i] = NONE;
-        if h != NONE {
-            self.prev[h as usize] = i as u32;
-        }
-        self.head[c] = i as u32;
+    pub fn lower(&self, cx: usize, cy: usize) -> [f64; 2] {
+        [self.origin + cx as f64 * self.width, self.origin + cy as f64 * self.width]
     }
 
-    /// Removes particle `i` from cell `c`.
+    /// The cell coordinates one step from (cx, cy) in direction `dir`, and the periodic shift
+    /// of the position (±L along the axis when wrapping, else 0). None when leaving a
+    /// non-periodic grid.
     #[inline]
-    pub fn remove(&mut self, i: usize, c: usize) {
-        let (p, n) = (self.prev[i], self.next[i]);
-        if p == NONE {
-            self.head[c] = n;
-        } else {
-            self.next[p as usize] = n;
-        }
-        if n != NONE {
-            self.prev[n as usize] = p;
-        }
-    }
-
-    /// The cell one step from `c` in direction `dir`, and the periodic shift of the position
-    /// (±L along the axis when wrapping, else 0). None when leaving a non-periodic grid.
-    #[inline]
-    pub fn step(&self, c: usize, dir: Dir) -> Option<(usize, [f64; 2])> {
-        let (cx, cy) = self.coords(c);
+    pub fn step(&self, cx: usize, cy: usize, dir: Dir) -> Option<(usize, usize, [f64; 2])> {
         let m = self.m;
         let l = self.periodic.unwrap_or(0.0);
         let (nx, ny, shift, wrapped) = match dir {
@@ -156,7 +150,7 @@ impl CellGrid {
         if wrapped && self.periodic.is_none() {
             return None;
         }
-        Some((ny * m + nx, shift))
+        Some((nx, ny, shift))
     }
 }
 
@@ -165,29 +159,14 @@ mod tests {
     use super::*;
 
     #[test]
-    fn linked_lists_insert_and_remove() {
-        let mut g = CellGrid::new(3, 0.0, 1.0, Some(3.0), 4);
-        for i in 0..4 {
-            g.insert(i, 4);
-        }
-        g.remove(2, 4);
-        g.remove(3, 4);
-        let mut seen = vec![];
-        let mut j = g.head[4];
-        while j != NONE {
-            seen.push(j);
-            j = g.next[j as usize];
-        }
-        assert_eq!(seen, vec![1, 0]);
-    }
-
-    #[test]
     fn periodic_step_wraps_with_shift() {
-        let g = CellGrid::new(4, 0.0, 2.5, Some(10.0), 0);
-        assert_eq!(g.step(3, Dir::East), Some((0, [-10.0, 0.0])));
-        assert_eq!(g.step(0, Dir::South), Some((12, [0.0, 10.0])));
-        let h = CellGrid::new(4, 0.0, 2.5, None, 0);
-        assert_eq!(h.step(3, Dir::East), None);
+        let g = CellGrid::new(4, 0.0, 2.5, Some(10.0));
+        assert_eq!(g.step(3, 0, Dir::East), Some((0, 0, [-10.0, 0.0])));
+        assert_eq!(g.step(0, 0, Dir::South), Some((0, 3, [0.0, 10.0])));
+        let h = CellGrid::new(4, 0.0, 2.5, None);
+        assert_eq!(h.step(3, 0, Dir::East), None);
+        assert_eq!(h.span(0), [usize::MAX, 0, 1]);
+        assert_eq!(g.span(3), [2, 3, 0]);
         // Every cell of a periodic 4×4 grid has 9 distinct neighbours.
         for c in 0..16 {
             let mut v: Vec<usize> = (-1..=1).flat_map(|dy| (-1..=1).map(move |dx| (dx, dy))).map(|(dx, dy)| g.neighbour(c, dx, dy)).collect();

@@ -20,8 +20,10 @@ use rand_chacha::ChaCha8Rng;
 /// Largest number of cells per side (bounds the head array at 8192² entries for huge boxes).
 const MAX_CELLS_PER_SIDE: usize = 8192;
 
-/// Delayed state of one disk.
+/// Delayed state of one disk: exactly one 64-byte cache line, links of the cell list included,
+/// so that testing a candidate partner costs one memory access.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[repr(C, align(64))]
 pub struct Particle {
     /// Position at local time `t`.
     pub x: [f64; 2],
@@ -29,10 +31,16 @@ pub struct Particle {
     pub v: [f64; 2],
     /// Local time of the stored position.
     pub t: f64,
-    /// Number of velocity changes (collisions and wall hits).
-    pub count: u64,
-    /// Cell index.
-    pub cell: u32,
+    /// Number of velocity changes (collisions and wall hits), wrapping.
+    pub count: u32,
+    /// Next particle in the same cell.
+    pub next: u32,
+    /// Previous particle in the same cell.
+    pub prev: u32,
+    /// Cell column.
+    pub cx: u32,
+    /// Cell row.
+    pub cy: u32,
 }
 
 /// What the engine is built from: exactly the parts a scene declares.
@@ -141,9 +149,12 @@ impl<Q: EventQueue> Engine<Q> {
             Container::Circle { radius } => (-radius, 2.0 * radius, radius - 0.5 * d, None),
             Container::Periodic { side } => (0.0, side, f64::INFINITY, Some(side)),
         };
-        let m = ((span / (cfg.cell_size * d)).floor() as usize).clamp(1, MAX_CELLS_PER_SIDE);
+        // Cells at least d (1 + 1e-9) wide: two disks in non-adjacent cells are then farther
+        // apart than d even when round-off leaves a centre a hair outside its cell.
+        let cell = cfg.cell_size.max(1.0 + 1e-9) * d;
+        let m = ((span / cell).floor() as usize).clamp(1, MAX_CELLS_PER_SIDE);
         let width = span / m as f64;
-        let mut grid = CellGrid::new(m, origin, width, periodic, n);
+        let grid = CellGrid::new(m, origin, width, periodic);
         let mut p = Vec::with_capacity(n);
         for i in 0..n {
             let mut xi = x[i];
@@ -159,8 +170,8 @@ impl<Q: EventQueue> Engine<Q> {
                 )));
             }
             let c = grid.locate(xi);
-            grid.insert(i, c);
-            p.push(Particle { x: xi, v: v[i], t: 0.0, count: 0, cell: c as u32 });
+            let (cx, cy) = grid.coords(c);
+            p.push(Particle { x: xi, v: v[i], t: 0.0, count: 0, next: NONE, prev: NONE, cx: cx as u32, cy: cy as u32 });
         }
         let window = if cfg.collapse_window > 0 { cfg.collapse_window } else { (20 * n as u64).max(100_000) };
         let mut e = Engine {
@@ -188,6 +199,10 @@ impl<Q: EventQueue> Engine<Q> {
             mark_time: 0.0,
             since_mark: 0,
         };
+        for i in 0..n {
+            let c = e.grid.coords_to_cell(e.p[i].cx as usize, e.p[i].cy as usize);
+            e.link(i, c);
+        }
         let report = e.check();
         if report.max_overlap > 0.0 {
             return Err(EngineError::Placement(format!(
@@ -273,6 +288,32 @@ impl<Q: EventQueue> Engine<Q> {
         self.ev[i]
     }
 
+    /// Inserts particle `i` at the head of cell `c`.
+    #[inline]
+    fn link(&mut self, i: usize, c: usize) {
+        let h = self.grid.head[c];
+        self.p[i].next = h;
+        self.p[i].prev = NONE;
+        if h != NONE {
+            self.p[h as usize].prev = i as u32;
+        }
+        self.grid.head[c] = i as u32;
+    }
+
+    /// Removes particle `i` from cell `c`.
+    #[inline]
+    fn unlink(&mut self, i: usize, c: usize) {
+        let (pv, nx) = (self.p[i].prev, self.p[i].next);
+        if pv == NONE {
+            self.grid.head[c] = nx;
+        } else {
+            self.p[pv as usize].next = nx;
+        }
+        if nx != NONE {
+            self.p[nx as usize].prev = pv;
+        }
+    }
+
     #[inline]
     fn pos_at(&self, i: usize, t: f64) -> [f64; 2] {
         let q = &self.p[i];
@@ -333,29 +374,36 @@ impl<Q: EventQueue> Engine<Q> {
                     *best = Event { time: t, kind: Kind::Pair, other: j, other_count: self.p[ju].count };
                 }
             }
-            j = self.grid.next[ju];
+            j = self.p[ju].next;
         }
     }
 
     /// Re-predicts particle i against its whole 3×3 neighbourhood.
     fn predict_full(&mut self, i: usize) {
         let xi = self.pos_at(i, self.now);
-        let vi = self.p[i].v;
-        let c = self.p[i].cell as usize;
+        let q = self.p[i];
+        let cols = self.grid.span(q.cx as usize);
+        let rows = self.grid.span(q.cy as usize);
+        let m = self.grid.m;
         let mut best = Event::NEVER;
-        for dy in -1..=1 {
-            for dx in -1..=1 {
-                self.scan_cell(self.grid.neighbour(c, dx, dy), i, xi, vi, &mut best);
+        for &r in &rows {
+            if r == usize::MAX {
+                continue;
+            }
+            for &c in &cols {
+                if c != usize::MAX {
+                    self.scan_cell(r * m + c, i, xi, q.v, &mut best);
+                }
             }
         }
         self.best[i] = best;
         self.schedule(i);
     }
 
-    /// Whether a disk in cell c could reach the wall without leaving the cell.
+    /// Whether a disk in the cell with corners `lo`, `hi` could reach the wall without
+    /// leaving the cell.
     #[inline]
-    fn touches_wall(&self, c: usize) -> bool {
-        let (lo, hi) = self.grid.bounds(c);
+    fn touches_wall(&self, lo: [f64; 2], hi: [f64; 2]) -> bool {
         let fx = lo[0].abs().max(hi[0].abs());
         let fy = lo[1].abs().max(hi[1].abs());
         fx * fx + fy * fy > self.rw * self.rw * (1.0 - 1e-12)
@@ -366,8 +414,8 @@ impl<Q: EventQueue> Engine<Q> {
     fn schedule(&mut self, i: usize) {
         let mut e = self.best[i];
         let q = self.p[i];
-        let c = q.cell as usize;
-        let (lo, hi) = self.grid.bounds(c);
+        let lo = self.grid.lower(q.cx as usize, q.cy as usize);
+        let hi = [lo[0] + self.grid.width, lo[1] + self.grid.width];
         let mut tcross = f64::INFINITY;
         let mut dir = Dir::East;
         if q.v[0] > 0.0 {
@@ -393,7 +441,7 @@ impl<Q: EventQueue> Engine<Q> {
         if tcross < e.time {
             e = Event { time: tcross, kind: Kind::Cross, other: dir as u32, other_count: 0 };
         }
-        if self.wall.is_some() && self.touches_wall(c) {
+        if self.wall.is_some() && self.touches_wall(lo, hi) {
             let tw = (q.t + time_to_wall(q.x, q.v, self.rw)).max(self.now);
             if tw < e.time {
                 e = Event { time: tw, kind: Kind::Wall, other: 0, other_count: 0 };
@@ -479,8 +527,8 @@ impl<Q: EventQueue> Engine<Q> {
         }
         self.p[i].v = o.vi;
         self.p[j].v = o.vj;
-        self.p[i].count += 1;
-        self.p[j].count += 1;
+        self.p[i].count = self.p[i].count.wrapping_add(1);
+        self.p[j].count = self.p[j].count.wrapping_add(1);
         self.dissipated += o.dissipated;
         self.virial += o.virial;
         self.counts.pair_collisions += 1;
@@ -502,22 +550,24 @@ impl<Q: EventQueue> Engine<Q> {
         let nv = rule.reflect(v, n, &mut self.rng);
         self.injected += 0.5 * self.mass * ((nv[0] * nv[0] + nv[1] * nv[1]) - (v[0] * v[0] + v[1] * v[1]));
         self.p[i].v = nv;
-        self.p[i].count += 1;
+        self.p[i].count = self.p[i].count.wrapping_add(1);
         self.counts.wall_hits += 1;
         self.predict_full(i);
         Ok(())
     }
 
     fn cross(&mut self, i: usize, dir: Dir) -> Result<(), EngineError> {
-        let old = self.p[i].cell as usize;
-        let (new, shift) = self.grid.step(old, dir).ok_or_else(|| EngineError::Invariant {
+        let (cx, cy) = (self.p[i].cx as usize, self.p[i].cy as usize);
+        let (nx, ny, shift) = self.grid.step(cx, cy, dir).ok_or_else(|| EngineError::Invariant {
             time: self.now,
             what: format!("particle {i} left the cell grid through the {dir:?} edge"),
         })?;
-        self.grid.remove(i, old);
-        self.grid.insert(i, new);
+        let m = self.grid.m;
+        self.unlink(i, cy * m + cx);
+        self.link(i, ny * m + nx);
         let q = &mut self.p[i];
-        q.cell = new as u32;
+        q.cx = nx as u32;
+        q.cy = ny as u32;
         q.x[0] += shift[0];
         q.x[1] += shift[1];
         self.counts.cell_crossings += 1;
@@ -528,7 +578,8 @@ impl<Q: EventQueue> Engine<Q> {
             let vi = self.p[i].v;
             let mut best = b;
             for (dx, dy) in dir.new_neighbours() {
-                self.scan_cell(self.grid.neighbour(new, dx, dy), i, xi, vi, &mut best);
+                let c = self.grid.neighbour(ny * m + nx, dx, dy);
+                self.scan_cell(c, i, xi, vi, &mut best);
             }
             self.best[i] = best;
             self.schedule(i);
@@ -585,7 +636,7 @@ impl<Q: EventQueue> Engine<Q> {
                 let excess = (xi[0].hypot(xi[1]) - self.rw) / self.diameter;
                 r.max_wall_excess = r.max_wall_excess.max(excess);
             }
-            let c = self.p[i].cell as usize;
+            let c = self.p[i].cy as usize * self.grid.m + self.p[i].cx as usize;
             let (lo, hi) = self.grid.bounds(c);
             if xi[0] < lo[0] - tol || xi[0] > hi[0] + tol || xi[1] < lo[1] - tol || xi[1] > hi[1] + tol {
                 r.misplaced += 1;
@@ -601,7 +652,7 @@ impl<Q: EventQueue> Engine<Q> {
                             let ov = (self.diameter - ddx.hypot(ddy)) / self.diameter;
                             r.max_overlap = r.max_overlap.max(ov);
                         }
-                        j = self.grid.next[ju];
+                        j = self.p[ju].next;
                     }
                 }
             }

@@ -24,7 +24,7 @@ pub struct Event {
     /// Partner particle (Pair) or direction code (Cross).
     pub other: u32,
     /// Partner's collision counter when predicted: the event is stale if it changed.
-    pub other_count: u64,
+    pub other_count: u32,
 }
 
 impl Event {

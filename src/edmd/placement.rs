@@ -64,6 +64,28 @@ fn periodic_sites(n_min: usize, side: f64, d: f64) -> Option<Vec<[f64; 2]>> {
     Some(out)
 }
 
+/// Interleaves the bits of two 32-bit coordinates (Morton / Z-order key).
+fn morton(x: u32, y: u32) -> u64 {
+    let spread = |v: u32| {
+        let mut v = v as u64;
+        v = (v | (v << 16)) & 0x0000_FFFF_0000_FFFF;
+        v = (v | (v << 8)) & 0x00FF_00FF_00FF_00FF;
+        v = (v | (v << 4)) & 0x0F0F_0F0F_0F0F_0F0F;
+        v = (v | (v << 2)) & 0x3333_3333_3333_3333;
+        v = (v | (v << 1)) & 0x5555_5555_5555_5555;
+        v
+    };
+    spread(x) | (spread(y) << 1)
+}
+
+/// Orders positions along a Z-order curve on a grid of spacing `d`, so that disks close in
+/// space are close in memory (a neighbour scan then stays in cache).
+pub fn sort_spatially(x: &mut [[f64; 2]], d: f64) {
+    let lo = x.iter().fold([f64::INFINITY; 2], |a, p| [a[0].min(p[0]), a[1].min(p[1])]);
+    let key = |p: &[f64; 2]| morton(((p[0] - lo[0]) / d) as u32, ((p[1] - lo[1]) / d) as u32);
+    x.sort_by_key(key);
+}
+
 /// Largest number of disks the placement can put into the container.
 pub fn max_disks(container: &Container, d: f64) -> usize {
     match *container {
@@ -145,6 +167,7 @@ pub fn random(container: &Container, n: usize, d: f64, rng: &mut impl Rng) -> Re
             pos.push(p);
         }
     }
+    sort_spatially(&mut pos, d);
     Ok(pos)
 }
 
@@ -173,6 +196,7 @@ pub fn lattice(container: &Container, n: usize, d: f64, rng: &mut impl Rng) -> R
     };
     sites.shuffle(rng);
     sites.truncate(n);
+    sort_spatially(&mut sites, d);
     Ok(sites)
 }
 

@@ -14,56 +14,68 @@ pub trait EventQueue {
     fn time(&self, i: usize) -> f64;
 }
 
-/// Complete binary tournament tree over the particles (padded to a power of two): each inner
-/// node holds the winner (earliest time) of its two children; an update replays one leaf-to-root
-/// path, O(log N) with one comparison per level.
+/// Complete binary tournament tree over the particles (padded to a power of two): each node
+/// holds the winner (earliest time, then lowest index) of its subtree together with its time,
+/// so that replaying a leaf-to-root path reads only sibling pairs that share a cache line and
+/// never the scattered per-particle times. An update stops as soon as a node is unchanged.
 #[derive(Debug, Clone)]
 pub struct TournamentTree {
     leaves: usize,
-    times: Vec<f64>,
-    /// `winner[k]` for inner node k in 1..leaves; index 0 unused.
-    winner: Vec<u32>,
+    /// `node[k]` for k in 1..2·leaves; leaves at `leaves + i`; index 0 unused.
+    node: Vec<Slot>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Slot {
+    time: f64,
+    index: u32,
 }
 
 impl TournamentTree {
     #[inline]
-    fn child_winner(&self, c: usize) -> u32 {
-        if c >= self.leaves { (c - self.leaves) as u32 } else { self.winner[c] }
+    fn better(a: Slot, b: Slot) -> Slot {
+        // Strict comparison: on a tie the left (lower-index) subtree wins.
+        if b.time < a.time { b } else { a }
     }
 }
 
 impl EventQueue for TournamentTree {
     fn with_len(n: usize) -> Self {
         let leaves = n.max(2).next_power_of_two();
-        let times = vec![f64::INFINITY; leaves];
-        let mut tree = TournamentTree { leaves, times, winner: vec![0; leaves] };
-        for k in (1..leaves).rev() {
-            tree.winner[k] = tree.child_winner(2 * k);
+        let mut node = vec![Slot { time: f64::INFINITY, index: 0 }; 2 * leaves];
+        for i in 0..leaves {
+            node[leaves + i].index = i as u32;
         }
-        tree
+        for k in (1..leaves).rev() {
+            node[k] = Self::better(node[2 * k], node[2 * k + 1]);
+        }
+        TournamentTree { leaves, node }
     }
 
     #[inline]
     fn update(&mut self, i: usize, t: f64) {
-        self.times[i] = t;
-        let mut k = (i + self.leaves) >> 1;
-        while k >= 1 {
-            let a = self.child_winner(2 * k);
-            let b = self.child_winner(2 * k + 1);
-            // Strict comparison: on a tie the left (lower-index) subtree wins.
-            self.winner[k] = if self.times[b as usize] < self.times[a as usize] { b } else { a };
+        let mut k = i + self.leaves;
+        self.node[k].time = t;
+        while k > 1 {
+            let sib = k ^ 1;
+            let (l, r) = if k & 1 == 0 { (k, sib) } else { (sib, k) };
             k >>= 1;
+            let w = Self::better(self.node[l], self.node[r]);
+            if self.node[k] == w {
+                break;
+            }
+            self.node[k] = w;
         }
     }
 
     #[inline]
     fn min(&self) -> (usize, f64) {
-        let w = self.winner[1] as usize;
-        (w, self.times[w])
+        let w = self.node[1];
+        (w.index as usize, w.time)
     }
 
     fn time(&self, i: usize) -> f64 {
-        self.times[i]
+        self.node[self.leaves + i].time
     }
 }
 

@@ -247,7 +247,7 @@ impl Scene {
         }
 
         let e = Section::open(root, "engine", &["cell_size", "check_interval", "collapse_window", "collapse_min_advance"])?;
-        let cell_size = e.positive("cell_size", Some(1.1), false)?;
+        let cell_size = e.positive("cell_size", Some(1.0), false)?;
         if cell_size < 1.0 {
             return Err(e.bad("cell_size", "must be >= 1 (cells narrower than a diameter miss collisions)"));
         }
@@ -277,7 +277,7 @@ impl Scene {
                 }
             }
             Container::Periodic { side } => {
-                let min = 3.0 * d * self.engine.cell_size;
+                let min = 3.0 * d * self.engine.cell_size * (1.0 + 1e-8);
                 if side < min {
                     return Err(SceneError::BadValue {
                         key: "container.side".into(),

@@ -1,0 +1,65 @@
+//! Helpers shared by the integration tests: scenes from TOML snippets, engines, sampling.
+
+use granclust::edmd::{self, Engine, EventQueue, TournamentTree};
+use granclust::scene::Scene;
+
+/// A scene from TOML text (panics on invalid text: test scenes are fixed).
+pub fn scene(text: &str) -> Scene {
+    Scene::parse(text, &[]).unwrap_or_else(|e| panic!("test scene invalid: {e}"))
+}
+
+/// A fresh engine with the fast queue.
+pub fn engine(s: &Scene) -> Engine<TournamentTree> {
+    edmd::build_fresh(s).unwrap_or_else(|e| panic!("engine: {e}"))
+}
+
+/// A fresh engine with any queue.
+pub fn engine_with<Q: EventQueue>(s: &Scene) -> Engine<Q> {
+    edmd::build_fresh(s).unwrap_or_else(|e| panic!("engine: {e}"))
+}
+
+/// Samples the engine every `dt` for `k` samples, handing positions and velocities to `f`.
+pub fn sample<F: FnMut(&[[f64; 2]], &[[f64; 2]])>(e: &mut Engine<TournamentTree>, dt: f64, k: usize, mut f: F) {
+    for _ in 0..k {
+        let t = e.now() + dt;
+        e.advance_to(t).unwrap_or_else(|err| panic!("advance: {err}"));
+        let (x, v) = e.state();
+        f(&x, &v);
+    }
+}
+
+/// Mean and standard error of the mean from `b` equal batches of a series.
+pub fn batch_mean(series: &[f64], b: usize) -> (f64, f64) {
+    let len = series.len() / b * b;
+    let means: Vec<f64> = series[..len].chunks(len / b).map(|c| c.iter().sum::<f64>() / c.len() as f64).collect();
+    let m = means.iter().sum::<f64>() / b as f64;
+    let var = means.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (b as f64 - 1.0);
+    (m, (var / b as f64).sqrt())
+}
+
+/// Kolmogorov–Smirnov statistic of `xs` against Normal(0, s²).
+pub fn ks_normal(xs: &mut [f64], s: f64) -> f64 {
+    xs.sort_by(|a, b| a.partial_cmp(b).unwrap());
+    let n = xs.len() as f64;
+    let mut d: f64 = 0.0;
+    for (k, &x) in xs.iter().enumerate() {
+        let cdf = 0.5 * (1.0 + erf(x / (s * std::f64::consts::SQRT_2)));
+        d = d.max((cdf - k as f64 / n).abs()).max(((k + 1) as f64 / n - cdf).abs());
+    }
+    d
+}
+
+/// Error function from the Chebyshev fit of erfc in Numerical Recipes (`erfcc`, fractional
+/// error < 1.2e-7 everywhere), ample for KS statistics at the 1e-3 level.
+pub fn erf(x: f64) -> f64 {
+    let z = x.abs();
+    let t = 1.0 / (1.0 + 0.5 * z);
+    let r = t * (-z * z - 1.26551223
+        + t * (1.00002368
+            + t * (0.37409196
+                + t * (0.09678418
+                    + t * (-0.18628806
+                        + t * (0.27886807 + t * (-1.13520398 + t * (1.48851587 + t * (-0.82215223 + t * 0.17087277)))))))))
+        .exp();
+    if x >= 0.0 { 1.0 - r } else { r - 1.0 }
+}
