@@ -6,4 +6,6 @@
 pub mod bench;
 pub mod edmd;
 pub mod error;
+pub mod io;
+pub mod observe;
 pub mod scene;

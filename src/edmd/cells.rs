@@ -92,9 +92,17 @@ impl CellGrid {
     pub fn span(&self, c: usize) -> [usize; 3] {
         let m = self.m;
         if self.periodic.is_some() {
-            [if c == 0 { m - 1 } else { c - 1 }, c, if c + 1 == m { 0 } else { c + 1 }]
+            [
+                if c == 0 { m - 1 } else { c - 1 },
+                c,
+                if c + 1 == m { 0 } else { c + 1 },
+            ]
         } else {
-            [if c == 0 { usize::MAX } else { c - 1 }, c, if c + 1 == m { usize::MAX } else { c + 1 }]
+            [
+                if c == 0 { usize::MAX } else { c - 1 },
+                c,
+                if c + 1 == m { usize::MAX } else { c + 1 },
+            ]
         }
     }
 
@@ -120,14 +128,20 @@ impl CellGrid {
     #[inline]
     pub fn bounds(&self, c: usize) -> ([f64; 2], [f64; 2]) {
         let (cx, cy) = self.coords(c);
-        let lo = [self.origin + cx as f64 * self.width, self.origin + cy as f64 * self.width];
+        let lo = [
+            self.origin + cx as f64 * self.width,
+            self.origin + cy as f64 * self.width,
+        ];
         (lo, [lo[0] + self.width, lo[1] + self.width])
     }
 
     /// Lower bounds of cell (cx, cy) along x and y.
     #[inline]
     pub fn lower(&self, cx: usize, cy: usize) -> [f64; 2] {
-        [self.origin + cx as f64 * self.width, self.origin + cy as f64 * self.width]
+        [
+            self.origin + cx as f64 * self.width,
+            self.origin + cy as f64 * self.width,
+        ]
     }
 
     /// The cell coordinates one step from (cx, cy) in direction `dir`, and the periodic shift
@@ -169,7 +183,10 @@ mod tests {
         assert_eq!(g.span(3), [2, 3, 0]);
         // Every cell of a periodic 4×4 grid has 9 distinct neighbours.
         for c in 0..16 {
-            let mut v: Vec<usize> = (-1..=1).flat_map(|dy| (-1..=1).map(move |dx| (dx, dy))).map(|(dx, dy)| g.neighbour(c, dx, dy)).collect();
+            let mut v: Vec<usize> = (-1..=1)
+                .flat_map(|dy| (-1..=1).map(move |dx| (dx, dy)))
+                .map(|(dx, dy)| g.neighbour(c, dx, dy))
+                .collect();
             v.sort();
             v.dedup();
             assert_eq!(v.len(), 9);

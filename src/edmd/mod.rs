@@ -19,10 +19,13 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 
+/// Positions and velocities of all disks.
+pub type State = (Vec<[f64; 2]>, Vec<[f64; 2]>);
+
 /// Initial positions and velocities for a scene (not from a file), drawn from `rng`.
 /// Velocities are Maxwellian at the scene's temperature; in the periodic box the total
 /// momentum is removed.
-pub fn initial_state(scene: &Scene, rng: &mut ChaCha8Rng) -> Result<(Vec<[f64; 2]>, Vec<[f64; 2]>), EngineError> {
+pub fn initial_state(scene: &Scene, rng: &mut ChaCha8Rng) -> Result<State, EngineError> {
     let n = scene.particles.n;
     let d = scene.particles.diameter;
     let dense = scene.area_fraction() >= placement::RANDOM_BELOW;

@@ -152,12 +152,16 @@ impl Scene {
             if c.raw("side").is_some() {
                 return Err(c.bad("side", "only a periodic container has a side; a circle has a radius"));
             }
-            Container::Circle { radius: c.positive("radius", None, false)? }
+            Container::Circle {
+                radius: c.positive("radius", None, false)?,
+            }
         } else {
             if c.raw("radius").is_some() {
                 return Err(c.bad("radius", "only a circle has a radius; a periodic box has a side"));
             }
-            Container::Periodic { side: c.positive("side", None, false)? }
+            Container::Periodic {
+                side: c.positive("side", None, false)?,
+            }
         };
 
         let p = Section::open(
@@ -180,27 +184,44 @@ impl Scene {
             "random" => Placement::Random,
             "lattice" => Placement::Lattice,
             _ => Placement::File(PathBuf::from(p.string_opt("state")?.ok_or_else(|| {
-                p.missing("state", "placement = \"file\" needs the path of a saved state (e.g. final_state.bin)")
+                p.missing(
+                    "state",
+                    "placement = \"file\" needs the path of a saved state (e.g. final_state.bin)",
+                )
             })?)),
         };
         if p.raw("state").is_some() && !matches!(placement, Placement::File(_)) {
             return Err(p.bad("state", "is only read with particles.placement = \"file\""));
         }
-        let particles = Particles { n: n as usize, diameter, mass, temperature, placement };
+        let particles = Particles {
+            n: n as usize,
+            diameter,
+            mass,
+            temperature,
+            placement,
+        };
 
         let k = Section::open(root, "collisions", &["restitution", "tc"])?;
-        let restitution = k.f64_opt("restitution")?.ok_or_else(|| k.missing("restitution", "must be in (0, 1]"))?;
+        let restitution = k
+            .f64_opt("restitution")?
+            .ok_or_else(|| k.missing("restitution", "must be in (0, 1]"))?;
         if !(restitution > 0.0 && restitution <= 1.0) {
             return Err(k.bad("restitution", "must be in (0, 1]"));
         }
-        let tc = match k.f64_opt("tc").map_err(|_| k.bad("tc", "must be a finite number >= 0 (0 = TC model off)"))? {
+        let tc = match k
+            .f64_opt("tc")
+            .map_err(|_| k.bad("tc", "must be a finite number >= 0 (0 = TC model off)"))?
+        {
             None => None,
-            Some(x) if x == 0.0 => None,
+            Some(0.0) => None,
             Some(x) if x > 0.0 => Some(x),
             Some(_) => return Err(k.bad("tc", "must be a finite number >= 0 (0 = TC model off)")),
         };
         if tc.is_some() && restitution == 1.0 {
-            return Err(k.bad("tc", "the TC model only acts on inelastic collisions; with collisions.restitution = 1 remove it"));
+            return Err(k.bad(
+                "tc",
+                "the TC model only acts on inelastic collisions; with collisions.restitution = 1 remove it",
+            ));
         }
         let collisions = Collisions { restitution, tc };
 
@@ -211,28 +232,40 @@ impl Scene {
                     return Err(SceneError::BadValue {
                         key: "wall".into(),
                         value: "[wall]".into(),
-                        allowed: "a periodic box has no wall; remove the [wall] section or use container.kind = \"circle\"".into(),
+                        allowed:
+                            "a periodic box has no wall; remove the [wall] section or use container.kind = \"circle\""
+                                .into(),
                     });
                 }
                 None
             }
-            Container::Circle { .. } => {
-                match w.choice("kind", &["thermal", "elastic"], Some("thermal"))?.as_str() {
-                    "thermal" => Some(Wall::Thermal { temperature: w.positive("temperature", Some(1.0), false)? }),
-                    _ => {
-                        if w.raw("temperature").is_some() {
-                            return Err(w.bad("temperature", "an elastic wall has no temperature; remove it or use wall.kind = \"thermal\""));
-                        }
-                        Some(Wall::Elastic)
+            Container::Circle { .. } => match w.choice("kind", &["thermal", "elastic"], Some("thermal"))?.as_str() {
+                "thermal" => Some(Wall::Thermal {
+                    temperature: w.positive("temperature", Some(1.0), false)?,
+                }),
+                _ => {
+                    if w.raw("temperature").is_some() {
+                        return Err(w.bad(
+                            "temperature",
+                            "an elastic wall has no temperature; remove it or use wall.kind = \"thermal\"",
+                        ));
                     }
+                    Some(Wall::Elastic)
                 }
-            }
+            },
         };
 
         let r = Section::open(
             root,
             "run",
-            &["seed", "warmup", "production", "snapshot_interval", "series_interval", "snapshots"],
+            &[
+                "seed",
+                "warmup",
+                "production",
+                "snapshot_interval",
+                "series_interval",
+                "snapshots",
+            ],
         )?;
         let run = RunControl {
             seed: r.u64("seed", Some(1), 0)?,
@@ -243,13 +276,23 @@ impl Scene {
             snapshots: r.bool("snapshots", true)?,
         };
         if run.warmup + run.production > 1e15 {
-            return Err(r.bad("production", "run.warmup + run.production must be below 1e15 time units"));
+            return Err(r.bad(
+                "production",
+                "run.warmup + run.production must be below 1e15 time units",
+            ));
         }
 
-        let e = Section::open(root, "engine", &["cell_size", "check_interval", "collapse_window", "collapse_min_advance"])?;
+        let e = Section::open(
+            root,
+            "engine",
+            &["cell_size", "check_interval", "collapse_window", "collapse_min_advance"],
+        )?;
         let cell_size = e.positive("cell_size", Some(1.0), false)?;
         if cell_size < 1.0 {
-            return Err(e.bad("cell_size", "must be >= 1 (cells narrower than a diameter miss collisions)"));
+            return Err(e.bad(
+                "cell_size",
+                "must be >= 1 (cells narrower than a diameter miss collisions)",
+            ));
         }
         let engine = EngineOptions {
             cell_size,
@@ -258,7 +301,14 @@ impl Scene {
             collapse_min_advance: e.positive("collapse_min_advance", Some(1e-9), false)?,
         };
 
-        let scene = Scene { container, particles, collisions, wall, run, engine };
+        let scene = Scene {
+            container,
+            particles,
+            collisions,
+            wall,
+            run,
+            engine,
+        };
         scene.check_geometry()?;
         Ok(scene)
     }
@@ -282,7 +332,9 @@ impl Scene {
                     return Err(SceneError::BadValue {
                         key: "container.side".into(),
                         value: side.to_string(),
-                        allowed: format!("must be at least 3 cells wide: >= {min} (3 x engine.cell_size x particles.diameter)"),
+                        allowed: format!(
+                            "must be at least 3 cells wide: >= {min} (3 x engine.cell_size x particles.diameter)"
+                        ),
                     });
                 }
             }
@@ -335,8 +387,14 @@ mod tests {
 
     #[test]
     fn bad_values_name_key_value_and_allowed() {
-        assert_eq!(err(&["collisions.restitution=0"]), "scene key `collisions.restitution` = 0: must be in (0, 1]");
-        assert_eq!(err(&["collisions.restitution=1.5"]), "scene key `collisions.restitution` = 1.5: must be in (0, 1]");
+        assert_eq!(
+            err(&["collisions.restitution=0"]),
+            "scene key `collisions.restitution` = 0: must be in (0, 1]"
+        );
+        assert_eq!(
+            err(&["collisions.restitution=1.5"]),
+            "scene key `collisions.restitution` = 1.5: must be in (0, 1]"
+        );
         assert!(err(&["particles.foo=1"]).starts_with("scene key `particles.foo` is unknown"));
         assert!(err(&["particles.n=100000000"]).contains("at most"));
         assert!(err(&["container.radius=nan"]).contains("container.radius"));

@@ -144,7 +144,11 @@ impl<'a> Section<'a> {
 }
 
 fn quote_list(choices: &[&str]) -> String {
-    choices.iter().map(|c| format!("\"{c}\"")).collect::<Vec<_>>().join(", ")
+    choices
+        .iter()
+        .map(|c| format!("\"{c}\""))
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 /// Checks that the root holds only the known sections.

@@ -31,7 +31,10 @@ pub fn sample<F: FnMut(&[[f64; 2]], &[[f64; 2]])>(e: &mut Engine<TournamentTree>
 /// Mean and standard error of the mean from `b` equal batches of a series.
 pub fn batch_mean(series: &[f64], b: usize) -> (f64, f64) {
     let len = series.len() / b * b;
-    let means: Vec<f64> = series[..len].chunks(len / b).map(|c| c.iter().sum::<f64>() / c.len() as f64).collect();
+    let means: Vec<f64> = series[..len]
+        .chunks(len / b)
+        .map(|c| c.iter().sum::<f64>() / c.len() as f64)
+        .collect();
     let m = means.iter().sum::<f64>() / b as f64;
     let var = means.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (b as f64 - 1.0);
     (m, (var / b as f64).sqrt())
@@ -54,12 +57,14 @@ pub fn ks_normal(xs: &mut [f64], s: f64) -> f64 {
 pub fn erf(x: f64) -> f64 {
     let z = x.abs();
     let t = 1.0 / (1.0 + 0.5 * z);
-    let r = t * (-z * z - 1.26551223
-        + t * (1.00002368
-            + t * (0.37409196
-                + t * (0.09678418
-                    + t * (-0.18628806
-                        + t * (0.27886807 + t * (-1.13520398 + t * (1.48851587 + t * (-0.82215223 + t * 0.17087277)))))))))
-        .exp();
+    let r = t
+        * (-z * z - 1.26551223
+            + t * (1.00002368
+                + t * (0.37409196
+                    + t * (0.09678418
+                        + t * (-0.18628806
+                            + t * (0.27886807
+                                + t * (-1.13520398 + t * (1.48851587 + t * (-0.82215223 + t * 0.17087277)))))))))
+            .exp();
     if x >= 0.0 { 1.0 - r } else { r - 1.0 }
 }

@@ -20,7 +20,11 @@ fn elastic_circle_conserves_energy_and_never_overlaps() {
         let r = e.check();
         assert!(r.ok(1e-9), "{r:?}");
         let rel = (e.kinetic_energy() / ke0 - 1.0).abs();
-        assert!(rel < 1e-9, "energy drift {rel:e} after {} collisions", e.counts().pair_collisions);
+        assert!(
+            rel < 1e-9,
+            "energy drift {rel:e} after {} collisions",
+            e.counts().pair_collisions
+        );
     }
     assert!(e.counts().pair_collisions >= 1_000_000);
     assert!(e.counts().wall_hits > 0 && e.counts().cell_crossings > 0);
@@ -191,7 +195,10 @@ fn seed_scene_forms_a_dense_cold_centre() {
     assert!(ti < 0.6 * to, "T centre {ti} vs edge {to}");
     let (a, ea) = batch_mean(&kes[..200], 10);
     let (b, eb) = batch_mean(&kes[200..], 10);
-    assert!((a - b).abs() < 4.0 * (ea * ea + eb * eb).sqrt(), "KE drifts: {a} ± {ea} then {b} ± {eb}");
+    assert!(
+        (a - b).abs() < 4.0 * (ea * ea + eb * eb).sqrt(),
+        "KE drifts: {a} ± {ea} then {b} ± {eb}"
+    );
     let r = e.check();
     assert!(r.ok(1e-9), "{r:?}");
 }
@@ -208,8 +215,16 @@ fn energy_budget_closes_with_thermal_wall_and_dissipation() {
     let lhs = e.kinetic_energy() - ke0;
     let rhs = e.energy_injected() - e.energy_dissipated();
     let scale = e.energy_injected().max(ke0);
-    assert!(e.energy_dissipated() > 10.0 * ke0, "the test must exercise dissipation: {} vs KE {ke0}", e.energy_dissipated());
-    assert!(((lhs - rhs) / scale).abs() < 1e-11, "budget residual {:e}", (lhs - rhs) / scale);
+    assert!(
+        e.energy_dissipated() > 10.0 * ke0,
+        "the test must exercise dissipation: {} vs KE {ke0}",
+        e.energy_dissipated()
+    );
+    assert!(
+        ((lhs - rhs) / scale).abs() < 1e-11,
+        "budget residual {:e}",
+        (lhs - rhs) / scale
+    );
 }
 
 /// Inelastic collapse in a freely cooling dense gas at ε = 0.3 is detected and reported with the

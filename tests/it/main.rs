@@ -1,4 +1,6 @@
 //! The one integration-test binary: engine physics, runs and their outputs, scene files.
 
+mod cli_run;
 mod common;
 mod engine_physics;
+mod scenes;

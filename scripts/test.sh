@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# The whole test suite on a fresh Debian machine: installs what the tests need, checks
+# formatting and lints, then runs every test in release mode (the physics tests simulate
+# millions of collisions). Usage: scripts/test.sh
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+need_apt=()
+command -v cc >/dev/null || need_apt+=(gcc)
+if [ ${#need_apt[@]} -gt 0 ]; then
+    if [ "$(id -u)" = 0 ]; then
+        apt-get update -qq && apt-get install -y -qq "${need_apt[@]}"
+    else
+        sudo apt-get update -qq && sudo apt-get install -y -qq "${need_apt[@]}"
+    fi
+fi
+if ! command -v cargo >/dev/null; then
+    echo "scripts/test.sh: cargo not found; install Rust (https://rustup.rs or Debian's cargo)" >&2
+    exit 2
+fi
+rustup component list --installed 2>/dev/null | grep -q rustfmt || rustup component add rustfmt clippy 2>/dev/null || true
+
+cargo fmt --check
+cargo clippy --release --all-targets -- -D warnings
+cargo test --release

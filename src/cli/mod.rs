@@ -1,0 +1,82 @@
+//! Command-line interface: clap subcommands turned into validated plans, then run.
+
+mod bench;
+mod run;
+mod scene_cmd;
+
+use anyhow::Result;
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+
+/// Exit code when a run or check succeeded.
+pub const EXIT_OK: u8 = 0;
+/// Exit code on error.
+pub const EXIT_ERROR: u8 = 2;
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "granclust",
+    version,
+    about = "Dense granular clusters: event-driven hard disks, theory, LAMMPS cross-checks"
+)]
+struct Cli {
+    #[command(subcommand)]
+    cmd: Cmd,
+}
+
+/// Scene selection shared by subcommands.
+#[derive(clap::Args, Debug, Clone)]
+pub struct SceneArgs {
+    /// Scene file (TOML); the embedded default scene when omitted.
+    pub scene: Option<PathBuf>,
+    /// Override a scene key, e.g. --set particles.n=2761 (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+}
+
+#[derive(Subcommand, Debug)]
+enum Cmd {
+    /// Run the event-driven engine on a scene and write its outputs.
+    Run(run::RunArgs),
+    /// Print or check scenes.
+    Scene {
+        #[command(subcommand)]
+        cmd: scene_cmd::SceneCmd,
+    },
+    /// Measure engine speed (collisions per second, simulated time per wall second).
+    Bench(bench::BenchArgs),
+}
+
+/// Parses arguments and runs; returns the process exit code.
+pub fn main() -> u8 {
+    let cli = Cli::parse();
+    match dispatch(cli) {
+        Ok(code) => code,
+        Err(e) => {
+            let chain: Vec<String> = e.chain().map(|c| c.to_string()).collect();
+            eprintln!("granclust: error: {}", chain.join(": "));
+            EXIT_ERROR
+        }
+    }
+}
+
+fn dispatch(cli: Cli) -> Result<u8> {
+    match cli.cmd {
+        Cmd::Run(a) => run::run(a),
+        Cmd::Scene { cmd } => scene_cmd::run(cmd),
+        Cmd::Bench(a) => bench::run(a),
+    }
+}
+
+/// Loads the scene named by the arguments (or the default) with overrides applied.
+pub fn load_scene(a: &SceneArgs) -> Result<granclust::scene::Scene> {
+    let text = match &a.scene {
+        Some(p) => std::fs::read_to_string(p).map_err(|e| anyhow::anyhow!("{}: {e}", p.display()))?,
+        None => granclust::scene::DEFAULT_SCENE.to_string(),
+    };
+    let scene = granclust::scene::Scene::parse(&text, &a.set).map_err(|e| match &a.scene {
+        Some(p) => anyhow::anyhow!("{}: {e}", p.display()),
+        None => anyhow::anyhow!("{e}"),
+    })?;
+    Ok(scene)
+}

@@ -1,0 +1,318 @@
+//! `granclust run`: build the engine from a scene, run warm-up and production, write
+//! summary.json, snapshots.bin, timeseries.csv and final_state.bin into the output directory.
+
+use super::{EXIT_OK, SceneArgs, load_scene};
+use anyhow::{Context, Result, bail};
+use granclust::edmd::{self, Engine, EventCounts, TournamentTree};
+use granclust::error::EngineError;
+use granclust::io::{atomic, snapshot};
+use granclust::observe::series;
+use granclust::scene::{Container, Placement, Scene};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+#[derive(clap::Args, Debug)]
+pub struct RunArgs {
+    #[command(flatten)]
+    scene: SceneArgs,
+    /// Output directory.
+    #[arg(long, default_value = "granclust-out")]
+    out: PathBuf,
+    /// Replace the outputs of an earlier run in the output directory.
+    #[arg(long)]
+    force: bool,
+    /// Check invariants (overlaps, wall, cells, NaN, energy budget) at every time-series row.
+    #[arg(long)]
+    check: bool,
+}
+
+/// Invariant checks made during the run.
+#[derive(Debug, Default, Serialize)]
+struct Checks {
+    count: u64,
+    max_overlap_over_d: f64,
+    max_wall_excess_over_d: f64,
+    max_energy_budget_residual: f64,
+}
+
+/// Everything `summary.json` holds.
+#[derive(Debug, Serialize)]
+struct Summary<'a> {
+    status: &'a str,
+    error: Option<String>,
+    crate_version: &'a str,
+    scene: &'a Scene,
+    seed: u64,
+    n: usize,
+    events: EventCounts,
+    collisions: u64,
+    wall_hits: u64,
+    cell_crossings: u64,
+    simulated_time: f64,
+    warmup_time: f64,
+    production_time: f64,
+    snapshots_written: u64,
+    kinetic_energy_initial: f64,
+    kinetic_energy_final: f64,
+    energy_injected: f64,
+    energy_dissipated: f64,
+    energy_budget_residual: f64,
+    tc_elastic_collisions: u64,
+    checks: Checks,
+    wall_clock_seconds: f64,
+    collisions_per_second: f64,
+    events_per_second: f64,
+    simulated_time_per_wall_second: f64,
+}
+
+fn snapshot_header(s: &Scene, precision: u32) -> snapshot::Header {
+    let (periodic, size) = match s.container {
+        Container::Circle { radius } => (false, radius),
+        Container::Periodic { side } => (true, side),
+    };
+    snapshot::Header {
+        precision,
+        n: s.particles.n as u64,
+        diameter: s.particles.diameter,
+        periodic,
+        size,
+    }
+}
+
+/// Builds the engine: a fresh placement, or the state saved in a file.
+fn build(s: &Scene) -> Result<Engine<TournamentTree>> {
+    match &s.particles.placement {
+        Placement::File(path) => {
+            let (h, f) = snapshot::read_state(path)?;
+            let want = snapshot_header(s, 8);
+            if h.n != want.n {
+                bail!(
+                    "scene key `particles.state` = {:?}: holds {} disks but particles.n = {}",
+                    path.display().to_string(),
+                    h.n,
+                    want.n
+                );
+            }
+            if h.periodic != want.periodic || h.size != want.size || h.diameter != want.diameter {
+                bail!(
+                    "scene key `particles.state` = {:?}: saved for another container or diameter \
+                     (periodic {}, size {}, d {}) than the scene's (periodic {}, size {}, d {})",
+                    path.display().to_string(),
+                    h.periodic,
+                    h.size,
+                    h.diameter,
+                    want.periodic,
+                    want.size,
+                    want.diameter
+                );
+            }
+            Ok(edmd::build(s, &f.x, &f.v, edmd::rng_for(s))?)
+        }
+        _ => Ok(edmd::build_fresh(s)?),
+    }
+}
+
+fn prepare_out(dir: &Path, force: bool) -> Result<()> {
+    if dir.join("summary.json").exists() && !force {
+        bail!(
+            "{} already holds a run (summary.json); choose another --out or pass --force to replace it",
+            dir.display()
+        );
+    }
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create output directory {}", dir.display()))?;
+    Ok(())
+}
+
+fn progress(total: f64) -> ProgressBar {
+    let pb = ProgressBar::with_draw_target(Some((total * 1000.0).ceil() as u64), ProgressDrawTarget::stderr());
+    pb.set_style(
+        ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:30} t = {msg} (eta {eta})")
+            .expect("static template")
+            .progress_chars("=> "),
+    );
+    pb
+}
+
+pub fn run(a: RunArgs) -> Result<u8> {
+    let scene = load_scene(&a.scene)?;
+    prepare_out(&a.out, a.force)?;
+    let started = Instant::now();
+    let mut e = build(&scene)?;
+    let ke0 = e.kinetic_energy();
+    let rc = &scene.run;
+    let total = rc.warmup + rc.production;
+    let pb = progress(total);
+
+    let mut snaps = if rc.snapshots {
+        Some(snapshot::SnapshotWriter::create(
+            &a.out.join("snapshots.bin"),
+            snapshot_header(&scene, 4),
+        )?)
+    } else {
+        None
+    };
+    let mut csv_file = atomic::AtomicFile::create(&a.out.join("timeseries.csv"))?;
+    csv_file.write_all(series::HEADER.as_bytes())?;
+    let mut csv = String::new();
+    let mut checks = Checks::default();
+    let check_every = if a.check {
+        rc.series_interval
+    } else {
+        scene.engine.check_interval
+    };
+    let (mut k_series, mut k_snap, mut k_check) = (0u64, 0u64, 1u64);
+    let n_snap = if rc.snapshots {
+        (rc.production / rc.snapshot_interval).floor() as u64 + 1
+    } else {
+        0
+    };
+    let outcome: Result<()> = (|| {
+        loop {
+            // Times come from integer counters, never from accumulated sums.
+            let t_series = k_series as f64 * rc.series_interval;
+            let t_snap = if k_snap < n_snap {
+                rc.warmup + k_snap as f64 * rc.snapshot_interval
+            } else {
+                f64::INFINITY
+            };
+            let t_check = if check_every > 0.0 {
+                k_check as f64 * check_every
+            } else {
+                f64::INFINITY
+            };
+            let t = t_series.min(t_snap).min(t_check);
+            if t > total {
+                break;
+            }
+            e.advance_to(t)?;
+            if t == t_series {
+                csv.clear();
+                series::row(&e, &mut csv);
+                csv_file.write_all(csv.as_bytes())?;
+                k_series += 1;
+                pb.set_position((t * 1000.0) as u64);
+                pb.set_message(format!("{t:.0} / {total}, {} collisions", e.counts().pair_collisions));
+            }
+            if t == t_snap {
+                if let Some(w) = snaps.as_mut() {
+                    let (x, v) = e.state();
+                    w.push(t, &x, &v)?;
+                }
+                k_snap += 1;
+            }
+            if t == t_check {
+                check(&e, ke0, &mut checks)?;
+                k_check += 1;
+            }
+        }
+        e.advance_to(total)?;
+        Ok(())
+    })();
+    pb.finish_and_clear();
+    let wall = started.elapsed().as_secs_f64();
+
+    let (status, error) = match &outcome {
+        Ok(()) => ("completed", None),
+        Err(err) => match err.downcast_ref::<EngineError>() {
+            Some(EngineError::Collapse { .. }) => ("inelastic_collapse", Some(err.to_string())),
+            _ => ("failed", Some(err.to_string())),
+        },
+    };
+    // Whatever happened, keep what was measured: the series, the snapshots so far, the state.
+    csv_file.commit()?;
+    let snapshots_written = snaps.as_ref().map_or(0, |w| w.frames());
+    if let Some(w) = snaps {
+        w.commit()?;
+    }
+    let (x, v) = e.state();
+    let state_name = if outcome.is_ok() {
+        "final_state.bin"
+    } else {
+        "collapse_state.bin"
+    };
+    snapshot::write_state(&a.out.join(state_name), snapshot_header(&scene, 8), e.now(), &x, &v)?;
+
+    let c = e.counts();
+    let ke1 = e.kinetic_energy();
+    let summary = Summary {
+        status,
+        error: error.clone(),
+        crate_version: env!("CARGO_PKG_VERSION"),
+        scene: &scene,
+        seed: scene.run.seed,
+        n: e.len(),
+        events: c,
+        collisions: c.pair_collisions,
+        wall_hits: c.wall_hits,
+        cell_crossings: c.cell_crossings,
+        simulated_time: e.now(),
+        warmup_time: rc.warmup,
+        production_time: rc.production,
+        snapshots_written,
+        kinetic_energy_initial: ke0,
+        kinetic_energy_final: ke1,
+        energy_injected: e.energy_injected(),
+        energy_dissipated: e.energy_dissipated(),
+        energy_budget_residual: budget_residual(&e, ke0),
+        tc_elastic_collisions: e.tc_elastic_collisions(),
+        checks,
+        wall_clock_seconds: wall,
+        collisions_per_second: c.pair_collisions as f64 / wall,
+        events_per_second: c.total() as f64 / wall,
+        simulated_time_per_wall_second: e.now() / wall,
+    };
+    atomic::write(
+        &a.out.join("summary.json"),
+        serde_json::to_string_pretty(&summary)?.as_bytes(),
+    )?;
+    if let Err(err) = outcome {
+        let saved = a.out.join(state_name);
+        return Err(err.context(format!("run stopped (state saved to {})", saved.display())));
+    }
+    eprintln!(
+        "granclust: {} collisions, {} wall hits, {} cell crossings in {:.1} s ({:.3e} collisions/s, {:.1} time units/s); outputs in {}",
+        c.pair_collisions,
+        c.wall_hits,
+        c.cell_crossings,
+        wall,
+        summary.collisions_per_second,
+        summary.simulated_time_per_wall_second,
+        a.out.display()
+    );
+    Ok(EXIT_OK)
+}
+
+/// (KE − KE₀) − (injected − dissipated), relative to the largest energy involved.
+fn budget_residual(e: &Engine<TournamentTree>, ke0: f64) -> f64 {
+    let lhs = e.kinetic_energy() - ke0;
+    let rhs = e.energy_injected() - e.energy_dissipated();
+    let scale = ke0
+        .max(e.energy_injected())
+        .max(e.energy_dissipated())
+        .max(f64::MIN_POSITIVE);
+    (lhs - rhs) / scale
+}
+
+fn check(e: &Engine<TournamentTree>, ke0: f64, acc: &mut Checks) -> Result<(), EngineError> {
+    let r = e.check();
+    acc.count += 1;
+    acc.max_overlap_over_d = acc.max_overlap_over_d.max(r.max_overlap);
+    acc.max_wall_excess_over_d = acc.max_wall_excess_over_d.max(r.max_wall_excess);
+    let res = budget_residual(e, ke0).abs();
+    acc.max_energy_budget_residual = acc.max_energy_budget_residual.max(res);
+    if !r.ok(1e-9) {
+        return Err(EngineError::Invariant {
+            time: r.time,
+            what: format!("{r:?}"),
+        });
+    }
+    if res > 1e-9 {
+        return Err(EngineError::Invariant {
+            time: r.time,
+            what: format!("energy budget residual {res:e} > 1e-9"),
+        });
+    }
+    Ok(())
+}

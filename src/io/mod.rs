@@ -1,0 +1,4 @@
+//! The crate's own file formats: atomic output files and the snapshot/state format.
+
+pub mod atomic;
+pub mod snapshot;

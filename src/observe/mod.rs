@@ -1,0 +1,4 @@
+//! Observers fed by the engine while it runs. Those here record what every run writes; the
+//! steady-state statistics live beside them.
+
+pub mod series;
