@@ -106,6 +106,25 @@ impl CellGrid {
         }
     }
 
+    /// Like [`CellGrid::span`], with the periodic image offset to add to a position in cell
+    /// coordinate `c` so that plain differences to disks in each neighbour are minimum images.
+    #[inline]
+    pub fn span_shifted(&self, c: usize) -> [(usize, f64); 3] {
+        let m = self.m;
+        match self.periodic {
+            Some(l) => [
+                if c == 0 { (m - 1, l) } else { (c - 1, 0.0) },
+                (c, 0.0),
+                if c + 1 == m { (0, -l) } else { (c + 1, 0.0) },
+            ],
+            None => [
+                (if c == 0 { usize::MAX } else { c - 1 }, 0.0),
+                (c, 0.0),
+                (if c + 1 == m { usize::MAX } else { c + 1 }, 0.0),
+            ],
+        }
+    }
+
     /// Cell containing a position (used only at set-up; afterwards cells change by events).
     pub fn locate(&self, x: [f64; 2]) -> usize {
         let f = |v: f64| (((v - self.origin) / self.width).floor() as isize).clamp(0, self.m as isize - 1) as usize;

@@ -361,28 +361,24 @@ impl<Q: EventQueue> Engine<Q> {
         (dx, dy)
     }
 
-    /// Absolute time at which disks i (at `xi` now, velocity `vi`) and j touch, or ∞.
+    /// Absolute time at which disks i (at `xi` now, already shifted to the periodic image
+    /// nearest j's cell, velocity `vi`) and j touch, or ∞.
     /// Approaching pairs found overlapped (round-off) collide at once; receding ones never.
     #[inline]
-    fn pair_time(&self, xi: [f64; 2], vi: [f64; 2], j: usize, now: f64) -> f64 {
-        let q = &self.p[j];
+    fn pair_time_with(&self, xi: [f64; 2], vi: [f64; 2], q: &Particle, now: f64) -> f64 {
         let dtj = now - q.t;
-        let (dx, dy) = self.min_image(xi[0] - (q.x[0] + q.v[0] * dtj), xi[1] - (q.x[1] + q.v[1] * dtj));
+        let (dx, dy) = (xi[0] - (q.x[0] + q.v[0] * dtj), xi[1] - (q.x[1] + q.v[1] * dtj));
         let (dvx, dvy) = (vi[0] - q.v[0], vi[1] - q.v[1]);
         let b = dx * dvx + dy * dvy;
-        if b >= 0.0 {
-            return f64::INFINITY;
-        }
         let c = dx * dx + dy * dy - self.d2;
-        if c <= 0.0 {
-            return now;
-        }
         let a = dvx * dvx + dvy * dvy;
         let disc = b * b - a * c;
-        if disc < 0.0 {
-            return f64::INFINITY;
-        }
-        now + c / (-b + disc.sqrt())
+        // Branch-free on purpose: whether a candidate approaches is a coin flip the branch
+        // predictor cannot learn, while the square root and division pipeline well.
+        // c/(−b + √disc) is the smaller root without cancellation (b < 0).
+        let t = now + c / (-b + disc.max(0.0).sqrt());
+        let t = if c <= 0.0 { now } else { t };
+        if b < 0.0 && disc >= 0.0 { t } else { f64::INFINITY }
     }
 
     #[inline]
@@ -390,18 +386,20 @@ impl<Q: EventQueue> Engine<Q> {
         let mut j = self.grid.head[c];
         while j != NONE {
             let ju = j as usize;
+            // SAFETY: cell lists only ever hold indices of existing particles (link/unlink).
+            let q = unsafe { self.p.get_unchecked(ju) };
             if ju != i {
-                let t = self.pair_time(xi, vi, ju, self.now);
+                let t = self.pair_time_with(xi, vi, q, self.now);
                 if t < best.time {
                     *best = Event {
                         time: t,
                         kind: Kind::Pair,
                         other: j,
-                        other_count: self.p[ju].count,
+                        other_count: q.count,
                     };
                 }
             }
-            j = self.p[ju].next;
+            j = q.next;
         }
     }
 
@@ -409,17 +407,18 @@ impl<Q: EventQueue> Engine<Q> {
     fn predict_full(&mut self, i: usize) {
         let xi = self.pos_at(i, self.now);
         let q = self.p[i];
-        let cols = self.grid.span(q.cx as usize);
-        let rows = self.grid.span(q.cy as usize);
+        let cols = self.grid.span_shifted(q.cx as usize);
+        let rows = self.grid.span_shifted(q.cy as usize);
         let m = self.grid.m;
         let mut best = Event::NEVER;
-        for &r in &rows {
+        for &(r, sy) in &rows {
             if r == usize::MAX {
                 continue;
             }
-            for &c in &cols {
+            for &(c, sx) in &cols {
                 if c != usize::MAX {
-                    self.scan_cell(r * m + c, i, xi, q.v, &mut best);
+                    // The image offset of the whole cell replaces a per-pair minimum image.
+                    self.scan_cell(r * m + c, i, [xi[0] + sx, xi[1] + sy], q.v, &mut best);
                 }
             }
         }
@@ -618,9 +617,14 @@ impl<Q: EventQueue> Engine<Q> {
             let xi = self.pos_at(i, self.now);
             let vi = self.p[i].v;
             let mut best = b;
+            let cols = self.grid.span_shifted(nx);
+            let rows = self.grid.span_shifted(ny);
             for (dx, dy) in dir.new_neighbours() {
-                let c = self.grid.neighbour(ny * m + nx, dx, dy);
-                self.scan_cell(c, i, xi, vi, &mut best);
+                let (c, sx) = cols[(dx + 1) as usize];
+                let (r, sy) = rows[(dy + 1) as usize];
+                if c != usize::MAX && r != usize::MAX {
+                    self.scan_cell(r * m + c, i, [xi[0] + sx, xi[1] + sy], vi, &mut best);
+                }
             }
             self.best[i] = best;
             self.schedule(i);

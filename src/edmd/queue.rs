@@ -60,17 +60,23 @@ impl EventQueue for TournamentTree {
 
     #[inline]
     fn update(&mut self, i: usize, t: f64) {
+        assert!(i < self.leaves, "particle index {i} outside the queue");
         let mut k = i + self.leaves;
-        self.node[k].time = t;
-        while k > 1 {
-            let sib = k ^ 1;
-            let (l, r) = if k & 1 == 0 { (k, sib) } else { (sib, k) };
-            k >>= 1;
-            let w = Self::better(self.node[l], self.node[r]);
-            if self.node[k] == w {
-                break;
+        let node = self.node.as_mut_slice();
+        // SAFETY: k starts below 2·leaves = node.len() and only halves; k ^ 1 < 2·leaves too.
+        unsafe {
+            node.get_unchecked_mut(k).time = t;
+            while k > 1 {
+                let sib = k ^ 1;
+                let (l, r) = if k & 1 == 0 { (k, sib) } else { (sib, k) };
+                k >>= 1;
+                let w = Self::better(*node.get_unchecked(l), *node.get_unchecked(r));
+                let old = node.get_unchecked_mut(k);
+                if *old == w {
+                    break;
+                }
+                *old = w;
             }
-            self.node[k] = w;
         }
     }
 
