@@ -246,3 +246,52 @@ fn inelastic_collapse_is_detected_and_tc_model_cures_it() {
     let r = e.check();
     assert!(r.ok(1e-9), "{r:?}");
 }
+
+/// Dense start: 0.85 of the triangular-lattice capacity, in the circle and in the periodic box,
+/// places without overlap and runs without overlap (elastic, so nothing collapses).
+#[test]
+fn dense_placement_at_085_of_close_packing_runs_clean() {
+    use granclust::edmd::placement::max_disks;
+    use granclust::scene::Container;
+    for (container, key) in [
+        (Container::Circle { radius: 15.0 }, "radius = 15.0"),
+        (Container::Periodic { side: 30.0 }, "kind = \"periodic\"\nside = 30.0"),
+    ] {
+        let n = (0.85 * max_disks(&container, 1.0) as f64) as usize;
+        let wall = if key.contains("periodic") {
+            ""
+        } else {
+            "[wall]\nkind = \"elastic\"\n"
+        };
+        let s = scene(&format!(
+            "[container]\n{key}\n[particles]\nn = {n}\n[collisions]\nrestitution = 1.0\n{wall}[run]\nproduction = 1.0\n"
+        ));
+        let mut e = engine(&s);
+        assert!(e.check().ok(0.0));
+        e.advance_collisions(200_000).unwrap();
+        let r = e.check();
+        assert!(r.ok(1e-9), "{container:?}: {r:?}");
+    }
+}
+
+/// The extremes of size: N = 1 and N = 2 in a small circle, N = 20 in a circle of radius 10⁴
+/// (cell grid capped, cells then wider than d), ε = 1 − 10⁻⁶: no hang, no NaN, budget closes.
+#[test]
+fn tiny_and_huge_systems_run() {
+    for (n, r, eps) in [(1usize, 3.0, 0.9), (2, 3.0, 0.9), (20, 1e4, 1.0 - 1e-6)] {
+        let s = scene(&format!(
+            "[container]\nradius = {r}\n[particles]\nn = {n}\n[collisions]\nrestitution = {eps}\n[wall]\nkind = \"thermal\"\n[run]\nproduction = 1.0\n"
+        ));
+        let mut e = engine(&s);
+        let ke0 = e.kinetic_energy();
+        e.advance_to(if r > 100.0 { 2e5 } else { 1e4 }).unwrap();
+        let r = e.check();
+        assert!(r.ok(1e-9), "n = {n}: {r:?}");
+        assert!(e.counts().wall_hits > 0, "n = {n}: the wall was never reached");
+        let residual = (e.kinetic_energy() - ke0) - (e.energy_injected() - e.energy_dissipated());
+        assert!(
+            residual.abs() < 1e-9 * e.energy_injected().max(1.0),
+            "n = {n}: residual {residual}"
+        );
+    }
+}
