@@ -17,8 +17,10 @@ use crate::error::EngineError;
 use crate::scene::{Container, Scene, Wall};
 use rand_chacha::ChaCha8Rng;
 
-/// Largest number of cells per side (bounds the head array at 8192² entries for huge boxes).
-const MAX_CELLS_PER_SIDE: usize = 8192;
+/// Most cells the grid may have per disk, and in any case: a huge sparse box gets cells wider
+/// than `engine.cell_size` rather than a head array far larger than the particles.
+const MAX_CELLS_PER_DISK: usize = 64;
+const MAX_CELLS_ANYWAY: usize = 1 << 16;
 
 /// Delayed state of one disk: exactly one 64-byte cache line, links of the cell list included,
 /// so that testing a candidate partner costs one memory access.
@@ -157,7 +159,8 @@ impl<Q: EventQueue> Engine<Q> {
         // Cells at least d (1 + 1e-9) wide: two disks in non-adjacent cells are then farther
         // apart than d even when round-off leaves a centre a hair outside its cell.
         let cell = cfg.cell_size.max(1.0 + 1e-9) * d;
-        let m = ((span / cell).floor() as usize).clamp(1, MAX_CELLS_PER_SIDE);
+        let cap = ((MAX_CELLS_PER_DISK * n).max(MAX_CELLS_ANYWAY) as f64).sqrt() as usize;
+        let m = ((span / cell).floor() as usize).clamp(1, cap);
         let width = span / m as f64;
         let grid = CellGrid::new(m, origin, width, periodic);
         let mut p = Vec::with_capacity(n);

@@ -12,24 +12,42 @@ const MIN_SPACING: f64 = 1.0 + 1e-6;
 /// Area fraction below which `auto` placement inserts at random.
 pub const RANDOM_BELOW: f64 = 0.3;
 
-/// Triangular-lattice sites of spacing `a` whose centres lie within `rmax` of the origin.
-fn circle_sites(a: f64, rmax: f64) -> Vec<[f64; 2]> {
+/// Visits the triangular-lattice sites of spacing `a` whose centres lie within `rmax` of the
+/// origin, row by row: `row(y, x_first, count)` with sites at x_first + k·a, k < count.
+fn circle_rows(a: f64, rmax: f64, mut row: impl FnMut(f64, f64, i64)) {
     let dy = a * 3f64.sqrt() / 2.0;
     let rows = (rmax / dy).floor() as i64;
-    let mut out = Vec::new();
-    for row in -rows..=rows {
-        let y = row as f64 * dy;
-        let shift = if row.rem_euclid(2) == 1 { 0.5 * a } else { 0.0 };
+    for r in -rows..=rows {
+        let y = r as f64 * dy;
+        let shift = if r.rem_euclid(2) == 1 { 0.5 * a } else { 0.0 };
         let half = ((rmax * rmax - y * y).max(0.0)).sqrt();
-        let kmin = ((-half - shift) / a).ceil() as i64;
-        let kmax = ((half - shift) / a).floor() as i64;
-        for k in kmin..=kmax {
-            let x = k as f64 * a + shift;
-            if x * x + y * y <= rmax * rmax {
-                out.push([x, y]);
-            }
+        let mut kmin = ((-half - shift) / a).ceil() as i64;
+        let mut kmax = ((half - shift) / a).floor() as i64;
+        // Round-off at the row ends: keep exactly the sites with x² + y² ≤ rmax².
+        let inside = |k: i64| (k as f64 * a + shift).powi(2) + y * y <= rmax * rmax;
+        while kmin <= kmax && !inside(kmin) {
+            kmin += 1;
+        }
+        while kmax >= kmin && !inside(kmax) {
+            kmax -= 1;
+        }
+        if kmax >= kmin {
+            row(y, kmin as f64 * a + shift, kmax - kmin + 1);
         }
     }
+}
+
+/// Number of lattice sites within the circle (no allocation: fine for R = 10⁴ d).
+fn circle_site_count(a: f64, rmax: f64) -> usize {
+    let mut n = 0usize;
+    circle_rows(a, rmax, |_, _, c| n += c as usize);
+    n
+}
+
+/// Triangular-lattice sites of spacing `a` whose centres lie within `rmax` of the origin.
+fn circle_sites(a: f64, rmax: f64) -> Vec<[f64; 2]> {
+    let mut out = Vec::new();
+    circle_rows(a, rmax, |y, x0, c| out.extend((0..c).map(|k| [x0 + k as f64 * a, y])));
     out
 }
 
@@ -95,7 +113,7 @@ pub fn sort_spatially(x: &mut [[f64; 2]], d: f64) {
 /// Largest number of disks the placement can put into the container.
 pub fn max_disks(container: &Container, d: f64) -> usize {
     match *container {
-        Container::Circle { radius } => circle_sites(MIN_SPACING * d, radius - 0.5 * d).len(),
+        Container::Circle { radius } => circle_site_count(MIN_SPACING * d, radius - 0.5 * d),
         Container::Periodic { side } => {
             // Largest n for which a commensurate lattice exists: search downward from the
             // close-packed estimate.
@@ -125,7 +143,9 @@ pub fn random(container: &Container, n: usize, d: f64, rng: &mut impl Rng) -> Re
         Container::Periodic { side } => (0.0, side, None),
     };
     let width = hi - lo;
-    let m = ((width / d).floor() as usize).max(1);
+    // Overlap-check grid: cells at least d wide, and no more than 64 per disk (huge boxes).
+    let cap = ((64 * n).max(1 << 16) as f64).sqrt() as usize;
+    let m = ((width / d).floor() as usize).clamp(1, cap);
     let w = width / m as f64;
     let mut grid: Vec<Vec<u32>> = vec![Vec::new(); m * m];
     let mut pos: Vec<[f64; 2]> = Vec::with_capacity(n);
