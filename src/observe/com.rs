@@ -1,0 +1,372 @@
+//! The centre of mass r_m(t) of the whole system: its radial PDF, σ² = ⟨r_m²⟩, Gaussianity,
+//! and the Langevin relaxation time h/k from the autocorrelation ⟨r_m(t)·r_m(0)⟩
+//! (PHYSICS.md §2).
+
+use super::stats::{Estimate, block_estimate, integrated_time, mean};
+
+/// One bin of the radial PDF P(r_m), normalised so that 2π ∫ P r dr = 1.
+#[derive(Debug, Clone, Copy, serde::Serialize)]
+pub struct PdfBin {
+    /// Inner edge, r_m/R.
+    pub r_lo: f64,
+    /// Outer edge, r_m/R.
+    pub r_hi: f64,
+    /// Samples in the bin.
+    pub count: u64,
+    /// P(r_m) in units of 1/R².
+    pub pdf: f64,
+    /// Its error (Poisson, inflated by √(2τ_int) of r_m² for correlated samples).
+    pub pdf_error: f64,
+}
+
+/// Everything measured on the centre of mass.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct ComStats {
+    /// Samples used.
+    pub samples: usize,
+    /// Spacing of the samples in time.
+    pub sample_interval: f64,
+    /// σ²/R² = ⟨r_m²⟩/R² with block error.
+    pub sigma2_over_r2: Estimate,
+    /// σ/R.
+    pub sigma_over_r: f64,
+    /// Its error.
+    pub sigma_over_r_error: f64,
+    /// σ/R from the slope of ln P versus (r_m/R)² (a Gaussian is a straight line of slope −R²/σ²).
+    pub sigma_over_r_from_slope: f64,
+    /// Its error from the weighted least-squares fit.
+    pub sigma_over_r_from_slope_error: f64,
+    /// 2D kurtosis ⟨r_m⁴⟩/⟨r_m²⟩² (Gaussian: 2; uniform in a disk: 4/3).
+    pub kurtosis: f64,
+    /// Its error from 8 blocks.
+    pub kurtosis_error: f64,
+    /// (kurtosis − 2)/error.
+    pub kurtosis_z: f64,
+    /// Kolmogorov–Smirnov p-values of the x and y components against Normal(0, ⟨x²⟩), with
+    /// the sample size reduced to the effective number of independent samples.
+    pub ks_p_x: f64,
+    /// See `ks_p_x`.
+    pub ks_p_y: f64,
+    /// |kurtosis_z| < 3 and both KS p-values > 0.001.
+    pub gaussian: bool,
+    /// Relaxation time h/k from the integrated autocorrelation of r_m (Sokal window): for an
+    /// exponential ⟨r_m(t)·r_m(0)⟩ ∝ exp(−t k/h) this is h/k.
+    pub relaxation_time: f64,
+    /// Its standard error (Madras–Sokal).
+    pub relaxation_time_error: f64,
+    /// h/k from a least-squares fit of ln ρ(t) over the lags where ρ > e^{-2}: a check on
+    /// the exponential form.
+    pub relaxation_time_fit: f64,
+    /// Production time over h/k: the number of independent looks at the cluster's position.
+    pub independent_samples: f64,
+    /// Γ/k = σ² (the Langevin noise strength over the stiffness), in units of R².
+    pub noise_over_stiffness_over_r2: f64,
+    /// The PDF.
+    pub pdf: Vec<PdfBin>,
+    /// Normalised autocorrelation ρ(t) at lags 0, Δt, … up to 5 h/k.
+    pub acf: Vec<f64>,
+}
+
+/// Analyses a centre-of-mass series sampled every `dt`, in a circle of radius `radius`.
+pub fn analyse(com: &[[f64; 2]], dt: f64, radius: f64, pdf_bins: usize) -> ComStats {
+    let n = com.len();
+    let r2: Vec<f64> = com
+        .iter()
+        .map(|c| (c[0] * c[0] + c[1] * c[1]) / (radius * radius))
+        .collect();
+    let sigma2 = block_estimate(&r2);
+    let sigma = sigma2.value.sqrt();
+    let sigma_err = sigma2.error / (2.0 * sigma);
+
+    // Kurtosis per block (the same blocks for numerator and denominator).
+    let r4: Vec<f64> = r2.iter().map(|v| v * v).collect();
+    let kurt = mean(&r4) / mean(&r2).powi(2);
+    let b = 8;
+    let len = n / b;
+    let kb: Vec<f64> = (0..b)
+        .filter(|_| len > 1)
+        .map(|i| mean(&r4[i * len..(i + 1) * len]) / mean(&r2[i * len..(i + 1) * len]).powi(2))
+        .collect();
+    let kurt_err = if kb.len() > 1 {
+        let m = mean(&kb);
+        (kb.iter().map(|v| (v - m).powi(2)).sum::<f64>() / (kb.len() - 1) as f64 / kb.len() as f64).sqrt()
+    } else {
+        f64::INFINITY
+    };
+    let kurt_z = (kurt - 2.0) / kurt_err;
+
+    // Autocorrelation of the vector r_m (mean removed per component).
+    let xs: Vec<f64> = com.iter().map(|c| c[0]).collect();
+    let ys: Vec<f64> = com.iter().map(|c| c[1]).collect();
+    let (tx, _, wx) = integrated_time(&xs);
+    let (ty, _, wy) = integrated_time(&ys);
+    let max_lag = (((tx + ty) * 0.5 * 5.0).ceil() as usize)
+        .max(wx.max(wy))
+        .min(n.saturating_sub(2))
+        .max(1);
+    let acf = vector_acf(&xs, &ys, max_lag);
+    let mut tau = 0.5;
+    let mut w = 0;
+    for (k, r) in acf.iter().enumerate().skip(1) {
+        tau += r;
+        w = k;
+        if k as f64 >= 6.0 * tau {
+            break;
+        }
+    }
+    let tau = tau.max(0.5);
+    // Two components: twice the samples of one.
+    let tau_err = tau * (2.0 * (2 * w + 1) as f64 / (2 * n) as f64).sqrt();
+    let tau_fit = exp_fit(&acf, dt);
+
+    // KS on components, effective sample size n/(2τ).
+    let neff = (n as f64 / (2.0 * tau)).max(1.0);
+    let sx = (mean(&xs.iter().map(|v| v * v).collect::<Vec<_>>())).sqrt();
+    let sy = (mean(&ys.iter().map(|v| v * v).collect::<Vec<_>>())).sqrt();
+    let ks_p_x = ks_pvalue(ks_statistic(&xs, sx), neff);
+    let ks_p_y = ks_pvalue(ks_statistic(&ys, sy), neff);
+
+    // PDF in r_m/R up to the largest sample.
+    let rm: Vec<f64> = r2.iter().map(|v| v.sqrt()).collect();
+    let rmax = rm.iter().cloned().fold(0.0, f64::max) * (1.0 + 1e-9);
+    let dr = if rmax > 0.0 { rmax / pdf_bins as f64 } else { 1.0 };
+    let mut counts = vec![0u64; pdf_bins];
+    for r in &rm {
+        counts[((r / dr) as usize).min(pdf_bins - 1)] += 1;
+    }
+    let inflate = (2.0 * sigma2.tau_int).sqrt();
+    let pdf: Vec<PdfBin> = counts
+        .iter()
+        .enumerate()
+        .map(|(k, &c)| {
+            let (lo, hi) = (k as f64 * dr, (k + 1) as f64 * dr);
+            let area = std::f64::consts::PI * (hi * hi - lo * lo);
+            PdfBin {
+                r_lo: lo,
+                r_hi: hi,
+                count: c,
+                pdf: c as f64 / (n as f64 * area),
+                pdf_error: (c as f64).sqrt() * inflate / (n as f64 * area),
+            }
+        })
+        .collect();
+    let (s_fit, s_fit_err) = slope_sigma(&pdf);
+
+    let production = n as f64 * dt;
+    ComStats {
+        samples: n,
+        sample_interval: dt,
+        sigma2_over_r2: sigma2,
+        sigma_over_r: sigma,
+        sigma_over_r_error: sigma_err,
+        sigma_over_r_from_slope: s_fit,
+        sigma_over_r_from_slope_error: s_fit_err,
+        kurtosis: kurt,
+        kurtosis_error: kurt_err,
+        kurtosis_z: kurt_z,
+        ks_p_x,
+        ks_p_y,
+        gaussian: kurt_z.abs() < 3.0 && ks_p_x > 1e-3 && ks_p_y > 1e-3,
+        relaxation_time: tau * dt,
+        relaxation_time_error: tau_err * dt,
+        relaxation_time_fit: tau_fit,
+        independent_samples: production / (2.0 * tau * dt),
+        noise_over_stiffness_over_r2: sigma2.value,
+        pdf,
+        acf,
+    }
+}
+
+/// ρ(k) = Σ_c C_c(k) / Σ_c C_c(0) over the two components.
+fn vector_acf(xs: &[f64], ys: &[f64], max_lag: usize) -> Vec<f64> {
+    let n = xs.len();
+    let (mx, my) = (mean(xs), mean(ys));
+    let dx: Vec<f64> = xs.iter().map(|v| v - mx).collect();
+    let dy: Vec<f64> = ys.iter().map(|v| v - my).collect();
+    let c = |k: usize| {
+        let s: f64 = dx[..n - k].iter().zip(&dx[k..]).map(|(a, b)| a * b).sum::<f64>()
+            + dy[..n - k].iter().zip(&dy[k..]).map(|(a, b)| a * b).sum::<f64>();
+        s / (n - k) as f64
+    };
+    let c0 = c(0);
+    (0..=max_lag.min(n.saturating_sub(1)))
+        .map(|k| if c0 > 0.0 { c(k) / c0 } else { 0.0 })
+        .collect()
+}
+
+/// Least-squares slope of ln ρ through the origin over lags with ρ > e^{-2}: τ = −1/slope.
+fn exp_fit(acf: &[f64], dt: f64) -> f64 {
+    let (mut sxy, mut sxx) = (0.0, 0.0);
+    for (k, &r) in acf.iter().enumerate().skip(1) {
+        if r <= (-2f64).exp() {
+            break;
+        }
+        let t = k as f64 * dt;
+        sxy += t * r.ln();
+        sxx += t * t;
+    }
+    if sxx > 0.0 && sxy < 0.0 { -sxx / sxy } else { f64::NAN }
+}
+
+/// σ/R from the weighted fit ln P = a − u/σ², u = (r_m/R)², over bins with ≥ 10 samples
+/// (weights = counts, since var ln P ≈ 1/count).
+fn slope_sigma(pdf: &[PdfBin]) -> (f64, f64) {
+    let pts: Vec<(f64, f64, f64)> = pdf
+        .iter()
+        .filter(|b| b.count >= 10)
+        .map(|b| (0.5 * (b.r_lo * b.r_lo + b.r_hi * b.r_hi), b.pdf.ln(), b.count as f64))
+        .collect();
+    if pts.len() < 3 {
+        return (f64::NAN, f64::NAN);
+    }
+    let sw: f64 = pts.iter().map(|p| p.2).sum();
+    let mu = pts.iter().map(|p| p.2 * p.0).sum::<f64>() / sw;
+    let my = pts.iter().map(|p| p.2 * p.1).sum::<f64>() / sw;
+    let sxx: f64 = pts.iter().map(|p| p.2 * (p.0 - mu).powi(2)).sum();
+    let sxy: f64 = pts.iter().map(|p| p.2 * (p.0 - mu) * (p.1 - my)).sum();
+    let slope = sxy / sxx;
+    let resid: f64 = pts.iter().map(|p| p.2 * (p.1 - my - slope * (p.0 - mu)).powi(2)).sum();
+    let slope_err = (resid / (pts.len() - 2) as f64 / sxx).sqrt();
+    if slope >= 0.0 {
+        return (f64::NAN, f64::NAN);
+    }
+    let s = (-1.0 / slope).sqrt();
+    (s, 0.5 * s * slope_err / slope.abs())
+}
+
+/// KS statistic of samples against Normal(0, s²).
+fn ks_statistic(xs: &[f64], s: f64) -> f64 {
+    let mut v: Vec<f64> = xs.to_vec();
+    v.sort_by(f64::total_cmp);
+    let n = v.len() as f64;
+    v.iter()
+        .enumerate()
+        .map(|(k, &x)| {
+            let cdf = normal_cdf(x / s);
+            (cdf - k as f64 / n).abs().max(((k + 1) as f64 / n - cdf).abs())
+        })
+        .fold(0.0, f64::max)
+}
+
+/// Standard normal CDF via erfc (Numerical Recipes `erfcc`, fractional error < 1.2e-7).
+pub fn normal_cdf(z: f64) -> f64 {
+    let x = z / std::f64::consts::SQRT_2;
+    let a = x.abs();
+    let t = 1.0 / (1.0 + 0.5 * a);
+    let erfc = t
+        * (-a * a - 1.26551223
+            + t * (1.00002368
+                + t * (0.37409196
+                    + t * (0.09678418
+                        + t * (-0.18628806
+                            + t * (0.27886807
+                                + t * (-1.13520398 + t * (1.48851587 + t * (-0.82215223 + t * 0.17087277)))))))))
+            .exp();
+    if x >= 0.0 { 1.0 - 0.5 * erfc } else { 0.5 * erfc }
+}
+
+/// Asymptotic Kolmogorov p-value Q(√n D) with Stephens' small-sample correction
+/// (Numerical Recipes §14.3): Q(λ) = 2 Σ (−1)^{j−1} exp(−2 j² λ²).
+fn ks_pvalue(d: f64, n: f64) -> f64 {
+    let sn = n.sqrt();
+    let lambda = (sn + 0.12 + 0.11 / sn) * d;
+    if lambda < 0.2 {
+        return 1.0;
+    }
+    let mut q = 0.0;
+    for j in 1..100 {
+        let term = 2.0 * if j % 2 == 1 { 1.0 } else { -1.0 } * (-2.0 * (j * j) as f64 * lambda * lambda).exp();
+        q += term;
+        if term.abs() < 1e-12 {
+            break;
+        }
+    }
+    q.clamp(0.0, 1.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_distr::{Distribution, Normal};
+
+    /// Ornstein–Uhlenbeck r_m with relaxation time τ and stationary ⟨r_m²⟩ = σ², sampled
+    /// exactly: x_{k+1} = a x_k + √(1 − a²) (σ/√2) ξ, a = exp(−Δt/τ).
+    fn ou(tau: f64, sigma: f64, dt: f64, n: usize, seed: u64) -> Vec<[f64; 2]> {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        let z = Normal::new(0.0, 1.0).unwrap();
+        let a = (-dt / tau).exp();
+        let s = sigma / 2f64.sqrt();
+        let mut x = [z.sample(&mut rng) * s, z.sample(&mut rng) * s];
+        (0..n)
+            .map(|_| {
+                x = [
+                    a * x[0] + (1.0 - a * a).sqrt() * s * z.sample(&mut rng),
+                    a * x[1] + (1.0 - a * a).sqrt() * s * z.sample(&mut rng),
+                ];
+                x
+            })
+            .collect()
+    }
+
+    #[test]
+    fn gaussian_com_gives_sigma_and_passes() {
+        let com = ou(5.0, 2.0, 1.0, 100_000, 1);
+        let s = analyse(&com, 1.0, 100.0, 30);
+        assert!(
+            (s.sigma_over_r - 0.02).abs() < 3.0 * s.sigma_over_r_error,
+            "{} ± {}",
+            s.sigma_over_r,
+            s.sigma_over_r_error
+        );
+        assert!((s.sigma_over_r_from_slope - 0.02).abs() < 3.0 * s.sigma_over_r_from_slope_error + 1e-4);
+        assert!(s.gaussian, "kurtosis z {} ks {} {}", s.kurtosis_z, s.ks_p_x, s.ks_p_y);
+        // PDF normalisation: Σ P · π (r_hi² − r_lo²) = 1.
+        let norm: f64 = s
+            .pdf
+            .iter()
+            .map(|b| b.pdf * std::f64::consts::PI * (b.r_hi * b.r_hi - b.r_lo * b.r_lo))
+            .sum();
+        assert!((norm - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn uniform_com_fails_gaussianity() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(4);
+        let com: Vec<[f64; 2]> = (0..20_000)
+            .map(|_| {
+                loop {
+                    let p = [rng.gen_range(-1.0..1.0), rng.gen_range(-1.0..1.0)];
+                    if p[0] * p[0] + p[1] * p[1] < 1.0 {
+                        break p;
+                    }
+                }
+            })
+            .collect();
+        let s = analyse(&com, 1.0, 10.0, 20);
+        assert!((s.kurtosis - 4.0 / 3.0).abs() < 0.05, "kurtosis {}", s.kurtosis);
+        assert!(!s.gaussian);
+    }
+
+    /// The relaxation time of an OU series comes back within its error bar (3σ), for two
+    /// sampling ratios, and the exponential fit agrees.
+    #[test]
+    fn ou_relaxation_time_is_recovered() {
+        for (tau, dt, seed) in [(20.0, 1.0, 3), (5.0, 0.5, 5)] {
+            let com = ou(tau, 1.0, dt, 200_000, seed);
+            let s = analyse(&com, dt, 10.0, 20);
+            assert!(
+                (s.relaxation_time - tau).abs() < 3.0 * s.relaxation_time_error,
+                "{} ± {} vs {tau}",
+                s.relaxation_time,
+                s.relaxation_time_error
+            );
+            assert!(
+                (s.relaxation_time_fit / tau - 1.0).abs() < 0.1,
+                "fit {}",
+                s.relaxation_time_fit
+            );
+            assert!(s.relaxation_time_error / tau < 0.1);
+        }
+    }
+}

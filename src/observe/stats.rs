@@ -1,0 +1,213 @@
+//! Statistics for correlated series: autocorrelation, integrated autocorrelation time with
+//! Sokal's automatic window, block-averaged standard errors, MSER truncation of transients.
+
+/// Mean of a slice (0 for an empty one).
+pub fn mean(x: &[f64]) -> f64 {
+    if x.is_empty() {
+        0.0
+    } else {
+        x.iter().sum::<f64>() / x.len() as f64
+    }
+}
+
+/// Population variance.
+pub fn variance(x: &[f64]) -> f64 {
+    let m = mean(x);
+    if x.is_empty() {
+        0.0
+    } else {
+        x.iter().map(|v| (v - m) * (v - m)).sum::<f64>() / x.len() as f64
+    }
+}
+
+/// Normalised autocorrelation ρ_k = C_k / C_0 for lags 0..max_lag (direct sum, O(n·max_lag)),
+/// with C_k = (1/(n−k)) Σ (x_i − x̄)(x_{i+k} − x̄).
+pub fn autocorrelation(x: &[f64], max_lag: usize) -> Vec<f64> {
+    let n = x.len();
+    let m = mean(x);
+    let d: Vec<f64> = x.iter().map(|v| v - m).collect();
+    let c0 = d.iter().map(|v| v * v).sum::<f64>() / n.max(1) as f64;
+    (0..=max_lag.min(n.saturating_sub(1)))
+        .map(|k| {
+            let s: f64 = d[..n - k].iter().zip(&d[k..]).map(|(a, b)| a * b).sum();
+            if c0 > 0.0 { s / (n - k) as f64 / c0 } else { 0.0 }
+        })
+        .collect()
+}
+
+/// Integrated autocorrelation time in samples, τ = 1/2 + Σ_{k=1}^{W} ρ_k, with Sokal's
+/// automatic window (the smallest W ≥ c·τ(W), c = 6; Madras & Sokal, J. Stat. Phys. 50, 109
+/// (1988)), and its standard error √(2(2W+1)/n)·τ. Returns (τ, error, W).
+pub fn integrated_time(x: &[f64]) -> (f64, f64, usize) {
+    let n = x.len();
+    if n < 4 {
+        return (0.5, f64::INFINITY, 0);
+    }
+    let m = mean(x);
+    let d: Vec<f64> = x.iter().map(|v| v - m).collect();
+    let c0 = d.iter().map(|v| v * v).sum::<f64>() / n as f64;
+    if c0 <= 0.0 {
+        return (0.5, 0.0, 0);
+    }
+    // Lags are computed one at a time and only up to the window: O(n·W), not O(n²).
+    let mut tau = 0.5;
+    let mut w = 0;
+    for k in 1..n / 2 {
+        let s: f64 = d[..n - k].iter().zip(&d[k..]).map(|(a, b)| a * b).sum();
+        tau += s / (n - k) as f64 / c0;
+        w = k;
+        if k as f64 >= 6.0 * tau {
+            break;
+        }
+    }
+    let tau = tau.max(0.5);
+    (tau, tau * (2.0 * (2 * w + 1) as f64 / n as f64).sqrt(), w)
+}
+
+/// A mean with an honest error bar from a correlated series.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Estimate {
+    /// The mean.
+    pub value: f64,
+    /// Standard error from block averaging.
+    pub error: f64,
+    /// Block length used, in samples.
+    pub block: usize,
+    /// Number of blocks.
+    pub blocks: usize,
+    /// Integrated autocorrelation time, in samples.
+    pub tau_int: f64,
+    /// Effective number of independent samples, n / (2 τ_int).
+    pub effective_samples: f64,
+    /// False when fewer than 8 blocks of ≥ 10 τ_int fit: the error bar is then a rough guide.
+    pub reliable: bool,
+}
+
+/// Block-averaged mean: blocks of at least 10·τ_int samples (much longer than the correlation
+/// time) and at most n/8 long, so that block means are nearly independent; the standard error
+/// is the standard deviation of the block means over √(number of blocks).
+pub fn block_estimate(x: &[f64]) -> Estimate {
+    let n = x.len();
+    let (tau, _, _) = integrated_time(x);
+    let want = (10.0 * tau).ceil() as usize;
+    let block = want.clamp(1, (n / 8).max(1));
+    let blocks = (n / block).max(1);
+    let means: Vec<f64> = (0..blocks).map(|b| mean(&x[b * block..(b + 1) * block])).collect();
+    let m = mean(&means);
+    let err = if blocks > 1 {
+        (means.iter().map(|v| (v - m).powi(2)).sum::<f64>() / (blocks - 1) as f64 / blocks as f64).sqrt()
+    } else {
+        f64::INFINITY
+    };
+    Estimate {
+        value: mean(&x[..blocks * block]),
+        error: err,
+        block,
+        blocks,
+        tau_int: tau,
+        effective_samples: n as f64 / (2.0 * tau),
+        reliable: blocks >= 8 && block >= want,
+    }
+}
+
+/// MSER-5 truncation point (White, Simulation 69, 323 (1997)): over batch means of 5, the
+/// truncation d (in batches, at most half) minimising Σ_{i>d}(y_i − ȳ_d)² / (m − d)².
+/// Returns the number of raw samples to discard.
+pub fn mser5(x: &[f64]) -> usize {
+    let b = 5;
+    let y: Vec<f64> = x.chunks_exact(b).map(mean).collect();
+    let m = y.len();
+    if m < 4 {
+        return 0;
+    }
+    // Suffix sums make every candidate O(1).
+    let mut s1 = vec![0.0; m + 1];
+    let mut s2 = vec![0.0; m + 1];
+    for i in (0..m).rev() {
+        s1[i] = s1[i + 1] + y[i];
+        s2[i] = s2[i + 1] + y[i] * y[i];
+    }
+    let mut best = (f64::INFINITY, 0usize);
+    for d in 0..=m / 2 {
+        let k = (m - d) as f64;
+        let ss = s2[d] - s1[d] * s1[d] / k;
+        let v = ss / (k * k);
+        if v < best.0 {
+            best = (v, d);
+        }
+    }
+    best.1 * b
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+    use rand_distr::{Distribution, Normal};
+
+    fn ar1(phi: f64, n: usize, seed: u64) -> Vec<f64> {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        let z = Normal::new(0.0, 1.0).unwrap();
+        let mut x = 0.0;
+        (0..n)
+            .map(|_| {
+                x = phi * x + z.sample(&mut rng);
+                x
+            })
+            .collect()
+    }
+
+    /// AR(1) with φ = 0.9: τ_int = (1 + φ)/(2(1 − φ)) = 9.5 samples, and the standard error
+    /// of the mean is √(2 τ_int σ²/n) with σ² = 1/(1 − φ²). Block errors must match it, and
+    /// over 200 replicas the spread of the means must match the reported errors.
+    #[test]
+    fn block_errors_are_right_for_ar1() {
+        let (phi, n) = (0.9, 20_000);
+        let tau = (1.0 + phi) / (2.0 * (1.0 - phi));
+        let exact = (2.0 * tau / (1.0 - phi * phi) / n as f64).sqrt();
+        let mut means = vec![];
+        let mut errs = vec![];
+        for seed in 0..200 {
+            let e = block_estimate(&ar1(phi, n, seed));
+            means.push(e.value);
+            errs.push(e.error);
+            assert!(e.reliable);
+        }
+        let spread = variance(&means).sqrt();
+        let reported = mean(&errs);
+        assert!(
+            (reported / exact - 1.0).abs() < 0.1,
+            "reported {reported} vs exact {exact}"
+        );
+        // 200 replicas: the sample std is known to ±5 %.
+        assert!(
+            (spread / reported - 1.0).abs() < 0.15,
+            "spread {spread} vs reported {reported}"
+        );
+        let (t, terr, _) = integrated_time(&ar1(phi, 200_000, 7));
+        assert!((t - tau).abs() < 3.0 * terr, "tau {t} ± {terr} vs {tau}");
+    }
+
+    /// A naive error (independent samples) would be √(2τ) ≈ 4.4 times too small: check that
+    /// the block estimate is not.
+    #[test]
+    fn block_error_exceeds_naive_error_for_correlated_data() {
+        let x = ar1(0.9, 20_000, 3);
+        let naive = (variance(&x) / x.len() as f64).sqrt();
+        assert!(block_estimate(&x).error > 3.0 * naive);
+    }
+
+    #[test]
+    fn mser_finds_an_initial_transient() {
+        // Exponential relaxation from 10 to 0 with time constant 50, then stationary noise.
+        let noise = ar1(0.5, 5000, 11);
+        let x: Vec<f64> = noise
+            .iter()
+            .enumerate()
+            .map(|(i, z)| 10.0 * (-(i as f64) / 50.0).exp() + z)
+            .collect();
+        let d = mser5(&x);
+        assert!((100..=600).contains(&d), "truncation {d}");
+        assert!(mser5(&noise) < 500, "stationary noise truncated at {}", mser5(&noise));
+    }
+}
