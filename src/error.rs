@@ -100,3 +100,14 @@ pub enum FormatError {
         what: String,
     },
 }
+
+/// Failures of the steady-state analysis.
+#[derive(Debug, thiserror::Error)]
+pub enum AnalysisError {
+    /// Not enough data after the transient.
+    #[error("too little data to analyse: {0}")]
+    TooShort(String),
+    /// The input directory is not a finished run.
+    #[error("{0}")]
+    NotARun(String),
+}

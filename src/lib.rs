@@ -8,4 +8,5 @@ pub mod edmd;
 pub mod error;
 pub mod io;
 pub mod observe;
+pub mod plot;
 pub mod scene;

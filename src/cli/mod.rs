@@ -1,5 +1,6 @@
 //! Command-line interface: clap subcommands turned into validated plans, then run.
 
+mod analyze;
 mod bench;
 mod run;
 mod scene_cmd;
@@ -38,6 +39,8 @@ pub struct SceneArgs {
 enum Cmd {
     /// Run the event-driven engine on a scene and write its outputs.
     Run(run::RunArgs),
+    /// Steady-state analysis of a finished run (profiles, sigma, Gaussianity, h/k).
+    Analyze(analyze::AnalyzeArgs),
     /// Print or check scenes.
     Scene {
         #[command(subcommand)]
@@ -63,6 +66,7 @@ pub fn main() -> u8 {
 fn dispatch(cli: Cli) -> Result<u8> {
     match cli.cmd {
         Cmd::Run(a) => run::run(a),
+        Cmd::Analyze(a) => analyze::run(a),
         Cmd::Scene { cmd } => scene_cmd::run(cmd),
         Cmd::Bench(a) => bench::run(a),
     }

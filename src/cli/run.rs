@@ -26,6 +26,9 @@ pub struct RunArgs {
     /// Check invariants (overlaps, wall, cells, NaN, energy budget) at every time-series row.
     #[arg(long)]
     check: bool,
+    /// Skip the steady-state analysis that otherwise follows a circle run with snapshots.
+    #[arg(long)]
+    no_analyze: bool,
 }
 
 /// Invariant checks made during the run.
@@ -270,6 +273,25 @@ pub fn run(a: RunArgs) -> Result<u8> {
     if let Err(err) = outcome {
         let saved = a.out.join(state_name);
         return Err(err.context(format!("run stopped (state saved to {})", saved.display())));
+    }
+    if matches!(scene.container, Container::Circle { .. }) && rc.snapshots && !a.no_analyze {
+        match super::analyze::analyze_dir(&a.out, 50) {
+            Ok(an) => {
+                eprintln!(
+                    "granclust: n_max/n_c = {:.4} ± {:.4}, sigma/R = {:.5} ± {:.5}, h/k = {:.1} ± {:.1} (analysis.md)",
+                    an.n_max_over_nc,
+                    an.n_max_over_nc_error,
+                    an.com.sigma_over_r,
+                    an.com.sigma_over_r_error,
+                    an.com.relaxation_time,
+                    an.com.relaxation_time_error
+                );
+                for w in &an.warnings {
+                    eprintln!("granclust: warning: {w}");
+                }
+            }
+            Err(err) => eprintln!("granclust: analysis skipped: {err:#}"),
+        }
     }
     eprintln!(
         "granclust: {} collisions, {} wall hits, {} cell crossings in {:.1} s ({:.3e} collisions/s, {:.1} time units/s); outputs in {}",

@@ -27,14 +27,19 @@ pub struct ComStats {
     /// Spacing of the samples in time.
     pub sample_interval: f64,
     /// σ²/R² = ⟨r_m²⟩/R² with block error.
+    #[serde(rename = "sigma2_over_R2")]
     pub sigma2_over_r2: Estimate,
     /// σ/R.
+    #[serde(rename = "sigma_over_R")]
     pub sigma_over_r: f64,
     /// Its error.
+    #[serde(rename = "sigma_over_R_error")]
     pub sigma_over_r_error: f64,
     /// σ/R from the slope of ln P versus (r_m/R)² (a Gaussian is a straight line of slope −R²/σ²).
+    #[serde(rename = "sigma_over_R_from_slope")]
     pub sigma_over_r_from_slope: f64,
     /// Its error from the weighted least-squares fit.
+    #[serde(rename = "sigma_over_R_from_slope_error")]
     pub sigma_over_r_from_slope_error: f64,
     /// 2D kurtosis ⟨r_m⁴⟩/⟨r_m²⟩² (Gaussian: 2; uniform in a disk: 4/3).
     pub kurtosis: f64,
@@ -49,17 +54,28 @@ pub struct ComStats {
     pub ks_p_y: f64,
     /// |kurtosis_z| < 3 and both KS p-values > 0.001.
     pub gaussian: bool,
-    /// Relaxation time h/k from the integrated autocorrelation of r_m (Sokal window): for an
-    /// exponential ⟨r_m(t)·r_m(0)⟩ ∝ exp(−t k/h) this is h/k.
+    /// Relaxation time h/k (time units): the e-folding time of ρ(t) = ⟨r_m(t)·r_m(0)⟩/⟨r_m²⟩,
+    /// where ρ first falls to 1/e. For the overdamped Langevin picture, ρ = exp(−t k/h), this
+    /// is h/k; unlike the integrated time it stays meaningful when ρ is not exponential.
     pub relaxation_time: f64,
-    /// Its standard error (Madras–Sokal).
+    /// Its standard error, from the spread of the e-folding time over 8 blocks of the series.
     pub relaxation_time_error: f64,
+    /// Integrated autocorrelation time ½Δt + Σ ρ_k Δt with Sokal's window (equal to h/k for
+    /// an exponential ρ; smaller when ρ has negative lobes).
+    pub relaxation_time_integrated: f64,
+    /// Its Madras–Sokal standard error.
+    pub relaxation_time_integrated_error: f64,
     /// h/k from a least-squares fit of ln ρ(t) over the lags where ρ > e^{-2}: a check on
     /// the exponential form.
     pub relaxation_time_fit: f64,
+    /// Smallest value of ρ over the lags computed (an exponential never goes below 0).
+    pub acf_minimum: f64,
+    /// Lag time of that minimum.
+    pub acf_minimum_lag: f64,
     /// Production time over h/k: the number of independent looks at the cluster's position.
     pub independent_samples: f64,
     /// Γ/k = σ² (the Langevin noise strength over the stiffness), in units of R².
+    #[serde(rename = "noise_over_stiffness_over_R2")]
     pub noise_over_stiffness_over_r2: f64,
     /// The PDF.
     pub pdf: Vec<PdfBin>,
@@ -118,9 +134,33 @@ pub fn analyse(com: &[[f64; 2]], dt: f64, radius: f64, pdf_bins: usize) -> ComSt
     // Two components: twice the samples of one.
     let tau_err = tau * (2.0 * (2 * w + 1) as f64 / (2 * n) as f64).sqrt();
     let tau_fit = exp_fit(&acf, dt);
+    let t_e = efold(&acf).map_or(f64::NAN, |k| k * dt);
+    // Spread of the e-folding time over 8 blocks (each block's own ACF).
+    let nb = 8;
+    let bl = n / nb;
+    let te_blocks: Vec<f64> = (0..nb)
+        .filter(|_| bl > 10)
+        .filter_map(|b| {
+            let s = b * bl..(b + 1) * bl;
+            let a = vector_acf(&xs[s.clone()], &ys[s], (bl / 2).min(acf.len() * 2));
+            efold(&a).map(|k| k * dt)
+        })
+        .collect();
+    let te_err = if te_blocks.len() >= 2 {
+        let m = mean(&te_blocks);
+        (te_blocks.iter().map(|v| (v - m).powi(2)).sum::<f64>() / (te_blocks.len() - 1) as f64 / te_blocks.len() as f64)
+            .sqrt()
+    } else {
+        f64::INFINITY
+    };
+    let (kmin, rmin) = acf
+        .iter()
+        .enumerate()
+        .fold((0, 1.0), |a, (k, &r)| if r < a.1 { (k, r) } else { a });
 
-    // KS on components, effective sample size n/(2τ).
-    let neff = (n as f64 / (2.0 * tau)).max(1.0);
+    // KS on components, effective sample size n/(2τ) with τ the e-folding time in samples.
+    let tau_samples = if t_e.is_finite() { (t_e / dt).max(0.5) } else { tau };
+    let neff = (n as f64 / (2.0 * tau_samples)).max(1.0);
     let sx = (mean(&xs.iter().map(|v| v * v).collect::<Vec<_>>())).sqrt();
     let sy = (mean(&ys.iter().map(|v| v * v).collect::<Vec<_>>())).sqrt();
     let ks_p_x = ks_pvalue(ks_statistic(&xs, sx), neff);
@@ -167,14 +207,26 @@ pub fn analyse(com: &[[f64; 2]], dt: f64, radius: f64, pdf_bins: usize) -> ComSt
         ks_p_x,
         ks_p_y,
         gaussian: kurt_z.abs() < 3.0 && ks_p_x > 1e-3 && ks_p_y > 1e-3,
-        relaxation_time: tau * dt,
-        relaxation_time_error: tau_err * dt,
+        relaxation_time: t_e,
+        relaxation_time_error: te_err,
+        relaxation_time_integrated: tau * dt,
+        relaxation_time_integrated_error: tau_err * dt,
         relaxation_time_fit: tau_fit,
-        independent_samples: production / (2.0 * tau * dt),
+        acf_minimum: rmin,
+        acf_minimum_lag: kmin as f64 * dt,
+        independent_samples: production / (2.0 * tau_samples * dt),
         noise_over_stiffness_over_r2: sigma2.value,
         pdf,
         acf,
     }
+}
+
+/// Fractional lag where ρ first falls to 1/e (linear interpolation), if it does.
+fn efold(acf: &[f64]) -> Option<f64> {
+    let target = (-1f64).exp();
+    (1..acf.len())
+        .find(|&k| acf[k] <= target)
+        .map(|k| (k - 1) as f64 + (acf[k - 1] - target) / (acf[k - 1] - acf[k]))
 }
 
 /// ρ(k) = Σ_c C_c(k) / Σ_c C_c(0) over the two components.

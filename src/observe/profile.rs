@@ -30,7 +30,7 @@ pub struct Bin {
 /// kinetic energy per disk, m|v|²/2 (2D), over T0; its error comes from 8 contiguous blocks of
 /// frames.
 pub fn radial_profile(
-    frames: &[(&[[f64; 2]], &[[f64; 2]])],
+    frames: &[super::FrameRef],
     radius: f64,
     diameter: f64,
     mass: f64,
@@ -138,7 +138,7 @@ mod tests {
     fn uniform_points_give_a_flat_profile_at_the_right_density() {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(2);
         let (r, n, nf) = (10.0, 500, 400);
-        let frames: Vec<(Vec<[f64; 2]>, Vec<[f64; 2]>)> = (0..nf)
+        let frames: Vec<crate::observe::Frame> = (0..nf)
             .map(|_| {
                 let x: Vec<[f64; 2]> = (0..n)
                     .map(|_| {
@@ -154,7 +154,7 @@ mod tests {
                 (x, v)
             })
             .collect();
-        let refs: Vec<(&[[f64; 2]], &[[f64; 2]])> = frames.iter().map(|(x, v)| (x.as_slice(), v.as_slice())).collect();
+        let refs: Vec<crate::observe::FrameRef> = frames.iter().map(|(x, v)| (x.as_slice(), v.as_slice())).collect();
         let prof = radial_profile(&refs, r, 1.0, 1.0, 1.0, 10);
         let want = n as f64 / (std::f64::consts::PI * r * r) / close_packing_density(1.0);
         let mut chi2 = 0.0;

@@ -180,3 +180,81 @@ fn collapse_stops_with_a_clear_error_and_saves_the_state() {
     std::fs::remove_dir_all(&out).unwrap();
     std::fs::remove_file(&scene).unwrap();
 }
+
+#[test]
+fn run_ends_with_an_analysis_and_analyze_refuses_what_is_not_a_run() {
+    let out = tmp("analysis");
+    let o = run(&out, &[]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for f in [
+        "profile.csv",
+        "com_pdf.csv",
+        "com_acf.csv",
+        "analysis.md",
+        "snapshot.png",
+        "profile.svg",
+        "com_pdf.png",
+        "com_acf.png",
+    ] {
+        assert!(out.join(f).exists(), "{f} missing");
+    }
+    let s = summary(&out);
+    assert!(s["n_max_over_nc"].as_f64().unwrap() > 0.0);
+    assert!(s["sigma_over_R"].as_f64().unwrap() > 0.0);
+    assert!(s["analysis"]["steady_state"]["analysed_snapshots"].as_u64().unwrap() >= 10);
+    // A 200-time-unit run holds few independent looks at the centre of mass: said plainly.
+    let warnings = s["analysis"]["warnings"].as_array().unwrap();
+    assert!(
+        warnings
+            .iter()
+            .any(|w| w.as_str().unwrap().contains("run too short for sigma")),
+        "{warnings:?}"
+    );
+    // profile.csv: header + 50 bins; densities integrate to N over the circle.
+    let p = std::fs::read_to_string(out.join("profile.csv")).unwrap();
+    assert_eq!(p.lines().count(), 51);
+    let nc = 2.0 / 3f64.sqrt();
+    let total: f64 = p
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let f: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+            f[3] * nc * std::f64::consts::PI * ((f[1] * 25.0).powi(2) - (f[0] * 25.0).powi(2))
+        })
+        .sum();
+    assert!((total - 200.0).abs() < 1e-6, "profile integrates to {total}");
+
+    let empty = tmp("empty");
+    std::fs::create_dir_all(&empty).unwrap();
+    let o = bin().arg("analyze").arg(&empty).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("not a granclust run directory"));
+    std::fs::write(empty.join("snapshots.bin.partial"), b"x").unwrap();
+    let o = bin().arg("analyze").arg(&empty).output().unwrap();
+    assert!(String::from_utf8_lossy(&o.stderr).contains("unfinished run"));
+    // Too few snapshots: a clear error naming the fix.
+    let short = tmp("short");
+    let o = bin()
+        .arg("run")
+        .arg("--out")
+        .arg(&short)
+        .args([
+            "--set",
+            "particles.n=50",
+            "--set",
+            "run.production=40",
+            "--set",
+            "run.snapshot_interval=10",
+            "--no-analyze",
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    let o = bin().arg("analyze").arg(&short).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("snapshots") && err.contains("run.production"), "{err}");
+    for d in [out, empty, short] {
+        std::fs::remove_dir_all(d).unwrap();
+    }
+}

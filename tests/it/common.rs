@@ -68,3 +68,60 @@ pub fn erf(x: f64) -> f64 {
             .exp();
     if x >= 0.0 { 1.0 - r } else { r - 1.0 }
 }
+
+/// A trajectory gathered in memory, in the shape the analysis takes.
+pub struct Trajectory {
+    pub frame_times: Vec<f64>,
+    pub frames: Vec<granclust::observe::Frame>,
+    pub series_times: Vec<f64>,
+    pub com: Vec<[f64; 2]>,
+    pub ke: Vec<f64>,
+}
+
+/// Runs a scene: the series every `series_dt` from t = 0, snapshots every `snap_dt` after
+/// `warmup`, until `warmup + production`.
+pub fn simulate(s: &Scene, warmup: f64, production: f64, snap_dt: f64, series_dt: f64) -> Trajectory {
+    let mut e = engine(s);
+    let mut tr = Trajectory {
+        frame_times: vec![],
+        frames: vec![],
+        series_times: vec![],
+        com: vec![],
+        ke: vec![],
+    };
+    let ratio = (snap_dt / series_dt).round() as usize;
+    let total = ((warmup + production) / series_dt).round() as usize;
+    for k in 0..=total {
+        let t = k as f64 * series_dt;
+        e.advance_to(t).unwrap_or_else(|err| panic!("advance: {err}"));
+        let (x, v) = e.state();
+        let n = x.len() as f64;
+        tr.series_times.push(t);
+        tr.com
+            .push(x.iter().fold([0.0, 0.0], |a, p| [a[0] + p[0] / n, a[1] + p[1] / n]));
+        tr.ke.push(e.kinetic_energy());
+        if t >= warmup && k % ratio == 0 {
+            tr.frame_times.push(t);
+            tr.frames.push((x, v));
+        }
+    }
+    tr
+}
+
+/// Runs the analysis on a trajectory.
+pub fn analyse(tr: &Trajectory, radius: f64, warmup: f64, bins: usize) -> granclust::observe::analysis::Analysis {
+    granclust::observe::analysis::analyse(&granclust::observe::analysis::Input {
+        radius,
+        diameter: 1.0,
+        mass: 1.0,
+        t0: 1.0,
+        warmup,
+        frame_times: &tr.frame_times,
+        frames: &tr.frames,
+        series_times: &tr.series_times,
+        series_com: &tr.com,
+        series_ke: &tr.ke,
+        profile_bins: bins,
+    })
+    .unwrap_or_else(|e| panic!("analysis: {e}"))
+}

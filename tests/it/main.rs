@@ -3,4 +3,5 @@
 mod cli_run;
 mod common;
 mod engine_physics;
+mod observables;
 mod scenes;
