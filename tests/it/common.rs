@@ -46,27 +46,10 @@ pub fn ks_normal(xs: &mut [f64], s: f64) -> f64 {
     let n = xs.len() as f64;
     let mut d: f64 = 0.0;
     for (k, &x) in xs.iter().enumerate() {
-        let cdf = 0.5 * (1.0 + erf(x / (s * std::f64::consts::SQRT_2)));
+        let cdf = granclust::observe::com::normal_cdf(x / s);
         d = d.max((cdf - k as f64 / n).abs()).max(((k + 1) as f64 / n - cdf).abs());
     }
     d
-}
-
-/// Error function from the Chebyshev fit of erfc in Numerical Recipes (`erfcc`, fractional
-/// error < 1.2e-7 everywhere), ample for KS statistics at the 1e-3 level.
-pub fn erf(x: f64) -> f64 {
-    let z = x.abs();
-    let t = 1.0 / (1.0 + 0.5 * z);
-    let r = t
-        * (-z * z - 1.26551223
-            + t * (1.00002368
-                + t * (0.37409196
-                    + t * (0.09678418
-                        + t * (-0.18628806
-                            + t * (0.27886807
-                                + t * (-1.13520398 + t * (1.48851587 + t * (-0.82215223 + t * 0.17087277)))))))))
-            .exp();
-    if x >= 0.0 { 1.0 - r } else { r - 1.0 }
 }
 
 /// A trajectory gathered in memory, in the shape the analysis takes.
