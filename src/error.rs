@@ -111,3 +111,14 @@ pub enum AnalysisError {
     #[error("{0}")]
     NotARun(String),
 }
+
+/// Failures of the theory solvers.
+#[derive(Debug, thiserror::Error)]
+pub enum TheoryError {
+    /// Inputs outside what the theory accepts.
+    #[error("{0}")]
+    Input(String),
+    /// A solver did not converge.
+    #[error("theory solver failed: {0}")]
+    Numerics(String),
+}

@@ -4,6 +4,7 @@ mod analyze;
 mod bench;
 mod run;
 mod scene_cmd;
+mod theory;
 
 use anyhow::Result;
 use clap::{Parser, Subcommand};
@@ -46,6 +47,8 @@ enum Cmd {
         #[command(subcommand)]
         cmd: scene_cmd::SceneCmd,
     },
+    /// Hydrostatic theory profiles (Grossman and Enskog-type relations).
+    Theory(theory::TheoryArgs),
     /// Measure engine speed (collisions per second, simulated time per wall second).
     Bench(bench::BenchArgs),
 }
@@ -69,6 +72,7 @@ fn dispatch(cli: Cli) -> Result<u8> {
         Cmd::Analyze(a) => analyze::run(a),
         Cmd::Scene { cmd } => scene_cmd::run(cmd),
         Cmd::Bench(a) => bench::run(a),
+        Cmd::Theory(a) => theory::run(a),
     }
 }
 

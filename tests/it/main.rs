@@ -1,6 +1,7 @@
 //! The one integration-test binary: engine physics, runs and their outputs, scene files.
 
 mod cli_run;
+mod cli_theory;
 mod common;
 mod engine_physics;
 mod observables;
