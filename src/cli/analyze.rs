@@ -73,11 +73,7 @@ fn read_series(path: &Path) -> Result<SeriesData> {
         c.push([f[1], f[2]]);
         ke.push(f[3]);
     }
-    Ok(SeriesData {
-        times: t,
-        com: c,
-        kinetic_energy: ke,
-    })
+    Ok(SeriesData { times: t, com: c, kinetic_energy: ke })
 }
 
 /// Analyses a run directory and writes the analysis outputs into it.
@@ -85,10 +81,7 @@ pub fn analyze_dir(dir: &Path, bins: usize) -> Result<Analysis> {
     let summary_path = dir.join("summary.json");
     if !summary_path.exists() {
         let partial = std::fs::read_dir(dir)
-            .map(|d| {
-                d.filter_map(|e| e.ok())
-                    .any(|e| e.file_name().to_string_lossy().ends_with(".partial"))
-            })
+            .map(|d| d.filter_map(|e| e.ok()).any(|e| e.file_name().to_string_lossy().ends_with(".partial")))
             .unwrap_or(false);
         return Err(AnalysisError::NotARun(if partial {
             format!(
@@ -102,9 +95,7 @@ pub fn analyze_dir(dir: &Path, bins: usize) -> Result<Analysis> {
     }
     let mut summary: Value = serde_json::from_str(&std::fs::read_to_string(&summary_path)?)
         .with_context(|| format!("{} is not valid JSON", summary_path.display()))?;
-    let scene = summary
-        .get("scene")
-        .ok_or_else(|| anyhow!("{}: no scene recorded", summary_path.display()))?;
+    let scene = summary.get("scene").ok_or_else(|| anyhow!("{}: no scene recorded", summary_path.display()))?;
     if scene["container"]["kind"] != "circle" {
         bail!(
             "{}: radial analysis needs a circular container, this run is {}",
@@ -122,10 +113,7 @@ pub fn analyze_dir(dir: &Path, bins: usize) -> Result<Analysis> {
 
     let snaps_path = dir.join("snapshots.bin");
     if !snaps_path.exists() {
-        bail!(
-            "{}: no snapshots.bin (run with run.snapshots = true to analyse profiles)",
-            dir.display()
-        );
+        bail!("{}: no snapshots.bin (run with run.snapshots = true to analyse profiles)", dir.display());
     }
     let snaps = snapshot::read(&snaps_path)?;
     let frame_times: Vec<f64> = snaps.frames.iter().map(|f| f.time).collect();
@@ -146,15 +134,12 @@ pub fn analyze_dir(dir: &Path, bins: usize) -> Result<Analysis> {
     })?;
     let mut an = an;
     if snaps.truncated {
-        an.warnings
-            .push("snapshots.bin ended inside a frame (an interrupted writer); that frame was dropped".into());
+        an.warnings.push("snapshots.bin ended inside a frame (an interrupted writer); that frame was dropped".into());
     }
     write_outputs(dir, &an)?;
     let last = &frames[frames.len() - 1].0;
     figures(dir, &an, last, radius, diameter)?;
-    let obj = summary
-        .as_object_mut()
-        .ok_or_else(|| anyhow!("{}: not a JSON object", summary_path.display()))?;
+    let obj = summary.as_object_mut().ok_or_else(|| anyhow!("{}: not a JSON object", summary_path.display()))?;
     obj.insert("n_max_over_nc".into(), an.n_max_over_nc.into());
     obj.insert("n_max_over_nc_error".into(), an.n_max_over_nc_error.into());
     obj.insert("sigma_over_R".into(), an.com.sigma_over_r.into());
@@ -265,22 +250,8 @@ fn figures(dir: &Path, an: &Analysis, last: &[[f64; 2]], radius: f64, diameter: 
                 y: (0.0, ymax),
             },
             series: vec![
-                Series {
-                    label: "about the box centre",
-                    x: &r,
-                    y: &nb,
-                    err: &eb,
-                    color: blue,
-                    line: false,
-                },
-                Series {
-                    label: "about the centre of mass",
-                    x: &r,
-                    y: &nc,
-                    err: &ec,
-                    color: red,
-                    line: false,
-                },
+                Series { label: "about the box centre", x: &r, y: &nb, err: &eb, color: blue, line: false },
+                Series { label: "about the centre of mass", x: &r, y: &nc, err: &ec, color: red, line: false },
             ],
             hlines: vec![1.0],
         },
@@ -292,10 +263,7 @@ fn figures(dir: &Path, an: &Analysis, last: &[[f64; 2]], radius: f64, diameter: 
     let s2 = an.com.sigma2_over_r2.value;
     let umax = u.iter().cloned().fold(1e-12, f64::max) * 1.05;
     let fit_u = vec![0.0, umax];
-    let fit_y: Vec<f64> = fit_u
-        .iter()
-        .map(|x| -(std::f64::consts::PI * s2).ln() - x / s2)
-        .collect();
+    let fit_y: Vec<f64> = fit_u.iter().map(|x| -(std::f64::consts::PI * s2).ln() - x / s2).collect();
     let lo = lp.iter().chain(&fit_y).cloned().fold(f64::INFINITY, f64::min) - 0.5;
     let hi = lp.iter().chain(&fit_y).cloned().fold(f64::NEG_INFINITY, f64::max) + 0.5;
     both(
@@ -311,14 +279,7 @@ fn figures(dir: &Path, an: &Analysis, last: &[[f64; 2]], radius: f64, diameter: 
                 y: (lo, hi),
             },
             series: vec![
-                Series {
-                    label: "measured",
-                    x: &u,
-                    y: &lp,
-                    err: &le,
-                    color: blue,
-                    line: false,
-                },
+                Series { label: "measured", x: &u, y: &lp, err: &le, color: blue, line: false },
                 Series {
                     label: &format!("Gaussian, sigma/R = {:.4}", an.com.sigma_over_r),
                     x: &fit_u,
@@ -349,14 +310,7 @@ fn figures(dir: &Path, an: &Analysis, last: &[[f64; 2]], radius: f64, diameter: 
                 y: (ymin, 1.05),
             },
             series: vec![
-                Series {
-                    label: "measured",
-                    x: &t,
-                    y: &an.com.acf,
-                    err: &[],
-                    color: blue,
-                    line: true,
-                },
+                Series { label: "measured", x: &t, y: &an.com.acf, err: &[], color: blue, line: true },
                 Series {
                     label: &format!("exp(-t/(h/k)), h/k = {:.1}", an.com.relaxation_time),
                     x: &t,
@@ -386,65 +340,20 @@ fn markdown(an: &Analysis) -> String {
         an.n_max_over_nc_error,
         "peak bin of the profile about the centre",
     );
-    row(
-        "n_max / n_c (centre-of-mass frame)",
-        an.n_max_over_nc_com_frame,
-        an.n_max_over_nc_com_frame_error,
-        "",
-    );
-    row(
-        "cluster radius / R",
-        an.cluster_radius_over_r.unwrap_or(f64::NAN),
-        f64::NAN,
-        "where n falls to n_max/2",
-    );
+    row("n_max / n_c (centre-of-mass frame)", an.n_max_over_nc_com_frame, an.n_max_over_nc_com_frame_error, "");
+    row("cluster radius / R", an.cluster_radius_over_r.unwrap_or(f64::NAN), f64::NAN, "where n falls to n_max/2");
     row("mean T / T0", an.mean_temperature_over_t0, f64::NAN, "all disks");
     row("core T / T0", an.core_temperature_over_t0, f64::NAN, "innermost bin");
-    row(
-        "sigma / R",
-        c.sigma_over_r,
-        c.sigma_over_r_error,
-        "sqrt<r_m^2>, block error",
-    );
-    row(
-        "sigma / R from ln P slope",
-        c.sigma_over_r_from_slope,
-        c.sigma_over_r_from_slope_error,
-        "Gaussian fit",
-    );
+    row("sigma / R", c.sigma_over_r, c.sigma_over_r_error, "sqrt<r_m^2>, block error");
+    row("sigma / R from ln P slope", c.sigma_over_r_from_slope, c.sigma_over_r_from_slope_error, "Gaussian fit");
     row("kurtosis <r^4>/<r^2>^2", c.kurtosis, c.kurtosis_error, "Gaussian: 2");
     row("KS p-value, x", c.ks_p_x, f64::NAN, "vs Normal, effective n");
     row("KS p-value, y", c.ks_p_y, f64::NAN, "");
-    row(
-        "relaxation time h/k",
-        c.relaxation_time,
-        c.relaxation_time_error,
-        "e-folding time of the ACF of r_m",
-    );
-    row(
-        "h/k, integrated ACF",
-        c.relaxation_time_integrated,
-        c.relaxation_time_integrated_error,
-        "Sokal window",
-    );
-    row(
-        "h/k, exponential fit",
-        c.relaxation_time_fit,
-        f64::NAN,
-        "fit of ln ACF where ACF > e^-2",
-    );
-    row(
-        "ACF minimum",
-        c.acf_minimum,
-        f64::NAN,
-        &format!("at t = {:.1}; an exponential stays >= 0", c.acf_minimum_lag),
-    );
-    row(
-        "independent samples",
-        c.independent_samples,
-        f64::NAN,
-        "production / (2 h/k)",
-    );
+    row("relaxation time h/k", c.relaxation_time, c.relaxation_time_error, "e-folding time of the ACF of r_m");
+    row("h/k, integrated ACF", c.relaxation_time_integrated, c.relaxation_time_integrated_error, "Sokal window");
+    row("h/k, exponential fit", c.relaxation_time_fit, f64::NAN, "fit of ln ACF where ACF > e^-2");
+    row("ACF minimum", c.acf_minimum, f64::NAN, &format!("at t = {:.1}; an exponential stays >= 0", c.acf_minimum_lag));
+    row("independent samples", c.independent_samples, f64::NAN, "production / (2 h/k)");
     let _ = writeln!(
         m,
         "\nGaussian: **{}** (|kurtosis z| = {:.2} < 3 and both KS p > 0.001).\n\nTransient: warm-up {} , MSER-5 end {}, analysed from t = {} ({} snapshots, {} series rows; {} snapshots discarded).\n",

@@ -4,6 +4,7 @@ mod analyze;
 mod bench;
 mod run;
 mod scene_cmd;
+mod stability;
 mod theory;
 
 use anyhow::Result;
@@ -49,6 +50,8 @@ enum Cmd {
     },
     /// Hydrostatic theory profiles (Grossman and Enskog-type relations).
     Theory(theory::TheoryArgs),
+    /// Marginal stability of the symmetric state: k(f) at fixed Λ, k_max(Λ).
+    Stability(stability::StabilityArgs),
     /// Measure engine speed (collisions per second, simulated time per wall second).
     Bench(bench::BenchArgs),
 }
@@ -73,6 +76,7 @@ fn dispatch(cli: Cli) -> Result<u8> {
         Cmd::Scene { cmd } => scene_cmd::run(cmd),
         Cmd::Bench(a) => bench::run(a),
         Cmd::Theory(a) => theory::run(a),
+        Cmd::Stability(a) => stability::run(a),
     }
 }
 

@@ -75,13 +75,7 @@ fn snapshot_header(s: &Scene, precision: u32) -> snapshot::Header {
         Container::Circle { radius } => (false, radius),
         Container::Periodic { side } => (true, side),
     };
-    snapshot::Header {
-        precision,
-        n: s.particles.n as u64,
-        diameter: s.particles.diameter,
-        periodic,
-        size,
-    }
+    snapshot::Header { precision, n: s.particles.n as u64, diameter: s.particles.diameter, periodic, size }
 }
 
 /// Builds the engine: a fresh placement, or the state saved in a file.
@@ -149,10 +143,7 @@ pub fn run(a: RunArgs) -> Result<u8> {
     let pb = progress(total);
 
     let mut snaps = if rc.snapshots {
-        Some(snapshot::SnapshotWriter::create(
-            &a.out.join("snapshots.bin"),
-            snapshot_header(&scene, 4),
-        )?)
+        Some(snapshot::SnapshotWriter::create(&a.out.join("snapshots.bin"), snapshot_header(&scene, 4))?)
     } else {
         None
     };
@@ -160,31 +151,15 @@ pub fn run(a: RunArgs) -> Result<u8> {
     csv_file.write_all(series::HEADER.as_bytes())?;
     let mut csv = String::new();
     let mut checks = Checks::default();
-    let check_every = if a.check {
-        rc.series_interval
-    } else {
-        scene.engine.check_interval
-    };
+    let check_every = if a.check { rc.series_interval } else { scene.engine.check_interval };
     let (mut k_series, mut k_snap, mut k_check) = (0u64, 0u64, 1u64);
-    let n_snap = if rc.snapshots {
-        (rc.production / rc.snapshot_interval).floor() as u64 + 1
-    } else {
-        0
-    };
+    let n_snap = if rc.snapshots { (rc.production / rc.snapshot_interval).floor() as u64 + 1 } else { 0 };
     let outcome: Result<()> = (|| {
         loop {
             // Times come from integer counters, never from accumulated sums.
             let t_series = k_series as f64 * rc.series_interval;
-            let t_snap = if k_snap < n_snap {
-                rc.warmup + k_snap as f64 * rc.snapshot_interval
-            } else {
-                f64::INFINITY
-            };
-            let t_check = if check_every > 0.0 {
-                k_check as f64 * check_every
-            } else {
-                f64::INFINITY
-            };
+            let t_snap = if k_snap < n_snap { rc.warmup + k_snap as f64 * rc.snapshot_interval } else { f64::INFINITY };
+            let t_check = if check_every > 0.0 { k_check as f64 * check_every } else { f64::INFINITY };
             let t = t_series.min(t_snap).min(t_check);
             if t > total {
                 break;
@@ -230,11 +205,7 @@ pub fn run(a: RunArgs) -> Result<u8> {
         w.commit()?;
     }
     let (x, v) = e.state();
-    let state_name = if outcome.is_ok() {
-        "final_state.bin"
-    } else {
-        "collapse_state.bin"
-    };
+    let state_name = if outcome.is_ok() { "final_state.bin" } else { "collapse_state.bin" };
     snapshot::write_state(&a.out.join(state_name), snapshot_header(&scene, 8), e.now(), &x, &v)?;
 
     let c = e.counts();
@@ -266,10 +237,7 @@ pub fn run(a: RunArgs) -> Result<u8> {
         events_per_second: c.total() as f64 / wall,
         simulated_time_per_wall_second: e.now() / wall,
     };
-    atomic::write(
-        &a.out.join("summary.json"),
-        serde_json::to_string_pretty(&summary)?.as_bytes(),
-    )?;
+    atomic::write(&a.out.join("summary.json"), serde_json::to_string_pretty(&summary)?.as_bytes())?;
     if let Err(err) = outcome {
         let saved = a.out.join(state_name);
         return Err(err.context(format!("run stopped (state saved to {})", saved.display())));
@@ -310,10 +278,7 @@ pub fn run(a: RunArgs) -> Result<u8> {
 fn budget_residual(e: &Engine<TournamentTree>, ke0: f64) -> f64 {
     let lhs = e.kinetic_energy() - ke0;
     let rhs = e.energy_injected() - e.energy_dissipated();
-    let scale = ke0
-        .max(e.energy_injected())
-        .max(e.energy_dissipated())
-        .max(f64::MIN_POSITIVE);
+    let scale = ke0.max(e.energy_injected()).max(e.energy_dissipated()).max(f64::MIN_POSITIVE);
     (lhs - rhs) / scale
 }
 
@@ -325,16 +290,10 @@ fn check(e: &Engine<TournamentTree>, ke0: f64, acc: &mut Checks) -> Result<(), E
     let res = budget_residual(e, ke0).abs();
     acc.max_energy_budget_residual = acc.max_energy_budget_residual.max(res);
     if !r.ok(1e-9) {
-        return Err(EngineError::Invariant {
-            time: r.time,
-            what: format!("{r:?}"),
-        });
+        return Err(EngineError::Invariant { time: r.time, what: format!("{r:?}") });
     }
     if res > 1e-9 {
-        return Err(EngineError::Invariant {
-            time: r.time,
-            what: format!("energy budget residual {res:e} > 1e-9"),
-        });
+        return Err(EngineError::Invariant { time: r.time, what: format!("energy budget residual {res:e} > 1e-9") });
     }
     Ok(())
 }

@@ -110,14 +110,7 @@ pub fn run(a: TheoryArgs) -> Result<u8> {
             if eps == 1.0 && l > 0.0 {
                 bail!("--lambda = {l} with collisions.restitution = 1: elastic disks have Λ = 0");
             }
-            (
-                l,
-                if eps < 1.0 {
-                    (l / lambda_per_area(eps)).sqrt()
-                } else {
-                    radius / d
-                },
-            )
+            (l, if eps < 1.0 { (l / lambda_per_area(eps)).sqrt() } else { radius / d })
         }
         None => (lambda_per_area(eps) * (radius / d).powi(2), radius / d),
     };
@@ -151,10 +144,7 @@ pub fn run(a: TheoryArgs) -> Result<u8> {
         csv.push('\n');
     }
     atomic::write(&a.out.join("theory_profile.csv"), csv.as_bytes())?;
-    atomic::write(
-        &a.out.join("theory.json"),
-        serde_json::to_string_pretty(&report)?.as_bytes(),
-    )?;
+    atomic::write(&a.out.join("theory.json"), serde_json::to_string_pretty(&report)?.as_bytes())?;
     plot(&a.out, &profiles, lambda, f)?;
     for p in &profiles {
         eprintln!(
@@ -173,25 +163,13 @@ fn plot(dir: &std::path::Path, profiles: &[Profile], lambda: f64, f: f64) -> Res
     use granclust::plot::{Axes, Series, XyFigure, both};
     use plotters::style::RGBColor;
     let colors = [RGBColor(30, 80, 160), RGBColor(200, 40, 40)];
-    let ymax = profiles
-        .iter()
-        .flat_map(|p| p.density.iter())
-        .cloned()
-        .fold(1.0, f64::max)
-        * 1.08;
+    let ymax = profiles.iter().flat_map(|p| p.density.iter()).cloned().fold(1.0, f64::max) * 1.08;
     let labels: Vec<String> = profiles.iter().map(|p| format!("{} (n/n_c)", p.relation)).collect();
     let series: Vec<Series> = profiles
         .iter()
         .zip(&labels)
         .enumerate()
-        .map(|(k, (p, l))| Series {
-            label: l,
-            x: &p.r,
-            y: &p.density,
-            err: &[],
-            color: colors[k % 2],
-            line: true,
-        })
+        .map(|(k, (p, l))| Series { label: l, x: &p.r, y: &p.density, err: &[], color: colors[k % 2], line: true })
         .collect();
     let title = format!("Hydrostatic profile, Lambda = {lambda:.4e}, f = {f:.4}");
     both(
@@ -199,13 +177,7 @@ fn plot(dir: &std::path::Path, profiles: &[Profile], lambda: f64, f: f64) -> Res
         "theory_profile",
         (900, 600),
         &XyFigure {
-            axes: Axes {
-                title: &title,
-                x_label: "r / R",
-                y_label: "n / n_c",
-                x: (0.0, 1.0),
-                y: (0.0, ymax),
-            },
+            axes: Axes { title: &title, x_label: "r / R", y_label: "n / n_c", x: (0.0, 1.0), y: (0.0, ymax) },
             series,
             hlines: vec![1.0],
         },

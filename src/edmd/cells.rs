@@ -61,13 +61,7 @@ pub struct CellGrid {
 impl CellGrid {
     /// A grid of `m`×`m` cells covering [origin, origin + m·width)².
     pub fn new(m: usize, origin: f64, width: f64, periodic: Option<f64>) -> CellGrid {
-        CellGrid {
-            m,
-            origin,
-            width,
-            periodic,
-            head: vec![NONE; m * m + 1],
-        }
+        CellGrid { m, origin, width, periodic, head: vec![NONE; m * m + 1] }
     }
 
     /// The cell at offset (dx, dy) ∈ {−1, 0, 1}² from `c`: wrapped when periodic, the
@@ -92,17 +86,9 @@ impl CellGrid {
     pub fn span(&self, c: usize) -> [usize; 3] {
         let m = self.m;
         if self.periodic.is_some() {
-            [
-                if c == 0 { m - 1 } else { c - 1 },
-                c,
-                if c + 1 == m { 0 } else { c + 1 },
-            ]
+            [if c == 0 { m - 1 } else { c - 1 }, c, if c + 1 == m { 0 } else { c + 1 }]
         } else {
-            [
-                if c == 0 { usize::MAX } else { c - 1 },
-                c,
-                if c + 1 == m { usize::MAX } else { c + 1 },
-            ]
+            [if c == 0 { usize::MAX } else { c - 1 }, c, if c + 1 == m { usize::MAX } else { c + 1 }]
         }
     }
 
@@ -147,20 +133,14 @@ impl CellGrid {
     #[inline]
     pub fn bounds(&self, c: usize) -> ([f64; 2], [f64; 2]) {
         let (cx, cy) = self.coords(c);
-        let lo = [
-            self.origin + cx as f64 * self.width,
-            self.origin + cy as f64 * self.width,
-        ];
+        let lo = [self.origin + cx as f64 * self.width, self.origin + cy as f64 * self.width];
         (lo, [lo[0] + self.width, lo[1] + self.width])
     }
 
     /// Lower bounds of cell (cx, cy) along x and y.
     #[inline]
     pub fn lower(&self, cx: usize, cy: usize) -> [f64; 2] {
-        [
-            self.origin + cx as f64 * self.width,
-            self.origin + cy as f64 * self.width,
-        ]
+        [self.origin + cx as f64 * self.width, self.origin + cy as f64 * self.width]
     }
 
     /// The cell coordinates one step from (cx, cy) in direction `dir`, and the periodic shift

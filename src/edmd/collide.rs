@@ -45,11 +45,7 @@ pub struct TcModel {
 impl TcModel {
     /// A model for `n` particles that have never collided.
     pub fn new(tc: f64, n: usize) -> TcModel {
-        TcModel {
-            tc,
-            last: vec![f64::NEG_INFINITY; n],
-            elastic_collisions: 0,
-        }
+        TcModel { tc, last: vec![f64::NEG_INFINITY; n], elastic_collisions: 0 }
     }
 
     /// Restitution to use for the collision of i and j at time t, and records it.

@@ -78,9 +78,7 @@ impl EngineConfig {
             restitution: s.collisions.restitution,
             tc: s.collisions.tc,
             wall: s.wall.map(|w| match w {
-                Wall::Thermal { temperature } => WallRule::Thermal {
-                    t_over_m: temperature / s.particles.mass,
-                },
+                Wall::Thermal { temperature } => WallRule::Thermal { t_over_m: temperature / s.particles.mass },
                 Wall::Elastic => WallRule::Elastic,
             }),
             cell_size: s.engine.cell_size,
@@ -146,10 +144,7 @@ impl<Q: EventQueue> Engine<Q> {
     pub fn new(cfg: &EngineConfig, x: &[[f64; 2]], v: &[[f64; 2]], rng: ChaCha8Rng) -> Result<Self, EngineError> {
         let n = x.len();
         if v.len() != n {
-            return Err(EngineError::Placement(format!(
-                "{n} positions but {} velocities",
-                v.len()
-            )));
+            return Err(EngineError::Placement(format!("{n} positions but {} velocities", v.len())));
         }
         let d = cfg.diameter;
         let (origin, span, rw, periodic) = match cfg.container {
@@ -167,11 +162,7 @@ impl<Q: EventQueue> Engine<Q> {
         for i in 0..n {
             let mut xi = x[i];
             if !(xi[0].is_finite() && xi[1].is_finite() && v[i][0].is_finite() && v[i][1].is_finite()) {
-                return Err(EngineError::NonFinite {
-                    particle: i,
-                    time: 0.0,
-                    what: "initial state".into(),
-                });
+                return Err(EngineError::NonFinite { particle: i, time: 0.0, what: "initial state".into() });
             }
             if let Some(l) = periodic {
                 xi = [xi[0].rem_euclid(l), xi[1].rem_euclid(l)];
@@ -183,22 +174,9 @@ impl<Q: EventQueue> Engine<Q> {
             }
             let c = grid.locate(xi);
             let (cx, cy) = grid.coords(c);
-            p.push(Particle {
-                x: xi,
-                v: v[i],
-                t: 0.0,
-                count: 0,
-                next: NONE,
-                prev: NONE,
-                cx: cx as u32,
-                cy: cy as u32,
-            });
+            p.push(Particle { x: xi, v: v[i], t: 0.0, count: 0, next: NONE, prev: NONE, cx: cx as u32, cy: cy as u32 });
         }
-        let window = if cfg.collapse_window > 0 {
-            cfg.collapse_window
-        } else {
-            (20 * n as u64).max(100_000)
-        };
+        let window = if cfg.collapse_window > 0 { cfg.collapse_window } else { (20 * n as u64).max(100_000) };
         let mut e = Engine {
             p,
             ev: vec![Event::NEVER; n],
@@ -230,10 +208,7 @@ impl<Q: EventQueue> Engine<Q> {
         }
         let report = e.check();
         if report.max_overlap > 0.0 {
-            return Err(EngineError::Placement(format!(
-                "initial disks overlap by up to {:.3e} d",
-                report.max_overlap
-            )));
+            return Err(EngineError::Placement(format!("initial disks overlap by up to {:.3e} d", report.max_overlap)));
         }
         for i in 0..n {
             e.predict_full(i);
@@ -394,12 +369,7 @@ impl<Q: EventQueue> Engine<Q> {
             if ju != i {
                 let t = self.pair_time_with(xi, vi, q, self.now);
                 if t < best.time {
-                    *best = Event {
-                        time: t,
-                        kind: Kind::Pair,
-                        other: j,
-                        other_count: q.count,
-                    };
+                    *best = Event { time: t, kind: Kind::Pair, other: j, other_count: q.count };
                 }
             }
             j = q.next;
@@ -468,22 +438,12 @@ impl<Q: EventQueue> Engine<Q> {
         }
         let tcross = (q.t + tcross).max(self.now);
         if tcross < e.time {
-            e = Event {
-                time: tcross,
-                kind: Kind::Cross,
-                other: dir as u32,
-                other_count: 0,
-            };
+            e = Event { time: tcross, kind: Kind::Cross, other: dir as u32, other_count: 0 };
         }
         if self.wall.is_some() && self.touches_wall(lo, hi) {
             let tw = (q.t + time_to_wall(q.x, q.v, self.rw)).max(self.now);
             if tw < e.time {
-                e = Event {
-                    time: tw,
-                    kind: Kind::Wall,
-                    other: 0,
-                    other_count: 0,
-                };
+                e = Event { time: tw, kind: Kind::Wall, other: 0, other_count: 0 };
             }
         }
         self.ev[i] = e;
@@ -582,11 +542,7 @@ impl<Q: EventQueue> Engine<Q> {
         let x = self.p[i].x;
         let r = x[0].hypot(x[1]);
         if !(r > 0.0 && r.is_finite()) {
-            return Err(EngineError::NonFinite {
-                particle: i,
-                time: self.now,
-                what: "wall hit at the centre".into(),
-            });
+            return Err(EngineError::NonFinite { particle: i, time: self.now, what: "wall hit at the centre".into() });
         }
         let n = [x[0] / r, x[1] / r];
         let v = self.p[i].v;
@@ -665,22 +621,13 @@ impl<Q: EventQueue> Engine<Q> {
 
     /// Positions and velocities of all particles at the current time.
     pub fn state(&self) -> (Vec<[f64; 2]>, Vec<[f64; 2]>) {
-        (
-            (0..self.len()).map(|i| self.position(i)).collect(),
-            self.p.iter().map(|q| q.v).collect(),
-        )
+        ((0..self.len()).map(|i| self.position(i)).collect(), self.p.iter().map(|q| q.v).collect())
     }
 
     /// Checks the invariants at the current time: no overlaps, centres inside the circle,
     /// every particle inside its cell, all finite. O(N) with the cell list.
     pub fn check(&self) -> CheckReport {
-        let mut r = CheckReport {
-            time: self.now,
-            max_overlap: 0.0,
-            max_wall_excess: 0.0,
-            misplaced: 0,
-            non_finite: 0,
-        };
+        let mut r = CheckReport { time: self.now, max_overlap: 0.0, max_wall_excess: 0.0, misplaced: 0, non_finite: 0 };
         let tol = 1e-9 * self.diameter;
         for i in 0..self.len() {
             let xi = self.position(i);

@@ -29,12 +29,7 @@ pub struct Event {
 
 impl Event {
     /// The never-happening event.
-    pub const NEVER: Event = Event {
-        time: f64::INFINITY,
-        kind: Kind::Never,
-        other: 0,
-        other_count: 0,
-    };
+    pub const NEVER: Event = Event { time: f64::INFINITY, kind: Kind::Never, other: 0, other_count: 0 };
 }
 
 /// What one engine step did (for tracing and tests).

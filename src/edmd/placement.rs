@@ -64,11 +64,7 @@ fn periodic_sites(n_min: usize, side: f64, d: f64) -> Option<Vec<[f64; 2]>> {
         }
         let ax = side / nx as f64;
         let ay = side / ny as f64;
-        let gap = if ny >= 2 {
-            ax.min((0.25 * ax * ax + ay * ay).sqrt()).min(2.0 * ay)
-        } else {
-            ax
-        };
+        let gap = if ny >= 2 { ax.min((0.25 * ax * ax + ay * ay).sqrt()).min(2.0 * ay) } else { ax };
         let gap = if nx < 2 { gap.min(side) } else { gap };
         if gap >= MIN_SPACING * d && best.is_none_or(|b| gap > b.0) {
             best = Some((gap, nx, ny));
@@ -103,9 +99,7 @@ fn morton(x: u32, y: u32) -> u64 {
 /// Orders positions along a Z-order curve on a grid of spacing `d`, so that disks close in
 /// space are close in memory (a neighbour scan then stays in cache).
 pub fn sort_spatially(x: &mut [[f64; 2]], d: f64) {
-    let lo = x
-        .iter()
-        .fold([f64::INFINITY; 2], |a, p| [a[0].min(p[0]), a[1].min(p[1])]);
+    let lo = x.iter().fold([f64::INFINITY; 2], |a, p| [a[0].min(p[0]), a[1].min(p[1])]);
     let key = |p: &[f64; 2]| morton(((p[0] - lo[0]) / d) as u32, ((p[1] - lo[1]) / d) as u32);
     x.sort_by_key(key);
 }
@@ -125,11 +119,7 @@ pub fn max_disks(container: &Container, d: f64) -> usize {
             }
             while hi - lo > 1 {
                 let mid = (lo + hi) / 2;
-                if periodic_sites(mid, side, d).is_some() {
-                    lo = mid
-                } else {
-                    hi = mid
-                }
+                if periodic_sites(mid, side, d).is_some() { lo = mid } else { hi = mid }
             }
             lo
         }
@@ -217,11 +207,7 @@ pub fn lattice(container: &Container, n: usize, d: f64, rng: &mut impl Rng) -> R
             }
             for _ in 0..60 {
                 let mid = 0.5 * (lo + hi);
-                if circle_sites(mid, rmax).len() >= n {
-                    lo = mid
-                } else {
-                    hi = mid
-                }
+                if circle_sites(mid, rmax).len() >= n { lo = mid } else { hi = mid }
             }
             circle_sites(lo, rmax)
         }

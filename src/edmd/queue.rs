@@ -42,13 +42,7 @@ impl TournamentTree {
 impl EventQueue for TournamentTree {
     fn with_len(n: usize) -> Self {
         let leaves = n.max(2).next_power_of_two();
-        let mut node = vec![
-            Slot {
-                time: f64::INFINITY,
-                index: 0
-            };
-            2 * leaves
-        ];
+        let mut node = vec![Slot { time: f64::INFINITY, index: 0 }; 2 * leaves];
         for i in 0..leaves {
             node[leaves + i].index = i as u32;
         }
@@ -99,9 +93,7 @@ pub struct ReferenceQueue {
 
 impl EventQueue for ReferenceQueue {
     fn with_len(n: usize) -> Self {
-        ReferenceQueue {
-            times: vec![f64::INFINITY; n.max(1)],
-        }
+        ReferenceQueue { times: vec![f64::INFINITY; n.max(1)] }
     }
 
     fn update(&mut self, i: usize, t: f64) {
@@ -137,11 +129,7 @@ mod tests {
         for _ in 0..20_000 {
             let i = rng.gen_range(0..n);
             // Coarse times force many ties; some infinities.
-            let t = if rng.gen_bool(0.05) {
-                f64::INFINITY
-            } else {
-                rng.gen_range(0..50) as f64
-            };
+            let t = if rng.gen_bool(0.05) { f64::INFINITY } else { rng.gen_range(0..50) as f64 };
             a.update(i, t);
             b.update(i, t);
             assert_eq!(a.min(), b.min());

@@ -30,11 +30,7 @@ pub fn time_to_wall(x: [f64; 2], v: [f64; 2], rw: f64) -> f64 {
     let b = x[0] * v[0] + x[1] * v[1];
     let c = x[0] * x[0] + x[1] * x[1] - rw * rw;
     let disc = (b * b - a * c).max(0.0);
-    let t = if b < 0.0 {
-        (-b + disc.sqrt()) / a
-    } else {
-        -c / (b + disc.sqrt())
-    };
+    let t = if b < 0.0 { (-b + disc.sqrt()) / a } else { -c / (b + disc.sqrt()) };
     if t > 0.0 { t } else { 0.0 }
 }
 

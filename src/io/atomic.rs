@@ -13,10 +13,7 @@ pub struct AtomicFile {
 }
 
 fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> FormatError + '_ {
-    move |source| FormatError::Io {
-        path: path.to_path_buf(),
-        source,
-    }
+    move |source| FormatError::Io { path: path.to_path_buf(), source }
 }
 
 impl AtomicFile {
@@ -26,11 +23,7 @@ impl AtomicFile {
         partial.push(".partial");
         let partial = PathBuf::from(partial);
         let f = File::create(&partial).map_err(io_err(&partial))?;
-        Ok(AtomicFile {
-            path: path.to_path_buf(),
-            partial,
-            out: BufWriter::with_capacity(1 << 20, f),
-        })
+        Ok(AtomicFile { path: path.to_path_buf(), partial, out: BufWriter::with_capacity(1 << 20, f) })
     }
 
     /// Appends bytes.
@@ -41,10 +34,7 @@ impl AtomicFile {
     /// Flushes, fsyncs and renames into place.
     pub fn commit(self) -> Result<(), FormatError> {
         let AtomicFile { path, partial, out } = self;
-        let f = out.into_inner().map_err(|e| FormatError::Io {
-            path: partial.clone(),
-            source: e.into_error(),
-        })?;
+        let f = out.into_inner().map_err(|e| FormatError::Io { path: partial.clone(), source: e.into_error() })?;
         f.sync_all().map_err(io_err(&partial))?;
         drop(f);
         std::fs::rename(&partial, &path).map_err(io_err(&path))?;

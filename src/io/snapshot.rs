@@ -59,10 +59,7 @@ impl Header {
     }
 
     fn decode(b: &[u8], path: &Path) -> Result<Header, FormatError> {
-        let corrupt = |what: String| FormatError::Corrupt {
-            path: path.to_path_buf(),
-            what,
-        };
+        let corrupt = |what: String| FormatError::Corrupt { path: path.to_path_buf(), what };
         if b.len() < HEADER_LEN || &b[0..8] != MAGIC {
             return Err(corrupt("not a granclust snapshot file (bad magic)".into()));
         }
@@ -70,9 +67,7 @@ impl Header {
         let f64_at = |o: usize| f64::from_le_bytes(b[o..o + 8].try_into().expect("8 bytes"));
         let version = u32_at(8);
         if version != VERSION {
-            return Err(corrupt(format!(
-                "snapshot format version {version}, this build reads {VERSION}"
-            )));
+            return Err(corrupt(format!("snapshot format version {version}, this build reads {VERSION}")));
         }
         let precision = u32_at(12);
         if precision != 4 && precision != 8 {
@@ -115,12 +110,7 @@ impl SnapshotWriter {
     pub fn create(path: &Path, header: Header) -> Result<SnapshotWriter, FormatError> {
         let mut file = AtomicFile::create(path)?;
         file.write_all(&header.encode())?;
-        Ok(SnapshotWriter {
-            header,
-            file,
-            buf: Vec::with_capacity(header.frame_len()),
-            frames: 0,
-        })
+        Ok(SnapshotWriter { header, file, buf: Vec::with_capacity(header.frame_len()), frames: 0 })
     }
 
     /// Appends one frame.
@@ -169,10 +159,7 @@ pub fn read(path: &Path) -> Result<Snapshots, FormatError> {
     let mut bytes = Vec::new();
     std::fs::File::open(path)
         .and_then(|mut f| f.read_to_end(&mut bytes))
-        .map_err(|source| FormatError::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        .map_err(|source| FormatError::Io { path: path.to_path_buf(), source })?;
     let header = Header::decode(&bytes, path)?;
     let flen = header.frame_len();
     let body = &bytes[HEADER_LEN..];
@@ -203,11 +190,7 @@ pub fn read(path: &Path) -> Result<Snapshots, FormatError> {
         }
         frames.push(Frame { time, x, v });
     }
-    Ok(Snapshots {
-        header,
-        frames,
-        truncated: body.len() % flen != 0,
-    })
+    Ok(Snapshots { header, frames, truncated: body.len() % flen != 0 })
 }
 
 /// Writes a one-frame double-precision state file.
@@ -220,20 +203,11 @@ pub fn write_state(path: &Path, header: Header, time: f64, x: &[[f64; 2]], v: &[
 /// Reads a state file: its header and its last complete frame.
 pub fn read_state(path: &Path) -> Result<(Header, Frame), FormatError> {
     let s = read(path)?;
-    let corrupt = |what: &str| FormatError::Corrupt {
-        path: PathBuf::from(path),
-        what: what.into(),
-    };
+    let corrupt = |what: &str| FormatError::Corrupt { path: PathBuf::from(path), what: what.into() };
     if s.header.precision != 8 {
-        return Err(corrupt(
-            "a state must be stored in double precision (a snapshot file is not a state)",
-        ));
+        return Err(corrupt("a state must be stored in double precision (a snapshot file is not a state)"));
     }
-    let frame = s
-        .frames
-        .into_iter()
-        .last()
-        .ok_or_else(|| corrupt("holds no complete frame"))?;
+    let frame = s.frames.into_iter().last().ok_or_else(|| corrupt("holds no complete frame"))?;
     Ok((s.header, frame))
 }
 
@@ -246,13 +220,7 @@ mod tests {
         let dir = std::env::temp_dir().join(format!("granclust-snap-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let path = dir.join("s.bin");
-        let h = Header {
-            precision: 8,
-            n: 2,
-            diameter: 1.0,
-            periodic: false,
-            size: 10.0,
-        };
+        let h = Header { precision: 8, n: 2, diameter: 1.0, periodic: false, size: 10.0 };
         let x = [[1.0, 2.0], [-3.0, 0.5]];
         let v = [[0.1, 0.2], [0.3, -0.4]];
         let mut w = SnapshotWriter::create(&path, h).unwrap();

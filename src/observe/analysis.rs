@@ -114,10 +114,7 @@ pub fn analyse(inp: &Input) -> Result<Analysis, AnalysisError> {
     let com = com::analyse(com_series, dt, inp.radius, 30);
 
     let f0 = inp.frame_times.partition_point(|&t| t < from);
-    let frames: Vec<super::FrameRef> = inp.frames[f0..]
-        .iter()
-        .map(|(x, v)| (x.as_slice(), v.as_slice()))
-        .collect();
+    let frames: Vec<super::FrameRef> = inp.frames[f0..].iter().map(|(x, v)| (x.as_slice(), v.as_slice())).collect();
     if frames.len() < 10 {
         return Err(AnalysisError::TooShort(format!(
             "only {} snapshots after the transient (t >= {from}); at least 10 are needed (lengthen run.production or shorten run.snapshot_interval)",
@@ -127,19 +124,10 @@ pub fn analyse(inp: &Input) -> Result<Analysis, AnalysisError> {
     let prof = profile::radial_profile(&frames, inp.radius, inp.diameter, inp.mass, inp.t0, inp.profile_bins);
     let (_, peak) = profile::peak(&prof, false);
     let (_, peak_com) = profile::peak(&prof, true);
-    let ke_all: f64 = frames
-        .iter()
-        .map(|(_, v)| {
-            v.iter()
-                .map(|u| 0.5 * inp.mass * (u[0] * u[0] + u[1] * u[1]))
-                .sum::<f64>()
-        })
-        .sum();
+    let ke_all: f64 =
+        frames.iter().map(|(_, v)| v.iter().map(|u| 0.5 * inp.mass * (u[0] * u[0] + u[1] * u[1])).sum::<f64>()).sum();
     let n_all: usize = frames.iter().map(|(x, _)| x.len()).sum();
-    let core_t = prof
-        .iter()
-        .find(|b| b.temperature.is_finite())
-        .map_or(f64::NAN, |b| b.temperature);
+    let core_t = prof.iter().find(|b| b.temperature.is_finite()).map_or(f64::NAN, |b| b.temperature);
 
     if com.independent_samples < 20.0 {
         warnings.push(format!(

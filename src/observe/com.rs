@@ -86,10 +86,7 @@ pub struct ComStats {
 /// Analyses a centre-of-mass series sampled every `dt`, in a circle of radius `radius`.
 pub fn analyse(com: &[[f64; 2]], dt: f64, radius: f64, pdf_bins: usize) -> ComStats {
     let n = com.len();
-    let r2: Vec<f64> = com
-        .iter()
-        .map(|c| (c[0] * c[0] + c[1] * c[1]) / (radius * radius))
-        .collect();
+    let r2: Vec<f64> = com.iter().map(|c| (c[0] * c[0] + c[1] * c[1]) / (radius * radius)).collect();
     let sigma2 = block_estimate(&r2);
     let sigma = sigma2.value.sqrt();
     let sigma_err = sigma2.error / (2.0 * sigma);
@@ -116,10 +113,7 @@ pub fn analyse(com: &[[f64; 2]], dt: f64, radius: f64, pdf_bins: usize) -> ComSt
     let ys: Vec<f64> = com.iter().map(|c| c[1]).collect();
     let (tx, _, wx) = integrated_time(&xs);
     let (ty, _, wy) = integrated_time(&ys);
-    let max_lag = (((tx + ty) * 0.5 * 5.0).ceil() as usize)
-        .max(wx.max(wy))
-        .min(n.saturating_sub(2))
-        .max(1);
+    let max_lag = (((tx + ty) * 0.5 * 5.0).ceil() as usize).max(wx.max(wy)).min(n.saturating_sub(2)).max(1);
     let acf = vector_acf(&xs, &ys, max_lag);
     let mut tau = 0.5;
     let mut w = 0;
@@ -153,10 +147,7 @@ pub fn analyse(com: &[[f64; 2]], dt: f64, radius: f64, pdf_bins: usize) -> ComSt
     } else {
         f64::INFINITY
     };
-    let (kmin, rmin) = acf
-        .iter()
-        .enumerate()
-        .fold((0, 1.0), |a, (k, &r)| if r < a.1 { (k, r) } else { a });
+    let (kmin, rmin) = acf.iter().enumerate().fold((0, 1.0), |a, (k, &r)| if r < a.1 { (k, r) } else { a });
 
     // KS on components, effective sample size n/(2τ) with τ the e-folding time in samples.
     let tau_samples = if t_e.is_finite() { (t_e / dt).max(0.5) } else { tau };
@@ -224,9 +215,7 @@ pub fn analyse(com: &[[f64; 2]], dt: f64, radius: f64, pdf_bins: usize) -> ComSt
 /// Fractional lag where ρ first falls to 1/e (linear interpolation), if it does.
 fn efold(acf: &[f64]) -> Option<f64> {
     let target = (-1f64).exp();
-    (1..acf.len())
-        .find(|&k| acf[k] <= target)
-        .map(|k| (k - 1) as f64 + (acf[k - 1] - target) / (acf[k - 1] - acf[k]))
+    (1..acf.len()).find(|&k| acf[k] <= target).map(|k| (k - 1) as f64 + (acf[k - 1] - target) / (acf[k - 1] - acf[k]))
 }
 
 /// ρ(k) = Σ_c C_c(k) / Σ_c C_c(0) over the two components.
@@ -241,9 +230,7 @@ fn vector_acf(xs: &[f64], ys: &[f64], max_lag: usize) -> Vec<f64> {
         s / (n - k) as f64
     };
     let c0 = c(0);
-    (0..=max_lag.min(n.saturating_sub(1)))
-        .map(|k| if c0 > 0.0 { c(k) / c0 } else { 0.0 })
-        .collect()
+    (0..=max_lag.min(n.saturating_sub(1))).map(|k| if c0 > 0.0 { c(k) / c0 } else { 0.0 }).collect()
 }
 
 /// Least-squares slope of ln ρ through the origin over lags with ρ > e^{-2}: τ = −1/slope.
@@ -374,11 +361,7 @@ mod tests {
         assert!((s.sigma_over_r_from_slope - 0.02).abs() < 3.0 * s.sigma_over_r_from_slope_error + 1e-4);
         assert!(s.gaussian, "kurtosis z {} ks {} {}", s.kurtosis_z, s.ks_p_x, s.ks_p_y);
         // PDF normalisation: Σ P · π (r_hi² − r_lo²) = 1.
-        let norm: f64 = s
-            .pdf
-            .iter()
-            .map(|b| b.pdf * std::f64::consts::PI * (b.r_hi * b.r_hi - b.r_lo * b.r_lo))
-            .sum();
+        let norm: f64 = s.pdf.iter().map(|b| b.pdf * std::f64::consts::PI * (b.r_hi * b.r_hi - b.r_lo * b.r_lo)).sum();
         assert!((norm - 1.0).abs() < 1e-12);
     }
 
@@ -413,11 +396,7 @@ mod tests {
                 s.relaxation_time,
                 s.relaxation_time_error
             );
-            assert!(
-                (s.relaxation_time_fit / tau - 1.0).abs() < 0.1,
-                "fit {}",
-                s.relaxation_time_fit
-            );
+            assert!((s.relaxation_time_fit / tau - 1.0).abs() < 0.1, "fit {}", s.relaxation_time_fit);
             assert!(s.relaxation_time_error / tau < 0.1);
         }
     }

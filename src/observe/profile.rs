@@ -39,9 +39,8 @@ pub fn radial_profile(
 ) -> Vec<Bin> {
     let nc = close_packing_density(diameter);
     let dr = radius / bins as f64;
-    let area: Vec<f64> = (0..bins)
-        .map(|k| std::f64::consts::PI * (((k + 1) as f64 * dr).powi(2) - (k as f64 * dr).powi(2)))
-        .collect();
+    let area: Vec<f64> =
+        (0..bins).map(|k| std::f64::consts::PI * (((k + 1) as f64 * dr).powi(2) - (k as f64 * dr).powi(2))).collect();
     let nf = frames.len();
     let mut box_series = vec![vec![0.0; nf]; bins];
     let mut com_series = vec![vec![0.0; nf]; bins];
@@ -105,9 +104,8 @@ fn ratio_blocks(num: &[f64], den: &[f64], b: usize) -> (f64, f64) {
 /// The peak of a profile: (bin index, its estimate).
 pub fn peak(profile: &[Bin], com_frame: bool) -> (usize, Estimate) {
     let pick = |b: &Bin| if com_frame { b.density_com } else { b.density_box };
-    let k = (0..profile.len())
-        .max_by(|&a, &b| pick(&profile[a]).value.total_cmp(&pick(&profile[b]).value))
-        .unwrap_or(0);
+    let k =
+        (0..profile.len()).max_by(|&a, &b| pick(&profile[a]).value.total_cmp(&pick(&profile[b]).value)).unwrap_or(0);
     (k, pick(&profile[k]))
 }
 

@@ -3,21 +3,13 @@
 
 /// Mean of a slice (0 for an empty one).
 pub fn mean(x: &[f64]) -> f64 {
-    if x.is_empty() {
-        0.0
-    } else {
-        x.iter().sum::<f64>() / x.len() as f64
-    }
+    if x.is_empty() { 0.0 } else { x.iter().sum::<f64>() / x.len() as f64 }
 }
 
 /// Population variance.
 pub fn variance(x: &[f64]) -> f64 {
     let m = mean(x);
-    if x.is_empty() {
-        0.0
-    } else {
-        x.iter().map(|v| (v - m) * (v - m)).sum::<f64>() / x.len() as f64
-    }
+    if x.is_empty() { 0.0 } else { x.iter().map(|v| (v - m) * (v - m)).sum::<f64>() / x.len() as f64 }
 }
 
 /// Normalised autocorrelation ρ_k = C_k / C_0 for lags 0..max_lag (direct sum, O(n·max_lag)),
@@ -175,15 +167,9 @@ mod tests {
         }
         let spread = variance(&means).sqrt();
         let reported = mean(&errs);
-        assert!(
-            (reported / exact - 1.0).abs() < 0.1,
-            "reported {reported} vs exact {exact}"
-        );
+        assert!((reported / exact - 1.0).abs() < 0.1, "reported {reported} vs exact {exact}");
         // 200 replicas: the sample std is known to ±5 %.
-        assert!(
-            (spread / reported - 1.0).abs() < 0.15,
-            "spread {spread} vs reported {reported}"
-        );
+        assert!((spread / reported - 1.0).abs() < 0.15, "spread {spread} vs reported {reported}");
         let (t, terr, _) = integrated_time(&ar1(phi, 200_000, 7));
         assert!((t - tau).abs() < 3.0 * terr, "tau {t} ± {terr} vs {tau}");
     }
@@ -201,11 +187,7 @@ mod tests {
     fn mser_finds_an_initial_transient() {
         // Exponential relaxation from 10 to 0 with time constant 50, then stationary noise.
         let noise = ar1(0.5, 5000, 11);
-        let x: Vec<f64> = noise
-            .iter()
-            .enumerate()
-            .map(|(i, z)| 10.0 * (-(i as f64) / 50.0).exp() + z)
-            .collect();
+        let x: Vec<f64> = noise.iter().enumerate().map(|(i, z)| 10.0 * (-(i as f64) / 50.0).exp() + z).collect();
         let d = mser5(&x);
         assert!((100..=600).contains(&d), "truncation {d}");
         assert!(mser5(&noise) < 500, "stationary noise truncated at {}", mser5(&noise));

@@ -38,10 +38,7 @@ pub trait Figure {
 /// first and renamed into place.
 pub fn both(dir: &Path, stem: &str, size: (u32, u32), fig: &impl Figure) -> Result<(), PlotError> {
     register_font();
-    let err = |p: &Path, what: String| PlotError {
-        path: p.display().to_string(),
-        what,
-    };
+    let err = |p: &Path, what: String| PlotError { path: p.display().to_string(), what };
     let png = dir.join(format!("{stem}.png"));
     let tmp_png = dir.join(format!(".{stem}.tmp.png"));
     {
@@ -97,15 +94,7 @@ pub struct SnapshotFigure<'a> {
 
 impl Figure for SnapshotFigure<'_> {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
-        snapshot(
-            root,
-            self.title,
-            self.x,
-            self.radius,
-            self.diameter,
-            self.inset_at,
-            self.inset_side,
-        )
+        snapshot(root, self.title, self.x, self.radius, self.diameter, self.inset_at, self.inset_side)
     }
 }
 
@@ -173,11 +162,7 @@ pub fn xy_chart<DB: DrawingBackend>(
     for s in series {
         let color = s.color;
         let pts: Vec<(f64, f64)> =
-            s.x.iter()
-                .zip(s.y)
-                .filter(|(a, b)| a.is_finite() && b.is_finite())
-                .map(|(a, b)| (*a, *b))
-                .collect();
+            s.x.iter().zip(s.y).filter(|(a, b)| a.is_finite() && b.is_finite()).map(|(a, b)| (*a, *b)).collect();
         if s.line {
             chart
                 .draw_series(LineSeries::new(pts, color.stroke_width(2)))
@@ -238,25 +223,15 @@ pub fn snapshot<DB: DrawingBackend>(
     let px_per_unit = (side - 60.0) / (2.0 * radius);
     let disk_px = ((0.5 * diameter * px_per_unit).round() as i32).max(1);
     chart
-        .draw_series(std::iter::once(Circle::new(
-            (0.0, 0.0),
-            (radius * px_per_unit) as i32,
-            BLACK.stroke_width(2),
-        )))
+        .draw_series(std::iter::once(Circle::new((0.0, 0.0), (radius * px_per_unit) as i32, BLACK.stroke_width(2))))
         .map_err(|e| e.to_string())?;
     chart
-        .draw_series(
-            x.iter()
-                .map(|p| Circle::new((p[0], p[1]), disk_px, RGBColor(30, 80, 160).filled())),
-        )
+        .draw_series(x.iter().map(|p| Circle::new((p[0], p[1]), disk_px, RGBColor(30, 80, 160).filled())))
         .map_err(|e| e.to_string())?;
     let half = 0.5 * inset_side;
     chart
         .draw_series(std::iter::once(Rectangle::new(
-            [
-                (inset_at[0] - half, inset_at[1] - half),
-                (inset_at[0] + half, inset_at[1] + half),
-            ],
+            [(inset_at[0] - half, inset_at[1] - half), (inset_at[0] + half, inset_at[1] + half)],
             RED.stroke_width(2),
         )))
         .map_err(|e| e.to_string())?;
@@ -265,10 +240,7 @@ pub fn snapshot<DB: DrawingBackend>(
     let inset = root.margin(h - iw - 8, 8, w - iw - 8, 8);
     inset.fill(&WHITE).map_err(|e| e.to_string())?;
     let mut ic = ChartBuilder::on(&inset)
-        .build_cartesian_2d(
-            inset_at[0] - half..inset_at[0] + half,
-            inset_at[1] - half..inset_at[1] + half,
-        )
+        .build_cartesian_2d(inset_at[0] - half..inset_at[0] + half, inset_at[1] - half..inset_at[1] + half)
         .map_err(|e| e.to_string())?;
     let ipx = iw as f64 / inset_side;
     let r_in = ((0.5 * diameter * ipx).round() as i32).max(1);
@@ -279,10 +251,7 @@ pub fn snapshot<DB: DrawingBackend>(
     )
     .map_err(|e| e.to_string())?;
     inset
-        .draw(&Rectangle::new(
-            [(0, 0), (iw as i32 - 1, iw as i32 - 1)],
-            RED.stroke_width(2),
-        ))
+        .draw(&Rectangle::new([(0, 0), (iw as i32 - 1, iw as i32 - 1)], RED.stroke_width(2)))
         .map_err(|e| e.to_string())?;
     Ok(())
 }

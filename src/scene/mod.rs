@@ -134,9 +134,7 @@ impl Scene {
 
     /// Parses TOML text, applies `key=value` overrides, validates.
     pub fn parse(text: &str, overrides: &[String]) -> Result<Scene, SceneError> {
-        let mut root: Table = text
-            .parse::<Table>()
-            .map_err(|e| SceneError::Syntax(e.message().replace('\n', " ")))?;
+        let mut root: Table = text.parse::<Table>().map_err(|e| SceneError::Syntax(e.message().replace('\n', " ")))?;
         for o in overrides {
             apply_override(&mut root, o)?;
         }
@@ -152,23 +150,15 @@ impl Scene {
             if c.raw("side").is_some() {
                 return Err(c.bad("side", "only a periodic container has a side; a circle has a radius"));
             }
-            Container::Circle {
-                radius: c.positive("radius", None, false)?,
-            }
+            Container::Circle { radius: c.positive("radius", None, false)? }
         } else {
             if c.raw("radius").is_some() {
                 return Err(c.bad("radius", "only a circle has a radius; a periodic box has a side"));
             }
-            Container::Periodic {
-                side: c.positive("side", None, false)?,
-            }
+            Container::Periodic { side: c.positive("side", None, false)? }
         };
 
-        let p = Section::open(
-            root,
-            "particles",
-            &["n", "diameter", "mass", "temperature", "placement", "state"],
-        )?;
+        let p = Section::open(root, "particles", &["n", "diameter", "mass", "temperature", "placement", "state"])?;
         let n = p.u64("n", None, 1)?;
         if n > u32::MAX as u64 / 2 {
             return Err(p.bad("n", format!("must be at most {}", u32::MAX / 2)));
@@ -176,42 +166,25 @@ impl Scene {
         let diameter = p.positive("diameter", Some(1.0), false)?;
         let mass = p.positive("mass", Some(1.0), false)?;
         let temperature = p.positive("temperature", Some(1.0), false)?;
-        let placement = match p
-            .choice("placement", &["auto", "random", "lattice", "file"], Some("auto"))?
-            .as_str()
-        {
+        let placement = match p.choice("placement", &["auto", "random", "lattice", "file"], Some("auto"))?.as_str() {
             "auto" => Placement::Auto,
             "random" => Placement::Random,
             "lattice" => Placement::Lattice,
             _ => Placement::File(PathBuf::from(p.string_opt("state")?.ok_or_else(|| {
-                p.missing(
-                    "state",
-                    "placement = \"file\" needs the path of a saved state (e.g. final_state.bin)",
-                )
+                p.missing("state", "placement = \"file\" needs the path of a saved state (e.g. final_state.bin)")
             })?)),
         };
         if p.raw("state").is_some() && !matches!(placement, Placement::File(_)) {
             return Err(p.bad("state", "is only read with particles.placement = \"file\""));
         }
-        let particles = Particles {
-            n: n as usize,
-            diameter,
-            mass,
-            temperature,
-            placement,
-        };
+        let particles = Particles { n: n as usize, diameter, mass, temperature, placement };
 
         let k = Section::open(root, "collisions", &["restitution", "tc"])?;
-        let restitution = k
-            .f64_opt("restitution")?
-            .ok_or_else(|| k.missing("restitution", "must be in (0, 1]"))?;
+        let restitution = k.f64_opt("restitution")?.ok_or_else(|| k.missing("restitution", "must be in (0, 1]"))?;
         if !(restitution > 0.0 && restitution <= 1.0) {
             return Err(k.bad("restitution", "must be in (0, 1]"));
         }
-        let tc = match k
-            .f64_opt("tc")
-            .map_err(|_| k.bad("tc", "must be a finite number >= 0 (0 = TC model off)"))?
-        {
+        let tc = match k.f64_opt("tc").map_err(|_| k.bad("tc", "must be a finite number >= 0 (0 = TC model off)"))? {
             None => None,
             Some(0.0) => None,
             Some(x) if x > 0.0 => Some(x),
@@ -240,9 +213,7 @@ impl Scene {
                 None
             }
             Container::Circle { .. } => match w.choice("kind", &["thermal", "elastic"], Some("thermal"))?.as_str() {
-                "thermal" => Some(Wall::Thermal {
-                    temperature: w.positive("temperature", Some(1.0), false)?,
-                }),
+                "thermal" => Some(Wall::Thermal { temperature: w.positive("temperature", Some(1.0), false)? }),
                 _ => {
                     if w.raw("temperature").is_some() {
                         return Err(w.bad(
@@ -258,14 +229,7 @@ impl Scene {
         let r = Section::open(
             root,
             "run",
-            &[
-                "seed",
-                "warmup",
-                "production",
-                "snapshot_interval",
-                "series_interval",
-                "snapshots",
-            ],
+            &["seed", "warmup", "production", "snapshot_interval", "series_interval", "snapshots"],
         )?;
         let run = RunControl {
             seed: r.u64("seed", Some(1), 0)?,
@@ -276,23 +240,14 @@ impl Scene {
             snapshots: r.bool("snapshots", true)?,
         };
         if run.warmup + run.production > 1e15 {
-            return Err(r.bad(
-                "production",
-                "run.warmup + run.production must be below 1e15 time units",
-            ));
+            return Err(r.bad("production", "run.warmup + run.production must be below 1e15 time units"));
         }
 
-        let e = Section::open(
-            root,
-            "engine",
-            &["cell_size", "check_interval", "collapse_window", "collapse_min_advance"],
-        )?;
+        let e =
+            Section::open(root, "engine", &["cell_size", "check_interval", "collapse_window", "collapse_min_advance"])?;
         let cell_size = e.positive("cell_size", Some(1.0), false)?;
         if cell_size < 1.0 {
-            return Err(e.bad(
-                "cell_size",
-                "must be >= 1 (cells narrower than a diameter miss collisions)",
-            ));
+            return Err(e.bad("cell_size", "must be >= 1 (cells narrower than a diameter miss collisions)"));
         }
         let engine = EngineOptions {
             cell_size,
@@ -301,14 +256,7 @@ impl Scene {
             collapse_min_advance: e.positive("collapse_min_advance", Some(1e-9), false)?,
         };
 
-        let scene = Scene {
-            container,
-            particles,
-            collisions,
-            wall,
-            run,
-            engine,
-        };
+        let scene = Scene { container, particles, collisions, wall, run, engine };
         scene.check_geometry()?;
         Ok(scene)
     }
@@ -387,14 +335,8 @@ mod tests {
 
     #[test]
     fn bad_values_name_key_value_and_allowed() {
-        assert_eq!(
-            err(&["collisions.restitution=0"]),
-            "scene key `collisions.restitution` = 0: must be in (0, 1]"
-        );
-        assert_eq!(
-            err(&["collisions.restitution=1.5"]),
-            "scene key `collisions.restitution` = 1.5: must be in (0, 1]"
-        );
+        assert_eq!(err(&["collisions.restitution=0"]), "scene key `collisions.restitution` = 0: must be in (0, 1]");
+        assert_eq!(err(&["collisions.restitution=1.5"]), "scene key `collisions.restitution` = 1.5: must be in (0, 1]");
         assert!(err(&["particles.foo=1"]).starts_with("scene key `particles.foo` is unknown"));
         assert!(err(&["particles.n=100000000"]).contains("at most"));
         assert!(err(&["container.radius=nan"]).contains("container.radius"));

@@ -34,10 +34,7 @@ impl<'a> Section<'a> {
         if let Some(t) = table {
             for k in t.keys() {
                 if !allowed.contains(&k.as_str()) {
-                    return Err(SceneError::UnknownKey {
-                        key: format!("{name}.{k}"),
-                        allowed: allowed.join(", "),
-                    });
+                    return Err(SceneError::UnknownKey { key: format!("{name}.{k}"), allowed: allowed.join(", ") });
                 }
             }
         }
@@ -70,10 +67,7 @@ impl<'a> Section<'a> {
 
     /// Error for a missing key `k`.
     pub fn missing(&self, k: &str, allowed: impl Into<String>) -> SceneError {
-        SceneError::Missing {
-            key: self.key(k),
-            allowed: allowed.into(),
-        }
+        SceneError::Missing { key: self.key(k), allowed: allowed.into() }
     }
 
     /// An optional finite float (integers accepted).
@@ -88,20 +82,12 @@ impl<'a> Section<'a> {
 
     /// A float that must be > 0 (or ≥ 0 with `allow_zero`), with a default.
     pub fn positive(&self, k: &str, default: Option<f64>, allow_zero: bool) -> Result<f64, SceneError> {
-        let what = if allow_zero {
-            "must be a finite number >= 0"
-        } else {
-            "must be a finite number > 0"
-        };
+        let what = if allow_zero { "must be a finite number >= 0" } else { "must be a finite number > 0" };
         let x = match self.f64_opt(k).map_err(|_| self.bad(k, what))? {
             Some(x) => x,
             None => return default.ok_or_else(|| self.missing(k, what)),
         };
-        if x > 0.0 || (allow_zero && x == 0.0) {
-            Ok(x)
-        } else {
-            Err(self.bad(k, what))
-        }
+        if x > 0.0 || (allow_zero && x == 0.0) { Ok(x) } else { Err(self.bad(k, what)) }
     }
 
     /// A non-negative integer with a default.
@@ -144,21 +130,14 @@ impl<'a> Section<'a> {
 }
 
 fn quote_list(choices: &[&str]) -> String {
-    choices
-        .iter()
-        .map(|c| format!("\"{c}\""))
-        .collect::<Vec<_>>()
-        .join(", ")
+    choices.iter().map(|c| format!("\"{c}\"")).collect::<Vec<_>>().join(", ")
 }
 
 /// Checks that the root holds only the known sections.
 pub fn check_sections(root: &Table, allowed: &[&str]) -> Result<(), SceneError> {
     for k in root.keys() {
         if !allowed.contains(&k.as_str()) {
-            return Err(SceneError::UnknownKey {
-                key: k.clone(),
-                allowed: allowed.join(", "),
-            });
+            return Err(SceneError::UnknownKey { key: k.clone(), allowed: allowed.join(", ") });
         }
     }
     Ok(())
@@ -166,9 +145,7 @@ pub fn check_sections(root: &Table, allowed: &[&str]) -> Result<(), SceneError> 
 
 /// Applies one `key=value` override (value parsed as a TOML value, else taken as a string).
 pub fn apply_override(root: &mut Table, assignment: &str) -> Result<(), SceneError> {
-    let (key, raw) = assignment
-        .split_once('=')
-        .ok_or_else(|| SceneError::BadOverride(assignment.to_string()))?;
+    let (key, raw) = assignment.split_once('=').ok_or_else(|| SceneError::BadOverride(assignment.to_string()))?;
     let key = key.trim();
     let raw = raw.trim();
     let parts: Vec<&str> = key.split('.').collect();
@@ -181,9 +158,7 @@ pub fn apply_override(root: &mut Table, assignment: &str) -> Result<(), SceneErr
     };
     let mut table = root;
     for (depth, part) in parts[..parts.len() - 1].iter().enumerate() {
-        let entry = table
-            .entry(part.to_string())
-            .or_insert_with(|| Value::Table(Table::new()));
+        let entry = table.entry(part.to_string()).or_insert_with(|| Value::Table(Table::new()));
         table = match entry {
             Value::Table(t) => t,
             _ => {

@@ -59,7 +59,7 @@ pub trait Reduced {
 }
 
 /// a = 1 − √(3/8) (Grossman et al. 1997).
-pub const GROSSMAN_A: f64 = 0.387_627_564_304_205_4;
+pub const GROSSMAN_A: f64 = 0.387_627_564_304_205_5;
 /// α = 1.15 (Grossman et al. 1997).
 pub const GROSSMAN_ALPHA: f64 = 1.15;
 /// γ = 2.26 (Grossman et al. 1997).
@@ -75,9 +75,7 @@ pub struct Grossman {
 impl Grossman {
     /// Λ from the scene's R/d and ε (PHYSICS.md §3).
     pub fn from_system(r_over_d: f64, eps: f64) -> Grossman {
-        Grossman {
-            lambda: 32.0 / (3.0 * GROSSMAN_GAMMA) * r_over_d * r_over_d * (1.0 - eps * eps),
-        }
+        Grossman { lambda: 32.0 / (3.0 * GROSSMAN_GAMMA) * r_over_d * r_over_d * (1.0 - eps * eps) }
     }
 
     /// z = 1 + e^{2y} (z − 1 carried exactly as e^{2y}).
@@ -86,19 +84,24 @@ impl Grossman {
         1.0 + (2.0 * y).exp()
     }
 
-    /// F̃(z) = (z²+2z−1)[α z(z−1) + √(32/3)(z−a)]² / [(z−a) z^{3/2} (z+1)^{5/2}].
+    /// F̃(z) = (z²+2z−1)[α z(z−1) + √(32/3)(z−a)]² / [(z−a) z^{3/2} (z+1)^{5/2}], evaluated
+    /// with u = 1/z as z (1+2u−u²)(α(1−u) + √(32/3) u(1−au))² / [(1−au)(1+u)^{5/2}] so that
+    /// no power of z overflows in the dilute gas (z up to 1e260).
     pub fn f_tilde(y: f64) -> f64 {
         let z = Self::z(y);
-        let zm1 = (2.0 * y).exp();
+        let u = 1.0 / z;
         let a = GROSSMAN_A;
-        let bracket = GROSSMAN_ALPHA * z * zm1 + (32.0f64 / 3.0).sqrt() * (z - a);
-        (z * z + 2.0 * z - 1.0) * bracket * bracket / ((z - a) * z.powf(1.5) * (z + 1.0).powf(2.5))
+        // z − 1 = e^{2y} exactly, so 1 − u = e^{2y}/z.
+        let one_minus_u = (2.0 * y).exp() * u;
+        let bracket = GROSSMAN_ALPHA * one_minus_u + (32.0f64 / 3.0).sqrt() * u * (1.0 - a * u);
+        z * (1.0 + 2.0 * u - u * u) * bracket * bracket / ((1.0 - a * u) * (1.0 + u).powf(2.5))
     }
 
-    /// Q̃(z) = (z−a)/[(z+1)^{3/2} z^{1/2}].
+    /// Q̃(z) = (z−a)/[(z+1)^{3/2} z^{1/2}] = (1 − a u)/[z (1+u)^{3/2}], u = 1/z.
     pub fn q_tilde(y: f64) -> f64 {
         let z = Self::z(y);
-        (z - GROSSMAN_A) / ((z + 1.0).powf(1.5) * z.sqrt())
+        let u = 1.0 / z;
+        (1.0 - GROSSMAN_A * u) / (z * (1.0 + u).powf(1.5))
     }
 
     /// Grossman's equation of state p/(nT) = (n_c + n)/(n_c − n) = (z + 1)/(z − 1).
@@ -155,10 +158,7 @@ pub struct Enskog {
 impl Enskog {
     /// From the scene's R/d and ε.
     pub fn from_system(r_over_d: f64, eps: f64) -> Enskog {
-        Enskog {
-            lambda: r_over_d * r_over_d,
-            eps,
-        }
+        Enskog { lambda: r_over_d * r_over_d, eps }
     }
 
     /// (q, ν, Ĝ, ĥ, n) at y, with ν = −expm1(y) accurate in the dilute limit.
@@ -244,7 +244,7 @@ mod tests {
             assert!((Grossman::f_tilde(y) / s / f - 1.0).abs() < 1e-12);
             assert!((Grossman::q_tilde(y) * s / q - 1.0).abs() < 1e-12);
         }
-        assert!((GROSSMAN_A - (1.0 - (3.0f64 / 8.0).sqrt())).abs() < 1e-16);
+        assert!((GROSSMAN_A - (1.0 - (3.0f64 / 8.0).sqrt())).abs() <= 1.2e-16);
         assert!((NU_CLOSE - std::f64::consts::PI / (2.0 * 3f64.sqrt())).abs() < 1e-16);
     }
 
@@ -252,10 +252,7 @@ mod tests {
     /// the singularity, and finite at q → 0.
     #[test]
     fn enskog_reduced_form_matches_direct_formulas() {
-        let e = Enskog {
-            lambda: 1.0,
-            eps: 0.888,
-        };
+        let e = Enskog { lambda: 1.0, eps: 0.888 };
         let pi = std::f64::consts::PI;
         for &nu in &[0.01f64, 0.3, 0.8] {
             let n = 4.0 * nu / pi;

@@ -45,9 +45,7 @@ pub struct Profile {
 /// Checks (Λ, f) before any work.
 pub fn check_inputs(lambda: f64, f: f64) -> Result<(), TheoryError> {
     if !(lambda.is_finite() && (0.0..=1e12).contains(&lambda)) {
-        return Err(TheoryError::Input(format!(
-            "lambda = {lambda}: must be a finite number in [0, 1e12]"
-        )));
+        return Err(TheoryError::Input(format!("lambda = {lambda}: must be a finite number in [0, 1e12]")));
     }
     if !(f.is_finite() && f > 0.0 && f < 1.0) {
         return Err(TheoryError::Input(format!(
@@ -66,11 +64,7 @@ fn integrate<C: Reduced>(c: &C, y0: f64, f: f64, r_out: &[f64], tol: f64) -> Res
     let k2 = lam * s0 / p0;
     let rs = 1e-6 * (1.0f64).min(1.0 / k2.max(1e-300).sqrt());
     let ymax = c.y_max();
-    let y_start = [
-        y0 + 0.25 * k2 * rs * rs,
-        0.5 * lam * s0 * rs * rs,
-        c.density(y0) * rs * rs / f,
-    ];
+    let y_start = [y0 + 0.25 * k2 * rs * rs, 0.5 * lam * s0 * rs * rs, c.density(y0) * rs * rs / f];
     let mut ys = vec![f64::NAN; r_out.len()];
     // Output radii below the start radius take the series value.
     let first = r_out.partition_point(|&r| r <= rs);
@@ -154,9 +148,7 @@ pub fn shoot<C: Reduced>(c: &C, f: f64, r_out: &[f64]) -> Result<Profile, Theory
     let y_hi = c.y_of_density(f);
     let g_hi = mismatch(y_hi);
     if g_hi.is_nan() || g_hi > 0.0 {
-        return Err(TheoryError::Numerics(format!(
-            "no upper bracket at y0 = {y_hi} (mismatch {g_hi})"
-        )));
+        return Err(TheoryError::Numerics(format!("no upper bracket at y0 = {y_hi} (mismatch {g_hi})")));
     }
     let mut step = 1.0;
     let mut y_lo = y_hi - step;
@@ -200,9 +192,7 @@ fn fd_solve<C: Reduced>(c: &C, f: f64, m: usize, guess: Option<&[f64]>) -> Resul
         None => vec![c.y_of_density(f); m + 1],
     };
     // Trapezoid weights of J = 2 ∫ r n dr / f.
-    let wt: Vec<f64> = (0..=m)
-        .map(|i| 2.0 * r[i] * h * if i == 0 || i == m { 0.5 } else { 1.0 } / f)
-        .collect();
+    let wt: Vec<f64> = (0..=m).map(|i| 2.0 * r[i] * h * if i == 0 || i == m { 0.5 } else { 1.0 } / f).collect();
     let eps_d = 1e-7;
     for _iter in 0..100 {
         // Residuals of nodes 0..m−1 and the normalisation; Jacobian by finite differences of
@@ -288,9 +278,7 @@ fn fd_solve<C: Reduced>(c: &C, f: f64, m: usize, guess: Option<&[f64]>) -> Resul
             return Err(TheoryError::Numerics("finite-difference Newton diverged".into()));
         }
     }
-    Err(TheoryError::Numerics(
-        "finite-difference Newton did not converge in 100 iterations".into(),
-    ))
+    Err(TheoryError::Numerics("finite-difference Newton did not converge in 100 iterations".into()))
 }
 
 /// The finite-difference method with continuation in Λ and Richardson extrapolation
@@ -348,9 +336,7 @@ mod tests {
     use crate::theory::constitutive::{Enskog, Grossman};
 
     fn max_diff(a: &Profile, b: &Profile, stride: usize) -> f64 {
-        (0..a.r.len())
-            .map(|k| (a.density[k] - b.density[k * stride]).abs())
-            .fold(0.0, f64::max)
+        (0..a.r.len()).map(|k| (a.density[k] - b.density[k * stride]).abs()).fold(0.0, f64::max)
     }
 
     /// Λ → 0: no dissipation, the uniform profile n/n_c = f, T = T0.
@@ -359,10 +345,7 @@ mod tests {
         for &f in &[1e-4, 0.3, 0.99] {
             let p = shoot(&Grossman { lambda: 1e-9 }, f, &default_grid(50)).unwrap();
             for (n, t) in p.density.iter().zip(&p.temperature) {
-                assert!(
-                    (n / f - 1.0).abs() < 1e-8 && (t - 1.0).abs() < 1e-8,
-                    "f = {f}: n = {n}, T = {t}"
-                );
+                assert!((n / f - 1.0).abs() < 1e-8 && (t - 1.0).abs() < 1e-8, "f = {f}: n = {n}, T = {t}");
             }
             let e = shoot(&Enskog { lambda: 1e-9, eps: 0.9 }, f, &default_grid(50)).unwrap();
             assert!(e.density.iter().all(|n| (n / f - 1.0).abs() < 1e-8));
@@ -404,23 +387,10 @@ mod tests {
         for &lam in &[1.0, 1e8] {
             for &f in &[1e-4, 0.99] {
                 let p = shoot(&Grossman { lambda: lam }, f, &grid).unwrap();
-                assert!(
-                    p.normalization_residual <= 1e-10,
-                    "{lam} {f}: {}",
-                    p.normalization_residual
-                );
-                assert!(
-                    p.density
-                        .iter()
-                        .chain(&p.temperature)
-                        .chain(&p.y)
-                        .all(|v| v.is_finite())
-                );
+                assert!(p.normalization_residual <= 1e-10, "{lam} {f}: {}", p.normalization_residual);
+                assert!(p.density.iter().chain(&p.temperature).chain(&p.y).all(|v| v.is_finite()));
                 assert!(p.density.iter().all(|&n| n <= 1.0 && n > 0.0));
-                assert!(
-                    p.temperature.windows(2).all(|w| w[1] >= w[0] - 1e-12),
-                    "T rises towards the wall"
-                );
+                assert!(p.temperature.windows(2).all(|w| w[1] >= w[0] - 1e-12), "T rises towards the wall");
             }
         }
         let p = shoot(&Grossman { lambda: 1e8 }, 0.99, &grid).unwrap();
@@ -436,11 +406,7 @@ mod tests {
             let g = shoot(&Grossman::from_system(100.0, 0.888), f, &grid).unwrap();
             let e = shoot(&Enskog::from_system(100.0, 0.888), f, &grid).unwrap();
             assert!(g.n_max_over_nc <= 1.0);
-            assert!(
-                e.n_max_over_nc > 1.05,
-                "f = {f}: Enskog n_max/n_c = {}",
-                e.n_max_over_nc
-            );
+            assert!(e.n_max_over_nc > 1.05, "f = {f}: Enskog n_max/n_c = {}", e.n_max_over_nc);
         }
     }
 
@@ -448,18 +414,10 @@ mod tests {
     fn bad_inputs_are_refused() {
         let g = Grossman { lambda: 10.0 };
         for f in [0.0, 1.0, 1.5, -0.1, f64::NAN] {
-            assert!(
-                shoot(&g, f, &default_grid(10))
-                    .unwrap_err()
-                    .to_string()
-                    .contains("f = ")
-            );
+            assert!(shoot(&g, f, &default_grid(10)).unwrap_err().to_string().contains("f = "));
         }
         assert!(
-            shoot(&Grossman { lambda: f64::NAN }, 0.5, &default_grid(10))
-                .unwrap_err()
-                .to_string()
-                .contains("lambda")
+            shoot(&Grossman { lambda: f64::NAN }, 0.5, &default_grid(10)).unwrap_err().to_string().contains("lambda")
         );
     }
 }

@@ -4,3 +4,4 @@
 pub mod constitutive;
 pub mod hydrostatic;
 pub mod numerics;
+pub mod stability;

@@ -8,49 +8,13 @@ const A: [[f64; 6]; 7] = [
     [1.0 / 5.0, 0.0, 0.0, 0.0, 0.0, 0.0],
     [3.0 / 40.0, 9.0 / 40.0, 0.0, 0.0, 0.0, 0.0],
     [44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0, 0.0, 0.0, 0.0],
-    [
-        19372.0 / 6561.0,
-        -25360.0 / 2187.0,
-        64448.0 / 6561.0,
-        -212.0 / 729.0,
-        0.0,
-        0.0,
-    ],
-    [
-        9017.0 / 3168.0,
-        -355.0 / 33.0,
-        46732.0 / 5247.0,
-        49.0 / 176.0,
-        -5103.0 / 18656.0,
-        0.0,
-    ],
-    [
-        35.0 / 384.0,
-        0.0,
-        500.0 / 1113.0,
-        125.0 / 192.0,
-        -2187.0 / 6784.0,
-        11.0 / 84.0,
-    ],
+    [19372.0 / 6561.0, -25360.0 / 2187.0, 64448.0 / 6561.0, -212.0 / 729.0, 0.0, 0.0],
+    [9017.0 / 3168.0, -355.0 / 33.0, 46732.0 / 5247.0, 49.0 / 176.0, -5103.0 / 18656.0, 0.0],
+    [35.0 / 384.0, 0.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0],
 ];
-const B5: [f64; 7] = [
-    35.0 / 384.0,
-    0.0,
-    500.0 / 1113.0,
-    125.0 / 192.0,
-    -2187.0 / 6784.0,
-    11.0 / 84.0,
-    0.0,
-];
-const B4: [f64; 7] = [
-    5179.0 / 57600.0,
-    0.0,
-    7571.0 / 16695.0,
-    393.0 / 640.0,
-    -92097.0 / 339200.0,
-    187.0 / 2100.0,
-    1.0 / 40.0,
-];
+const B5: [f64; 7] = [35.0 / 384.0, 0.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0, 0.0];
+const B4: [f64; 7] =
+    [5179.0 / 57600.0, 0.0, 7571.0 / 16695.0, 393.0 / 640.0, -92097.0 / 339200.0, 187.0 / 2100.0, 1.0 / 40.0];
 
 /// Failure of an ODE integration.
 #[derive(Debug, Clone, PartialEq)]
@@ -81,13 +45,11 @@ pub fn dopri5<const N: usize>(
         while t < stop {
             steps += 1;
             if steps > 50_000_000 {
-                return Err(OdeFailure {
-                    t,
-                    why: "too many steps".into(),
-                });
+                return Err(OdeFailure { t, why: "too many steps".into() });
             }
             let hh = h.min(stop - t);
             let last = hh == stop - t;
+            let mut defined = true;
             for s in 0..7 {
                 let mut ys = y;
                 for (j, kj) in k.iter().enumerate().take(s) {
@@ -97,12 +59,22 @@ pub fn dopri5<const N: usize>(
                 }
                 let mut ks = [0.0; N];
                 if !f(t + C[s] * hh, &ys, &mut ks) {
-                    return Err(OdeFailure {
-                        t,
-                        why: "right-hand side undefined".into(),
-                    });
+                    defined = false;
+                    break;
                 }
                 k[s] = ks;
+            }
+            if !defined {
+                // A trial stage left the domain (an over-long step): reject and shrink. At the
+                // current point itself the right-hand side is a genuine failure.
+                if s_at_point_undefined(&mut f, t, &y) {
+                    return Err(OdeFailure { t, why: "right-hand side undefined".into() });
+                }
+                h = hh * 0.25;
+                if h < 1e-300 {
+                    return Err(OdeFailure { t, why: "step size underflow".into() });
+                }
+                continue;
             }
             let mut y5 = y;
             let mut err: f64 = 0.0;
@@ -120,10 +92,7 @@ pub fn dopri5<const N: usize>(
             if !err.is_finite() {
                 h = hh * 0.1;
                 if h < 1e-300 {
-                    return Err(OdeFailure {
-                        t,
-                        why: "step size underflow".into(),
-                    });
+                    return Err(OdeFailure { t, why: "step size underflow".into() });
                 }
                 continue;
             }
@@ -131,22 +100,24 @@ pub fn dopri5<const N: usize>(
                 t = if last { stop } else { t + hh };
                 y = y5;
             }
-            let factor = if err == 0.0 {
-                5.0
-            } else {
-                (0.9 * err.powf(-0.2)).clamp(0.2, 5.0)
-            };
+            let factor = if err == 0.0 { 5.0 } else { (0.9 * err.powf(-0.2)).clamp(0.2, 5.0) };
             h = hh * factor;
             if h < 1e-16 * t.abs().max(1.0) && err > 1.0 {
-                return Err(OdeFailure {
-                    t,
-                    why: "step size underflow".into(),
-                });
+                return Err(OdeFailure { t, why: "step size underflow".into() });
             }
         }
         out(si, &y);
     }
     Ok(y)
+}
+
+fn s_at_point_undefined<const N: usize>(
+    f: &mut impl FnMut(f64, &[f64; N], &mut [f64; N]) -> bool,
+    t: f64,
+    y: &[f64; N],
+) -> bool {
+    let mut d = [0.0; N];
+    !f(t, y, &mut d)
 }
 
 /// Root of a continuous function bracketed by `lo`, `hi` (f(lo)·f(hi) ≤ 0), by bisection

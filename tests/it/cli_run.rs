@@ -28,14 +28,7 @@ const SMALL: &[&str] = &[
 ];
 
 fn run(out: &Path, extra: &[&str]) -> std::process::Output {
-    bin()
-        .arg("run")
-        .arg("--out")
-        .arg(out)
-        .args(SMALL)
-        .args(extra)
-        .output()
-        .unwrap()
+    bin().arg("run").arg("--out").arg(out).args(SMALL).args(extra).output().unwrap()
 }
 
 fn summary(out: &Path) -> serde_json::Value {
@@ -109,28 +102,17 @@ fn same_seed_same_bytes_different_seed_different_trajectory() {
     assert!(run(&b, &[]).status.success());
     assert!(run(&c, &["--set", "run.seed=2"]).status.success());
     for f in ["snapshots.bin", "timeseries.csv", "final_state.bin"] {
-        assert_eq!(
-            std::fs::read(a.join(f)).unwrap(),
-            std::fs::read(b.join(f)).unwrap(),
-            "{f} differs"
-        );
+        assert_eq!(std::fs::read(a.join(f)).unwrap(), std::fs::read(b.join(f)).unwrap(), "{f} differs");
     }
     let strip = |mut v: serde_json::Value| {
-        for k in [
-            "wall_clock_seconds",
-            "collisions_per_second",
-            "events_per_second",
-            "simulated_time_per_wall_second",
-        ] {
+        for k in ["wall_clock_seconds", "collisions_per_second", "events_per_second", "simulated_time_per_wall_second"]
+        {
             v.as_object_mut().unwrap().remove(k);
         }
         v
     };
     assert_eq!(strip(summary(&a)), strip(summary(&b)));
-    assert_ne!(
-        std::fs::read(a.join("timeseries.csv")).unwrap(),
-        std::fs::read(c.join("timeseries.csv")).unwrap()
-    );
+    assert_ne!(std::fs::read(a.join("timeseries.csv")).unwrap(), std::fs::read(c.join("timeseries.csv")).unwrap());
     for d in [a, b, c] {
         std::fs::remove_dir_all(d).unwrap();
     }
@@ -142,10 +124,7 @@ fn bad_input_is_one_line_exit_2_and_no_clobber() {
     let o = run(&out, &["--set", "collisions.restitution=1.5"]);
     assert_eq!(o.status.code(), Some(2));
     let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(
-        err.trim(),
-        "granclust: error: scene key `collisions.restitution` = 1.5: must be in (0, 1]"
-    );
+    assert_eq!(err.trim(), "granclust: error: scene key `collisions.restitution` = 1.5: must be in (0, 1]");
     let o = bin().args(["run", "/nonexistent/scene.toml"]).output().unwrap();
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("/nonexistent/scene.toml"));
@@ -170,10 +149,7 @@ fn collapse_stops_with_a_clear_error_and_saves_the_state() {
     let o = bin().arg("run").arg(&scene).arg("--out").arg(&out).output().unwrap();
     assert_eq!(o.status.code(), Some(2));
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(
-        err.contains("inelastic collapse") && err.contains("collisions.tc"),
-        "{err}"
-    );
+    assert!(err.contains("inelastic collapse") && err.contains("collisions.tc"), "{err}");
     assert!(out.join("collapse_state.bin").exists());
     assert_eq!(summary(&out)["status"], "inelastic_collapse");
     snapshot::read_state(&out.join("collapse_state.bin")).unwrap();
@@ -204,12 +180,7 @@ fn run_ends_with_an_analysis_and_analyze_refuses_what_is_not_a_run() {
     assert!(s["analysis"]["steady_state"]["analysed_snapshots"].as_u64().unwrap() >= 10);
     // A 200-time-unit run holds few independent looks at the centre of mass: said plainly.
     let warnings = s["analysis"]["warnings"].as_array().unwrap();
-    assert!(
-        warnings
-            .iter()
-            .any(|w| w.as_str().unwrap().contains("run too short for sigma")),
-        "{warnings:?}"
-    );
+    assert!(warnings.iter().any(|w| w.as_str().unwrap().contains("run too short for sigma")), "{warnings:?}");
     // profile.csv: header + 50 bins; densities integrate to N over the circle.
     let p = std::fs::read_to_string(out.join("profile.csv")).unwrap();
     assert_eq!(p.lines().count(), 51);

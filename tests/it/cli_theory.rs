@@ -33,10 +33,7 @@ fn theory_writes_profiles_and_refuses_bad_input() {
     assert!(out.join("theory_profile.png").exists() && out.join("theory_profile.svg").exists());
 
     for (args, want) in [
-        (
-            vec!["--f", "1.0"],
-            "f = 1: the mean density over close packing must be in (0, 1)",
-        ),
+        (vec!["--f", "1.0"], "f = 1: the mean density over close packing must be in (0, 1)"),
         (vec!["--f=-0.2"], "f = -0.2"),
         (vec!["--lambda", "nan"], "--lambda = NaN"),
         (vec!["--set", "particles.n=40000"], "particles.n"),
@@ -59,5 +56,41 @@ fn theory_writes_profiles_and_refuses_bad_input() {
     let j: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("theory.json")).unwrap()).unwrap();
     assert!(j["grossman"]["log10_one_minus_n_max_over_nc"].as_f64().unwrap() < -1000.0);
+    std::fs::remove_dir_all(&out).unwrap();
+}
+
+#[test]
+fn stability_writes_the_marginal_curve_and_refuses_bad_input() {
+    let out = std::env::temp_dir().join(format!("granclust-it-{}-stability", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let o = bin()
+        .arg("stability")
+        .args(["--lambda", "1e5", "--f-range", "0.008,0.013", "--points", "11", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = std::fs::read_to_string(out.join("stability_kf.csv")).unwrap();
+    assert_eq!(csv.lines().next().unwrap(), "f,k_shooting,k_matrix");
+    let mut found = 0;
+    for l in csv.lines().skip(1) {
+        let v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+        if v[1].is_finite() {
+            found += 1;
+            assert!(v[1] < 1.0 && (v[1] - v[2]).abs() < 1e-4, "{l}");
+        }
+    }
+    assert!(found >= 5, "the curve must exist on the window: {csv}");
+    assert!(out.join("stability_kf.png").exists() && out.join("stability_kf.svg").exists());
+    for (args, want) in [
+        (vec!["--lambda=-3"], "--lambda = -3"),
+        (vec!["--kmax", "5,1"], "--kmax = \"5,1\": must be two numbers"),
+        (vec!["--lambda", "1e5", "--f-range", "0.5,1.5"], "f must stay below 1"),
+        (vec![], "give --lambda"),
+    ] {
+        let o = bin().arg("stability").args(&args).arg("--out").arg(&out).output().unwrap();
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        assert!(String::from_utf8_lossy(&o.stderr).contains(want), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
+    }
     std::fs::remove_dir_all(&out).unwrap();
 }

@@ -31,10 +31,7 @@ pub fn sample<F: FnMut(&[[f64; 2]], &[[f64; 2]])>(e: &mut Engine<TournamentTree>
 /// Mean and standard error of the mean from `b` equal batches of a series.
 pub fn batch_mean(series: &[f64], b: usize) -> (f64, f64) {
     let len = series.len() / b * b;
-    let means: Vec<f64> = series[..len]
-        .chunks(len / b)
-        .map(|c| c.iter().sum::<f64>() / c.len() as f64)
-        .collect();
+    let means: Vec<f64> = series[..len].chunks(len / b).map(|c| c.iter().sum::<f64>() / c.len() as f64).collect();
     let m = means.iter().sum::<f64>() / b as f64;
     let var = means.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (b as f64 - 1.0);
     (m, (var / b as f64).sqrt())
@@ -65,13 +62,7 @@ pub struct Trajectory {
 /// `warmup`, until `warmup + production`.
 pub fn simulate(s: &Scene, warmup: f64, production: f64, snap_dt: f64, series_dt: f64) -> Trajectory {
     let mut e = engine(s);
-    let mut tr = Trajectory {
-        frame_times: vec![],
-        frames: vec![],
-        series_times: vec![],
-        com: vec![],
-        ke: vec![],
-    };
+    let mut tr = Trajectory { frame_times: vec![], frames: vec![], series_times: vec![], com: vec![], ke: vec![] };
     let ratio = (snap_dt / series_dt).round() as usize;
     let total = ((warmup + production) / series_dt).round() as usize;
     for k in 0..=total {
@@ -80,8 +71,7 @@ pub fn simulate(s: &Scene, warmup: f64, production: f64, snap_dt: f64, series_dt
         let (x, v) = e.state();
         let n = x.len() as f64;
         tr.series_times.push(t);
-        tr.com
-            .push(x.iter().fold([0.0, 0.0], |a, p| [a[0] + p[0] / n, a[1] + p[1] / n]));
+        tr.com.push(x.iter().fold([0.0, 0.0], |a, p| [a[0] + p[0] / n, a[1] + p[1] / n]));
         tr.ke.push(e.kinetic_energy());
         if t >= warmup && k % ratio == 0 {
             tr.frame_times.push(t);

@@ -20,11 +20,7 @@ fn elastic_circle_conserves_energy_and_never_overlaps() {
         let r = e.check();
         assert!(r.ok(1e-9), "{r:?}");
         let rel = (e.kinetic_energy() / ke0 - 1.0).abs();
-        assert!(
-            rel < 1e-9,
-            "energy drift {rel:e} after {} collisions",
-            e.counts().pair_collisions
-        );
+        assert!(rel < 1e-9, "energy drift {rel:e} after {} collisions", e.counts().pair_collisions);
     }
     assert!(e.counts().pair_collisions >= 1_000_000);
     assert!(e.counts().wall_hits > 0 && e.counts().cell_crossings > 0);
@@ -195,10 +191,7 @@ fn seed_scene_forms_a_dense_cold_centre() {
     assert!(ti < 0.6 * to, "T centre {ti} vs edge {to}");
     let (a, ea) = batch_mean(&kes[..200], 10);
     let (b, eb) = batch_mean(&kes[200..], 10);
-    assert!(
-        (a - b).abs() < 4.0 * (ea * ea + eb * eb).sqrt(),
-        "KE drifts: {a} ± {ea} then {b} ± {eb}"
-    );
+    assert!((a - b).abs() < 4.0 * (ea * ea + eb * eb).sqrt(), "KE drifts: {a} ± {ea} then {b} ± {eb}");
     let r = e.check();
     assert!(r.ok(1e-9), "{r:?}");
 }
@@ -220,11 +213,7 @@ fn energy_budget_closes_with_thermal_wall_and_dissipation() {
         "the test must exercise dissipation: {} vs KE {ke0}",
         e.energy_dissipated()
     );
-    assert!(
-        ((lhs - rhs) / scale).abs() < 1e-11,
-        "budget residual {:e}",
-        (lhs - rhs) / scale
-    );
+    assert!(((lhs - rhs) / scale).abs() < 1e-11, "budget residual {:e}", (lhs - rhs) / scale);
 }
 
 /// Inelastic collapse in a freely cooling dense gas at ε = 0.3 is detected and reported with the
@@ -258,11 +247,7 @@ fn dense_placement_at_085_of_close_packing_runs_clean() {
         (Container::Periodic { side: 30.0 }, "kind = \"periodic\"\nside = 30.0"),
     ] {
         let n = (0.85 * max_disks(&container, 1.0) as f64) as usize;
-        let wall = if key.contains("periodic") {
-            ""
-        } else {
-            "[wall]\nkind = \"elastic\"\n"
-        };
+        let wall = if key.contains("periodic") { "" } else { "[wall]\nkind = \"elastic\"\n" };
         let s = scene(&format!(
             "[container]\n{key}\n[particles]\nn = {n}\n[collisions]\nrestitution = 1.0\n{wall}[run]\nproduction = 1.0\n"
         ));
@@ -289,9 +274,6 @@ fn tiny_and_huge_systems_run() {
         assert!(r.ok(1e-9), "n = {n}: {r:?}");
         assert!(e.counts().wall_hits > 0, "n = {n}: the wall was never reached");
         let residual = (e.kinetic_energy() - ke0) - (e.energy_injected() - e.energy_dissipated());
-        assert!(
-            residual.abs() < 1e-9 * e.energy_injected().max(1.0),
-            "n = {n}: residual {residual}"
-        );
+        assert!(residual.abs() < 1e-9 * e.energy_injected().max(1.0), "n = {n}: residual {residual}");
     }
 }

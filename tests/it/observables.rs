@@ -45,22 +45,11 @@ fn elastic_thermal_wall_gives_flat_profile_t0_and_independent_particle_sigma() {
     let dz = (phi / 4.0) / (1.0 - phi).powi(2) + 2.0 * (1.0 + phi * phi / 8.0) / (1.0 - phi).powi(3);
     let s0 = 1.0 / (z + phi * dz);
     let corrected = independent * s0;
-    eprintln!(
-        "sigma^2/R^2 = {} ± {}; independent {independent}, with S(0) = {s0:.4}: {corrected}",
-        s2.value, s2.error
-    );
-    assert!(
-        (s2.value - corrected).abs() < 3.0 * s2.error,
-        "sigma^2/R^2 = {} ± {} vs {corrected}",
-        s2.value,
-        s2.error
-    );
+    eprintln!("sigma^2/R^2 = {} ± {}; independent {independent}, with S(0) = {s0:.4}: {corrected}", s2.value, s2.error);
+    assert!((s2.value - corrected).abs() < 3.0 * s2.error, "sigma^2/R^2 = {} ± {} vs {corrected}", s2.value, s2.error);
     assert!((s2.value / independent - 1.0).abs() < 0.1);
     assert!(s2.error / independent < 0.05, "the test must resolve sigma^2 to 5 %");
-    assert!(
-        an.com.gaussian,
-        "the mean of 100 uniform points is Gaussian to good accuracy"
-    );
+    assert!(an.com.gaussian, "the mean of 100 uniform points is Gaussian to good accuracy");
 }
 
 /// Over 8 seeds of the same small seed scene, the spread of n_max/n_c and σ/R matches the
@@ -92,11 +81,6 @@ fn error_bars_match_the_spread_over_seeds() {
     for (name, v, e) in [("n_max", &nmax, &nmax_err), ("sigma", &sig, &sig_err)] {
         let ratio = std(v) / mean(e);
         eprintln!("{name}: values {v:?}, spread/reported = {ratio:.2}");
-        assert!(
-            (0.5..=2.0).contains(&ratio),
-            "{name}: spread {} vs reported {}",
-            std(v),
-            mean(e)
-        );
+        assert!((0.5..=2.0).contains(&ratio), "{name}: spread {} vs reported {}", std(v), mean(e));
     }
 }

@@ -25,9 +25,7 @@ fn bad_scenes_fail_with_their_exact_message() {
     for p in files("bad") {
         let text = std::fs::read_to_string(&p).unwrap();
         let first = text.lines().next().unwrap();
-        let err = Scene::parse(&text, &[])
-            .err()
-            .unwrap_or_else(|| panic!("{} was accepted", p.display()));
+        let err = Scene::parse(&text, &[]).err().unwrap_or_else(|| panic!("{} was accepted", p.display()));
         let msg = err.to_string();
         assert!(!msg.contains('\n'), "{}: message spans lines: {msg}", p.display());
         if let Some(want) = first.strip_prefix("# expect: ") {
@@ -45,22 +43,10 @@ fn bad_scenes_fail_with_their_exact_message() {
 fn overrides_are_validated() {
     let base = granclust::scene::DEFAULT_SCENE;
     let e = |o: &str| Scene::parse(base, &[o.to_string()]).unwrap_err().to_string();
-    assert_eq!(
-        e("particles.n"),
-        "override `particles.n` is not of the form key=value (e.g. particles.n=2761)"
-    );
-    assert_eq!(
-        e("particles..n=3"),
-        "override `particles..n=3` is not of the form key=value (e.g. particles.n=2761)"
-    );
-    assert_eq!(
-        e("particles.n=-4"),
-        "scene key `particles.n` = -4: must be an integer >= 1"
-    );
-    assert_eq!(
-        e("wall.kind=sticky"),
-        "scene key `wall.kind` = \"sticky\": must be one of \"thermal\", \"elastic\""
-    );
+    assert_eq!(e("particles.n"), "override `particles.n` is not of the form key=value (e.g. particles.n=2761)");
+    assert_eq!(e("particles..n=3"), "override `particles..n=3` is not of the form key=value (e.g. particles.n=2761)");
+    assert_eq!(e("particles.n=-4"), "scene key `particles.n` = -4: must be an integer >= 1");
+    assert_eq!(e("wall.kind=sticky"), "scene key `wall.kind` = \"sticky\": must be one of \"thermal\", \"elastic\"");
     assert_eq!(
         e("container.radius.x=1"),
         "scene key `container.radius` = 100.0: is not a table, so it has no sub-keys"
