@@ -7,6 +7,7 @@ pub mod bench;
 pub mod edmd;
 pub mod error;
 pub mod io;
+pub mod lammps;
 pub mod observe;
 pub mod plot;
 pub mod scene;

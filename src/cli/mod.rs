@@ -2,6 +2,7 @@
 
 mod analyze;
 mod bench;
+mod lammps_cmd;
 mod run;
 mod scene_cmd;
 mod stability;
@@ -52,6 +53,10 @@ enum Cmd {
     Theory(theory::TheoryArgs),
     /// Marginal stability of the symmetric state: k(f) at fixed Λ, k_max(Λ).
     Stability(stability::StabilityArgs),
+    /// Write a LAMMPS deck (input script and data file) for a scene.
+    LammpsDeck(lammps_cmd::DeckArgs),
+    /// Run the scene's LAMMPS deck and convert its output for `analyze`.
+    LammpsRun(lammps_cmd::RunArgs),
     /// Measure engine speed (collisions per second, simulated time per wall second).
     Bench(bench::BenchArgs),
 }
@@ -77,6 +82,8 @@ fn dispatch(cli: Cli) -> Result<u8> {
         Cmd::Bench(a) => bench::run(a),
         Cmd::Theory(a) => theory::run(a),
         Cmd::Stability(a) => stability::run(a),
+        Cmd::LammpsDeck(a) => lammps_cmd::deck_cmd(a),
+        Cmd::LammpsRun(a) => lammps_cmd::run_cmd(a),
     }
 }
 

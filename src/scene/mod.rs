@@ -27,6 +27,33 @@ pub struct Scene {
     pub run: RunControl,
     /// Engine tuning.
     pub engine: EngineOptions,
+    /// How the scene maps onto a LAMMPS soft-disk deck.
+    pub lammps: LammpsOptions,
+}
+
+/// How the thermal wall is represented in LAMMPS.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LammpsWall {
+    /// A Langevin-thermostatted annulus R − w < r < R inside an elastic wall.
+    Layer,
+    /// Re-drawn velocities at R − d/2 via fix python/invoke (needs the LAMMPS Python module).
+    Exact,
+}
+
+/// LAMMPS mapping: stiff Hookean disks standing in for hard ones (PHYSICS.md §5).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct LammpsOptions {
+    /// Normal stiffness kn (force per length, units m T0 / d²).
+    pub kn: f64,
+    /// Time steps per binary contact, n_c: dt = t_c / n_c.
+    pub steps_per_contact: f64,
+    /// Thermal wall representation.
+    pub wall: LammpsWall,
+    /// Width w of the thermostatted annulus (layer mode), in d.
+    pub layer_width: f64,
+    /// Langevin damping time of the layer.
+    pub layer_damping: f64,
 }
 
 /// The container the disks live in.
@@ -142,7 +169,7 @@ impl Scene {
     }
 
     fn from_table(root: &Table) -> Result<Scene, SceneError> {
-        check_sections(root, &["container", "particles", "collisions", "wall", "run", "engine"])?;
+        check_sections(root, &["container", "particles", "collisions", "wall", "run", "engine", "lammps"])?;
 
         let c = Section::open(root, "container", &["kind", "radius", "side"])?;
         let kind = c.choice("kind", &["circle", "periodic"], Some("circle"))?;
@@ -256,7 +283,43 @@ impl Scene {
             collapse_min_advance: e.positive("collapse_min_advance", Some(1e-9), false)?,
         };
 
-        let scene = Scene { container, particles, collisions, wall, run, engine };
+        let l = Section::open(root, "lammps", &["kn", "steps_per_contact", "wall", "layer_width", "layer_damping"])?;
+        let kn = l.positive("kn", Some(1e5), false)?;
+        if !(1e2..=1e8).contains(&kn) {
+            return Err(l.bad("kn", "must be in [1e2, 1e8] (softer disks overlap by more than 10 %, stiffer ones need prohibitive time steps)"));
+        }
+        let steps_per_contact = l.positive("steps_per_contact", Some(50.0), false)?;
+        if steps_per_contact < 10.0 {
+            return Err(l.bad(
+                "steps_per_contact",
+                "must be >= 10: fewer steps per contact miss the target restitution by more than 1 % and approach the Verlet stability limit (2 steps per contact period)",
+            ));
+        }
+        let lwall = match l.choice("wall", &["layer", "exact"], Some("layer"))?.as_str() {
+            "layer" => LammpsWall::Layer,
+            _ => LammpsWall::Exact,
+        };
+        let layer_width = l.positive("layer_width", Some(2.0), false)?;
+        if layer_width < particles.diameter {
+            return Err(l.bad(
+                "layer_width",
+                format!(
+                    "must be at least one diameter ({}): a thermostat layer thinner than a disk cannot hold it",
+                    particles.diameter
+                ),
+            ));
+        }
+        let layer_damping = l.positive("layer_damping", Some(1.0), false)?;
+        let lammps = LammpsOptions { kn, steps_per_contact, wall: lwall, layer_width, layer_damping };
+        if let Container::Circle { radius } = container
+            && layer_width >= radius - particles.diameter
+        {
+            return Err(l.bad(
+                "layer_width",
+                format!("must be below container.radius - particles.diameter = {}", radius - particles.diameter),
+            ));
+        }
+        let scene = Scene { container, particles, collisions, wall, run, engine, lammps };
         scene.check_geometry()?;
         Ok(scene)
     }

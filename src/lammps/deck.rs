@@ -1,0 +1,195 @@
+//! LAMMPS decks from a scene: the input script (from the template in lammps_inputs/) and a
+//! data file holding the same initial state as the native engine. Only what the scene
+//! requires goes in: no wall in a periodic box, no thermostat without a thermal wall.
+
+use super::params::{Contact, contact};
+use crate::edmd;
+use crate::error::EngineError;
+use crate::scene::{Container, LammpsWall, Scene, Wall};
+use std::fmt::Write;
+
+/// The template, embedded so that a deck can be written anywhere.
+pub const TEMPLATE: &str = include_str!("../../lammps_inputs/in.granclust");
+
+/// A generated deck.
+#[derive(Debug, Clone)]
+pub struct Deck {
+    /// The input script.
+    pub input: String,
+    /// The data file.
+    pub data: String,
+    /// Contact parameters used.
+    pub contact: Contact,
+    /// Time step.
+    pub dt: f64,
+    /// Steps between time-series rows.
+    pub series_every: u64,
+    /// Steps between snapshots.
+    pub snapshot_every: u64,
+    /// Warm-up steps.
+    pub warmup_steps: u64,
+    /// Production steps.
+    pub production_steps: u64,
+    /// Whether the deck has a thermostat layer.
+    pub thermostat: bool,
+}
+
+/// Failure to make a deck.
+#[derive(Debug, thiserror::Error)]
+pub enum DeckError {
+    /// The scene asks for something the deck cannot express.
+    #[error("{0}")]
+    Unsupported(String),
+    /// The initial placement failed.
+    #[error(transparent)]
+    Placement(#[from] EngineError),
+}
+
+/// Expands `@KEY@` placeholders and keeps `#@IF flag` … `#@END` blocks only when `flag` is set.
+pub fn expand(template: &str, vars: &[(&str, String)], flags: &[&str]) -> String {
+    let mut out = String::new();
+    let mut keep = true;
+    for line in template.lines() {
+        if let Some(flag) = line.strip_prefix("#@IF ") {
+            keep = flags.contains(&flag.trim());
+            continue;
+        }
+        if line.trim() == "#@END" {
+            keep = true;
+            continue;
+        }
+        if keep {
+            let mut l = line.to_string();
+            for (k, v) in vars {
+                l = l.replace(&format!("@{k}@"), v);
+            }
+            out.push_str(&l);
+            out.push('\n');
+        }
+    }
+    out
+}
+
+/// Builds the deck for a scene.
+pub fn build(scene: &Scene) -> Result<Deck, DeckError> {
+    let p = &scene.particles;
+    if p.diameter != 1.0 || p.mass != 1.0 {
+        return Err(DeckError::Unsupported(format!(
+            "scene keys `particles.diameter` = {}, `particles.mass` = {}: LAMMPS decks are written in units d = m = 1",
+            p.diameter, p.mass
+        )));
+    }
+    if scene.collisions.tc.is_some() {
+        return Err(DeckError::Unsupported(
+            "scene key `collisions.tc`: the TC model has no soft-disk counterpart (soft disks cannot collapse); remove it for a LAMMPS deck".into(),
+        ));
+    }
+    let (radius, thermal) = match (scene.container, scene.wall) {
+        (Container::Circle { radius }, Some(Wall::Thermal { temperature })) => (Some(radius), Some(temperature)),
+        (Container::Circle { radius }, _) => (Some(radius), None),
+        (Container::Periodic { .. }, _) => (None, None),
+    };
+    if thermal.is_some() && scene.lammps.wall == LammpsWall::Exact {
+        return Err(DeckError::Unsupported(
+            "scene key `lammps.wall` = \"exact\": the hard thermal wall through fix python/invoke is not implemented yet; use \"layer\"".into(),
+        ));
+    }
+    let t_ref = thermal.unwrap_or(p.temperature);
+    let c = contact(
+        scene.lammps.kn,
+        scene.collisions.restitution,
+        p.mass,
+        p.diameter,
+        t_ref,
+        scene.lammps.steps_per_contact,
+    );
+    let rc = &scene.run;
+    // Integral steps per series row and per snapshot: dt shrinks slightly below t_c/n_c.
+    let series_every = (rc.series_interval / c.dt).ceil().max(1.0) as u64;
+    let dt = rc.series_interval / series_every as f64;
+    let snapshot_every = ((rc.snapshot_interval / dt).round() as u64).max(1);
+    let warmup_steps = (rc.warmup / dt).round() as u64;
+    let production_steps = (rc.production / dt).round() as u64;
+    let mut flags = vec![];
+    if radius.is_some() {
+        flags.push("circle");
+    }
+    if thermal.is_some() {
+        flags.push("layer");
+    }
+    let g = |x: f64| format!("{x}");
+    let summary = format!(
+        "N = {}, {}, restitution {}, {}, seed {}",
+        p.n,
+        match scene.container {
+            Container::Circle { radius } => format!("circle R = {radius}"),
+            Container::Periodic { side } => format!("periodic L = {side}"),
+        },
+        scene.collisions.restitution,
+        match scene.wall {
+            Some(Wall::Thermal { temperature }) =>
+                format!("thermal wall T0 = {temperature} (as a thermostatted layer)"),
+            Some(Wall::Elastic) => "elastic wall".into(),
+            None => "no wall".into(),
+        },
+        rc.seed
+    );
+    let vars: Vec<(&str, String)> = vec![
+        ("SCENE", summary),
+        ("KN", g(c.kn)),
+        ("GAMMA_N", g(c.gamma_n)),
+        ("EPS", g(scene.collisions.restitution)),
+        ("TC", g(c.contact_time)),
+        ("NC", g(scene.lammps.steps_per_contact)),
+        ("DT", g(dt)),
+        ("OVERLAP", format!("{:.4}", c.typical_overlap)),
+        ("BOUNDARY", if radius.is_some() { "f f p".into() } else { "p p p".into() }),
+        ("MASS", g(p.mass)),
+        ("RADIUS", g(radius.unwrap_or(0.0))),
+        ("LAYER_WIDTH", g(scene.lammps.layer_width)),
+        ("LAYER_INNER", g(radius.unwrap_or(0.0) - scene.lammps.layer_width)),
+        ("LAYER_DAMPING", g(scene.lammps.layer_damping)),
+        ("T0", g(t_ref)),
+        ("LANGEVIN_SEED", g((rc.seed % 900_000_000 + 1) as f64)),
+        ("SERIES_EVERY", series_every.to_string()),
+        ("SERIES_INTERVAL", g(rc.series_interval)),
+        ("THERMO_ENERGY", if thermal.is_some() { "f_thermostat".into() } else { String::new() }),
+        ("THERMO_EVERY", (series_every * 100).to_string()),
+        ("WARMUP", g(rc.warmup)),
+        ("WARMUP_STEPS", warmup_steps.to_string()),
+        ("PRODUCTION", g(rc.production)),
+        ("SNAPSHOT_INTERVAL", g(rc.snapshot_interval)),
+        ("SNAPSHOT_EVERY", snapshot_every.to_string()),
+        ("PRODUCTION_STEPS", production_steps.to_string()),
+    ];
+    let input = expand(TEMPLATE, &vars, &flags);
+
+    let mut rng = edmd::rng_for(scene);
+    let (x, v) = edmd::initial_state(scene, &mut rng)?;
+    let (lo, hi) = match scene.container {
+        Container::Circle { radius } => (-radius - p.diameter, radius + p.diameter),
+        Container::Periodic { side } => (0.0, side),
+    };
+    let mut data = format!(
+        "LAMMPS data file written by granclust: the native engine's initial state ({})\n\n{} atoms\n1 atom types\n\n{lo} {hi} xlo xhi\n{lo} {hi} ylo yhi\n-0.5 0.5 zlo zhi\n\nAtoms # sphere\n\n",
+        vars[0].1, p.n
+    );
+    for (i, q) in x.iter().enumerate() {
+        let _ = writeln!(data, "{} 1 {} 1.0 {:.17e} {:.17e} 0.0", i + 1, p.diameter, q[0], q[1]);
+    }
+    data.push_str("\nVelocities\n\n");
+    for (i, u) in v.iter().enumerate() {
+        let _ = writeln!(data, "{} {:.17e} {:.17e} 0.0 0.0 0.0 0.0", i + 1, u[0], u[1]);
+    }
+    Ok(Deck {
+        input,
+        data,
+        contact: c,
+        dt,
+        series_every,
+        snapshot_every,
+        warmup_steps,
+        production_steps,
+        thermostat: thermal.is_some(),
+    })
+}

@@ -1,0 +1,119 @@
+//! Running `lmp` with std::process: find it, stream its progress, stop it on a time limit,
+//! keep whatever it wrote when it fails.
+
+use std::io::{BufRead, BufReader};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+/// Why a LAMMPS run did not finish.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// No binary.
+    #[error("LAMMPS not found: no `{0}` on PATH (install Debian's `lammps` package or pass --lmp PATH)")]
+    NotFound(String),
+    /// Could not start it.
+    #[error("cannot start {0}: {1}")]
+    Spawn(String, std::io::Error),
+    /// It failed.
+    #[error("LAMMPS exited with {status}: {last_error}")]
+    Failed {
+        /// Exit status.
+        status: String,
+        /// The last `ERROR` line it printed, or its last line.
+        last_error: String,
+    },
+    /// It ran out of time.
+    #[error("LAMMPS stopped after the time limit of {0} s; its partial output is kept")]
+    TimeLimit(f64),
+}
+
+/// Finds `lmp`: an explicit path, else the PATH.
+pub fn find(explicit: Option<&Path>) -> Result<PathBuf, RunError> {
+    if let Some(p) = explicit {
+        return if p.is_file() { Ok(p.to_path_buf()) } else { Err(RunError::NotFound(p.display().to_string())) };
+    }
+    let path = std::env::var_os("PATH").unwrap_or_default();
+    std::env::split_paths(&path)
+        .map(|d| d.join("lmp"))
+        .find(|c| c.is_file())
+        .ok_or_else(|| RunError::NotFound("lmp".into()))
+}
+
+/// Runs `in.granclust` in `dir`, calling `progress(step)` for every thermo line, optionally
+/// through `mpirun -np N`. Returns the wall-clock seconds.
+pub fn run(
+    lmp: &Path,
+    dir: &Path,
+    np: Option<u32>,
+    time_limit: Option<f64>,
+    mut progress: impl FnMut(u64),
+) -> Result<f64, RunError> {
+    let mut cmd = match np {
+        Some(n) if n > 1 => {
+            let mut c = Command::new("mpirun");
+            c.args(["-np", &n.to_string()]).arg(lmp);
+            c
+        }
+        _ => Command::new(lmp),
+    };
+    cmd.args(["-in", "in.granclust", "-log", "log.lammps"])
+        .current_dir(dir)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped());
+    cmd.env("OMP_NUM_THREADS", "1");
+    let started = Instant::now();
+    let mut child = cmd.spawn().map_err(|e| RunError::Spawn(lmp.display().to_string(), e))?;
+    let stdout = child.stdout.take().expect("piped");
+    let (tx, rx) = std::sync::mpsc::channel::<String>();
+    let reader = std::thread::spawn(move || {
+        for line in BufReader::new(stdout).lines().map_while(Result::ok) {
+            if tx.send(line).is_err() {
+                break;
+            }
+        }
+    });
+    let mut last_lines: Vec<String> = vec![];
+    let status = loop {
+        while let Ok(line) = rx.try_recv() {
+            if let Some(step) = line.split_whitespace().next().and_then(|w| w.parse::<u64>().ok()) {
+                progress(step);
+            }
+            last_lines.push(line);
+            if last_lines.len() > 50 {
+                last_lines.remove(0);
+            }
+        }
+        if let Some(s) = child.try_wait().map_err(|e| RunError::Spawn(lmp.display().to_string(), e))? {
+            break s;
+        }
+        if let Some(limit) = time_limit
+            && started.elapsed().as_secs_f64() > limit
+        {
+            let _ = child.kill();
+            let _ = child.wait();
+            return Err(RunError::TimeLimit(limit));
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    let _ = reader.join();
+    while let Ok(line) = rx.try_recv() {
+        last_lines.push(line);
+    }
+    if !status.success() {
+        let mut err = String::new();
+        if let Some(mut e) = child.stderr.take() {
+            let _ = std::io::Read::read_to_string(&mut e, &mut err);
+        }
+        let last_error = last_lines
+            .iter()
+            .chain(err.lines().map(str::to_string).collect::<Vec<_>>().iter())
+            .rev()
+            .find(|l| l.contains("ERROR"))
+            .cloned()
+            .or_else(|| last_lines.last().cloned())
+            .unwrap_or_else(|| "no output".into());
+        return Err(RunError::Failed { status: status.to_string(), last_error });
+    }
+    Ok(started.elapsed().as_secs_f64())
+}
