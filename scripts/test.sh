@@ -7,11 +7,13 @@ cd "$(dirname "$0")/.."
 
 need_apt=()
 command -v cc >/dev/null || need_apt+=(gcc)
+# LAMMPS (Debian's `lammps`, binary `lmp`) for the harness tests against the real code.
+command -v lmp >/dev/null || need_apt+=(lammps)
 if [ ${#need_apt[@]} -gt 0 ]; then
     if [ "$(id -u)" = 0 ]; then
-        apt-get update -qq && apt-get install -y -qq "${need_apt[@]}"
+        apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${need_apt[@]}"
     else
-        sudo apt-get update -qq && sudo apt-get install -y -qq "${need_apt[@]}"
+        sudo apt-get update -qq && sudo DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${need_apt[@]}"
     fi
 fi
 if ! command -v cargo >/dev/null; then
@@ -22,4 +24,5 @@ rustup component list --installed 2>/dev/null | grep -q rustfmt || rustup compon
 
 cargo fmt --check
 cargo clippy --release --all-targets -- -D warnings
-cargo test --release
+# With LAMMPS installed above, its tests must run, not skip.
+GRANCLUST_REQUIRE_LAMMPS=1 cargo test --release

@@ -47,8 +47,21 @@ pub fn run(
     dir: &Path,
     np: Option<u32>,
     time_limit: Option<f64>,
-    mut progress: impl FnMut(u64),
+    progress: impl FnMut(u64),
 ) -> Result<f64, RunError> {
+    run_input(lmp, dir, "in.granclust", np, time_limit, progress).map(|(s, _)| s)
+}
+
+/// Runs the input script `input` in `dir`; returns the wall-clock seconds and the lines
+/// LAMMPS printed that start with `GRANCLUST_RESULT`.
+pub fn run_input(
+    lmp: &Path,
+    dir: &Path,
+    input: &str,
+    np: Option<u32>,
+    time_limit: Option<f64>,
+    mut progress: impl FnMut(u64),
+) -> Result<(f64, Vec<String>), RunError> {
     let mut cmd = match np {
         Some(n) if n > 1 => {
             let mut c = Command::new("mpirun");
@@ -57,10 +70,7 @@ pub fn run(
         }
         _ => Command::new(lmp),
     };
-    cmd.args(["-in", "in.granclust", "-log", "log.lammps"])
-        .current_dir(dir)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped());
+    cmd.args(["-in", input, "-log", "log.lammps"]).current_dir(dir).stdout(Stdio::piped()).stderr(Stdio::piped());
     cmd.env("OMP_NUM_THREADS", "1");
     let started = Instant::now();
     let mut child = cmd.spawn().map_err(|e| RunError::Spawn(lmp.display().to_string(), e))?;
@@ -74,10 +84,14 @@ pub fn run(
         }
     });
     let mut last_lines: Vec<String> = vec![];
+    let mut results: Vec<String> = vec![];
     let status = loop {
         while let Ok(line) = rx.try_recv() {
             if let Some(step) = line.split_whitespace().next().and_then(|w| w.parse::<u64>().ok()) {
                 progress(step);
+            }
+            if line.starts_with("GRANCLUST_RESULT") {
+                results.push(line.clone());
             }
             last_lines.push(line);
             if last_lines.len() > 50 {
@@ -98,6 +112,9 @@ pub fn run(
     };
     let _ = reader.join();
     while let Ok(line) = rx.try_recv() {
+        if line.starts_with("GRANCLUST_RESULT") {
+            results.push(line.clone());
+        }
         last_lines.push(line);
     }
     if !status.success() {
@@ -115,5 +132,5 @@ pub fn run(
             .unwrap_or_else(|| "no output".into());
         return Err(RunError::Failed { status: status.to_string(), last_error });
     }
-    Ok(started.elapsed().as_secs_f64())
+    Ok((started.elapsed().as_secs_f64(), results))
 }

@@ -4,5 +4,6 @@ mod cli_run;
 mod cli_theory;
 mod common;
 mod engine_physics;
+mod lammps;
 mod observables;
 mod scenes;

@@ -1,0 +1,142 @@
+//! The LAMMPS harness against real LAMMPS (Debian's `lmp`; scripts/test.sh installs it and sets
+//! GRANCLUST_REQUIRE_LAMMPS=1, so that a missing binary fails rather than skips there).
+
+use granclust::lammps::{checks, deck, runner};
+use std::path::PathBuf;
+
+fn lmp() -> Option<PathBuf> {
+    match runner::find(None) {
+        Ok(p) => Some(p),
+        Err(e) => {
+            assert!(std::env::var_os("GRANCLUST_REQUIRE_LAMMPS").is_none(), "{e}");
+            eprintln!("skipped: {e}");
+            None
+        }
+    }
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("granclust-it-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+/// The deck for a fixed scene is stable: any change to the generated text must be deliberate.
+#[test]
+fn deck_matches_the_golden_file() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden");
+    let scene =
+        granclust::scene::Scene::parse(&std::fs::read_to_string(root.join("scene.toml")).unwrap(), &[]).unwrap();
+    let d = deck::build(&scene).unwrap();
+    let golden = std::fs::read_to_string(root.join("in.granclust")).unwrap();
+    assert_eq!(d.input, golden, "deck text changed; regenerate tests/golden/in.granclust if intended");
+    // Only what the scene requires: a periodic elastic scene has neither wall nor thermostat.
+    let periodic = granclust::scene::Scene::parse(
+        "[container]\nkind = \"periodic\"\nside = 30.0\n[particles]\nn = 100\n[collisions]\nrestitution = 1.0\n[run]\nproduction = 10.0\n",
+        &[],
+    )
+    .unwrap();
+    let p = deck::build(&periodic).unwrap();
+    assert!(
+        !p.input.contains("wall/gran") && !p.input.contains("langevin") && p.input.contains("boundary        p p p")
+    );
+    assert!(d.input.contains("langevin") && d.input.contains("zcylinder 25"));
+}
+
+/// A head-on pair in LAMMPS reproduces the target restitution within 0.5 % at dt = t_c/50 for
+/// the seed's ε = 0.888 and near-elastic disks. Strong damping needs finer steps: ε = 0.5 is
+/// 1.3 % high at t_c/50 (first seen here) and within 0.5 % at t_c/200.
+#[test]
+fn two_disk_collision_gives_the_target_restitution() {
+    let Some(lmp) = lmp() else { return };
+    for &(eps, nc) in &[(0.888, 50.0), (0.99, 50.0), (0.5, 200.0)] {
+        let dir = tmp(&format!("two-disk-{eps}"));
+        let got = checks::two_disk_restitution(&lmp, &dir, 1e5, eps, nc).unwrap();
+        eprintln!("eps {eps}, t_c/{nc}: LAMMPS gives {got}");
+        assert!((got / eps - 1.0).abs() < 0.005, "eps {eps}: LAMMPS gives {got}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}
+
+/// One disk off the elastic zcylinder wall: speed kept to 1e-3, centre past R − d/2 by no
+/// more than the Hookean overlap v √(m/kn) ≈ 0.003 d.
+#[test]
+fn one_disk_bounces_off_the_wall() {
+    let Some(lmp) = lmp() else { return };
+    let dir = tmp("wall");
+    let (speed, excess) = checks::wall_bounce(&lmp, &dir, 1e5, 5.0).unwrap();
+    assert!((speed - 1.0).abs() < 1e-3, "speed after the bounce {speed}");
+    assert!(excess > 0.0 && excess < 0.005, "centre beyond R - d/2 by {excess}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Elastic disks with the thermostatted layer: an equilibrium system, so the layer must hold
+/// the whole gas at T0 (mean kinetic energy per disk = T0 in 2D) within 3 %.
+#[test]
+fn thermostat_layer_holds_an_ideal_gas_at_t0() {
+    let Some(_) = lmp() else { return };
+    let dir = tmp("thermostat");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_granclust"))
+        .arg("lammps-run")
+        .arg("--out")
+        .arg(&dir)
+        .args([
+            "--set",
+            "particles.n=60",
+            "--set",
+            "container.radius=12",
+            "--set",
+            "collisions.restitution=1.0",
+            "--set",
+            "particles.temperature=0.5",
+            "--set",
+            "run.warmup=50",
+            "--set",
+            "run.production=250",
+            "--set",
+            "run.snapshot_interval=10",
+            "--set",
+            "lammps.kn=1e4",
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let ts = std::fs::read_to_string(dir.join("timeseries.csv")).unwrap();
+    let ke: Vec<f64> = ts
+        .lines()
+        .skip(1)
+        .filter_map(|l| {
+            let f: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+            (f[0] >= 50.0).then_some(f[3])
+        })
+        .collect();
+    let t = ke.iter().sum::<f64>() / ke.len() as f64 / 60.0;
+    assert!((t - 1.0).abs() < 0.03, "layer holds T = {t}");
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(s["engine"], "lammps");
+    assert!(s["snapshots_written"].as_u64().unwrap() == 26);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A missing binary and a failing LAMMPS give clear errors, and the partial output is kept.
+#[test]
+fn missing_or_failing_lammps_is_reported() {
+    let dir = tmp("missing");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_granclust"))
+        .arg("lammps-run")
+        .arg("--out")
+        .arg(&dir)
+        .args(["--lmp", "/nonexistent/lmp", "--set", "particles.n=10"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("LAMMPS not found"));
+    let Some(lmp) = lmp() else { return };
+    // A deck LAMMPS refuses: the error names LAMMPS's own ERROR line.
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("in.granclust"), "units lj\nbogus_command 1 2 3\n").unwrap();
+    let err = runner::run(&lmp, &dir, None, Some(60.0), |_| {}).unwrap_err().to_string();
+    assert!(err.contains("ERROR"), "{err}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
