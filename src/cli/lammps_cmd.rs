@@ -47,22 +47,22 @@ pub fn deck_cmd(a: DeckArgs) -> Result<u8> {
 #[derive(clap::Args, Debug)]
 pub struct RunArgs {
     #[command(flatten)]
-    scene: SceneArgs,
+    pub(crate) scene: SceneArgs,
     /// Output directory (deck, LAMMPS files, and the native-format outputs).
     #[arg(long, default_value = "granclust-lammps")]
-    out: PathBuf,
+    pub(crate) out: PathBuf,
     /// The LAMMPS binary (default: `lmp` on PATH).
     #[arg(long)]
-    lmp: Option<PathBuf>,
+    pub(crate) lmp: Option<PathBuf>,
     /// Run through `mpirun -np N`.
     #[arg(long)]
-    np: Option<u32>,
+    pub(crate) np: Option<u32>,
     /// Stop LAMMPS after this many wall-clock seconds (its partial output is kept).
     #[arg(long)]
-    time_limit: Option<f64>,
+    pub(crate) time_limit: Option<f64>,
     /// Replace the outputs of an earlier run.
     #[arg(long)]
-    force: bool,
+    pub(crate) force: bool,
 }
 
 /// What a LAMMPS run produced, in native terms.

@@ -2,6 +2,7 @@
 
 mod analyze;
 mod bench;
+mod crosscheck;
 mod lammps_cmd;
 mod run;
 mod scene_cmd;
@@ -57,6 +58,8 @@ enum Cmd {
     LammpsDeck(lammps_cmd::DeckArgs),
     /// Run the scene's LAMMPS deck and convert its output for `analyze`.
     LammpsRun(lammps_cmd::RunArgs),
+    /// Native engine, LAMMPS and theory on the same scene, with verdicts (exit 1 on disagreement).
+    CrossCheck(crosscheck::CrossArgs),
     /// Measure engine speed (collisions per second, simulated time per wall second).
     Bench(bench::BenchArgs),
 }
@@ -84,6 +87,7 @@ fn dispatch(cli: Cli) -> Result<u8> {
         Cmd::Stability(a) => stability::run(a),
         Cmd::LammpsDeck(a) => lammps_cmd::deck_cmd(a),
         Cmd::LammpsRun(a) => lammps_cmd::run_cmd(a),
+        Cmd::CrossCheck(a) => crosscheck::run(a),
     }
 }
 

@@ -134,6 +134,27 @@ fn progress(total: f64) -> ProgressBar {
 
 pub fn run(a: RunArgs) -> Result<u8> {
     let scene = load_scene(&a.scene)?;
+    let opts = RunOptions { out: a.out.clone(), force: a.force, check: a.check, no_analyze: a.no_analyze };
+    run_scene(&scene, &opts)?;
+    Ok(EXIT_OK)
+}
+
+/// What `run_scene` needs besides the scene.
+pub struct RunOptions {
+    /// Output directory.
+    pub out: PathBuf,
+    /// Replace an earlier run.
+    pub force: bool,
+    /// Check invariants at every series row.
+    pub check: bool,
+    /// Skip the analysis.
+    pub no_analyze: bool,
+}
+
+/// Runs the native engine on a scene into `a.out` (the whole `granclust run`); returns the
+/// wall-clock seconds of the simulation.
+pub fn run_scene(scene: &Scene, a: &RunOptions) -> Result<f64> {
+    let scene = scene.clone();
     prepare_out(&a.out, a.force)?;
     let started = Instant::now();
     let mut e = build(&scene)?;
@@ -271,7 +292,7 @@ pub fn run(a: RunArgs) -> Result<u8> {
         summary.simulated_time_per_wall_second,
         a.out.display()
     );
-    Ok(EXIT_OK)
+    Ok(wall)
 }
 
 /// (KE − KE₀) − (injected − dissipated), relative to the largest energy involved.

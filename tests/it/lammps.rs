@@ -140,3 +140,85 @@ fn missing_or_failing_lammps_is_reported() {
     assert!(err.contains("ERROR"), "{err}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// CI regression: the small-N cross-check with real LAMMPS agrees on every quantity and bin.
+#[test]
+fn small_cross_check_agrees() {
+    let Some(_) = lmp() else { return };
+    let dir = tmp("crosscheck");
+    let scene = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden/crosscheck_small.toml");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_granclust"))
+        .arg("cross-check")
+        .arg(&scene)
+        .arg("--out")
+        .arg(&dir)
+        .output()
+        .unwrap();
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(0), "{out}\n{}", String::from_utf8_lossy(&o.stderr));
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("crosscheck.json")).unwrap()).unwrap();
+    assert_eq!(j["agree"], true);
+    assert_eq!(j["verdicts"].as_array().unwrap().len(), 5);
+    for f in ["crosscheck.md", "crosscheck.csv", "crosscheck_profile.png"] {
+        assert!(dir.join(f).exists(), "{f}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Without LAMMPS the cross-check says so and compares engine and theory only (exit 0).
+#[test]
+fn cross_check_without_lammps_skips_it() {
+    let dir = tmp("crosscheck-nolmp");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_granclust"))
+        .arg("cross-check")
+        .args([
+            "--lmp",
+            "/nonexistent/lmp",
+            "--set",
+            "particles.n=100",
+            "--set",
+            "container.radius=20",
+            "--set",
+            "run.warmup=50",
+            "--set",
+            "run.production=300",
+            "--set",
+            "run.snapshot_interval=5",
+        ])
+        .arg("--out")
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("LAMMPS not found: skipped"));
+    assert!(std::fs::read_to_string(dir.join("crosscheck.md")).unwrap().contains("LAMMPS not found: skipped"));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Stored reference values of the native engine at small N: any change in the physics that
+/// moves n_max or σ by more than 4 of their error bars fails here.
+#[test]
+fn native_engine_matches_stored_reference_values() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden");
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(root.join("native_reference.json")).unwrap()).unwrap();
+    let dir = tmp("reference");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_granclust"))
+        .arg("run")
+        .arg(root.join("crosscheck_small.toml"))
+        .arg("--out")
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    let k = r["tolerance_in_errors"].as_f64().unwrap();
+    for q in ["n_max_over_nc", "sigma_over_R"] {
+        let (want, err, got) =
+            (r[q].as_f64().unwrap(), r[&format!("{q}_error")].as_f64().unwrap(), s[q].as_f64().unwrap());
+        assert!((got - want).abs() <= k * err, "{q}: {got} vs reference {want} ± {err}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

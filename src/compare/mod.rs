@@ -1,0 +1,75 @@
+//! Engine against engine against theory: quantities with errors, differences with combined
+//! statistical errors, and verdicts that allow a declared model error.
+
+use serde::Serialize;
+
+/// A measured number with its standard error (0 for exact or theory values).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Measured {
+    /// Value.
+    pub value: f64,
+    /// Standard error.
+    pub error: f64,
+}
+
+/// The verdict on one quantity measured two ways.
+#[derive(Debug, Clone, Serialize)]
+pub struct Verdict {
+    /// What was compared.
+    pub quantity: String,
+    /// First value (the native engine).
+    pub a: Measured,
+    /// Second value (LAMMPS).
+    pub b: Measured,
+    /// a − b.
+    pub difference: f64,
+    /// √(σ_a² + σ_b²).
+    pub combined_error: f64,
+    /// Allowed systematic difference from the declared model error.
+    pub model_error: f64,
+    /// Confidence multiplier z.
+    pub z: f64,
+    /// |a − b| ≤ z·combined + model.
+    pub agree: bool,
+}
+
+/// Compares two measurements: they agree when |a − b| ≤ z √(σ_a² + σ_b²) + rel·max(|a|,|b|) + abs.
+pub fn compare(quantity: &str, a: Measured, b: Measured, z: f64, model_rel: f64, model_abs: f64) -> Verdict {
+    let difference = a.value - b.value;
+    let combined_error = (a.error * a.error + b.error * b.error).sqrt();
+    let model_error = model_rel * a.value.abs().max(b.value.abs()) + model_abs;
+    let agree = difference.is_finite() && difference.abs() <= z * combined_error + model_error;
+    Verdict { quantity: quantity.into(), a, b, difference, combined_error, model_error, z, agree }
+}
+
+/// Declared model errors of the soft-disk, thermostat-layer stand-in (relative, absolute):
+/// overlaps of ≲ 0.5 % d shift the packing by about twice that; the Langevin layer is hotter
+/// than a hard thermal wall and injects ~10 % more energy (PHYSICS.md §5).
+pub mod model {
+    /// n/n_c per radial bin.
+    pub const DENSITY: (f64, f64) = (0.03, 0.002);
+    /// n_max/n_c.
+    pub const N_MAX: (f64, f64) = (0.03, 0.0);
+    /// σ/R.
+    pub const SIGMA: (f64, f64) = (0.10, 0.0);
+    /// h/k.
+    pub const RELAXATION: (f64, f64) = (0.25, 0.0);
+    /// Mean T/T0.
+    pub const TEMPERATURE: (f64, f64) = (0.10, 0.0);
+    /// Energy input rate.
+    pub const ENERGY_RATE: (f64, f64) = (0.20, 0.0);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn verdicts_use_combined_error_and_model_error() {
+        let m = |v, e| Measured { value: v, error: e };
+        assert!(compare("x", m(1.0, 0.1), m(1.5, 0.1), 3.0, 0.0, 0.0).agree); // 0.5 < 3·0.141
+        assert!(!compare("x", m(1.0, 0.01), m(1.5, 0.01), 3.0, 0.0, 0.0).agree);
+        assert!(compare("x", m(1.0, 0.01), m(1.05, 0.01), 3.0, 0.05, 0.0).agree); // model 0.0525
+        assert!(!compare("x", m(f64::NAN, 0.0), m(1.0, 0.0), 3.0, 1.0, 1.0).agree);
+    }
+}
