@@ -67,7 +67,8 @@ mod tests {
     #[test]
     fn verdicts_use_combined_error_and_model_error() {
         let m = |v, e| Measured { value: v, error: e };
-        assert!(compare("x", m(1.0, 0.1), m(1.5, 0.1), 3.0, 0.0, 0.0).agree); // 0.5 < 3·0.141
+        assert!(compare("x", m(1.0, 0.1), m(1.4, 0.1), 3.0, 0.0, 0.0).agree); // 0.4 < 3·0.141
+        assert!(!compare("x", m(1.0, 0.1), m(1.5, 0.1), 3.0, 0.0, 0.0).agree); // 0.5 > 3·0.141
         assert!(!compare("x", m(1.0, 0.01), m(1.5, 0.01), 3.0, 0.0, 0.0).agree);
         assert!(compare("x", m(1.0, 0.01), m(1.05, 0.01), 3.0, 0.05, 0.0).agree); // model 0.0525
         assert!(!compare("x", m(f64::NAN, 0.0), m(1.0, 0.0), 3.0, 1.0, 1.0).agree);

@@ -30,8 +30,10 @@ pub struct Deck {
     pub warmup_steps: u64,
     /// Production steps.
     pub production_steps: u64,
-    /// Whether the deck has a thermostat layer.
+    /// Whether the deck has a thermostat (layer or exact wall).
     pub thermostat: bool,
+    /// Whether the thermal wall is the exact one (fix python/invoke).
+    pub exact_wall: bool,
 }
 
 /// Failure to make a deck.
@@ -89,11 +91,7 @@ pub fn build(scene: &Scene) -> Result<Deck, DeckError> {
         (Container::Circle { radius }, _) => (Some(radius), None),
         (Container::Periodic { .. }, _) => (None, None),
     };
-    if thermal.is_some() && scene.lammps.wall == LammpsWall::Exact {
-        return Err(DeckError::Unsupported(
-            "scene key `lammps.wall` = \"exact\": the hard thermal wall through fix python/invoke is not implemented yet; use \"layer\"".into(),
-        ));
-    }
+    let exact = thermal.is_some() && scene.lammps.wall == LammpsWall::Exact;
     let t_ref = thermal.unwrap_or(p.temperature);
     let c = contact(
         scene.lammps.kn,
@@ -111,11 +109,11 @@ pub fn build(scene: &Scene) -> Result<Deck, DeckError> {
     let warmup_steps = (rc.warmup / dt).round() as u64;
     let production_steps = (rc.production / dt).round() as u64;
     let mut flags = vec![];
-    if radius.is_some() {
-        flags.push("circle");
+    if radius.is_some() && !exact {
+        flags.push("elastic_wall");
     }
     if thermal.is_some() {
-        flags.push("layer");
+        flags.push(if exact { "exact" } else { "layer" });
     }
     let g = |x: f64| format!("{x}");
     let summary = format!(
@@ -153,7 +151,23 @@ pub fn build(scene: &Scene) -> Result<Deck, DeckError> {
         ("LANGEVIN_SEED", g((rc.seed % 900_000_000 + 1) as f64)),
         ("SERIES_EVERY", series_every.to_string()),
         ("SERIES_INTERVAL", g(rc.series_interval)),
-        ("THERMO_ENERGY", if thermal.is_some() { "f_thermostat".into() } else { String::new() }),
+        (
+            "THERMO_ENERGY",
+            if exact {
+                "v_wall_energy".into()
+            } else if thermal.is_some() {
+                "f_thermostat".into()
+            } else {
+                String::new()
+            },
+        ),
+        ("WALL_RADIUS", g(radius.unwrap_or(0.0) - 0.5 * p.diameter)),
+        // Python is called every k steps with k·dt·(3 thermal speeds) ≤ 0.01 d.
+        (
+            "WALL_EVERY",
+            ((0.01 * p.diameter / (3.0 * (t_ref / p.mass).sqrt() * dt)).floor().max(1.0) as u64).to_string(),
+        ),
+        ("T_OVER_M", g(t_ref / p.mass)),
         ("THERMO_EVERY", (series_every * 100).to_string()),
         ("WARMUP", g(rc.warmup)),
         ("WARMUP_STEPS", warmup_steps.to_string()),
@@ -191,5 +205,6 @@ pub fn build(scene: &Scene) -> Result<Deck, DeckError> {
         warmup_steps,
         production_steps,
         thermostat: thermal.is_some(),
+        exact_wall: exact,
     })
 }

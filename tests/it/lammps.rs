@@ -70,12 +70,22 @@ fn one_disk_bounces_off_the_wall() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
-/// Elastic disks with the thermostatted layer: an equilibrium system, so the layer must hold
-/// the whole gas at T0 (mean kinetic energy per disk = T0 in 2D) within 3 %.
+/// Elastic disks with the thermostatted layer, and with the exact hard thermal wall
+/// (fix python/invoke): equilibrium systems, so either must hold the whole gas at T0 (mean
+/// kinetic energy per disk = T0 in 2D) within 3 %.
 #[test]
 fn thermostat_layer_holds_an_ideal_gas_at_t0() {
+    thermal_wall_holds_t0("layer");
+}
+
+#[test]
+fn exact_thermal_wall_holds_an_ideal_gas_at_t0() {
+    thermal_wall_holds_t0("exact");
+}
+
+fn thermal_wall_holds_t0(mode: &str) {
     let Some(_) = lmp() else { return };
-    let dir = tmp("thermostat");
+    let dir = tmp(&format!("thermostat-{mode}"));
     let o = std::process::Command::new(env!("CARGO_BIN_EXE_granclust"))
         .arg("lammps-run")
         .arg("--out")
@@ -111,7 +121,7 @@ fn thermostat_layer_holds_an_ideal_gas_at_t0() {
         })
         .collect();
     let t = ke.iter().sum::<f64>() / ke.len() as f64 / 60.0;
-    assert!((t - 1.0).abs() < 0.03, "layer holds T = {t}");
+    assert!((t - 1.0).abs() < 0.03, "{mode} wall holds T = {t}");
     let s: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
     assert_eq!(s["engine"], "lammps");
