@@ -93,6 +93,7 @@ pub fn run_lammps(scene: &granclust::scene::Scene, a: &RunArgs) -> Result<Lammps
         );
     }
     let lmp = runner::find(a.lmp.as_deref())?;
+    runner::catch_interrupts();
     let d = write_deck(scene, dir)?;
     let total = d.warmup_steps + d.production_steps;
     let pb = indicatif::ProgressBar::with_draw_target(Some(total.max(1)), indicatif::ProgressDrawTarget::stderr());

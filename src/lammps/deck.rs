@@ -92,6 +92,15 @@ pub fn build(scene: &Scene) -> Result<Deck, DeckError> {
         (Container::Periodic { .. }, _) => (None, None),
     };
     let exact = thermal.is_some() && scene.lammps.wall == LammpsWall::Exact;
+    if let (Some(r), Some(_), false) = (radius, thermal, exact)
+        && scene.lammps.layer_width >= r - p.diameter
+    {
+        return Err(DeckError::Unsupported(format!(
+            "scene key `lammps.layer_width` = {}: the thermostat layer must be thinner than container.radius - particles.diameter = {}",
+            scene.lammps.layer_width,
+            r - p.diameter
+        )));
+    }
     let t_ref = thermal.unwrap_or(p.temperature);
     let c = contact(
         scene.lammps.kn,

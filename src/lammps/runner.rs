@@ -26,6 +26,21 @@ pub enum RunError {
     /// It ran out of time.
     #[error("LAMMPS stopped after the time limit of {0} s; its partial output is kept")]
     TimeLimit(f64),
+    /// The user pressed Ctrl-C.
+    #[error("LAMMPS interrupted (Ctrl-C); its partial output is kept")]
+    Interrupted,
+}
+
+static INTERRUPTED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+static HANDLER: std::sync::Once = std::sync::Once::new();
+
+/// Catches Ctrl-C (SIGINT/SIGTERM) for the rest of the process, so that a LAMMPS run can be
+/// stopped and its partial output converted instead of the whole program dying. (`ctrlc` is
+/// the small, well-kept crate for this; std has no portable signal handling.)
+pub fn catch_interrupts() {
+    HANDLER.call_once(|| {
+        let _ = ctrlc::set_handler(|| INTERRUPTED.store(true, std::sync::atomic::Ordering::SeqCst));
+    });
 }
 
 /// Finds `lmp`: an explicit path, else the PATH.
@@ -97,6 +112,11 @@ pub fn run_input(
             if last_lines.len() > 50 {
                 last_lines.remove(0);
             }
+        }
+        if INTERRUPTED.load(std::sync::atomic::Ordering::SeqCst) {
+            let _ = child.kill();
+            let _ = child.wait();
+            return Err(RunError::Interrupted);
         }
         if let Some(s) = child.try_wait().map_err(|e| RunError::Spawn(lmp.display().to_string(), e))? {
             break s;

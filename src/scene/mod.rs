@@ -311,14 +311,6 @@ impl Scene {
         }
         let layer_damping = l.positive("layer_damping", Some(1.0), false)?;
         let lammps = LammpsOptions { kn, steps_per_contact, wall: lwall, layer_width, layer_damping };
-        if let Container::Circle { radius } = container
-            && layer_width >= radius - particles.diameter
-        {
-            return Err(l.bad(
-                "layer_width",
-                format!("must be below container.radius - particles.diameter = {}", radius - particles.diameter),
-            ));
-        }
         let scene = Scene { container, particles, collisions, wall, run, engine, lammps };
         scene.check_geometry()?;
         Ok(scene)
