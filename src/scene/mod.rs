@@ -319,6 +319,18 @@ impl Scene {
     /// Checks that the disks and cells fit in the container.
     fn check_geometry(&self) -> Result<(), SceneError> {
         let d = self.particles.diameter;
+        // Lengths are bounded so that lattice counts and cell grids stay finite work.
+        let (key, size) = match self.container {
+            Container::Circle { radius } => ("container.radius", radius),
+            Container::Periodic { side } => ("container.side", side),
+        };
+        if size > 1e6 * d {
+            return Err(SceneError::BadValue {
+                key: key.into(),
+                value: show_f64(size),
+                allowed: format!("must be at most 1e6 diameters (particles.diameter = {d})"),
+            });
+        }
         match self.container {
             Container::Circle { radius } => {
                 if radius < d {
@@ -363,6 +375,11 @@ impl Scene {
             Container::Periodic { side } => a_disks / (side * side),
         }
     }
+}
+
+/// A number as a person reads it: plain when moderate, scientific when huge or tiny.
+fn show_f64(x: f64) -> String {
+    if x != 0.0 && !(1e-6..1e15).contains(&x.abs()) { format!("{x:e}") } else { x.to_string() }
 }
 
 #[cfg(test)]

@@ -4,6 +4,7 @@ mod cli_run;
 mod cli_theory;
 mod common;
 mod engine_physics;
+mod fuzz_scene;
 mod lammps;
 mod observables;
 mod scenes;
