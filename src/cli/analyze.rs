@@ -45,21 +45,26 @@ fn num(v: &Value, path: &[&str]) -> Option<f64> {
     path.iter().try_fold(v, |v, k| v.get(k))?.as_f64()
 }
 
-/// Columns of `timeseries.csv` the analysis uses.
-struct SeriesData {
-    times: Vec<f64>,
-    com: Vec<[f64; 2]>,
-    kinetic_energy: Vec<f64>,
+/// Columns of `timeseries.csv` the analyses use.
+pub struct SeriesData {
+    /// Time.
+    pub times: Vec<f64>,
+    /// Centre of mass.
+    pub com: Vec<[f64; 2]>,
+    /// Kinetic energy.
+    pub kinetic_energy: Vec<f64>,
+    /// Cumulative energy injected by the wall.
+    pub energy_injected: Vec<f64>,
 }
 
-/// Reads `timeseries.csv`: times, centre of mass and kinetic energy.
-fn read_series(path: &Path) -> Result<SeriesData> {
+/// Reads `timeseries.csv`: times, centre of mass, kinetic energy, injected energy.
+pub fn read_series(path: &Path) -> Result<SeriesData> {
     let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
     let mut lines = text.lines();
     if lines.next() != Some(series::HEADER.trim_end()) {
         bail!("{}: not a granclust time series (unexpected header)", path.display());
     }
-    let (mut t, mut c, mut ke) = (vec![], vec![], vec![]);
+    let (mut t, mut c, mut ke, mut inj) = (vec![], vec![], vec![], vec![]);
     for (k, line) in lines.enumerate() {
         let f: Vec<f64> = line
             .split(',')
@@ -72,8 +77,9 @@ fn read_series(path: &Path) -> Result<SeriesData> {
         t.push(f[0]);
         c.push([f[1], f[2]]);
         ke.push(f[3]);
+        inj.push(f[7]);
     }
-    Ok(SeriesData { times: t, com: c, kinetic_energy: ke })
+    Ok(SeriesData { times: t, com: c, kinetic_energy: ke, energy_injected: inj })
 }
 
 /// Analyses a run directory and writes the analysis outputs into it.

@@ -46,16 +46,11 @@ struct RunFacts {
 }
 
 fn facts(dir: &Path, an: &Analysis, n: usize, t0: f64) -> Result<RunFacts> {
-    let text = std::fs::read_to_string(dir.join("timeseries.csv"))?;
-    let (mut t, mut ke, mut inj) = (vec![], vec![], vec![]);
-    for l in text.lines().skip(1) {
-        let f: Vec<f64> = l.split(',').filter_map(|x| x.parse().ok()).collect();
-        if f.len() == 9 && f[0] >= an.steady_state.analysed_from {
-            t.push(f[0]);
-            ke.push(f[3] / n as f64 / t0);
-            inj.push(f[7]);
-        }
-    }
+    let s = super::analyze::read_series(&dir.join("timeseries.csv"))?;
+    let from = s.times.partition_point(|&t| t < an.steady_state.analysed_from);
+    let t = &s.times[from..];
+    let ke: Vec<f64> = s.kinetic_energy[from..].iter().map(|k| k / n as f64 / t0).collect();
+    let inj = &s.energy_injected[from..];
     if t.len() < 20 {
         bail!("{}: too few time-series rows after the transient to compare", dir.display());
     }

@@ -69,8 +69,6 @@ pub struct RunArgs {
 pub struct LammpsOutcome {
     /// Wall-clock seconds of LAMMPS itself.
     pub wall_seconds: f64,
-    /// The deck used.
-    pub deck: deck::Deck,
     /// The largest overlap seen in the series, in d.
     pub max_overlap: f64,
     /// Energy injected by the thermostat over the run.
@@ -101,16 +99,7 @@ pub fn run_lammps(scene: &granclust::scene::Scene, a: &RunArgs) -> Result<Lammps
         indicatif::ProgressStyle::with_template("LAMMPS {bar:30} {pos}/{len} steps (eta {eta})")
             .expect("static template"),
     );
-    let warm = d.warmup_steps;
-    let mut in_production = false;
-    let result = runner::run(&lmp, dir, a.np, a.time_limit, |step| {
-        // Thermo steps restart from the warm-up's last step in the production run.
-        if step >= warm {
-            in_production = true;
-        }
-        let _ = in_production;
-        pb.set_position(step.min(total));
-    });
+    let result = runner::run(&lmp, dir, a.np, a.time_limit, |step| pb.set_position(step.min(total)));
     pb.finish_and_clear();
 
     // Convert whatever exists.
@@ -185,7 +174,7 @@ pub fn run_lammps(scene: &granclust::scene::Scene, a: &RunArgs) -> Result<Lammps
     });
     atomic::write(&dir.join("summary.json"), serde_json::to_string_pretty(&summary)?.as_bytes())?;
     let wall_seconds = result?;
-    Ok(LammpsOutcome { wall_seconds, deck: d, max_overlap, injected, simulated_time })
+    Ok(LammpsOutcome { wall_seconds, max_overlap, injected, simulated_time })
 }
 
 pub fn run_cmd(a: RunArgs) -> Result<u8> {
@@ -208,6 +197,5 @@ pub fn run_cmd(a: RunArgs) -> Result<u8> {
             Err(e) => eprintln!("granclust lammps-run: analysis skipped: {e:#}"),
         }
     }
-    let _ = o.deck.snapshot_every;
     Ok(EXIT_OK)
 }

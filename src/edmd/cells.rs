@@ -81,18 +81,7 @@ impl CellGrid {
     }
 
     /// The three coordinates along one axis of the neighbourhood of coordinate `c`
-    /// (c − 1, c, c + 1), wrapped when periodic, `usize::MAX` where the grid ends.
-    #[inline]
-    pub fn span(&self, c: usize) -> [usize; 3] {
-        let m = self.m;
-        if self.periodic.is_some() {
-            [if c == 0 { m - 1 } else { c - 1 }, c, if c + 1 == m { 0 } else { c + 1 }]
-        } else {
-            [if c == 0 { usize::MAX } else { c - 1 }, c, if c + 1 == m { usize::MAX } else { c + 1 }]
-        }
-    }
-
-    /// Like [`CellGrid::span`], with the periodic image offset to add to a position in cell
+    /// (c − 1, c, c + 1; `usize::MAX` where a non-periodic grid ends), each with the periodic image offset to add to a position in cell
     /// coordinate `c` so that plain differences to disks in each neighbour are minimum images.
     #[inline]
     pub fn span_shifted(&self, c: usize) -> [(usize, f64); 3] {
@@ -178,8 +167,8 @@ mod tests {
         assert_eq!(g.step(0, 0, Dir::South), Some((0, 3, [0.0, 10.0])));
         let h = CellGrid::new(4, 0.0, 2.5, None);
         assert_eq!(h.step(3, 0, Dir::East), None);
-        assert_eq!(h.span(0), [usize::MAX, 0, 1]);
-        assert_eq!(g.span(3), [2, 3, 0]);
+        assert_eq!(h.span_shifted(0), [(usize::MAX, 0.0), (0, 0.0), (1, 0.0)]);
+        assert_eq!(g.span_shifted(3), [(2, 0.0), (3, 0.0), (0, -10.0)]);
         // Every cell of a periodic 4×4 grid has 9 distinct neighbours.
         for c in 0..16 {
             let mut v: Vec<usize> = (-1..=1)

@@ -61,11 +61,6 @@ impl TcModel {
             eps
         }
     }
-
-    /// Last-collision times (for checkpoints).
-    pub fn last_times(&self) -> &[f64] {
-        &self.last
-    }
 }
 
 #[cfg(test)]

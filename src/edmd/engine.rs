@@ -261,11 +261,6 @@ impl<Q: EventQueue> Engine<Q> {
         self.mass
     }
 
-    /// Delayed particle states (positions at each particle's local time).
-    pub fn particles(&self) -> &[Particle] {
-        &self.p
-    }
-
     /// Position of particle i at the current time.
     #[inline]
     pub fn position(&self, i: usize) -> [f64; 2] {
@@ -281,11 +276,6 @@ impl<Q: EventQueue> Engine<Q> {
     /// Total kinetic energy.
     pub fn kinetic_energy(&self) -> f64 {
         0.5 * self.mass * self.p.iter().map(|q| q.v[0] * q.v[0] + q.v[1] * q.v[1]).sum::<f64>()
-    }
-
-    /// The scheduled event of particle i (for tests and diagnostics).
-    pub fn scheduled(&self, i: usize) -> Event {
-        self.ev[i]
     }
 
     /// Inserts particle `i` at the head of cell `c`.

@@ -10,8 +10,6 @@ pub trait EventQueue {
     fn update(&mut self, i: usize, t: f64);
     /// The particle with the earliest time and that time.
     fn min(&self) -> (usize, f64);
-    /// The time currently stored for particle `i`.
-    fn time(&self, i: usize) -> f64;
 }
 
 /// Complete binary tournament tree over the particles (padded to a power of two): each node
@@ -79,10 +77,6 @@ impl EventQueue for TournamentTree {
         let w = self.node[1];
         (w.index as usize, w.time)
     }
-
-    fn time(&self, i: usize) -> f64 {
-        self.node[self.leaves + i].time
-    }
 }
 
 /// Slow exact reference: a plain array scanned in full on every query.
@@ -108,10 +102,6 @@ impl EventQueue for ReferenceQueue {
             }
         }
         (best, self.times[best])
-    }
-
-    fn time(&self, i: usize) -> f64 {
-        self.times[i]
     }
 }
 

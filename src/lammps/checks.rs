@@ -21,6 +21,22 @@ fn result(lines: &[String]) -> Result<(f64, f64), RunError> {
     Ok((v[0], v[1]))
 }
 
+/// Writes `template` expanded with `vars` as `dir/name`, runs it, and returns the two numbers
+/// of its `GRANCLUST_RESULT` line.
+fn run_check(
+    lmp: &Path,
+    dir: &Path,
+    name: &str,
+    template: &str,
+    vars: &[(&str, String)],
+) -> Result<(f64, f64), RunError> {
+    let io = |e| RunError::Spawn(dir.display().to_string(), e);
+    std::fs::create_dir_all(dir).map_err(io)?;
+    std::fs::write(dir.join(name), expand(template, vars, &[])).map_err(io)?;
+    let (_, lines) = run_input(lmp, dir, name, None, Some(120.0), |_| {})?;
+    result(&lines)
+}
+
 /// Restitution measured by LAMMPS for a head-on pair with the deck's mapping: −Δv'/Δv.
 pub fn two_disk_restitution(
     lmp: &Path,
@@ -41,11 +57,7 @@ pub fn two_disk_restitution(
         ("DT", g(c.dt)),
         ("STEPS", steps.to_string()),
     ];
-    std::fs::create_dir_all(dir).map_err(|e| RunError::Spawn(dir.display().to_string(), e))?;
-    std::fs::write(dir.join("in.two_disk"), expand(TWO_DISK, &vars, &[]))
-        .map_err(|e| RunError::Spawn(dir.display().to_string(), e))?;
-    let (_, lines) = run_input(lmp, dir, "in.two_disk", None, Some(120.0), |_| {})?;
-    let (v1, v2) = result(&lines)?;
+    let (v1, v2) = run_check(lmp, dir, "in.two_disk", TWO_DISK, &vars)?;
     Ok(-(v1 - v2) / 2.0)
 }
 
@@ -63,11 +75,7 @@ pub fn wall_bounce(lmp: &Path, dir: &Path, kn: f64, radius: f64) -> Result<(f64,
         ("BOX", g(radius + 1.0)),
         ("STEPS", steps.to_string()),
     ];
-    std::fs::create_dir_all(dir).map_err(|e| RunError::Spawn(dir.display().to_string(), e))?;
-    std::fs::write(dir.join("in.wall_bounce"), expand(WALL_BOUNCE, &vars, &[]))
-        .map_err(|e| RunError::Spawn(dir.display().to_string(), e))?;
-    let (_, lines) = run_input(lmp, dir, "in.wall_bounce", None, Some(120.0), |_| {})?;
-    let (speed, _) = result(&lines)?;
+    let (speed, _) = run_check(lmp, dir, "in.wall_bounce", WALL_BOUNCE, &vars)?;
     let text = std::fs::read_to_string(dir.join("wall_r.txt")).unwrap_or_default();
     let rmax = text
         .lines()

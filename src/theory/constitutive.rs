@@ -48,6 +48,15 @@ pub trait Reduced {
     fn s(&self, y: f64) -> f64;
     /// n/n_c at y.
     fn density(&self, y: f64) -> f64;
+    /// 1 − n/n_c at y; relations whose y measures the distance from close packing override it
+    /// to avoid the cancellation.
+    fn one_minus_density(&self, y: f64) -> f64 {
+        1.0 - self.density(y)
+    }
+    /// log₁₀(1 − n/n_c), finite where the difference itself underflows (NaN above close packing).
+    fn log10_one_minus_density(&self, y: f64) -> f64 {
+        self.one_minus_density(y).log10()
+    }
     /// A quantity proportional to the temperature at y.
     fn temperature_scale(&self, y: f64) -> f64;
     /// p/(n_c T0) given y at the wall, where T = T0.
@@ -125,6 +134,15 @@ impl Reduced for Grossman {
     }
     fn density(&self, y: f64) -> f64 {
         1.0 / Self::z(y)
+    }
+    /// 1 − 1/z = (z−1)/z = e^{2y}/(1 + e^{2y}).
+    fn one_minus_density(&self, y: f64) -> f64 {
+        let e = (2.0 * y).exp();
+        e / (1.0 + e)
+    }
+    /// (2y − ln(1 + e^{2y}))/ln 10.
+    fn log10_one_minus_density(&self, y: f64) -> f64 {
+        (2.0 * y - (2.0 * y).exp().ln_1p()) / std::f64::consts::LN_10
     }
     fn temperature_scale(&self, y: f64) -> f64 {
         let z = Self::z(y);

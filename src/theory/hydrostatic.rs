@@ -55,30 +55,41 @@ pub fn check_inputs(lambda: f64, f: f64) -> Result<(), TheoryError> {
     Ok(())
 }
 
+/// The state (y, w = r P y') near the centre, from the series y ≈ y0 + Λ S0 r²/(4 P0),
+/// w ≈ Λ S0 r²/2 (the ODE is singular at r = 0, so integrations start at small r).
+pub fn centre_series<C: Reduced>(c: &C, y0: f64, r: f64) -> (f64, f64) {
+    let s0 = c.s(y0);
+    (y0 + 0.25 * c.lambda() * s0 / c.p(y0) * r * r, 0.5 * c.lambda() * s0 * r * r)
+}
+
+/// The hydrostatic ODE as a first-order system in r: y' = w/(r P), w' = r Λ S − w y'
+/// (y held below the relation's dilute end).
+#[inline]
+pub fn rhs<C: Reduced>(c: &C, r: f64, y: f64, w: f64) -> (f64, f64) {
+    let y = y.min(c.y_max());
+    let yp = w / (r * c.p(y));
+    (yp, r * c.lambda() * c.s(y) - w * yp)
+}
+
 /// Integrates the IVP from the centre value y0 to the output radii; returns y at each
 /// output and J = 2∫₀¹ r n/n_c dr / f.
 fn integrate<C: Reduced>(c: &C, y0: f64, f: f64, r_out: &[f64], tol: f64) -> Result<(Vec<f64>, f64), TheoryError> {
-    let lam = c.lambda();
-    let (p0, s0) = (c.p(y0), c.s(y0));
-    // Series start: y ≈ y0 + Λ S0 r²/(4 P0), w = r P y' ≈ Λ S0 r²/2, J ≈ n0 r²/f.
-    let k2 = lam * s0 / p0;
+    // Start where the series is accurate (Λ S0 r²/P0 ≪ 1); J ≈ n0 r²/f there.
+    let k2 = c.lambda() * c.s(y0) / c.p(y0);
     let rs = 1e-6 * (1.0f64).min(1.0 / k2.max(1e-300).sqrt());
     let ymax = c.y_max();
-    let y_start = [y0 + 0.25 * k2 * rs * rs, 0.5 * lam * s0 * rs * rs, c.density(y0) * rs * rs / f];
+    let (ys0, ws0) = centre_series(c, y0, rs);
+    let y_start = [ys0, ws0, c.density(y0) * rs * rs / f];
     let mut ys = vec![f64::NAN; r_out.len()];
     // Output radii below the start radius take the series value.
     let first = r_out.partition_point(|&r| r <= rs);
     for (k, &r) in r_out[..first].iter().enumerate() {
-        ys[k] = y0 + 0.25 * k2 * r * r;
+        ys[k] = centre_series(c, y0, r).0;
     }
     let end = dopri5(
         |r, u: &[f64; 3], du| {
-            let y = u[0].min(ymax);
-            let p = c.p(y);
-            let yp = u[1] / (r * p);
-            du[0] = yp;
-            du[1] = r * lam * c.s(y) - u[1] * yp;
-            du[2] = 2.0 * r * c.density(y) / f;
+            (du[0], du[1]) = rhs(c, r, u[0], u[1]);
+            du[2] = 2.0 * r * c.density(u[0].min(ymax)) / f;
             du[0].is_finite() && du[1].is_finite() && du[2].is_finite()
         },
         rs,
@@ -106,12 +117,8 @@ fn finish<C: Reduced>(c: &C, f: f64, r: Vec<f64>, y: Vec<f64>, residual: f64, me
         lambda: c.lambda(),
         f,
         n_max_over_nc: c.density(y0),
-        one_minus_n_max_over_nc: one_minus_density(c, y0),
-        log10_one_minus_n_max_over_nc: if c.name() == "grossman" {
-            (2.0 * y0 - (2.0 * y0).exp().ln_1p()) / std::f64::consts::LN_10
-        } else {
-            one_minus_density(c, y0).log10()
-        },
+        one_minus_n_max_over_nc: c.one_minus_density(y0),
+        log10_one_minus_n_max_over_nc: c.log10_one_minus_density(y0),
         pressure_over_nc_t0: c.pressure_over_nc_t0(*y.last().expect("grid has points")),
         normalization_residual: residual,
         y_centre: y0,
@@ -120,16 +127,6 @@ fn finish<C: Reduced>(c: &C, f: f64, r: Vec<f64>, y: Vec<f64>, residual: f64, me
         density,
         temperature,
         method,
-    }
-}
-
-/// 1 − n/n_c without cancellation where it matters (Grossman: e^{2y}/(1 + e^{2y})).
-fn one_minus_density<C: Reduced>(c: &C, y: f64) -> f64 {
-    if c.name() == "grossman" {
-        let e = (2.0 * y).exp();
-        e / (1.0 + e)
-    } else {
-        1.0 - c.density(y)
     }
 }
 

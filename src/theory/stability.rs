@@ -38,17 +38,16 @@ pub fn k_shooting(lambda: f64, f: f64) -> Result<Option<f64>, TheoryError> {
     let prof = hydrostatic::shoot(&g, f, &[0.0, 1.0])?;
     let y0 = prof.y_centre;
     let theta_end = |k: f64| -> f64 {
-        let r0 = T0.exp();
-        let (p0, s0) = (g.p(y0), g.s(y0));
-        let k2 = lambda * s0 / p0;
-        let start = [y0 + 0.25 * k2 * r0 * r0, 0.5 * lambda * s0 * r0 * r0, (1.0 / k).atan()];
+        let (ys, ws) = hydrostatic::centre_series(&g, y0, T0.exp());
+        let start = [ys, ws, (1.0 / k).atan()];
         let out = dopri5(
             |t, u: &[f64; 3], du| {
+                // The hydrostatic state alongside, in t = ln r: d/dt = r d/dr.
                 let r = t.exp();
+                let (dy, dw) = hydrostatic::rhs(&g, r, u[0], u[1]);
+                du[0] = r * dy;
+                du[1] = r * dw;
                 let y = u[0].min(g.y_max());
-                let p = g.p(y);
-                du[0] = u[1] / p;
-                du[1] = r * r * lambda * g.s(y) - u[1] * u[1] / p;
                 let w = k * k + r * r * lambda * q_prime_over_f(y);
                 let (s, c) = u[2].sin_cos();
                 du[2] = c * c - w * s * s;
