@@ -27,7 +27,11 @@ if ! command -v cargo >/dev/null; then
 fi
 rustup component list --installed 2>/dev/null | grep -q rustfmt || rustup component add rustfmt clippy 2>/dev/null || true
 
+# A single-node Slurm on localhost for the sweep tests (installs slurmctld, slurmd, munge).
+slurm_conf_line=$(scripts/slurm-up.sh | tail -n 1)
+export "${slurm_conf_line?}"
+
 cargo fmt --check
 cargo clippy --release --all-targets -- -D warnings
-# With LAMMPS installed above, its tests must run, not skip.
-GRANCLUST_REQUIRE_LAMMPS=1 cargo test --release
+# With LAMMPS and Slurm set up above, their tests must run, not skip.
+GRANCLUST_REQUIRE_LAMMPS=1 GRANCLUST_REQUIRE_SLURM=1 cargo test --release

@@ -12,4 +12,5 @@ pub mod lammps;
 pub mod observe;
 pub mod plot;
 pub mod scene;
+pub mod sweep;
 pub mod theory;

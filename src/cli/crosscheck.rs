@@ -84,7 +84,7 @@ pub fn run(a: CrossArgs) -> Result<u8> {
     let ndir = a.out.join("native");
     super::run::run_scene(
         &scene,
-        &super::run::RunOptions { out: ndir.clone(), force: true, check: false, no_analyze: true },
+        &super::run::RunOptions { out: ndir.clone(), force: true, check: false, no_analyze: true, report: None },
     )?;
     let nan = super::analyze::analyze_dir(&ndir, 50)?;
     let nfacts = facts(&ndir, &nan, scene.particles.n, t0)?;
@@ -104,7 +104,7 @@ pub fn run(a: CrossArgs) -> Result<u8> {
                 time_limit: a.time_limit,
                 force: true,
             };
-            super::lammps_cmd::run_lammps(&scene, &args)?;
+            super::lammps_cmd::run_lammps(&scene, &args, None)?;
             let lan = super::analyze::analyze_dir(&ldir, 50)?;
             let lf = facts(&ldir, &lan, scene.particles.n, t0)?;
             Some((lan, lf))

@@ -79,8 +79,13 @@ pub struct LammpsOutcome {
 
 /// Writes the deck, runs LAMMPS, converts its output into snapshots.bin, timeseries.csv and
 /// summary.json in `dir`. On failure the partial output is still converted, then the error
-/// is returned.
-pub fn run_lammps(scene: &granclust::scene::Scene, a: &RunArgs) -> Result<LammpsOutcome> {
+/// is returned. With `report` the run draws no progress bar and passes its simulated time
+/// to the callback instead.
+pub fn run_lammps(
+    scene: &granclust::scene::Scene,
+    a: &RunArgs,
+    report: Option<&(dyn Fn(f64) + Sync)>,
+) -> Result<LammpsOutcome> {
     use granclust::io::snapshot;
     use granclust::lammps::{parse, runner};
     let dir = &a.out;
@@ -94,12 +99,22 @@ pub fn run_lammps(scene: &granclust::scene::Scene, a: &RunArgs) -> Result<Lammps
     runner::catch_interrupts();
     let d = write_deck(scene, dir)?;
     let total = d.warmup_steps + d.production_steps;
-    let pb = indicatif::ProgressBar::with_draw_target(Some(total.max(1)), indicatif::ProgressDrawTarget::stderr());
+    let target = if report.is_some() {
+        indicatif::ProgressDrawTarget::hidden()
+    } else {
+        indicatif::ProgressDrawTarget::stderr()
+    };
+    let pb = indicatif::ProgressBar::with_draw_target(Some(total.max(1)), target);
     pb.set_style(
         indicatif::ProgressStyle::with_template("LAMMPS {bar:30} {pos}/{len} steps (eta {eta})")
             .expect("static template"),
     );
-    let result = runner::run(&lmp, dir, a.np, a.time_limit, |step| pb.set_position(step.min(total)));
+    let result = runner::run(&lmp, dir, a.np, a.time_limit, |step| {
+        pb.set_position(step.min(total));
+        if let Some(r) = report {
+            r(step.min(total) as f64 * d.dt);
+        }
+    });
     pb.finish_and_clear();
 
     // Convert whatever exists.
@@ -179,7 +194,7 @@ pub fn run_lammps(scene: &granclust::scene::Scene, a: &RunArgs) -> Result<Lammps
 
 pub fn run_cmd(a: RunArgs) -> Result<u8> {
     let scene = load_scene(&a.scene)?;
-    let o = run_lammps(&scene, &a)?;
+    let o = run_lammps(&scene, &a, None)?;
     eprintln!(
         "granclust lammps-run: {} time units in {:.1} s ({:.3} s per time unit), max overlap {:.4} d, thermostat injected {:.4e}",
         o.simulated_time,

@@ -7,6 +7,7 @@ mod lammps_cmd;
 mod run;
 mod scene_cmd;
 mod stability;
+mod sweep;
 mod theory;
 
 use anyhow::Result;
@@ -60,6 +61,8 @@ enum Cmd {
     LammpsRun(lammps_cmd::RunArgs),
     /// Native engine, LAMMPS and theory on the same scene, with verdicts (exit 1 on disagreement).
     CrossCheck(crosscheck::CrossArgs),
+    /// Runs over N and seeds, in parallel here or as a Slurm job array; sweep.csv.
+    Sweep(Box<sweep::SweepArgs>),
     /// Measure engine speed (collisions per second, simulated time per wall second).
     Bench(bench::BenchArgs),
 }
@@ -88,6 +91,7 @@ fn dispatch(cli: Cli) -> Result<u8> {
         Cmd::LammpsDeck(a) => lammps_cmd::deck_cmd(a),
         Cmd::LammpsRun(a) => lammps_cmd::run_cmd(a),
         Cmd::CrossCheck(a) => crosscheck::run(a),
+        Cmd::Sweep(a) => sweep::run(*a),
     }
 }
 

@@ -134,7 +134,8 @@ fn progress(total: f64) -> ProgressBar {
 
 pub fn run(a: RunArgs) -> Result<u8> {
     let scene = load_scene(&a.scene)?;
-    let opts = RunOptions { out: a.out.clone(), force: a.force, check: a.check, no_analyze: a.no_analyze };
+    let opts =
+        RunOptions { out: a.out.clone(), force: a.force, check: a.check, no_analyze: a.no_analyze, report: None };
     run_scene(&scene, &opts)?;
     Ok(EXIT_OK)
 }
@@ -149,7 +150,13 @@ pub struct RunOptions {
     pub check: bool,
     /// Skip the analysis.
     pub no_analyze: bool,
+    /// When set, the run draws no progress bar and prints nothing: it calls this with its
+    /// simulated time at every time-series row instead (a sweep's one shared display).
+    pub report: Option<Report>,
 }
+
+/// Progress callback of a run inside a larger job: receives the run's simulated time.
+pub type Report = Box<dyn Fn(f64) + Send + Sync>;
 
 /// Runs the native engine on a scene into `a.out` (the whole `granclust run`); returns the
 /// wall-clock seconds of the simulation.
@@ -161,7 +168,7 @@ pub fn run_scene(scene: &Scene, a: &RunOptions) -> Result<f64> {
     let ke0 = e.kinetic_energy();
     let rc = &scene.run;
     let total = rc.warmup + rc.production;
-    let pb = progress(total);
+    let pb = if a.report.is_some() { ProgressBar::hidden() } else { progress(total) };
 
     let mut snaps = if rc.snapshots {
         Some(snapshot::SnapshotWriter::create(&a.out.join("snapshots.bin"), snapshot_header(&scene, 4))?)
@@ -191,8 +198,12 @@ pub fn run_scene(scene: &Scene, a: &RunOptions) -> Result<f64> {
                 series::row(&e, &mut csv);
                 csv_file.write_all(csv.as_bytes())?;
                 k_series += 1;
-                pb.set_position((t * 1000.0) as u64);
-                pb.set_message(format!("{t:.0} / {total}, {} collisions", e.counts().pair_collisions));
+                if let Some(r) = &a.report {
+                    r(t);
+                } else {
+                    pb.set_position((t * 1000.0) as u64);
+                    pb.set_message(format!("{t:.0} / {total}, {} collisions", e.counts().pair_collisions));
+                }
             }
             if t == t_snap {
                 if let Some(w) = snaps.as_mut() {
@@ -263,7 +274,8 @@ pub fn run_scene(scene: &Scene, a: &RunOptions) -> Result<f64> {
         let saved = a.out.join(state_name);
         return Err(err.context(format!("run stopped (state saved to {})", saved.display())));
     }
-    if matches!(scene.container, Container::Circle { .. }) && rc.snapshots && !a.no_analyze {
+    let quiet = a.report.is_some();
+    if matches!(scene.container, Container::Circle { .. }) && rc.snapshots && !a.no_analyze && !quiet {
         match super::analyze::analyze_dir(&a.out, 50) {
             Ok(an) => {
                 eprintln!(
@@ -281,6 +293,9 @@ pub fn run_scene(scene: &Scene, a: &RunOptions) -> Result<f64> {
             }
             Err(err) => eprintln!("granclust: analysis skipped: {err:#}"),
         }
+    }
+    if quiet {
+        return Ok(wall);
     }
     eprintln!(
         "granclust: {} collisions, {} wall hits, {} cell crossings in {:.1} s ({:.3e} collisions/s, {:.1} time units/s); outputs in {}",

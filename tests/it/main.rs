@@ -8,3 +8,4 @@ mod fuzz_scene;
 mod lammps;
 mod observables;
 mod scenes;
+mod sweep;

@@ -1,0 +1,219 @@
+//! `granclust sweep` through the real binary: local parallel runs, resuming, collecting,
+//! bad input, and a real single-node Slurm (scripts/slurm-up.sh; scripts/test.sh starts it and
+//! sets GRANCLUST_REQUIRE_SLURM=1, so that a missing cluster fails rather than skips there).
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_granclust"))
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("granclust-it-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+const SMALL: &[&str] = &[
+    "--set",
+    "container.radius=20",
+    "--set",
+    "run.warmup=300",
+    "--set",
+    "run.production=1500",
+    "--set",
+    "run.snapshot_interval=15",
+];
+
+fn sweep(out: &Path, extra: &[&str]) -> Output {
+    bin()
+        .arg("sweep")
+        .arg("--out")
+        .arg(out)
+        .args(["--n", "100,200", "--seeds", "2"])
+        .args(SMALL)
+        .args(extra)
+        .output()
+        .unwrap()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// sweep.csv as rows of named fields.
+fn table(path: &Path) -> Vec<std::collections::HashMap<String, String>> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let head: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
+    lines.map(|l| head.iter().cloned().zip(l.split(',').map(String::from)).collect()).collect()
+}
+
+/// The physics columns of sweep.csv (everything but wall-clock costs), row by row.
+fn physics(path: &Path) -> Vec<String> {
+    const SKIP: [&str; 2] = ["wall_clock_seconds", "simulated_time_per_wall_second"];
+    table(path)
+        .into_iter()
+        .map(|r| {
+            let mut k: Vec<(&String, &String)> = r.iter().filter(|(k, _)| !SKIP.contains(&k.as_str())).collect();
+            k.sort();
+            format!("{k:?}")
+        })
+        .collect()
+}
+
+fn f(r: &std::collections::HashMap<String, String>, k: &str) -> f64 {
+    r[k].parse().unwrap_or_else(|_| panic!("{k} = {:?}", r[k]))
+}
+
+#[test]
+fn local_sweep_collects_resumes_and_restarts_killed_runs() {
+    let out = tmp("sweep-local");
+    let o = sweep(&out, &["--jobs", "2"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let rows = table(&out.join("sweep.csv"));
+    assert_eq!(rows.len(), 4);
+    let mut seen: Vec<(String, String)> = rows.iter().map(|r| (r["n"].clone(), r["seed"].clone())).collect();
+    seen.sort();
+    assert_eq!(seen, [("100", "1"), ("100", "2"), ("200", "1"), ("200", "2")].map(|(a, b)| (a.into(), b.into())));
+    for r in &rows {
+        assert_eq!(r["status"], "completed", "{r:?}");
+        assert!(f(r, "n_max_over_nc") > 0.0 && f(r, "sigma_over_R") > 0.0 && f(r, "relaxation_time") > 0.0);
+        assert_eq!(f(r, "simulated_time"), 1800.0);
+        // Each row is the run's own summary.json.
+        let s: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join(&r["dir"]).join("summary.json")).unwrap()).unwrap();
+        assert_eq!(s["sigma_over_R"].as_f64().unwrap(), f(r, "sigma_over_R"));
+        assert_eq!(s["n"].as_u64().unwrap().to_string(), r["n"]);
+    }
+    // sweep_by_n.csv against the mean and spread recomputed here from sweep.csv.
+    let agg = table(&out.join("sweep_by_n.csv"));
+    assert_eq!(agg.len(), 2);
+    for a in &agg {
+        let vals: Vec<(f64, f64)> = rows
+            .iter()
+            .filter(|r| r["n"] == a["n"])
+            .map(|r| (f(r, "sigma_over_R"), f(r, "sigma_over_R_error")))
+            .collect();
+        let mean = (vals[0].0 + vals[1].0) / 2.0;
+        let spread = (vals[0].0 - vals[1].0).abs() / 2.0; // sd/√2 for two values
+        let prop = (vals[0].1.powi(2) + vals[1].1.powi(2)).sqrt() / 2.0;
+        assert!((f(a, "sigma_over_R") - mean).abs() < 1e-14);
+        assert!((f(a, "sigma_over_R_spread_error") - spread).abs() < 1e-14);
+        assert!((f(a, "sigma_over_R_error") - prop).abs() < 1e-14);
+        assert_eq!(a["completed"], "2");
+    }
+    let before = physics(&out.join("sweep.csv"));
+
+    // Rerun: nothing to do.
+    let o = sweep(&out, &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("4 already finished (skipped), 0 to run"), "{}", stderr(&o));
+
+    // A killed run (partial files, no summary.json) is restarted cleanly and gives the same numbers.
+    let killed = out.join("runs/native-n200-s2");
+    std::fs::remove_file(killed.join("summary.json")).unwrap();
+    std::fs::write(killed.join("timeseries.csv.partial"), "time,garbage\n1,2\n").unwrap();
+    let c = bin().arg("sweep").arg("--collect").arg(&out).output().unwrap();
+    assert_eq!(c.status.code(), Some(1), "collect must flag the unfinished run: {}", stderr(&c));
+    assert!(stderr(&c).contains("unfinished"), "{}", stderr(&c));
+    let o = sweep(&out, &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("3 already finished (skipped), 1 to run"), "{}", stderr(&o));
+    assert!(!killed.join("timeseries.csv.partial").exists());
+    assert_eq!(physics(&out.join("sweep.csv")), before);
+
+    // Extending the sweep appends runs; the same directory with another scene is refused.
+    let o = bin()
+        .arg("sweep")
+        .arg("--out")
+        .arg(&out)
+        .args(["--n", "100,200,300", "--seeds", "2"])
+        .args(SMALL)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("2 runs added"), "{}", stderr(&o));
+    assert_eq!(table(&out.join("sweep.csv")).len(), 6);
+    let o = sweep(&out, &["--set", "collisions.restitution=0.9"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("holds a sweep of another scene"), "{}", stderr(&o));
+}
+
+#[test]
+fn sweep_input_errors_are_one_line() {
+    let out = tmp("sweep-bad");
+    let cases: [(&[&str], &str); 6] = [
+        (&["--n", "100,abc"], "--n = \"100,abc\": `abc` is not a whole number; allowed:"),
+        (&["--n", "1"], "N = 1 is below 2"),
+        (&["--n", "100", "--seeds", "0"], "--seeds = 0: allowed: 1 to 10000"),
+        (&["--n", "100", "--engine", "dem"], "--engine = \"dem\": native, lammps or both"),
+        (&["--n", "100", "--executor", "pbs"], "--executor = \"pbs\": allowed: local or slurm"),
+        (&["--n", "100,5000"], "scene key `particles.n` = 5000: at most"),
+    ];
+    for (args, want) in cases {
+        let o = bin().arg("sweep").arg("--out").arg(&out).args(SMALL).args(args).output().unwrap();
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        let e = stderr(&o);
+        assert_eq!(e.lines().count(), 1, "{e}");
+        assert!(e.contains(want), "{args:?}: {e}");
+    }
+    let empty = tmp("sweep-empty");
+    std::fs::create_dir_all(&empty).unwrap();
+    let o = bin().arg("sweep").arg("--collect").arg(&empty).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("sweep.json: not a granclust sweep plan: missing"), "{}", stderr(&o));
+    std::fs::write(empty.join("sweep.json"), "{\"format\": \"other\"}").unwrap();
+    let o = bin().arg("sweep").arg("--collect").arg(&empty).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("not a granclust sweep plan"), "{}", stderr(&o));
+}
+
+fn slurm_up() -> bool {
+    let ok = Command::new("scontrol").arg("ping").output().map(|o| String::from_utf8_lossy(&o.stdout).contains("UP"));
+    match ok {
+        Ok(true) => true,
+        _ => {
+            assert!(
+                std::env::var_os("GRANCLUST_REQUIRE_SLURM").is_none(),
+                "no Slurm controller answers (scripts/slurm-up.sh starts one; SLURM_CONF = {:?})",
+                std::env::var_os("SLURM_CONF")
+            );
+            eprintln!("skipped: no Slurm controller answers");
+            false
+        }
+    }
+}
+
+#[test]
+fn slurm_sweep_matches_the_local_one() {
+    if !slurm_up() {
+        return;
+    }
+    let out = tmp("sweep-slurm");
+    let o = sweep(&out, &["--executor", "slurm", "--wait", "--slurm-time", "00:10:00", "--jobs", "2"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("submitted Slurm job array"), "{}", stderr(&o));
+    let script = std::fs::read_to_string(out.join("slurm/sweep.sbatch")).unwrap();
+    assert!(script.contains("#SBATCH --array=0-3%2\n"), "{script}");
+    // Every task logged its run.
+    let logs: Vec<_> = std::fs::read_dir(out.join("slurm"))
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().ends_with(".out"))
+        .collect();
+    assert_eq!(logs.len(), 4);
+    let rows = table(&out.join("sweep.csv"));
+    assert!(rows.iter().all(|r| r["status"] == "completed"), "{rows:?}");
+    // The same sweep run locally gives the same numbers: same seed, scene and binary.
+    let local = tmp("sweep-slurm-local");
+    let o = sweep(&local, &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(physics(&out.join("sweep.csv")), physics(&local.join("sweep.csv")));
+    // --collect on its own gives the same table again.
+    let before = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
+    let c = bin().arg("sweep").arg("--collect").arg(&out).output().unwrap();
+    assert!(c.status.success(), "{}", stderr(&c));
+    assert_eq!(std::fs::read_to_string(out.join("sweep.csv")).unwrap(), before);
+}
