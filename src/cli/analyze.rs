@@ -217,7 +217,7 @@ fn write_outputs(dir: &Path, an: &Analysis) -> Result<()> {
 
 /// snapshot.png, profile.png, com_pdf.png, com_acf.png (and SVGs).
 fn figures(dir: &Path, an: &Analysis, last: &[[f64; 2]], radius: f64, diameter: f64) -> Result<()> {
-    use granclust::plot::{Axes, Series, SnapshotFigure, XyFigure, both};
+    use granclust::plot::{Axes, Legend, Series, SnapshotFigure, Style, XyFigure, both};
     use plotters::style::RGBColor;
     let blue = RGBColor(30, 80, 160);
     let red = RGBColor(200, 40, 40);
@@ -256,10 +256,11 @@ fn figures(dir: &Path, an: &Analysis, last: &[[f64; 2]], radius: f64, diameter: 
                 y: (0.0, ymax),
             },
             series: vec![
-                Series { label: "about the box centre", x: &r, y: &nb, err: &eb, color: blue, line: false },
-                Series { label: "about the centre of mass", x: &r, y: &nc, err: &ec, color: red, line: false },
+                Series { label: "about the box centre", x: &r, y: &nb, err: &eb, color: blue, style: Style::Points },
+                Series { label: "about the centre of mass", x: &r, y: &nc, err: &ec, color: red, style: Style::Points },
             ],
             hlines: vec![1.0],
+            legend: Legend::MiddleRight,
         },
     )?;
     let pdf: Vec<_> = an.com.pdf.iter().filter(|b| b.count > 0).collect();
@@ -285,17 +286,18 @@ fn figures(dir: &Path, an: &Analysis, last: &[[f64; 2]], radius: f64, diameter: 
                 y: (lo, hi),
             },
             series: vec![
-                Series { label: "measured", x: &u, y: &lp, err: &le, color: blue, line: false },
+                Series { label: "measured", x: &u, y: &lp, err: &le, color: blue, style: Style::Points },
                 Series {
                     label: &format!("Gaussian, sigma/R = {:.4}", an.com.sigma_over_r),
                     x: &fit_u,
                     y: &fit_y,
                     err: &[],
                     color: red,
-                    line: true,
+                    style: Style::Line,
                 },
             ],
             hlines: vec![],
+            legend: Legend::MiddleRight,
         },
     )?;
     let dt = an.com.sample_interval;
@@ -316,17 +318,18 @@ fn figures(dir: &Path, an: &Analysis, last: &[[f64; 2]], radius: f64, diameter: 
                 y: (ymin, 1.05),
             },
             series: vec![
-                Series { label: "measured", x: &t, y: &an.com.acf, err: &[], color: blue, line: true },
+                Series { label: "measured", x: &t, y: &an.com.acf, err: &[], color: blue, style: Style::Line },
                 Series {
                     label: &format!("exp(-t/(h/k)), h/k = {:.1}", an.com.relaxation_time),
                     x: &t,
                     y: &fit,
                     err: &[],
                     color: red,
-                    line: true,
+                    style: Style::Line,
                 },
             ],
             hlines: vec![0.0],
+            legend: Legend::MiddleRight,
         },
     )?;
     Ok(())

@@ -262,18 +262,25 @@ fn markdown(
 }
 
 fn plot(dir: &Path, r: &[f64], nan: &Analysis, lan: Option<&Analysis>, theory: &[f64]) -> Result<()> {
-    use granclust::plot::{Axes, Series, XyFigure, both};
+    use granclust::plot::{Axes, Legend, Series, Style, XyFigure, both};
     use plotters::style::RGBColor;
     let nv: Vec<f64> = nan.profile.iter().map(|b| b.density_box.value).collect();
     let ne: Vec<f64> = nan.profile.iter().map(|b| b.density_box.error).collect();
     let lv: Vec<f64> = lan.map(|l| l.profile.iter().map(|b| b.density_box.value).collect()).unwrap_or_default();
     let le: Vec<f64> = lan.map(|l| l.profile.iter().map(|b| b.density_box.error).collect()).unwrap_or_default();
     let mut series = vec![
-        Series { label: "native engine", x: r, y: &nv, err: &ne, color: RGBColor(30, 80, 160), line: false },
-        Series { label: "Grossman theory", x: r, y: theory, err: &[], color: RGBColor(20, 20, 20), line: true },
+        Series { label: "native engine", x: r, y: &nv, err: &ne, color: RGBColor(30, 80, 160), style: Style::Points },
+        Series { label: "Grossman theory", x: r, y: theory, err: &[], color: RGBColor(20, 20, 20), style: Style::Line },
     ];
     if lan.is_some() {
-        series.push(Series { label: "LAMMPS", x: r, y: &lv, err: &le, color: RGBColor(200, 40, 40), line: false });
+        series.push(Series {
+            label: "LAMMPS",
+            x: r,
+            y: &lv,
+            err: &le,
+            color: RGBColor(200, 40, 40),
+            style: Style::Points,
+        });
     }
     let ymax = nv.iter().chain(&lv).chain(theory).cloned().filter(|v| v.is_finite()).fold(0.1, f64::max) * 1.1;
     both(
@@ -290,6 +297,7 @@ fn plot(dir: &Path, r: &[f64], nan: &Analysis, lan: Option<&Analysis>, theory: &
             },
             series,
             hlines: vec![1.0],
+            legend: Legend::MiddleRight,
         },
     )?;
     Ok(())

@@ -3,6 +3,7 @@
 mod analyze;
 mod bench;
 mod crosscheck;
+mod figures;
 mod lammps_cmd;
 mod run;
 mod scene_cmd;
@@ -63,6 +64,8 @@ enum Cmd {
     CrossCheck(crosscheck::CrossArgs),
     /// Runs over N and seeds, in parallel here or as a Slurm job array; sweep.csv.
     Sweep(Box<sweep::SweepArgs>),
+    /// The study's figures (and h/k versus N) regenerated from a sweep directory.
+    Figures(figures::FiguresArgs),
     /// Measure engine speed (collisions per second, simulated time per wall second).
     Bench(bench::BenchArgs),
 }
@@ -92,6 +95,7 @@ fn dispatch(cli: Cli) -> Result<u8> {
         Cmd::LammpsRun(a) => lammps_cmd::run_cmd(a),
         Cmd::CrossCheck(a) => crosscheck::run(a),
         Cmd::Sweep(a) => sweep::run(*a),
+        Cmd::Figures(a) => figures::run(a),
     }
 }
 

@@ -197,7 +197,7 @@ fn kmax(dir: &Path, lo: f64, hi: f64, n: usize) -> Result<()> {
         ys.push(k);
     }
     atomic::write(&dir.join("stability_kmax.csv"), csv.as_bytes())?;
-    use granclust::plot::{Axes, Series, XyFigure, both};
+    use granclust::plot::{Axes, Legend, Series, Style, XyFigure, both};
     let ymax = ys.iter().cloned().filter(|v| v.is_finite()).fold(1.1, f64::max);
     both(
         dir,
@@ -217,9 +217,10 @@ fn kmax(dir: &Path, lo: f64, hi: f64, n: usize) -> Result<()> {
                 y: &ys,
                 err: &[],
                 color: plotters::style::RGBColor(30, 80, 160),
-                line: false,
+                style: Style::Points,
             }],
             hlines: vec![1.0],
+            legend: Legend::MiddleRight,
         },
     )?;
     Ok(())

@@ -135,7 +135,7 @@ fn make_plan(a: &SweepArgs) -> Result<Plan> {
     Ok(plan)
 }
 
-fn job_scene(plan: &Plan, j: &Job) -> Result<Scene> {
+pub(super) fn job_scene(plan: &Plan, j: &Job) -> Result<Scene> {
     Scene::parse(&plan.scene_source, &plan.job_overrides(j)).map_err(|e| anyhow!("{e}"))
 }
 
@@ -185,7 +185,7 @@ fn run_job(dir: &Path, plan: &Plan, j: &Job, report: Option<super::run::Report>)
 const ANALYSIS_ERROR: &str = "analysis_error.txt";
 
 /// Rows of every job, with analysis errors folded into the note.
-fn rows(dir: &Path, plan: &Plan) -> Result<Vec<sweep::Row>> {
+pub(super) fn rows(dir: &Path, plan: &Plan) -> Result<Vec<sweep::Row>> {
     plan.jobs
         .iter()
         .map(|j| {

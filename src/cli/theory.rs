@@ -160,7 +160,7 @@ pub fn run(a: TheoryArgs) -> Result<u8> {
 }
 
 fn plot(dir: &std::path::Path, profiles: &[Profile], lambda: f64, f: f64) -> Result<()> {
-    use granclust::plot::{Axes, Series, XyFigure, both};
+    use granclust::plot::{Axes, Legend, Series, Style, XyFigure, both};
     use plotters::style::RGBColor;
     let colors = [RGBColor(30, 80, 160), RGBColor(200, 40, 40)];
     let ymax = profiles.iter().flat_map(|p| p.density.iter()).cloned().fold(1.0, f64::max) * 1.08;
@@ -169,7 +169,14 @@ fn plot(dir: &std::path::Path, profiles: &[Profile], lambda: f64, f: f64) -> Res
         .iter()
         .zip(&labels)
         .enumerate()
-        .map(|(k, (p, l))| Series { label: l, x: &p.r, y: &p.density, err: &[], color: colors[k % 2], line: true })
+        .map(|(k, (p, l))| Series {
+            label: l,
+            x: &p.r,
+            y: &p.density,
+            err: &[],
+            color: colors[k % 2],
+            style: Style::Line,
+        })
         .collect();
     let title = format!("Hydrostatic profile, Lambda = {lambda:.4e}, f = {f:.4}");
     both(
@@ -180,6 +187,7 @@ fn plot(dir: &std::path::Path, profiles: &[Profile], lambda: f64, f: f64) -> Res
             axes: Axes { title: &title, x_label: "r / R", y_label: "n / n_c", x: (0.0, 1.0), y: (0.0, ymax) },
             series,
             hlines: vec![1.0],
+            legend: Legend::MiddleRight,
         },
     )?;
     Ok(())

@@ -68,11 +68,73 @@ pub struct XyFigure<'a> {
     pub series: Vec<Series<'a>>,
     /// Horizontal reference lines (y values) drawn dashed-grey.
     pub hlines: Vec<f64>,
+    /// Where the legend goes.
+    pub legend: Legend,
+}
+
+/// Position of a chart's legend.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Legend {
+    /// Middle right.
+    MiddleRight,
+    /// Upper left.
+    UpperLeft,
+    /// Upper right.
+    UpperRight,
+    /// Lower left.
+    LowerLeft,
+    /// Lower right.
+    LowerRight,
+    /// No legend.
+    Hidden,
 }
 
 impl Figure for XyFigure<'_> {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
-        xy_chart(root, &self.axes, &self.series, &self.hlines)
+        xy_chart(root, &self.axes, &self.series, &self.hlines, self.legend)
+    }
+}
+
+/// A figure with a smaller one drawn over part of it (e.g. k_max(ln Λ) inside k(f)).
+pub struct InsetFigure<A, B> {
+    /// The main figure.
+    pub main: A,
+    /// The inset.
+    pub inset: B,
+    /// Where the inset goes, as fractions of the main area: (left, top, width, height).
+    pub at: (f64, f64, f64, f64),
+}
+
+impl<A: Figure, B: Figure> Figure for InsetFigure<A, B> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        self.main.draw(root)?;
+        let (w, h) = root.dim_in_pixel();
+        let (l, t, fw, fh) = self.at;
+        let sub = root
+            .clone()
+            .shrink(((l * w as f64) as u32, (t * h as f64) as u32), ((fw * w as f64) as u32, (fh * h as f64) as u32));
+        sub.fill(&WHITE).map_err(|e| e.to_string())?;
+        self.inset.draw(&sub)?;
+        // A frame around the inset.
+        let (sw, sh) = sub.dim_in_pixel();
+        sub.draw(&Rectangle::new([(0, 0), (sw as i32 - 1, sh as i32 - 1)], BLACK.stroke_width(1)))
+            .map_err(|e| e.to_string())
+    }
+}
+
+/// Figures of one kind side by side in a row.
+pub struct Panels<F> {
+    /// The panels, left to right.
+    pub panels: Vec<F>,
+}
+
+impl<F: Figure> Figure for Panels<F> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        let areas = root.split_evenly((1, self.panels.len().max(1)));
+        for (p, a) in self.panels.iter().zip(&areas) {
+            p.draw(a)?;
+        }
+        Ok(())
     }
 }
 
@@ -110,8 +172,19 @@ pub struct Series<'a> {
     pub err: &'a [f64],
     /// Colour.
     pub color: RGBColor,
-    /// Draw as a line (else points).
-    pub line: bool,
+    /// How the series is drawn.
+    pub style: Style,
+}
+
+/// How a series is drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Style {
+    /// Points, with error bars when given.
+    Points,
+    /// A solid line.
+    Line,
+    /// A dashed line.
+    Dashed,
 }
 
 /// Axis ranges and labels of an x–y chart.
@@ -134,6 +207,7 @@ pub fn xy_chart<DB: DrawingBackend>(
     axes: &Axes,
     series: &[Series],
     hlines: &[f64],
+    legend: Legend,
 ) -> Result<(), String> {
     let mut chart = ChartBuilder::on(root)
         .caption(axes.title, ("sans-serif", 22))
@@ -163,12 +237,18 @@ pub fn xy_chart<DB: DrawingBackend>(
         let color = s.color;
         let pts: Vec<(f64, f64)> =
             s.x.iter().zip(s.y).filter(|(a, b)| a.is_finite() && b.is_finite()).map(|(a, b)| (*a, *b)).collect();
-        if s.line {
+        if s.style == Style::Line {
             chart
                 .draw_series(LineSeries::new(pts, color.stroke_width(2)))
                 .map_err(|e| e.to_string())?
                 .label(s.label)
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2)));
+        } else if s.style == Style::Dashed {
+            chart
+                .draw_series(DashedLineSeries::new(pts, 8, 5, color.stroke_width(2)))
+                .map_err(|e| e.to_string())?
+                .label(s.label)
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 7, y)], color.stroke_width(2)));
         } else {
             if !s.err.is_empty() {
                 let bars: Vec<(f64, f64, f64)> =
@@ -192,8 +272,17 @@ pub fn xy_chart<DB: DrawingBackend>(
                 .legend(move |(x, y)| Circle::new((x + 9, y), 4, color.filled()));
         }
     }
+    let position = match legend {
+        Legend::Hidden => return Ok(()),
+        Legend::MiddleRight => SeriesLabelPosition::MiddleRight,
+        Legend::UpperLeft => SeriesLabelPosition::UpperLeft,
+        Legend::UpperRight => SeriesLabelPosition::UpperRight,
+        Legend::LowerLeft => SeriesLabelPosition::LowerLeft,
+        Legend::LowerRight => SeriesLabelPosition::LowerRight,
+    };
     chart
         .configure_series_labels()
+        .position(position)
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK)
         .label_font(("sans-serif", 15))

@@ -217,3 +217,124 @@ fn slurm_sweep_matches_the_local_one() {
     assert!(c.status.success(), "{}", stderr(&c));
     assert_eq!(std::fs::read_to_string(out.join("sweep.csv")).unwrap(), before);
 }
+
+/// Numbers of a CSV column.
+fn column(path: &Path, name: &str) -> Vec<f64> {
+    table(path).iter().map(|r| f(r, name)).collect()
+}
+
+#[test]
+fn figures_from_a_sweep() {
+    let out = tmp("sweep-figures");
+    let o = bin()
+        .arg("sweep")
+        .arg("--out")
+        .arg(&out)
+        .args(["--n", "100,160,220,280,340", "--seeds", "2"])
+        .args(SMALL)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = bin().arg("figures").arg(&out).args(["--stability-points", "3", "--kmax-points", "2"]).output().unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let figs = out.join("figures");
+    let index = std::fs::read_to_string(figs.join("figures.md")).unwrap();
+    for stem in
+        ["fig1_snapshots", "fig2_profiles", "fig2b_marginal", "fig3_nmax_sigma", "fig4_com_pdf", "fig_relaxation_time"]
+    {
+        for ext in ["png", "svg"] {
+            let p = figs.join(format!("{stem}.{ext}"));
+            assert!(std::fs::metadata(&p).map(|m| m.len() > 1000).unwrap_or(false), "{} missing or empty", p.display());
+        }
+        assert!(index.contains(&format!("**{stem}**")), "figures.md does not list {stem}");
+    }
+    // Fig. 2: four N spread over the sweep, ends included; engine points are the mean of the
+    // runs' own profile.csv.
+    let rows = table(&figs.join("fig2_profiles.csv"));
+    let mut ns: Vec<String> = rows.iter().map(|r| r["n"].clone()).collect();
+    ns.dedup();
+    assert_eq!(ns, ["100", "160", "280", "340"]);
+    let p1 = table(&out.join("runs/native-n340-s1/profile.csv"));
+    let p2 = table(&out.join("runs/native-n340-s2/profile.csv"));
+    let r340: Vec<_> = rows.iter().filter(|r| r["n"] == "340").collect();
+    assert_eq!(r340.len(), p1.len());
+    for (k, r) in r340.iter().enumerate() {
+        let want = 0.5 * (f(&p1[k], "n_over_nc_com") + f(&p2[k], "n_over_nc_com"));
+        assert!((f(r, "n_over_nc_com") - want).abs() < 1e-12);
+    }
+    // The theory columns against `granclust theory` (which builds Λ from ε and R on its own).
+    let th = tmp("sweep-figures-theory");
+    let o = bin()
+        .arg("theory")
+        .args(["--set", "particles.n=340", "--set", "container.radius=20", "--points", "50", "--out"])
+        .arg(&th)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let tj: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(th.join("theory.json")).unwrap()).unwrap();
+    let fig3 = table(&figs.join("fig3_nmax_sigma.csv"));
+    let at340 = fig3.iter().find(|r| r["n"] == "340").unwrap();
+    for (col, rel) in [("n_max_over_nc_grossman", "grossman"), ("n_max_over_nc_enskog", "enskog")] {
+        let want = tj[rel]["n_max_over_nc"].as_f64().unwrap();
+        assert!((f(at340, col) - want).abs() < 1e-9, "{col}: {} vs {want}", f(at340, col));
+    }
+    // Fig. 3 and h/k against sweep_by_n.csv.
+    let agg = table(&out.join("sweep_by_n.csv"));
+    let a340 = agg.iter().find(|r| r["n"] == "340").unwrap();
+    assert_eq!(f(at340, "sigma_over_R"), f(a340, "sigma_over_R"));
+    let honest = f(a340, "sigma_over_R_error").max(f(a340, "sigma_over_R_spread_error"));
+    assert_eq!(f(at340, "sigma_over_R_error"), honest);
+    assert_eq!(
+        column(&figs.join("fig_relaxation_time.csv"), "relaxation_time"),
+        column(&out.join("sweep_by_n.csv"), "relaxation_time")
+    );
+    // Fig. 2b inset: k_max at Λ = 1e4 and 1e8 against the values in the README table
+    // (granclust stability, 240-point scan): 0.019 and 0.775.
+    let km = table(&figs.join("fig2b_kmax.csv"));
+    assert_eq!(km.len(), 2);
+    assert!((f(&km[0], "k_max") - 0.019).abs() < 2e-3, "{:?}", km[0]);
+    assert!((f(&km[1], "k_max") - 0.775).abs() < 2e-3, "{:?}", km[1]);
+    // No sweep, no figures.
+    let o = bin().arg("figures").arg(&th).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("not a granclust sweep plan"), "{}", stderr(&o));
+}
+
+#[test]
+fn sweep_runs_lammps_beside_the_engine() {
+    if granclust::lammps::runner::find(None).is_err() {
+        assert!(std::env::var_os("GRANCLUST_REQUIRE_LAMMPS").is_none(), "lmp not found");
+        eprintln!("skipped: lmp not found");
+        return;
+    }
+    let out = tmp("sweep-both");
+    let o = bin()
+        .arg("sweep")
+        .arg("--out")
+        .arg(&out)
+        .args(["--n", "40", "--engine", "both", "--jobs", "2"])
+        .args(["--set", "container.radius=10", "--set", "run.warmup=50", "--set", "run.production=200"])
+        .args(["--set", "run.snapshot_interval=5", "--set", "collisions.restitution=0.95"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let rows = table(&out.join("sweep.csv"));
+    let engines: Vec<&str> = rows.iter().map(|r| r["engine"].as_str()).collect();
+    assert_eq!(engines, ["native", "lammps"]);
+    for r in &rows {
+        assert_eq!(r["status"], "completed", "{r:?}");
+        let s: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join(&r["dir"]).join("summary.json")).unwrap()).unwrap();
+        assert!((f(r, "simulated_time") - 250.0).abs() < 0.01, "{r:?}");
+        assert!(f(r, "sigma_over_R") > 0.0 && f(r, "n_max_over_nc") > 0.0);
+        if r["engine"] == "lammps" {
+            assert_eq!(s["engine"], "lammps");
+            assert!(out.join(&r["dir"]).join("in.granclust").exists());
+            assert!(r["collisions"].is_empty(), "a soft-disk run counts no collisions");
+        } else {
+            assert!(f(r, "collisions") > 0.0);
+        }
+    }
+    assert_eq!(table(&out.join("sweep_by_n.csv")).len(), 2);
+}

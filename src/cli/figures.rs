@@ -1,0 +1,646 @@
+//! `granclust figures DIR`: the study's figures regenerated from a sweep (snapshots, profiles
+//! against theory, n_max and σ versus N, ln P versus r_m², the marginal curves) plus h/k
+//! versus N, each PNG + SVG with the CSV behind it, and a `figures.md` index.
+
+use super::EXIT_OK;
+use anyhow::{Context, Result, anyhow, bail};
+use granclust::io::{atomic, snapshot};
+use granclust::plot::{Axes, InsetFigure, Legend, Panels, Series, SnapshotFigure, Style, XyFigure, both};
+use granclust::sweep::{self, EngineKind, Plan};
+use granclust::theory::constitutive::{Enskog, Grossman};
+use granclust::theory::{hydrostatic, stability};
+use plotters::style::RGBColor;
+use std::fmt::Write;
+use std::path::{Path, PathBuf};
+
+#[derive(clap::Args, Debug)]
+pub struct FiguresArgs {
+    /// A sweep directory (`granclust sweep --out DIR`).
+    dir: PathBuf,
+    /// Where the figures go (default DIR/figures).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Which runs: native or lammps.
+    #[arg(long, default_value = "native")]
+    engine: String,
+    /// Points on each marginal curve k(f) of Fig. 2b.
+    #[arg(long, default_value_t = 24)]
+    stability_points: usize,
+    /// Λ values of the k_max(ln Λ) inset, log-spaced over 1e4..1e8.
+    #[arg(long, default_value_t = 5)]
+    kmax_points: usize,
+    /// Skip Fig. 2b (the marginal-stability curves take about a minute).
+    #[arg(long)]
+    no_stability: bool,
+}
+
+const COLORS: [RGBColor; 4] =
+    [RGBColor(30, 80, 160), RGBColor(200, 40, 40), RGBColor(20, 140, 60), RGBColor(150, 60, 170)];
+
+/// A CSV of numbers with a header, as the analysis writes them.
+struct Csv {
+    head: Vec<String>,
+    rows: Vec<Vec<f64>>,
+}
+
+impl Csv {
+    fn read(path: &Path) -> Result<Csv> {
+        let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+        let mut lines = text.lines();
+        let head: Vec<String> =
+            lines.next().ok_or_else(|| anyhow!("{}: empty", path.display()))?.split(',').map(String::from).collect();
+        let rows = lines
+            .enumerate()
+            .map(|(k, l)| {
+                l.split(',')
+                    .map(|s| s.parse::<f64>().map_err(|_| anyhow!("{}: row {} is not numeric", path.display(), k + 2)))
+                    .collect::<Result<Vec<f64>>>()
+            })
+            .collect::<Result<_>>()?;
+        Ok(Csv { head, rows })
+    }
+
+    fn col(&self, name: &str) -> Result<Vec<f64>> {
+        let i = self.head.iter().position(|h| h == name).ok_or_else(|| anyhow!("no column {name}"))?;
+        Ok(self.rows.iter().map(|r| r[i]).collect())
+    }
+}
+
+/// Mean over seeds of a per-bin value, with errors propagated: √(Σe²)/K.
+fn mean_bins(values: &[(Vec<f64>, Vec<f64>)]) -> (Vec<f64>, Vec<f64>) {
+    let k = values.len() as f64;
+    let n = values.iter().map(|v| v.0.len()).min().unwrap_or(0);
+    let mean = (0..n).map(|i| values.iter().map(|v| v.0[i]).sum::<f64>() / k).collect();
+    let err = (0..n).map(|i| values.iter().map(|v| v.1[i].powi(2)).sum::<f64>().sqrt() / k).collect();
+    (mean, err)
+}
+
+/// Up to `k` values spread evenly over a sorted list (always its ends).
+fn spread(ns: &[usize], k: usize) -> Vec<usize> {
+    if ns.len() <= k {
+        return ns.to_vec();
+    }
+    let mut out: Vec<usize> = (0..k).map(|i| ns[(i * (ns.len() - 1) + (k - 1) / 2) / (k - 1)]).collect();
+    out.dedup();
+    out
+}
+
+/// Error bar of a quantity combined over seeds: the larger of the propagated error and the
+/// seed-to-seed standard error, so neither hides the other.
+fn honest(c: &sweep::Combined) -> f64 {
+    c.spread_error.map_or(c.error, |s| s.max(c.error))
+}
+
+struct Ctx {
+    out: PathBuf,
+    radius: f64,
+    diameter: f64,
+    eps: f64,
+    /// Completed runs of the chosen engine, by N.
+    runs: Vec<(usize, Vec<PathBuf>)>,
+    index: String,
+}
+
+impl Ctx {
+    fn f_of(&self, n: usize) -> f64 {
+        // f = N d² √3 / (2π R²) = N / (n_c π R²), n_c = 2/(√3 d²) (PHYSICS.md §3).
+        3f64.sqrt() / (2.0 * std::f64::consts::PI) * n as f64 * (self.diameter / self.radius).powi(2)
+    }
+
+    fn entry(&mut self, stem: &str, csv: &str, what: &str) {
+        let _ = writeln!(self.index, "- **{stem}** (`{stem}.png`, `{stem}.svg`; data `{csv}`): {what}");
+    }
+}
+
+pub fn run(a: FiguresArgs) -> Result<u8> {
+    let engine = match a.engine.as_str() {
+        "native" => EngineKind::Native,
+        "lammps" => EngineKind::Lammps,
+        other => bail!("--engine = {other:?}: allowed: native or lammps"),
+    };
+    if !(3..=400).contains(&a.stability_points) || !(2..=40).contains(&a.kmax_points) {
+        bail!("--stability-points must be in 3..=400 and --kmax-points in 2..=40");
+    }
+    let plan = Plan::read(&a.dir)?;
+    let rows = super::sweep::rows(&a.dir, &plan)?;
+    let done: Vec<&sweep::Row> = rows.iter().filter(|r| r.engine == engine && r.status == "completed").collect();
+    if done.is_empty() {
+        bail!(
+            "{}: no completed {engine} runs to draw (`granclust sweep --collect {}` lists the runs and why)",
+            a.dir.display(),
+            a.dir.display()
+        );
+    }
+    let first = plan.jobs.iter().find(|j| j.engine == engine).expect("a completed row has a job");
+    let scene = super::sweep::job_scene(&plan, first)?;
+    let granclust::scene::Container::Circle { radius } = scene.container else {
+        bail!("a sweep is always in a circle");
+    };
+    let mut ns: Vec<usize> = done.iter().map(|r| r.n).collect();
+    ns.sort_unstable();
+    ns.dedup();
+    let runs =
+        ns.iter().map(|&n| (n, done.iter().filter(|r| r.n == n).map(|r| a.dir.join(&r.dir)).collect())).collect();
+    let out = a.out.clone().unwrap_or_else(|| a.dir.join("figures"));
+    std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
+    let mut cx = Ctx {
+        out,
+        radius,
+        diameter: scene.particles.diameter,
+        eps: scene.collisions.restitution,
+        runs,
+        index: format!(
+            "# Figures of the sweep in {}\n\n{} completed {engine} runs, N = {:?}; R = {radius}, ε = {}. \
+             Regenerate with `granclust figures {}`.\n\n",
+            a.dir.display(),
+            done.len(),
+            ns,
+            scene.collisions.restitution,
+            a.dir.display()
+        ),
+    };
+    let aggs: Vec<sweep::Aggregate> = sweep::aggregate(&rows).into_iter().filter(|g| g.engine == engine).collect();
+    fig1(&mut cx)?;
+    fig2(&mut cx)?;
+    fig3(&mut cx, &aggs)?;
+    fig4(&mut cx)?;
+    fig_hk(&mut cx, &aggs)?;
+    if a.no_stability {
+        let _ = writeln!(cx.index, "- Fig. 2b skipped (`--no-stability`).");
+    } else {
+        fig2b(&mut cx, a.stability_points, a.kmax_points)?;
+    }
+    atomic::write(&cx.out.join("figures.md"), cx.index.as_bytes())?;
+    eprintln!("granclust figures: {} (index figures.md)", cx.out.display());
+    Ok(EXIT_OK)
+}
+
+/// Fig. 1: the last snapshot of the first seed at three N.
+fn fig1(cx: &mut Ctx) -> Result<()> {
+    let ns: Vec<usize> = cx.runs.iter().map(|r| r.0).collect();
+    let pick = spread(&ns, 3);
+    let mut frames = vec![];
+    let mut csv = String::from("n,x_over_d,y_over_d\n");
+    for &n in &pick {
+        let dir = &cx.runs.iter().find(|r| r.0 == n).expect("picked from runs").1[0];
+        let s = snapshot::read(&dir.join("snapshots.bin")).with_context(|| dir.display().to_string())?;
+        let last = s.frames.last().ok_or_else(|| anyhow!("{}: no snapshots", dir.display()))?;
+        let x: Vec<[f64; 2]> = last.x.clone();
+        for p in &x {
+            let _ = writeln!(csv, "{n},{},{}", p[0], p[1]);
+        }
+        frames.push((n, x));
+    }
+    let titles: Vec<String> = frames.iter().map(|(n, _)| format!("N = {n}")).collect();
+    let panels: Vec<SnapshotFigure> = frames
+        .iter()
+        .zip(&titles)
+        .map(|((_, x), t)| {
+            let k = x.len().max(1) as f64;
+            let com = x.iter().fold([0.0, 0.0], |a, p| [a[0] + p[0] / k, a[1] + p[1] / k]);
+            SnapshotFigure {
+                title: t,
+                x,
+                radius: cx.radius,
+                diameter: cx.diameter,
+                inset_at: com,
+                inset_side: 14.0 * cx.diameter,
+            }
+        })
+        .collect();
+    let w = 600 * panels.len() as u32;
+    both(&cx.out, "fig1_snapshots", (w, 600), &Panels { panels })?;
+    atomic::write(&cx.out.join("fig1_snapshots.csv"), csv.as_bytes())?;
+    cx.entry("fig1_snapshots", "fig1_snapshots.csv", &format!("Fig. 1: the last snapshot at N = {pick:?} (first seed), disks to scale, inset magnifying the centre of mass"));
+    Ok(())
+}
+
+/// Profile of one N, averaged over seeds: (r_mid, n_com, err_com, n_box, err_box).
+type Binned = (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>);
+
+fn profile_of(dirs: &[PathBuf]) -> Result<Binned> {
+    let mut com = vec![];
+    let mut bx = vec![];
+    let mut r = vec![];
+    for d in dirs {
+        let c = Csv::read(&d.join("profile.csv"))?;
+        r = c.col("r_mid_over_R")?;
+        com.push((c.col("n_over_nc_com")?, c.col("n_over_nc_com_error")?));
+        bx.push((c.col("n_over_nc_box")?, c.col("n_over_nc_box_error")?));
+    }
+    let (nc, ec) = mean_bins(&com);
+    let (nb, eb) = mean_bins(&bx);
+    Ok((r, nc, ec, nb, eb))
+}
+
+/// Fig. 2: engine profiles (about the centre of mass) against Grossman (solid) and
+/// Enskog-type (dashed) hydrostatics, four N.
+fn fig2(cx: &mut Ctx) -> Result<()> {
+    let ns: Vec<usize> = cx.runs.iter().map(|r| r.0).collect();
+    let pick = spread(&ns, 4);
+    let grid: Vec<f64> = (0..=200).map(|i| i as f64 / 200.0).collect();
+    let g = Grossman::from_system(cx.radius / cx.diameter, cx.eps);
+    let e = Enskog::from_system(cx.radius / cx.diameter, cx.eps);
+    let mut csv = String::from(
+        "n,r_mid_over_R,n_over_nc_com,n_over_nc_com_error,n_over_nc_box,n_over_nc_box_error,grossman,enskog\n",
+    );
+    struct Panel {
+        title: String,
+        r: Vec<f64>,
+        n: Vec<f64>,
+        e: Vec<f64>,
+        g: Vec<f64>,
+        s: Vec<f64>,
+    }
+    let mut panels = vec![];
+    for &n in &pick {
+        let dirs = &cx.runs.iter().find(|r| r.0 == n).expect("picked").1;
+        let (r, nc, ec, nb, eb) = profile_of(dirs)?;
+        let f = cx.f_of(n);
+        let gb = hydrostatic::shoot(&g, f, &r)?;
+        let en = hydrostatic::shoot(&e, f, &r)?;
+        for i in 0..r.len() {
+            let _ = writeln!(
+                csv,
+                "{n},{},{},{},{},{},{},{}",
+                r[i], nc[i], ec[i], nb[i], eb[i], gb.density[i], en.density[i]
+            );
+        }
+        let gl = hydrostatic::shoot(&g, f, &grid)?;
+        let el = hydrostatic::shoot(&e, f, &grid)?;
+        panels.push(Panel {
+            title: format!("N = {n}, f = {f:.4} ({} seeds)", dirs.len()),
+            r,
+            n: nc,
+            e: ec,
+            g: gl.density,
+            s: el.density,
+        });
+    }
+    let ymax = panels.iter().flat_map(|p| p.n.iter().chain(&p.g).chain(&p.s)).cloned().fold(1.0, f64::max) * 1.08;
+    let figs: Vec<XyFigure> = panels
+        .iter()
+        .map(|p| XyFigure {
+            axes: Axes { title: &p.title, x_label: "r / R", y_label: "n / n_c", x: (0.0, 1.0), y: (0.0, ymax) },
+            series: vec![
+                Series { label: "engine", x: &p.r, y: &p.n, err: &p.e, color: COLORS[0], style: Style::Points },
+                Series { label: "Grossman", x: &grid, y: &p.g, err: &[], color: COLORS[1], style: Style::Line },
+                Series { label: "Enskog-type", x: &grid, y: &p.s, err: &[], color: COLORS[2], style: Style::Dashed },
+            ],
+            hlines: vec![1.0],
+            legend: Legend::UpperRight,
+        })
+        .collect();
+    let w = 560 * figs.len() as u32;
+    both(&cx.out, "fig2_profiles", (w, 480), &Panels { panels: figs })?;
+    atomic::write(&cx.out.join("fig2_profiles.csv"), csv.as_bytes())?;
+    cx.entry(
+        "fig2_profiles",
+        "fig2_profiles.csv",
+        &format!(
+            "Fig. 2: n/n_c about the instantaneous centre of mass (points, error bars propagated over seeds) \
+             against the Grossman (solid) and Enskog-type (dashed) hydrostatic profiles at N = {pick:?}; \
+             the CSV also holds the profile about the box centre"
+        ),
+    );
+    Ok(())
+}
+
+/// Fig. 3: n_max/n_c and σ/R versus N.
+fn fig3(cx: &mut Ctx, aggs: &[sweep::Aggregate]) -> Result<()> {
+    let g = Grossman::from_system(cx.radius / cx.diameter, cx.eps);
+    let e = Enskog::from_system(cx.radius / cx.diameter, cx.eps);
+    let mut csv = String::from(
+        "n,f,n_max_over_nc_box,n_max_over_nc_box_error,n_max_over_nc_com,n_max_over_nc_com_error,\
+         n_max_over_nc_grossman,n_max_over_nc_enskog,sigma_over_R,sigma_over_R_error,sigma_over_R_independent\n",
+    );
+    // Independent disks uniform in the disk of radius R_w = R − d/2: ⟨r_m²⟩ = R_w²/(2N).
+    let rw = (cx.radius - 0.5 * cx.diameter) / cx.radius;
+    let (mut nx, mut nb, mut nbe, mut ncm, mut nce, mut sg, mut sge) =
+        (vec![], vec![], vec![], vec![], vec![], vec![], vec![]);
+    for a in aggs {
+        let (Some(b), Some(c), Some(s)) = (a.n_max_over_nc, a.n_max_over_nc_com, a.sigma_over_r) else { continue };
+        let f = cx.f_of(a.n);
+        let tg = hydrostatic::shoot(&g, f, &[0.0])?.n_max_over_nc;
+        let te = hydrostatic::shoot(&e, f, &[0.0])?.n_max_over_nc;
+        let ind = rw / (2.0 * a.n as f64).sqrt();
+        let _ = writeln!(
+            csv,
+            "{},{f},{},{},{},{},{tg},{te},{},{},{ind}",
+            a.n,
+            b.mean,
+            honest(&b),
+            c.mean,
+            honest(&c),
+            s.mean,
+            honest(&s)
+        );
+        nx.push(a.n as f64);
+        nb.push(b.mean);
+        nbe.push(honest(&b));
+        ncm.push(c.mean);
+        nce.push(honest(&c));
+        sg.push(s.mean);
+        sge.push(honest(&s));
+    }
+    let nmax = nx.iter().cloned().fold(1.0, f64::max) * 1.05;
+    let tn: Vec<f64> = (1..=60).map(|i| nmax * i as f64 / 60.0).collect();
+    let tg: Vec<f64> = tn
+        .iter()
+        .map(|&n| hydrostatic::shoot(&g, cx.f_of(n as usize), &[0.0]).map(|p| p.n_max_over_nc))
+        .collect::<Result<_, _>>()?;
+    let te: Vec<f64> = tn
+        .iter()
+        .map(|&n| hydrostatic::shoot(&e, cx.f_of(n as usize), &[0.0]).map(|p| p.n_max_over_nc))
+        .collect::<Result<_, _>>()?;
+    let nmin = nx.iter().cloned().fold(f64::INFINITY, f64::min);
+    let guide_n: Vec<f64> = tn.iter().cloned().filter(|&n| n >= 2.0 && n >= 0.7 * nmin).collect();
+    let guide: Vec<f64> = guide_n.iter().map(|n| rw / (2.0 * n).sqrt()).collect();
+    let ymax1 = nb.iter().chain(&ncm).chain(&tg).chain(&te).cloned().fold(1.0, f64::max) * 1.08;
+    let smax = sg.iter().zip(&sge).map(|(s, e)| s + e).chain(guide.iter().take(1).cloned()).fold(0.0, f64::max) * 1.15;
+    let figs = vec![
+        XyFigure {
+            axes: Axes {
+                title: "Peak density versus N",
+                x_label: "N",
+                y_label: "n_max / n_c",
+                x: (0.0, nmax),
+                y: (0.0, ymax1),
+            },
+            series: vec![
+                Series {
+                    label: "engine, about the centre of mass",
+                    x: &nx,
+                    y: &ncm,
+                    err: &nce,
+                    color: COLORS[0],
+                    style: Style::Points,
+                },
+                Series {
+                    label: "engine, about the box centre",
+                    x: &nx,
+                    y: &nb,
+                    err: &nbe,
+                    color: COLORS[3],
+                    style: Style::Points,
+                },
+                Series { label: "Grossman", x: &tn, y: &tg, err: &[], color: COLORS[1], style: Style::Line },
+                Series { label: "Enskog-type", x: &tn, y: &te, err: &[], color: COLORS[2], style: Style::Dashed },
+            ],
+            hlines: vec![1.0],
+            legend: Legend::UpperLeft,
+        },
+        XyFigure {
+            axes: Axes {
+                title: "Centre-of-mass spread versus N",
+                x_label: "N",
+                y_label: "sigma / R",
+                x: (0.0, nmax),
+                y: (0.0, smax.max(1e-3)),
+            },
+            series: vec![
+                Series { label: "engine", x: &nx, y: &sg, err: &sge, color: COLORS[0], style: Style::Points },
+                Series {
+                    label: "independent disks, (R_w/R)/sqrt(2N)",
+                    x: &guide_n,
+                    y: &guide,
+                    err: &[],
+                    color: COLORS[1],
+                    style: Style::Dashed,
+                },
+            ],
+            hlines: vec![],
+            legend: Legend::UpperRight,
+        },
+    ];
+    both(&cx.out, "fig3_nmax_sigma", (1300, 520), &Panels { panels: figs })?;
+    atomic::write(&cx.out.join("fig3_nmax_sigma.csv"), csv.as_bytes())?;
+    cx.entry(
+        "fig3_nmax_sigma",
+        "fig3_nmax_sigma.csv",
+        "Fig. 3: (a) n_max/n_c versus N from the engine (about the centre of mass and about the box centre) \
+         and from Grossman and Enskog-type hydrostatics; (b) σ/R versus N with the N^(-1/2) guide of \
+         independent disks, ⟨r_m²⟩ = R_w²/(2N). Error bars: the larger of the propagated error and the \
+         seed-to-seed standard error",
+    );
+    Ok(())
+}
+
+/// Fig. 4: ln P(r_m) against (r_m/R)² with the Gaussian, four N.
+fn fig4(cx: &mut Ctx) -> Result<()> {
+    let ns: Vec<usize> = cx.runs.iter().map(|r| r.0).collect();
+    let pick = spread(&ns, 4);
+    let mut csv = String::from("n,r_mid_over_R_squared,ln_pdf,ln_pdf_error,ln_gaussian_pdf\n");
+    let mut data = vec![];
+    for &n in &pick {
+        let dirs = &cx.runs.iter().find(|r| r.0 == n).expect("picked").1;
+        let mut per = vec![];
+        let mut gauss = vec![];
+        let mut u = vec![];
+        for d in dirs {
+            let c = Csv::read(&d.join("com_pdf.csv"))?;
+            u = c.col("r_mid_over_R_squared")?;
+            per.push((c.col("pdf")?, c.col("pdf_error")?));
+            gauss.push((c.col("gaussian_pdf")?, vec![0.0; u.len()]));
+        }
+        let (p, pe) = mean_bins(&per);
+        let (gp, _) = mean_bins(&gauss);
+        let keep: Vec<usize> = (0..p.len()).filter(|&i| p[i] > 0.0 && pe[i] < p[i]).collect();
+        let x: Vec<f64> = keep.iter().map(|&i| u[i]).collect();
+        let y: Vec<f64> = keep.iter().map(|&i| p[i].ln()).collect();
+        let ye: Vec<f64> = keep.iter().map(|&i| pe[i] / p[i]).collect();
+        let gy: Vec<f64> = keep.iter().map(|&i| gp[i].ln()).collect();
+        for k in 0..x.len() {
+            let _ = writeln!(csv, "{n},{},{},{},{}", x[k], y[k], ye[k], gy[k]);
+        }
+        data.push((n, x, y, ye, gy));
+    }
+    let xmax = data.iter().flat_map(|d| d.1.iter()).cloned().fold(1e-9, f64::max) * 1.05;
+    let lo = data.iter().flat_map(|d| d.2.iter().chain(&d.4)).cloned().fold(f64::INFINITY, f64::min) - 0.5;
+    let hi = data.iter().flat_map(|d| d.2.iter().chain(&d.4)).cloned().fold(f64::NEG_INFINITY, f64::max) + 0.5;
+    let labels: Vec<(String, String)> =
+        data.iter().map(|d| (format!("N = {}", d.0), format!("Gaussian, N = {}", d.0))).collect();
+    let mut series = vec![];
+    for (k, d) in data.iter().enumerate() {
+        series.push(Series {
+            label: &labels[k].0,
+            x: &d.1,
+            y: &d.2,
+            err: &d.3,
+            color: COLORS[k % 4],
+            style: Style::Points,
+        });
+        series.push(Series {
+            label: &labels[k].1,
+            x: &d.1,
+            y: &d.4,
+            err: &[],
+            color: COLORS[k % 4],
+            style: Style::Dashed,
+        });
+    }
+    both(
+        &cx.out,
+        "fig4_com_pdf",
+        (900, 620),
+        &XyFigure {
+            axes: Axes {
+                title: "Centre-of-mass PDF",
+                x_label: "(r_m / R)^2",
+                y_label: "ln P(r_m)",
+                x: (0.0, xmax),
+                y: (lo, hi),
+            },
+            series,
+            hlines: vec![],
+            legend: Legend::UpperRight,
+        },
+    )?;
+    atomic::write(&cx.out.join("fig4_com_pdf.csv"), csv.as_bytes())?;
+    cx.entry(
+        "fig4_com_pdf",
+        "fig4_com_pdf.csv",
+        &format!("Fig. 4: ln P(r_m) against (r_m/R)² at N = {pick:?} (mean over seeds), with each run's Gaussian exp(−r²/σ²)/(πσ²) dashed: a straight line is Gaussian"),
+    );
+    Ok(())
+}
+
+/// What the study lacked: the relaxation time h/k of the wandering versus N.
+fn fig_hk(cx: &mut Ctx, aggs: &[sweep::Aggregate]) -> Result<()> {
+    let mut csv = String::from("n,relaxation_time,relaxation_time_error,seeds\n");
+    let (mut x, mut y, mut e) = (vec![], vec![], vec![]);
+    for a in aggs {
+        if let Some(h) = a.relaxation_time {
+            let _ = writeln!(csv, "{},{},{},{}", a.n, h.mean, honest(&h), h.count);
+            x.push(a.n as f64);
+            y.push(h.mean);
+            e.push(honest(&h));
+        }
+    }
+    let xmax = x.iter().cloned().fold(1.0, f64::max) * 1.05;
+    let ymax = y.iter().zip(&e).map(|(a, b)| a + b).fold(1.0, f64::max) * 1.1;
+    both(
+        &cx.out,
+        "fig_relaxation_time",
+        (900, 600),
+        &XyFigure {
+            axes: Axes {
+                title: "Relaxation time of the wandering",
+                x_label: "N",
+                y_label: "h / k (time units)",
+                x: (0.0, xmax),
+                y: (0.0, ymax),
+            },
+            series: vec![Series {
+                label: "e-folding time of the r_m autocorrelation",
+                x: &x,
+                y: &y,
+                err: &e,
+                color: COLORS[0],
+                style: Style::Points,
+            }],
+            hlines: vec![],
+            legend: Legend::UpperLeft,
+        },
+    )?;
+    atomic::write(&cx.out.join("fig_relaxation_time.csv"), csv.as_bytes())?;
+    cx.entry(
+        "fig_relaxation_time",
+        "fig_relaxation_time.csv",
+        "beyond the study: h/k, the e-folding time of ⟨r_m(t)·r_m(0)⟩/⟨r_m²⟩, versus N",
+    );
+    Ok(())
+}
+
+/// Fig. 2b: the marginal curves k(f) at Λ = 5·10⁴ and 10⁵, with k_max(ln Λ) as an inset.
+/// The three computations run on separate threads.
+fn fig2b(cx: &mut Ctx, points: usize, kmax_points: usize) -> Result<()> {
+    let curve = |lambda: f64| -> Result<(Vec<f64>, Vec<f64>)> {
+        let scan = stability::f_scan(120);
+        let hits: Vec<usize> =
+            (0..scan.len()).filter(|&i| stability::k_shooting(lambda, scan[i]).ok().flatten().is_some()).collect();
+        let (Some(&i), Some(&j)) = (hits.first(), hits.last()) else { return Ok((vec![], vec![])) };
+        let (a, b) = (scan[i.saturating_sub(1)], scan[(j + 1).min(scan.len() - 1)]);
+        let mut fs = vec![];
+        let mut ks = vec![];
+        for p in 0..points {
+            let f = a + (b - a) * p as f64 / (points - 1) as f64;
+            fs.push(f);
+            ks.push(stability::k_shooting(lambda, f)?.unwrap_or(f64::NAN));
+        }
+        Ok((fs, ks))
+    };
+    let lambdas: Vec<f64> =
+        (0..kmax_points).map(|i| 10f64.powf(4.0 + 4.0 * i as f64 / (kmax_points - 1) as f64)).collect();
+    let (c1, c2, km) = std::thread::scope(|s| {
+        let h1 = s.spawn(|| curve(5e4));
+        let h2 = s.spawn(|| curve(1e5));
+        let km: Result<Vec<Option<(f64, f64)>>> =
+            lambdas.iter().map(|&l| stability::k_max(l, 120).map_err(anyhow::Error::from)).collect();
+        (h1.join().expect("no panic in the theory"), h2.join().expect("no panic in the theory"), km)
+    });
+    let (c1, c2, km) = (c1?, c2?, km?);
+    let mut csv = String::from("lambda,f,k\n");
+    for (l, c) in [(5e4, &c1), (1e5, &c2)] {
+        for (f, k) in c.0.iter().zip(&c.1) {
+            let _ = writeln!(csv, "{l},{f},{k}");
+        }
+    }
+    let mut kcsv = String::from("lambda,ln_lambda,k_max,f_at_k_max\n");
+    let (mut lx, mut ky): (Vec<f64>, Vec<f64>) = (vec![], vec![]);
+    for (l, r) in lambdas.iter().zip(&km) {
+        if let Some((k, f)) = r {
+            let _ = writeln!(kcsv, "{l},{},{k},{f}", l.ln());
+            lx.push(l.ln());
+            ky.push(*k);
+        }
+    }
+    let fmax = c1.0.iter().chain(&c2.0).cloned().fold(0.0, f64::max) * 1.05;
+    let fmin = c1.0.iter().chain(&c2.0).cloned().fold(f64::INFINITY, f64::min) * 0.95;
+    let kmax_y = c1.1.iter().chain(&c2.1).cloned().filter(|k| k.is_finite()).fold(0.0, f64::max) * 1.4;
+    let main = XyFigure {
+        axes: Axes {
+            title: "Marginal stability of the symmetric state",
+            x_label: "f",
+            y_label: "k",
+            x: (fmin.min(fmax * 0.5), fmax.max(1e-6)),
+            y: (0.0, kmax_y.max(0.1)),
+        },
+        series: vec![
+            Series { label: "Lambda = 5e4", x: &c1.0, y: &c1.1, err: &[], color: COLORS[0], style: Style::Line },
+            Series { label: "Lambda = 1e5", x: &c2.0, y: &c2.1, err: &[], color: COLORS[1], style: Style::Dashed },
+        ],
+        hlines: vec![],
+        legend: Legend::UpperLeft,
+    };
+    let inset = XyFigure {
+        axes: Axes {
+            title: "k_max",
+            x_label: "ln Lambda",
+            y_label: "k_max",
+            x: (lambdas[0].ln() - 0.5, lambdas[lambdas.len() - 1].ln() + 0.5),
+            y: (0.0, 1.05),
+        },
+        series: vec![Series { label: "k_max", x: &lx, y: &ky, err: &[], color: COLORS[2], style: Style::Points }],
+        hlines: vec![1.0],
+        legend: Legend::Hidden,
+    };
+    both(&cx.out, "fig2b_marginal", (900, 650), &InsetFigure { main, inset, at: (0.58, 0.1, 0.4, 0.42) })?;
+    atomic::write(&cx.out.join("fig2b_marginal.csv"), csv.as_bytes())?;
+    atomic::write(&cx.out.join("fig2b_kmax.csv"), kcsv.as_bytes())?;
+    cx.entry(
+        "fig2b_marginal",
+        "fig2b_marginal.csv, fig2b_kmax.csv",
+        &format!(
+            "Fig. 2b: the marginal-stability curves k(f) (Prüfer shooting) at Λ = 5·10⁴ and 10⁵, inset k_max \
+             against ln Λ over 10⁴..10⁸; largest k_max found {:.3}{}",
+            ky.iter().cloned().fold(0.0, f64::max),
+            if ky.iter().all(|&k| k < 1.0) {
+                " < 1: no integer azimuthal mode is unstable"
+            } else {
+                " ≥ 1: an azimuthal mode is unstable"
+            }
+        ),
+    );
+    Ok(())
+}
