@@ -82,8 +82,53 @@ pub fn read_series(path: &Path) -> Result<SeriesData> {
     Ok(SeriesData { times: t, com: c, kinetic_energy: ke, energy_injected: inj })
 }
 
-/// Analyses a run directory and writes the analysis outputs into it.
-pub fn analyze_dir(dir: &Path, bins: usize) -> Result<Analysis> {
+/// A finished run loaded from its directory: what the analysis takes.
+pub struct RunData {
+    /// summary.json as written by the run.
+    pub summary: Value,
+    /// Circle radius.
+    pub radius: f64,
+    /// Disk diameter.
+    pub diameter: f64,
+    /// Disk mass.
+    pub mass: f64,
+    /// Temperature unit.
+    pub t0: f64,
+    /// The user's warm-up.
+    pub warmup: f64,
+    /// Snapshot times.
+    pub frame_times: Vec<f64>,
+    /// Snapshots.
+    pub frames: Vec<granclust::observe::Frame>,
+    /// The time series.
+    pub series: SeriesData,
+    /// snapshots.bin ended inside a frame.
+    pub truncated: bool,
+}
+
+impl RunData {
+    /// The analysis input using only what was recorded up to time `until`.
+    pub fn input(&self, bins: usize, until: f64) -> analysis::Input<'_> {
+        let nf = self.frame_times.partition_point(|&t| t <= until);
+        let ns = self.series.times.partition_point(|&t| t <= until);
+        analysis::Input {
+            radius: self.radius,
+            diameter: self.diameter,
+            mass: self.mass,
+            t0: self.t0,
+            warmup: self.warmup,
+            frame_times: &self.frame_times[..nf],
+            frames: &self.frames[..nf],
+            series_times: &self.series.times[..ns],
+            series_com: &self.series.com[..ns],
+            series_ke: &self.series.kinetic_energy[..ns],
+            profile_bins: bins,
+        }
+    }
+}
+
+/// Loads a run directory (summary.json, snapshots.bin, timeseries.csv) for analysis.
+pub fn load(dir: &Path) -> Result<RunData> {
     let summary_path = dir.join("summary.json");
     if !summary_path.exists() {
         let partial = std::fs::read_dir(dir)
@@ -99,7 +144,7 @@ pub fn analyze_dir(dir: &Path, bins: usize) -> Result<Analysis> {
         })
         .into());
     }
-    let mut summary: Value = serde_json::from_str(&std::fs::read_to_string(&summary_path)?)
+    let summary: Value = serde_json::from_str(&std::fs::read_to_string(&summary_path)?)
         .with_context(|| format!("{} is not valid JSON", summary_path.display()))?;
     let scene = summary.get("scene").ok_or_else(|| anyhow!("{}: no scene recorded", summary_path.display()))?;
     if scene["container"]["kind"] != "circle" {
@@ -125,26 +170,21 @@ pub fn analyze_dir(dir: &Path, bins: usize) -> Result<Analysis> {
     let frame_times: Vec<f64> = snaps.frames.iter().map(|f| f.time).collect();
     let frames: Vec<granclust::observe::Frame> = snaps.frames.into_iter().map(|f| (f.x, f.v)).collect();
     let series = read_series(&dir.join("timeseries.csv"))?;
-    let an = analysis::analyse(&analysis::Input {
-        radius,
-        diameter,
-        mass,
-        t0,
-        warmup,
-        frame_times: &frame_times,
-        frames: &frames,
-        series_times: &series.times,
-        series_com: &series.com,
-        series_ke: &series.kinetic_energy,
-        profile_bins: bins,
-    })?;
-    let mut an = an;
-    if snaps.truncated {
+    Ok(RunData { summary, radius, diameter, mass, t0, warmup, frame_times, frames, series, truncated: snaps.truncated })
+}
+
+/// Analyses a run directory and writes the analysis outputs into it.
+pub fn analyze_dir(dir: &Path, bins: usize) -> Result<Analysis> {
+    let data = load(dir)?;
+    let summary_path = dir.join("summary.json");
+    let mut an = analysis::analyse(&data.input(bins, f64::INFINITY))?;
+    let mut summary = data.summary.clone();
+    if data.truncated {
         an.warnings.push("snapshots.bin ended inside a frame (an interrupted writer); that frame was dropped".into());
     }
     write_outputs(dir, &an)?;
-    let last = &frames[frames.len() - 1].0;
-    figures(dir, &an, last, radius, diameter)?;
+    let last = &data.frames[data.frames.len() - 1].0;
+    figures(dir, &an, last, data.radius, data.diameter)?;
     let obj = summary.as_object_mut().ok_or_else(|| anyhow!("{}: not a JSON object", summary_path.display()))?;
     obj.insert("n_max_over_nc".into(), an.n_max_over_nc.into());
     obj.insert("n_max_over_nc_error".into(), an.n_max_over_nc_error.into());

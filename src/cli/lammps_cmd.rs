@@ -75,6 +75,8 @@ pub struct LammpsOutcome {
     pub injected: f64,
     /// Simulated time reached.
     pub simulated_time: f64,
+    /// Seconds inside LAMMPS's run loops (no start-up), from log.lammps.
+    pub loop_seconds: Option<f64>,
 }
 
 /// Writes the deck, runs LAMMPS, converts its output into snapshots.bin, timeseries.csv and
@@ -156,6 +158,7 @@ pub fn run_lammps(
     atomic::write(&dir.join("timeseries.csv"), csv.as_bytes())?;
     let simulated_time = rows.last().map_or(0.0, |r| r.time);
     let injected = rows.last().map_or(0.0, |r| r.injected);
+    let loop_seconds = runner::loop_seconds(dir);
     let wall = match &result {
         Ok(s) => *s,
         Err(_) => f64::NAN,
@@ -177,6 +180,7 @@ pub fn run_lammps(
             "steps": total,
             "typical_overlap_over_d": d.contact.typical_overlap,
             "thermostat_layer": d.thermostat,
+            "loop_seconds": loop_seconds,
         },
         "simulated_time": simulated_time,
         "snapshots_written": nframes,
@@ -189,7 +193,7 @@ pub fn run_lammps(
     });
     atomic::write(&dir.join("summary.json"), serde_json::to_string_pretty(&summary)?.as_bytes())?;
     let wall_seconds = result?;
-    Ok(LammpsOutcome { wall_seconds, max_overlap, injected, simulated_time })
+    Ok(LammpsOutcome { wall_seconds, max_overlap, injected, simulated_time, loop_seconds })
 }
 
 pub fn run_cmd(a: RunArgs) -> Result<u8> {

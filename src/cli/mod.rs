@@ -10,6 +10,7 @@ mod scene_cmd;
 mod stability;
 mod sweep;
 mod theory;
+mod tradeoff;
 
 use anyhow::Result;
 use clap::{Parser, Subcommand};
@@ -66,6 +67,8 @@ enum Cmd {
     Sweep(Box<sweep::SweepArgs>),
     /// The study's figures (and h/k versus N) regenerated from a sweep directory.
     Figures(figures::FiguresArgs),
+    /// Speed against accuracy: LAMMPS kn and dt, thermal-wall stand-ins, TC, run length, EDMD against DEM.
+    Tradeoff(tradeoff::TradeoffArgs),
     /// Measure engine speed (collisions per second, simulated time per wall second).
     Bench(bench::BenchArgs),
 }
@@ -96,6 +99,7 @@ fn dispatch(cli: Cli) -> Result<u8> {
         Cmd::CrossCheck(a) => crosscheck::run(a),
         Cmd::Sweep(a) => sweep::run(*a),
         Cmd::Figures(a) => figures::run(a),
+        Cmd::Tradeoff(a) => tradeoff::run(a),
     }
 }
 

@@ -55,6 +55,18 @@ pub fn find(explicit: Option<&Path>) -> Result<PathBuf, RunError> {
         .ok_or_else(|| RunError::NotFound("lmp".into()))
 }
 
+/// Seconds LAMMPS spent inside its `run` loops (the sum of the "Loop time of X on ..." lines
+/// of `dir/log.lammps`): the cost of time stepping without start-up, reading and set-up.
+pub fn loop_seconds(dir: &Path) -> Option<f64> {
+    let text = std::fs::read_to_string(dir.join("log.lammps")).ok()?;
+    let times: Vec<f64> = text
+        .lines()
+        .filter_map(|l| l.strip_prefix("Loop time of "))
+        .filter_map(|rest| rest.split_whitespace().next()?.parse::<f64>().ok())
+        .collect();
+    (!times.is_empty()).then(|| times.iter().sum())
+}
+
 /// Runs `in.granclust` in `dir`, calling `progress(step)` for every thermo line, optionally
 /// through `mpirun -np N`. Returns the wall-clock seconds.
 pub fn run(

@@ -12,6 +12,9 @@ use toml::Table;
 /// The embedded default scene (the study's seed system at a modest N).
 pub const DEFAULT_SCENE: &str = include_str!("default.toml");
 
+/// The embedded scene of `granclust tradeoff`'s LAMMPS studies (N = 150, R = 20, ε = 0.95).
+pub const TRADEOFF_SCENE: &str = include_str!("tradeoff.toml");
+
 /// Everything a run needs, validated.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Scene {

@@ -9,3 +9,4 @@ mod lammps;
 mod observables;
 mod scenes;
 mod sweep;
+mod tradeoff;

@@ -1,0 +1,137 @@
+//! `granclust tradeoff --quick` through the real binary: the native studies always, the
+//! LAMMPS ones against real `lmp` (required under scripts/test.sh).
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_granclust"))
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("granclust-it-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn table(path: &Path) -> Vec<HashMap<String, String>> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let head: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
+    lines.map(|l| head.iter().cloned().zip(l.split(',').map(String::from)).collect()).collect()
+}
+
+fn f(r: &HashMap<String, String>, k: &str) -> f64 {
+    r[k].parse().unwrap_or_else(|_| panic!("{k} = {:?} in {r:?}", r[k]))
+}
+
+fn summary(dir: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
+}
+
+#[test]
+fn native_studies_tc_and_production() {
+    let out = tmp("tradeoff-native");
+    let o = bin().args(["tradeoff", "--quick", "--only", "tc,production", "--out"]).arg(&out).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let rows = table(&out.join("tradeoff.csv"));
+    let md = std::fs::read_to_string(out.join("tradeoff.md")).unwrap();
+    assert!(md.contains("## Native engine: the TC threshold") && md.contains("## Native engine: production time"));
+    // TC: the elastic fraction is the runs' own count over their collisions; zero without TC.
+    let tc: Vec<_> = rows.iter().filter(|r| r["study"] == "tc").collect();
+    assert_eq!(tc.len(), 2);
+    for r in &tc {
+        let dir = out.join("runs").join(if r["label"] == "off" {
+            "tc-off".to_string()
+        } else {
+            format!("tc-{:e}", f(r, "tc"))
+        });
+        let s = summary(&dir);
+        let coll = s["collisions"].as_f64().unwrap();
+        assert_eq!(f(r, "elastic_fraction"), s["tc_elastic_collisions"].as_f64().unwrap() / coll);
+        assert_eq!(f(r, "collisions_per_time_unit"), coll / s["simulated_time"].as_f64().unwrap());
+    }
+    assert_eq!(f(tc[0], "elastic_fraction"), 0.0);
+    assert!(f(tc[1], "elastic_fraction") > 0.0, "t_c = 1e-2 must make some collisions elastic");
+    // Production: the full-length prefix is the run's own analysis (an independent path:
+    // analyze on the directory), and the errors shrink from the shortest prefix to the longest.
+    let pr: Vec<_> = rows.iter().filter(|r| r["study"] == "production").collect();
+    assert!(pr.len() >= 3);
+    let last = pr.last().unwrap();
+    let s = summary(&out.join("runs/production"));
+    assert_eq!(f(last, "production"), s["production_time"].as_f64().unwrap());
+    assert_eq!(f(last, "n_max_over_nc"), s["analysis"]["n_max_over_nc_com_frame"].as_f64().unwrap());
+    assert_eq!(f(last, "sigma_over_R_error"), s["sigma_over_R_error"].as_f64().unwrap());
+    let rel = |r: &HashMap<String, String>| f(r, "n_max_over_nc_error") / f(r, "n_max_over_nc");
+    assert!(rel(pr[0]) > rel(last), "16 times the data must give a smaller error: {} vs {}", rel(pr[0]), rel(last));
+    assert!(md.contains("1 % relative error on n_max/n_c needs about"));
+    assert!(out.join("tradeoff_production.png").exists() && out.join("tradeoff_production.svg").exists());
+    // A finished study is not overwritten.
+    let o = bin().args(["tradeoff", "--quick", "--only", "tc", "--out"]).arg(&out).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("already holds a trade-off study"));
+    let o = bin().args(["tradeoff", "--only", "speed"]).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&o.stderr)
+            .contains("`speed` is not a study; allowed: lammps, wall, tc, production, methods")
+    );
+}
+
+#[test]
+fn lammps_studies_quick() {
+    if granclust::lammps::runner::find(None).is_err() {
+        assert!(std::env::var_os("GRANCLUST_REQUIRE_LAMMPS").is_none(), "lmp not found");
+        eprintln!("skipped: lmp not found");
+        return;
+    }
+    let out = tmp("tradeoff-lammps");
+    let o = bin().args(["tradeoff", "--quick", "--only", "lammps,methods", "--out"]).arg(&out).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let rows = table(&out.join("tradeoff.csv"));
+    let grid: Vec<_> = rows.iter().filter(|r| r["study"] == "lammps").collect();
+    assert_eq!(grid.len(), 4);
+    for r in &grid {
+        let (kn, nc) = (f(r, "kn"), f(r, "steps_per_contact"));
+        // The γ_n mapping gives the target ε within 0.5 % at n_c ≥ 25 (PHYSICS.md §5).
+        assert!((f(r, "restitution_achieved") / f(r, "restitution_target") - 1.0).abs() < 5e-3, "{r:?}");
+        // The largest overlap LAMMPS saw exceeds the rms estimate for a thermal head-on pair.
+        assert!(f(r, "max_overlap_over_d") > f(r, "typical_overlap_over_d"), "{r:?}");
+        // Stiff disks at the default mapping agree with the engine's profile.
+        if kn == 1e5 && nc == 50.0 {
+            assert!(f(r, "profile_chi2_per_bin") < 2.0, "{r:?}");
+        }
+    }
+    // Steps per time unit ∝ √kn · n_c: the cost follows (start-up excluded).
+    let cost = |kn: f64, nc: f64| {
+        grid.iter()
+            .find(|r| f(r, "kn") == kn && f(r, "steps_per_contact") == nc)
+            .map(|r| f(r, "wall_seconds_per_time_unit"))
+            .unwrap()
+    };
+    let kn_ratio = cost(1e5, 50.0) / cost(1e3, 50.0);
+    assert!((3.0..30.0).contains(&kn_ratio), "100x kn costs {kn_ratio}x, expected about 10x");
+    // Peak overlap ∝ g √(m_eff/kn): 100x kn, a tenth of the overlap (measured in LAMMPS's series).
+    let overlap = |kn: f64| {
+        grid.iter()
+            .find(|r| f(r, "kn") == kn && f(r, "steps_per_contact") == 50.0)
+            .map(|r| f(r, "max_overlap_over_d"))
+            .unwrap()
+    };
+    let ov_ratio = overlap(1e3) / overlap(1e5);
+    assert!((4.0..25.0).contains(&ov_ratio), "overlap ratio {ov_ratio}, expected about 10");
+    let nc_ratio = cost(1e5, 50.0) / cost(1e5, 25.0);
+    assert!((1.4..2.8).contains(&nc_ratio), "2x n_c costs {nc_ratio}x, expected about 2x");
+    // EDMD against DEM: the soft-disk code pays per time step, the event-driven one per event.
+    let methods: Vec<_> = rows.iter().filter(|r| r["study"] == "methods").collect();
+    assert_eq!(methods.len(), 4);
+    for n in ["100", "300"] {
+        let nat = methods.iter().find(|r| r["n"] == n && r["label"] == "native").unwrap();
+        let lam = methods.iter().find(|r| r["n"] == n && r["label"] == "lammps").unwrap();
+        assert!(f(lam, "wall_seconds_per_time_unit") > 10.0 * f(nat, "wall_seconds_per_time_unit"), "{nat:?} {lam:?}");
+    }
+    for fig in ["tradeoff_lammps", "tradeoff_methods"] {
+        assert!(out.join(format!("{fig}.png")).exists() && out.join(format!("{fig}.svg")).exists(), "{fig}");
+    }
+}
