@@ -70,6 +70,9 @@ pub enum EngineError {
     /// The initial placement could not be made.
     #[error("initial placement failed: {0}")]
     Placement(String),
+    /// A checkpoint's engine state does not fit the scene or is inconsistent.
+    #[error("checkpoint cannot be restored: {0}")]
+    Checkpoint(String),
     /// An invariant check failed.
     #[error("invariant violated at t = {time}: {what}")]
     Invariant {

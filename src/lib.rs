@@ -7,6 +7,7 @@ pub mod bench;
 pub mod compare;
 pub mod edmd;
 pub mod error;
+pub mod interrupt;
 pub mod io;
 pub mod lammps;
 pub mod observe;

@@ -84,7 +84,14 @@ pub fn run(a: CrossArgs) -> Result<u8> {
     let ndir = a.out.join("native");
     super::run::run_scene(
         &scene,
-        &super::run::RunOptions { out: ndir.clone(), force: true, check: false, no_analyze: true, report: None },
+        &super::run::RunOptions {
+            out: ndir.clone(),
+            force: true,
+            check: false,
+            no_analyze: true,
+            report: None,
+            checkpoints: None,
+        },
     )?;
     let nan = super::analyze::analyze_dir(&ndir, 50)?;
     let nfacts = facts(&ndir, &nan, scene.particles.n, t0)?;

@@ -2,6 +2,7 @@
 
 mod analyze;
 mod bench;
+mod checkpoint;
 mod crosscheck;
 mod figures;
 mod lammps_cmd;
@@ -20,6 +21,8 @@ use std::path::PathBuf;
 pub const EXIT_OK: u8 = 0;
 /// Exit code on error.
 pub const EXIT_ERROR: u8 = 2;
+/// Exit code when SIGINT/SIGTERM stopped a run after its checkpoint was written (128 + SIGINT).
+pub const EXIT_INTERRUPTED: u8 = 130;
 
 #[derive(Parser, Debug)]
 #[command(
@@ -78,8 +81,18 @@ pub fn main() -> u8 {
     let cli = Cli::parse();
     match dispatch(cli) {
         Ok(code) => code,
+        Err(e) if e.downcast_ref::<run::Interrupted>().is_some() => {
+            eprintln!("granclust: {e}");
+            EXIT_INTERRUPTED
+        }
         Err(e) => {
-            let chain: Vec<String> = e.chain().map(|c| c.to_string()).collect();
+            // Errors that print their source themselves are not repeated.
+            let mut chain: Vec<String> = vec![];
+            for c in e.chain().map(|c| c.to_string()) {
+                if !chain.last().is_some_and(|l| l.ends_with(&c)) {
+                    chain.push(c);
+                }
+            }
             eprintln!("granclust: error: {}", chain.join(": "));
             EXIT_ERROR
         }

@@ -1,6 +1,7 @@
 //! `granclust run`: build the engine from a scene, run warm-up and production, write
 //! summary.json, snapshots.bin, timeseries.csv and final_state.bin into the output directory.
 
+use super::checkpoint::{self as ckpt, Checks, LoopState, RunCheckpoint, SceneSource};
 use super::{EXIT_OK, SceneArgs, load_scene};
 use anyhow::{Context, Result, bail};
 use granclust::edmd::{self, Engine, EventCounts, TournamentTree};
@@ -29,15 +30,17 @@ pub struct RunArgs {
     /// Skip the steady-state analysis that otherwise follows a circle run with snapshots.
     #[arg(long)]
     no_analyze: bool,
-}
-
-/// Invariant checks made during the run.
-#[derive(Debug, Default, Serialize)]
-struct Checks {
-    count: u64,
-    max_overlap_over_d: f64,
-    max_wall_excess_over_d: f64,
-    max_energy_budget_residual: f64,
+    /// Continue the interrupted run in --out from its checkpoint.bin (the scene is the
+    /// checkpoint's; a SCENE or --set given too must agree with it).
+    #[arg(long)]
+    resume: bool,
+    /// Wall-clock seconds between checkpoints (0: only on SIGINT/SIGTERM).
+    #[arg(long, default_value_t = 300.0)]
+    checkpoint_interval: f64,
+    /// Testing aid: behave as if interrupted at the first time-series row at or after this
+    /// simulated time.
+    #[arg(long, hide = true)]
+    stop_at: Option<f64>,
 }
 
 /// Everything `summary.json` holds.
@@ -118,6 +121,14 @@ fn prepare_out(dir: &Path, force: bool) -> Result<()> {
             dir.display()
         );
     }
+    if dir.join(ckpt::FILE).exists() && !force {
+        bail!(
+            "{} holds an interrupted run ({}): continue it with `granclust run --resume --out {}`, or pass --force to start afresh",
+            dir.display(),
+            ckpt::FILE,
+            dir.display()
+        );
+    }
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create output directory {}", dir.display()))?;
     Ok(())
 }
@@ -132,12 +143,83 @@ fn progress(total: f64) -> ProgressBar {
     pb
 }
 
+/// A run stopped by SIGINT/SIGTERM (or `--stop-at`) after writing its checkpoint.
+#[derive(Debug, thiserror::Error)]
+#[error("interrupted at t = {time}: checkpoint written to {path}; continue with `granclust run --resume --out {dir}`")]
+pub struct Interrupted {
+    /// Simulated time reached.
+    pub time: f64,
+    /// The checkpoint.
+    pub path: String,
+    /// The run directory.
+    pub dir: String,
+}
+
+/// The scene text and overrides the arguments name.
+pub fn scene_source(a: &SceneArgs) -> Result<SceneSource> {
+    let text = match &a.scene {
+        Some(p) => std::fs::read_to_string(p).map_err(|e| anyhow::anyhow!("{}: {e}", p.display()))?,
+        None => granclust::scene::DEFAULT_SCENE.to_string(),
+    };
+    Ok(SceneSource { text, overrides: a.set.clone() })
+}
+
 pub fn run(a: RunArgs) -> Result<u8> {
-    let scene = load_scene(&a.scene)?;
-    let opts =
-        RunOptions { out: a.out.clone(), force: a.force, check: a.check, no_analyze: a.no_analyze, report: None };
+    if !(a.checkpoint_interval.is_finite() && a.checkpoint_interval >= 0.0) {
+        bail!("--checkpoint-interval = {}: allowed: seconds ≥ 0 (0 = only on a signal)", a.checkpoint_interval);
+    }
+    let (scene, source) = if a.resume {
+        let c = RunCheckpoint::read(&a.out)?;
+        let scene = c.scene()?;
+        if a.scene.scene.is_some() || !a.scene.set.is_empty() {
+            // A scene file is compared as given; bare --set overrides on top of the
+            // checkpoint's own scene, so the message names the key the user changed.
+            let given = if a.scene.scene.is_some() {
+                load_scene(&a.scene)?
+            } else {
+                let mut o = c.source.overrides.clone();
+                o.extend(a.scene.set.iter().cloned());
+                Scene::parse(&c.source.text, &o).map_err(|e| anyhow::anyhow!("{e}"))?
+            };
+            if let Some(d) = ckpt::first_difference(&scene, &given) {
+                bail!(
+                    "{}: the checkpoint was written for another scene (scene key `{d}`); resume without a scene or --set, or start afresh with --force",
+                    a.out.display()
+                );
+            }
+        }
+        (scene, c.source)
+    } else {
+        (load_scene(&a.scene)?, scene_source(&a.scene)?)
+    };
+    let opts = RunOptions {
+        out: a.out.clone(),
+        force: a.force,
+        check: a.check,
+        no_analyze: a.no_analyze,
+        report: None,
+        checkpoints: Some(Checkpointing {
+            source,
+            interval: a.checkpoint_interval,
+            resume: a.resume,
+            stop_at: a.stop_at,
+        }),
+    };
     run_scene(&scene, &opts)?;
     Ok(EXIT_OK)
+}
+
+/// Checkpoints of a run: where its scene came from (written into them), how often, and
+/// whether to start from the one in the output directory.
+pub struct Checkpointing {
+    /// The scene's text and overrides.
+    pub source: SceneSource,
+    /// Wall-clock seconds between checkpoints (0: only on a signal).
+    pub interval: f64,
+    /// Continue from `out/checkpoint.bin`.
+    pub resume: bool,
+    /// Stop as if interrupted at this simulated time (tests).
+    pub stop_at: Option<f64>,
 }
 
 /// What `run_scene` needs besides the scene.
@@ -153,6 +235,8 @@ pub struct RunOptions {
     /// When set, the run draws no progress bar and prints nothing: it calls this with its
     /// simulated time at every time-series row instead (a sweep's one shared display).
     pub report: Option<Report>,
+    /// Checkpoints and signal handling; `None` runs without them (short internal runs).
+    pub checkpoints: Option<Checkpointing>,
 }
 
 /// Progress callback of a run inside a larger job: receives the run's simulated time.
@@ -162,32 +246,63 @@ pub type Report = Box<dyn Fn(f64) + Send + Sync>;
 /// wall-clock seconds of the simulation.
 pub fn run_scene(scene: &Scene, a: &RunOptions) -> Result<f64> {
     let scene = scene.clone();
-    prepare_out(&a.out, a.force)?;
+    let resume = a.checkpoints.as_ref().is_some_and(|c| c.resume);
+    if !resume {
+        prepare_out(&a.out, a.force)?;
+    }
+    if a.checkpoints.is_some() {
+        granclust::interrupt::install();
+    }
     let started = Instant::now();
     let mut e = build(&scene)?;
-    let ke0 = e.kinetic_energy();
     let rc = &scene.run;
     let total = rc.warmup + rc.production;
     let pb = if a.report.is_some() { ProgressBar::hidden() } else { progress(total) };
-
-    let mut snaps = if rc.snapshots {
-        Some(snapshot::SnapshotWriter::create(&a.out.join("snapshots.bin"), snapshot_header(&scene, 4))?)
+    let snap_path = a.out.join("snapshots.bin");
+    let series_path = a.out.join("timeseries.csv");
+    let (mut st, mut snaps, mut csv_file) = if resume {
+        let c = RunCheckpoint::read(&a.out)?;
+        let mut r = granclust::io::bytes::ByteReader::new(&c.engine);
+        e.restore_state(&mut r).with_context(|| format!("{}/{}", a.out.display(), ckpt::FILE))?;
+        let snaps = match (rc.snapshots, c.snapshots) {
+            (true, Some((len, frames))) => {
+                Some(snapshot::SnapshotWriter::resume(&snap_path, snapshot_header(&scene, 4), len, frames)?)
+            }
+            (false, None) => None,
+            _ => bail!("{}: the checkpoint and the scene disagree on run.snapshots", a.out.display()),
+        };
+        let csv = atomic::AtomicFile::resume(&series_path, c.series_len)?;
+        if a.report.is_none() {
+            eprintln!(
+                "granclust: resuming {} at t = {} ({} collisions so far)",
+                a.out.display(),
+                e.now(),
+                e.counts().pair_collisions
+            );
+        }
+        (c.state, snaps, csv)
     } else {
-        None
+        let snaps = if rc.snapshots {
+            Some(snapshot::SnapshotWriter::create(&snap_path, snapshot_header(&scene, 4))?)
+        } else {
+            None
+        };
+        let mut csv = atomic::AtomicFile::create(&series_path)?;
+        csv.write_all(series::HEADER.as_bytes())?;
+        (LoopState { k_check: 1, ke0: e.kinetic_energy(), ..Default::default() }, snaps, csv)
     };
-    let mut csv_file = atomic::AtomicFile::create(&a.out.join("timeseries.csv"))?;
-    csv_file.write_all(series::HEADER.as_bytes())?;
+    let ke0 = st.ke0;
     let mut csv = String::new();
-    let mut checks = Checks::default();
     let check_every = if a.check { rc.series_interval } else { scene.engine.check_interval };
-    let (mut k_series, mut k_snap, mut k_check) = (0u64, 0u64, 1u64);
     let n_snap = if rc.snapshots { (rc.production / rc.snapshot_interval).floor() as u64 + 1 } else { 0 };
+    let mut last_checkpoint = Instant::now();
     let outcome: Result<()> = (|| {
         loop {
             // Times come from integer counters, never from accumulated sums.
-            let t_series = k_series as f64 * rc.series_interval;
-            let t_snap = if k_snap < n_snap { rc.warmup + k_snap as f64 * rc.snapshot_interval } else { f64::INFINITY };
-            let t_check = if check_every > 0.0 { k_check as f64 * check_every } else { f64::INFINITY };
+            let t_series = st.k_series as f64 * rc.series_interval;
+            let t_snap =
+                if st.k_snap < n_snap { rc.warmup + st.k_snap as f64 * rc.snapshot_interval } else { f64::INFINITY };
+            let t_check = if check_every > 0.0 { st.k_check as f64 * check_every } else { f64::INFINITY };
             let t = t_series.min(t_snap).min(t_check);
             if t > total {
                 break;
@@ -197,7 +312,7 @@ pub fn run_scene(scene: &Scene, a: &RunOptions) -> Result<f64> {
                 csv.clear();
                 series::row(&e, &mut csv);
                 csv_file.write_all(csv.as_bytes())?;
-                k_series += 1;
+                st.k_series += 1;
                 if let Some(r) = &a.report {
                     r(t);
                 } else {
@@ -210,18 +325,58 @@ pub fn run_scene(scene: &Scene, a: &RunOptions) -> Result<f64> {
                     let (x, v) = e.state();
                     w.push(t, &x, &v)?;
                 }
-                k_snap += 1;
+                st.k_snap += 1;
             }
             if t == t_check {
-                check(&e, ke0, &mut checks)?;
-                k_check += 1;
+                check(&e, ke0, &mut st.checks)?;
+                st.k_check += 1;
+            }
+            // Checkpoints only between fully handled rows: the loop state is then exact.
+            if let Some(cp) = &a.checkpoints {
+                let stop = granclust::interrupt::requested() || cp.stop_at.is_some_and(|s| t >= s);
+                let due = cp.interval > 0.0 && last_checkpoint.elapsed().as_secs_f64() >= cp.interval;
+                if stop || due {
+                    let mut saved = st.clone();
+                    saved.wall_before += started.elapsed().as_secs_f64();
+                    let series_len = csv_file.sync()?;
+                    let snap = match snaps.as_mut() {
+                        Some(w) => Some((w.sync()?, w.frames())),
+                        None => None,
+                    };
+                    let mut w = granclust::io::bytes::ByteWriter::default();
+                    e.save_state(&mut w);
+                    RunCheckpoint {
+                        source: cp.source.clone(),
+                        state: saved,
+                        series_len,
+                        snapshots: snap,
+                        engine: w.buf,
+                    }
+                    .write(&a.out)?;
+                    last_checkpoint = Instant::now();
+                    if stop {
+                        return Err(Interrupted {
+                            time: e.now(),
+                            path: a.out.join(ckpt::FILE).display().to_string(),
+                            dir: a.out.display().to_string(),
+                        }
+                        .into());
+                    }
+                }
             }
         }
         e.advance_to(total)?;
         Ok(())
     })();
     pb.finish_and_clear();
-    let wall = started.elapsed().as_secs_f64();
+    let wall = st.wall_before + started.elapsed().as_secs_f64();
+    if let Err(err) = &outcome
+        && err.downcast_ref::<Interrupted>().is_some()
+    {
+        // The checkpoint covers the output so far; the .partial files stay for --resume.
+        return Err(outcome.expect_err("checked"));
+    }
+    let checks = st.checks;
 
     let (status, error) = match &outcome {
         Ok(()) => ("completed", None),
@@ -242,6 +397,8 @@ pub fn run_scene(scene: &Scene, a: &RunOptions) -> Result<f64> {
 
     let c = e.counts();
     let ke1 = e.kinetic_energy();
+    // The run is over: its checkpoint has served.
+    let _ = std::fs::remove_file(a.out.join(ckpt::FILE));
     let summary = Summary {
         status,
         error: error.clone(),

@@ -144,15 +144,36 @@ pub(super) fn job_scene(plan: &Plan, j: &Job) -> Result<Scene> {
 fn run_job(dir: &Path, plan: &Plan, j: &Job, report: Option<super::run::Report>) -> Result<()> {
     let scene = job_scene(plan, j)?;
     let out = dir.join(&j.dir);
-    // A killed run leaves *.partial files and no summary.json: start it again from nothing.
+    // A killed or interrupted native run continues from its checkpoint when it has a sound
+    // one; otherwise (files but no summary.json) it starts again from nothing.
+    let mut resume = false;
     if sweep::run_state(&out) == RunState::Unfinished {
-        std::fs::remove_dir_all(&out).with_context(|| format!("cannot clear unfinished run {}", out.display()))?;
+        resume = j.engine == EngineKind::Native && super::checkpoint::RunCheckpoint::read(&out).is_ok();
+        if !resume {
+            std::fs::remove_dir_all(&out).with_context(|| format!("cannot clear unfinished run {}", out.display()))?;
+        }
     }
     std::fs::create_dir_all(&out)?;
     let _ = std::fs::remove_file(out.join(ANALYSIS_ERROR));
     let result = match j.engine {
         EngineKind::Native => {
-            let opts = super::run::RunOptions { out: out.clone(), force: true, check: false, no_analyze: true, report };
+            let checkpoints = Some(super::run::Checkpointing {
+                source: super::checkpoint::SceneSource {
+                    text: plan.scene_source.clone(),
+                    overrides: plan.job_overrides(j),
+                },
+                interval: 300.0,
+                resume,
+                stop_at: None,
+            });
+            let opts = super::run::RunOptions {
+                out: out.clone(),
+                force: true,
+                check: false,
+                no_analyze: true,
+                report,
+                checkpoints,
+            };
             super::run::run_scene(&scene, &opts).map(|_| ())
         }
         EngineKind::Lammps => {
@@ -251,6 +272,7 @@ fn pending(dir: &Path, plan: &Plan, force: bool) -> Vec<usize> {
 
 fn local(a: &SweepArgs, plan: Plan) -> Result<u8> {
     let dir = &a.out;
+    granclust::interrupt::install();
     let mut todo = pending(dir, &plan, a.force);
     let jobs = a.jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     if !(1..=1024).contains(&jobs) {
@@ -291,6 +313,9 @@ fn local(a: &SweepArgs, plan: Plan) -> Result<u8> {
         for _ in 0..jobs.min(n_todo) {
             sc.spawn(|| {
                 loop {
+                    if granclust::interrupt::requested() {
+                        break;
+                    }
                     let k = next.fetch_add(1, Ordering::SeqCst);
                     if k >= n_todo {
                         break;
@@ -321,12 +346,19 @@ fn local(a: &SweepArgs, plan: Plan) -> Result<u8> {
             });
         }
         // The display is refreshed from the runs' reports by this thread, twice a second.
-        while finished.load(Ordering::Relaxed) < n_todo {
+        while finished.load(Ordering::Relaxed) < n_todo && !granclust::interrupt::requested() {
             show(&pb);
             std::thread::sleep(std::time::Duration::from_millis(500));
         }
     });
     pb.finish_and_clear();
+    if granclust::interrupt::requested() {
+        write_tables(dir, &plan)?;
+        eprintln!(
+            "granclust sweep: interrupted; running runs wrote checkpoints. Rerun the same command to continue the sweep"
+        );
+        return Ok(super::EXIT_INTERRUPTED);
+    }
     for f in failures.into_inner().expect("no panics hold this lock") {
         eprintln!("granclust sweep: run failed: {f}");
     }

@@ -214,6 +214,7 @@ impl Ctx {
             check: false,
             no_analyze: true,
             report: Some(Box::new(|_| {})),
+            checkpoints: None,
         };
         super::run::run_scene(scene, &opts)?;
         let an = super::analyze::analyze_dir(&dir, 50)?;
@@ -592,6 +593,7 @@ fn production_study(cx: &Ctx) -> Result<Vec<Entry>> {
         check: false,
         no_analyze: true,
         report: Some(Box::new(|_| {})),
+        checkpoints: None,
     };
     let wall = super::run::run_scene(&scene, &opts)?;
     // The whole run is analysed as `analyze` would (summary.json, figures); prefixes below.

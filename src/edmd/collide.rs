@@ -43,6 +43,22 @@ pub struct TcModel {
 }
 
 impl TcModel {
+    /// The model as a checkpoint saved it: its duration, every particle's last collision
+    /// time and the count of collisions made elastic.
+    pub fn restored(tc: f64, last: Vec<f64>, elastic_collisions: u64) -> TcModel {
+        TcModel { tc, last, elastic_collisions }
+    }
+
+    /// The duration t_c.
+    pub fn duration(&self) -> f64 {
+        self.tc
+    }
+
+    /// Every particle's last collision time (−∞ before its first), for checkpoints.
+    pub fn last_times(&self) -> &[f64] {
+        &self.last
+    }
+
     /// A model for `n` particles that have never collided.
     pub fn new(tc: f64, n: usize) -> TcModel {
         TcModel { tc, last: vec![f64::NEG_INFINITY; n], elastic_collisions: 0 }

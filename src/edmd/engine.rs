@@ -8,6 +8,8 @@
 //! advanced in free flight only when needed. The best pair candidate is kept separately so
 //! that a cell crossing scans only the three cells that join the neighbourhood.
 
+mod checkpoint;
+
 use super::cells::{CellGrid, Dir, NONE};
 use super::collide::{TcModel, restitution};
 use super::event::{Event, EventCounts, Executed, Kind};

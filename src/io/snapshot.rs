@@ -113,6 +113,25 @@ impl SnapshotWriter {
         Ok(SnapshotWriter { header, file, buf: Vec::with_capacity(header.frame_len()), frames: 0 })
     }
 
+    /// Reopens the `.partial` snapshot file of an interrupted run at the `len` bytes and
+    /// `frames` frames a checkpoint recorded.
+    pub fn resume(path: &Path, header: Header, len: u64, frames: u64) -> Result<SnapshotWriter, FormatError> {
+        let want = HEADER_LEN as u64 + frames * header.frame_len() as u64;
+        if want != len {
+            return Err(FormatError::Corrupt {
+                path: path.to_path_buf(),
+                what: format!("checkpoint records {frames} frames but {len} bytes (expected {want})"),
+            });
+        }
+        let file = AtomicFile::resume(path, len)?;
+        Ok(SnapshotWriter { header, file, buf: Vec::with_capacity(header.frame_len()), frames })
+    }
+
+    /// Flushes and fsyncs; returns the bytes written so far.
+    pub fn sync(&mut self) -> Result<u64, FormatError> {
+        self.file.sync()
+    }
+
     /// Appends one frame.
     pub fn push(&mut self, time: f64, x: &[[f64; 2]], v: &[[f64; 2]]) -> Result<(), FormatError> {
         assert_eq!(x.len() as u64, self.header.n, "frame size matches header");

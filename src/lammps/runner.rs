@@ -31,16 +31,10 @@ pub enum RunError {
     Interrupted,
 }
 
-static INTERRUPTED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
-static HANDLER: std::sync::Once = std::sync::Once::new();
-
 /// Catches Ctrl-C (SIGINT/SIGTERM) for the rest of the process, so that a LAMMPS run can be
-/// stopped and its partial output converted instead of the whole program dying. (`ctrlc` is
-/// the small, well-kept crate for this; std has no portable signal handling.)
+/// stopped and its partial output converted instead of the whole program dying.
 pub fn catch_interrupts() {
-    HANDLER.call_once(|| {
-        let _ = ctrlc::set_handler(|| INTERRUPTED.store(true, std::sync::atomic::Ordering::SeqCst));
-    });
+    crate::interrupt::install();
 }
 
 /// Finds `lmp`: an explicit path, else the PATH.
@@ -125,7 +119,7 @@ pub fn run_input(
                 last_lines.remove(0);
             }
         }
-        if INTERRUPTED.load(std::sync::atomic::Ordering::SeqCst) {
+        if crate::interrupt::requested() {
             let _ = child.kill();
             let _ = child.wait();
             return Err(RunError::Interrupted);

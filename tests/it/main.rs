@@ -1,5 +1,6 @@
 //! The one integration-test binary: engine physics, runs and their outputs, scene files.
 
+mod checkpoint;
 mod cli_run;
 mod cli_theory;
 mod common;

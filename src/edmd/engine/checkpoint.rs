@@ -1,0 +1,167 @@
+//! The engine's complete dynamic state as bytes, and its exact restoration: particles with
+//! their local times and cell links, the scheduled events, the cell heads, the TC model's
+//! last-collision times, the RNG's position in its stream, counters and energy sums. The event
+//! queue is rebuilt from the event times: each tree node is a pure function of its leaves
+//! (ties go to the lower index), so the rebuilt tree equals the saved one.
+
+use super::{Engine, Event, EventQueue, Kind, Particle};
+use crate::edmd::cells::NONE;
+use crate::edmd::collide::TcModel;
+use crate::error::EngineError;
+use crate::io::bytes::{ByteReader, ByteWriter, ShortRead};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+fn put_event(w: &mut ByteWriter, e: &Event) {
+    w.f64(e.time);
+    w.u8(e.kind as u8);
+    w.u32(e.other);
+    w.u32(e.other_count);
+}
+
+fn get_event(r: &mut ByteReader, what: &str) -> Result<Event, ShortRead> {
+    let time = r.f64(what)?;
+    let kind = match r.u8(what)? {
+        0 => Kind::Never,
+        1 => Kind::Pair,
+        2 => Kind::Wall,
+        3 => Kind::Cross,
+        k => return Err(ShortRead(format!("{what}: unknown event kind {k}"))),
+    };
+    Ok(Event { time, kind, other: r.u32(what)?, other_count: r.u32(what)? })
+}
+
+impl<Q: EventQueue> Engine<Q> {
+    /// Appends the engine's dynamic state to `w` (the configuration comes from the scene).
+    pub fn save_state(&self, w: &mut ByteWriter) {
+        w.u64(self.p.len() as u64);
+        for q in &self.p {
+            for x in [q.x[0], q.x[1], q.v[0], q.v[1], q.t] {
+                w.f64(x);
+            }
+            for k in [q.count, q.next, q.prev, q.cx, q.cy] {
+                w.u32(k);
+            }
+        }
+        for e in self.ev.iter().chain(&self.best) {
+            put_event(w, e);
+        }
+        w.u64(self.grid.head.len() as u64);
+        for &h in &self.grid.head {
+            w.u32(h);
+        }
+        match &self.tc {
+            Some(tc) => {
+                w.u8(1);
+                for &t in tc.last_times() {
+                    w.f64(t);
+                }
+                w.u64(tc.elastic_collisions);
+            }
+            None => w.u8(0),
+        }
+        w.bytes(&self.rng.get_seed());
+        w.u64(self.rng.get_stream());
+        w.u128(self.rng.get_word_pos());
+        for x in [self.now, self.injected, self.dissipated, self.virial, self.mark_time] {
+            w.f64(x);
+        }
+        let c = self.counts;
+        for k in [c.pair_collisions, c.wall_hits, c.cell_crossings, c.stale_events, self.since_mark] {
+            w.u64(k);
+        }
+    }
+
+    /// Replaces this engine's dynamic state (an engine freshly built from the same scene) with
+    /// one saved by [`Engine::save_state`]; checks that it fits before changing anything.
+    pub fn restore_state(&mut self, r: &mut ByteReader) -> Result<(), EngineError> {
+        let bad = |e: ShortRead| EngineError::Checkpoint(e.0);
+        let n = r.len("particle count", 60).map_err(bad)?;
+        if n != self.p.len() {
+            return Err(EngineError::Checkpoint(format!("holds {n} disks, the scene has {}", self.p.len())));
+        }
+        let m = self.grid.m as u32;
+        let mut p = Vec::with_capacity(n);
+        for i in 0..n {
+            let what = "particles";
+            let f: Vec<f64> = (0..5).map(|_| r.f64(what)).collect::<Result<_, _>>().map_err(bad)?;
+            let k: Vec<u32> = (0..5).map(|_| r.u32(what)).collect::<Result<_, _>>().map_err(bad)?;
+            if f.iter().any(|x| !x.is_finite()) {
+                return Err(EngineError::Checkpoint(format!("disk {i} has a non-finite state")));
+            }
+            let link_ok = |l: u32| l == NONE || (l as usize) < n;
+            if !link_ok(k[1]) || !link_ok(k[2]) || k[3] >= m || k[4] >= m {
+                return Err(EngineError::Checkpoint(format!("disk {i}: cell links outside the grid")));
+            }
+            p.push(Particle {
+                x: [f[0], f[1]],
+                v: [f[2], f[3]],
+                t: f[4],
+                count: k[0],
+                next: k[1],
+                prev: k[2],
+                cx: k[3],
+                cy: k[4],
+            });
+        }
+        let mut ev = Vec::with_capacity(n);
+        let mut best = Vec::with_capacity(n);
+        for _ in 0..n {
+            ev.push(get_event(r, "events").map_err(bad)?);
+        }
+        for _ in 0..n {
+            best.push(get_event(r, "candidate events").map_err(bad)?);
+        }
+        let heads = r.len("cell heads", 4).map_err(bad)?;
+        if heads != self.grid.head.len() {
+            return Err(EngineError::Checkpoint(format!(
+                "{heads} cells, the scene's grid has {} (another cell size or container)",
+                self.grid.head.len()
+            )));
+        }
+        let head: Vec<u32> = (0..heads).map(|_| r.u32("cell heads")).collect::<Result<_, _>>().map_err(bad)?;
+        if head.iter().any(|&h| h != NONE && h as usize >= n) {
+            return Err(EngineError::Checkpoint("a cell head names a disk that does not exist".into()));
+        }
+        let has_tc = r.u8("TC flag").map_err(bad)? == 1;
+        let tc = match (&self.tc, has_tc) {
+            (Some(model), true) => {
+                let last: Vec<f64> = (0..n).map(|_| r.f64("TC times")).collect::<Result<_, _>>().map_err(bad)?;
+                let elastic = r.u64("TC count").map_err(bad)?;
+                Some(TcModel::restored(model.duration(), last, elastic))
+            }
+            (None, false) => None,
+            _ => return Err(EngineError::Checkpoint("the scene and the checkpoint disagree on collisions.tc".into())),
+        };
+        let seed: [u8; 32] = r
+            .bytes("RNG seed")
+            .map_err(bad)?
+            .try_into()
+            .map_err(|_| EngineError::Checkpoint("RNG seed is not 32 bytes".into()))?;
+        let stream = r.u64("RNG stream").map_err(bad)?;
+        let word = r.u128("RNG position").map_err(bad)?;
+        let f: Vec<f64> = (0..5).map(|_| r.f64("sums")).collect::<Result<_, _>>().map_err(bad)?;
+        let k: Vec<u64> = (0..5).map(|_| r.u64("counters")).collect::<Result<_, _>>().map_err(bad)?;
+
+        let mut rng = ChaCha8Rng::from_seed(seed);
+        rng.set_stream(stream);
+        rng.set_word_pos(word);
+        self.p = p;
+        self.ev = ev;
+        self.best = best;
+        self.grid.head = head;
+        self.tc = tc;
+        self.rng = rng;
+        (self.now, self.injected, self.dissipated, self.virial, self.mark_time) = (f[0], f[1], f[2], f[3], f[4]);
+        self.counts.pair_collisions = k[0];
+        self.counts.wall_hits = k[1];
+        self.counts.cell_crossings = k[2];
+        self.counts.stale_events = k[3];
+        self.since_mark = k[4];
+        self.queue = Q::with_len(n);
+        for i in 0..n {
+            self.queue.update(i, self.ev[i].time);
+        }
+        Ok(())
+    }
+}
