@@ -131,3 +131,74 @@ pub fn run_case(case: &Case) -> Result<CaseResult, EngineError> {
         warmup_seconds,
     })
 }
+
+/// Outcome of a long run (`granclust bench --long EVENTS`): speed over ≥ 10⁹ events and the
+/// invariants checked along the way.
+#[derive(Debug, Clone, Serialize)]
+pub struct LongResult {
+    /// Disks.
+    pub n: usize,
+    /// Events of all kinds executed.
+    pub events: EventCounts,
+    /// Simulated time reached.
+    pub simulated_time: f64,
+    /// Wall-clock seconds.
+    pub wall_seconds: f64,
+    /// Events of all kinds per wall-clock second.
+    pub events_per_second: f64,
+    /// Pair collisions per wall-clock second.
+    pub collisions_per_second: f64,
+    /// Simulated time per wall-clock second.
+    pub simulated_time_per_wall_second: f64,
+    /// Invariant checks made (one per chunk of events).
+    pub checks: u64,
+    /// Largest overlap seen at any check, in d.
+    pub max_overlap_over_d: f64,
+    /// Largest distance beyond the wall at any check, in d.
+    pub max_wall_excess_over_d: f64,
+    /// Largest |ΔKE − injected + dissipated| relative to the largest energy involved.
+    pub max_energy_budget_residual: f64,
+}
+
+/// Runs `scene` until at least `events` events, checking overlaps, the wall and the energy
+/// budget about every `chunk` pair collisions; `progress` gets the events done so far.
+pub fn long_run(
+    scene: &Scene,
+    events: u64,
+    chunk: u64,
+    mut progress: impl FnMut(u64),
+) -> Result<LongResult, EngineError> {
+    let mut e: Engine<TournamentTree> = edmd::build_fresh(scene)?;
+    let ke0 = e.kinetic_energy();
+    let (mut checks, mut overlap, mut wall, mut budget) = (0u64, 0.0f64, 0.0f64, 0.0f64);
+    let t0 = Instant::now();
+    while e.counts().total() < events {
+        e.advance_collisions(chunk)?;
+        let r = e.check();
+        checks += 1;
+        overlap = overlap.max(r.max_overlap);
+        wall = wall.max(r.max_wall_excess);
+        let scale = ke0.max(e.energy_injected()).max(e.energy_dissipated()).max(f64::MIN_POSITIVE);
+        let res = ((e.kinetic_energy() - ke0) - (e.energy_injected() - e.energy_dissipated())) / scale;
+        budget = budget.max(res.abs());
+        if r.non_finite > 0 || r.misplaced > 0 {
+            return Err(EngineError::Invariant { time: e.now(), what: format!("{r:?}") });
+        }
+        progress(e.counts().total());
+    }
+    let wall_seconds = t0.elapsed().as_secs_f64();
+    let c = e.counts();
+    Ok(LongResult {
+        n: e.len(),
+        events: c,
+        simulated_time: e.now(),
+        wall_seconds,
+        events_per_second: c.total() as f64 / wall_seconds,
+        collisions_per_second: c.pair_collisions as f64 / wall_seconds,
+        simulated_time_per_wall_second: e.now() / wall_seconds,
+        checks,
+        max_overlap_over_d: overlap,
+        max_wall_excess_over_d: wall,
+        max_energy_budget_residual: budget,
+    })
+}

@@ -130,6 +130,17 @@ impl RunData {
 /// Loads a run directory (summary.json, snapshots.bin, timeseries.csv) for analysis.
 pub fn load(dir: &Path) -> Result<RunData> {
     let summary_path = dir.join("summary.json");
+    if !dir.is_dir() {
+        return Err(AnalysisError::NotARun(format!("{} does not exist or is not a directory", dir.display())).into());
+    }
+    if !summary_path.exists() && dir.join("checkpoint.bin").exists() {
+        return Err(AnalysisError::NotARun(format!(
+            "{} holds an interrupted run (checkpoint.bin, no summary.json): finish it with `granclust run --resume --out {}`",
+            dir.display(),
+            dir.display()
+        ))
+        .into());
+    }
     if !summary_path.exists() {
         let partial = std::fs::read_dir(dir)
             .map(|d| d.filter_map(|e| e.ok()).any(|e| e.file_name().to_string_lossy().ends_with(".partial")))
@@ -146,7 +157,9 @@ pub fn load(dir: &Path) -> Result<RunData> {
     }
     let summary: Value = serde_json::from_str(&std::fs::read_to_string(&summary_path)?)
         .with_context(|| format!("{} is not valid JSON", summary_path.display()))?;
-    let scene = summary.get("scene").ok_or_else(|| anyhow!("{}: no scene recorded", summary_path.display()))?;
+    let scene = summary
+        .get("scene")
+        .ok_or_else(|| anyhow!("{}: not a granclust run summary (no scene recorded)", summary_path.display()))?;
     if scene["container"]["kind"] != "circle" {
         bail!(
             "{}: radial analysis needs a circular container, this run is {}",

@@ -17,11 +17,48 @@ pub struct BenchArgs {
     /// Write the results here as JSON.
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Instead of the standard cases: the default scene for at least this many events
+    /// (e.g. 1e9), checking overlaps, the wall and the energy budget every 10⁷ collisions.
+    #[arg(long, value_name = "EVENTS")]
+    long: Option<f64>,
 }
 
 pub fn run(a: BenchArgs) -> Result<u8> {
     if !(a.scale > 0.0 && a.scale <= 100.0) {
         anyhow::bail!("--scale = {}: must be in (0, 100]", a.scale);
+    }
+    if let Some(events) = a.long {
+        if !(events.is_finite() && (1e3..=1e13).contains(&events)) {
+            anyhow::bail!("--long = {events}: allowed: 1e3 to 1e13 events");
+        }
+        let scene = granclust::scene::Scene::default_scene();
+        let target = events as u64;
+        let pb = indicatif::ProgressBar::with_draw_target(Some(target), indicatif::ProgressDrawTarget::stderr());
+        pb.set_style(
+            indicatif::ProgressStyle::with_template("long run {bar:30} {pos}/{len} events (eta {eta})")
+                .expect("static template"),
+        );
+        let r = granclust::bench::long_run(&scene, target, 10_000_000, |k| pb.set_position(k.min(target)))?;
+        pb.finish_and_clear();
+        println!(
+            "long run, default scene N = {}: {} events ({} collisions) over {:.4e} time units in {:.1} s: {:.3e} events/s, {:.3e} collisions/s, {:.1} time units/s; {} checks: max overlap {:.2e} d, max wall excess {:.2e} d, max energy budget residual {:.2e}",
+            r.n,
+            r.events.total(),
+            r.events.pair_collisions,
+            r.simulated_time,
+            r.wall_seconds,
+            r.events_per_second,
+            r.collisions_per_second,
+            r.simulated_time_per_wall_second,
+            r.checks,
+            r.max_overlap_over_d,
+            r.max_wall_excess_over_d,
+            r.max_energy_budget_residual
+        );
+        if let Some(p) = a.out {
+            atomic::write(&p, serde_json::to_string_pretty(&r)?.as_bytes())?;
+        }
+        return Ok(EXIT_OK);
     }
     let mut results = vec![];
     for case in standard_cases(a.scale) {

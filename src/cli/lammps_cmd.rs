@@ -38,8 +38,8 @@ pub fn deck_cmd(a: DeckArgs) -> Result<u8> {
         d.production_steps,
         a.out.display()
     );
-    if d.production_steps + d.warmup_steps > 1_000_000_000 {
-        bail!("the deck asks for more than 1e9 steps; shorten run.production or lower lammps.kn");
+    for w in &d.warnings {
+        eprintln!("granclust lammps-deck: warning: {w}");
     }
     Ok(EXIT_OK)
 }
@@ -100,6 +100,11 @@ pub fn run_lammps(
     let lmp = runner::find(a.lmp.as_deref())?;
     runner::catch_interrupts();
     let d = write_deck(scene, dir)?;
+    if report.is_none() {
+        for w in &d.warnings {
+            eprintln!("granclust lammps-run: warning: {w}");
+        }
+    }
     let total = d.warmup_steps + d.production_steps;
     let target = if report.is_some() {
         indicatif::ProgressDrawTarget::hidden()
@@ -181,6 +186,7 @@ pub fn run_lammps(
             "typical_overlap_over_d": d.contact.typical_overlap,
             "thermostat_layer": d.thermostat,
             "loop_seconds": loop_seconds,
+            "warnings": d.warnings,
         },
         "simulated_time": simulated_time,
         "snapshots_written": nframes,

@@ -34,7 +34,13 @@ pub struct Deck {
     pub thermostat: bool,
     /// Whether the thermal wall is the exact one (fix python/invoke).
     pub exact_wall: bool,
+    /// Plain-language warnings about the mapping's accuracy (soft disks, coarse steps).
+    pub warnings: Vec<String>,
 }
+
+/// Most time steps a deck may ask for: beyond this a run takes days (LAMMPS does about 10⁷
+/// disk-steps per second on one core).
+pub const MAX_STEPS: u64 = 1_000_000_000;
 
 /// Failure to make a deck.
 #[derive(Debug, thiserror::Error)]
@@ -117,6 +123,32 @@ pub fn build(scene: &Scene) -> Result<Deck, DeckError> {
     let snapshot_every = ((rc.snapshot_interval / dt).round() as u64).max(1);
     let warmup_steps = (rc.warmup / dt).round() as u64;
     let production_steps = (rc.production / dt).round() as u64;
+    if warmup_steps.saturating_add(production_steps) > MAX_STEPS {
+        return Err(DeckError::Unsupported(format!(
+            "scene keys `lammps.kn` = {}, `lammps.steps_per_contact` = {}, `run.warmup` + `run.production` = {}: \
+             dt = {dt:.3e} needs {} steps, more than the {MAX_STEPS} allowed; lower lammps.kn or shorten the run",
+            scene.lammps.kn,
+            scene.lammps.steps_per_contact,
+            rc.warmup + rc.production,
+            warmup_steps.saturating_add(production_steps)
+        )));
+    }
+    let mut warnings = vec![];
+    if c.typical_overlap > 0.03 {
+        warnings.push(format!(
+            "lammps.kn = {}: typical overlaps of {:.1} % of d (1.33 √(T/kn)); soft disks this soft shift the \
+             dense profile (see granclust tradeoff); kn ≥ 1e4 keeps them below 1.3 %",
+            scene.lammps.kn,
+            100.0 * c.typical_overlap
+        ));
+    }
+    if scene.lammps.steps_per_contact < 20.0 {
+        warnings.push(format!(
+            "lammps.steps_per_contact = {}: a coarse contact (velocity Verlet is stable up to dt = t_c·2/π, \
+             but the restitution error grows as dt²); 50 is the tested default",
+            scene.lammps.steps_per_contact
+        ));
+    }
     let mut flags = vec![];
     if radius.is_some() && !exact {
         flags.push("elastic_wall");
@@ -232,5 +264,6 @@ pub fn build(scene: &Scene) -> Result<Deck, DeckError> {
         production_steps,
         thermostat: thermal.is_some(),
         exact_wall: exact,
+        warnings,
     })
 }
