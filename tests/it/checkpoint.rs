@@ -3,20 +3,11 @@
 //! output refused, a full disk reported.
 
 use crate::common;
+use crate::common::{bin, tmp};
 use granclust::edmd::{self, Engine, TournamentTree};
 use granclust::io::bytes::{ByteReader, ByteWriter};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output};
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_granclust"))
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("granclust-it-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
-}
 
 fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
@@ -187,6 +178,19 @@ fn damaged_checkpoints_and_outputs_are_refused() {
         assert_eq!(e.lines().count(), 1, "{e}");
         assert!(e.contains(want), "{want}: {e}");
     }
+    // A crash while writing the next checkpoint leaves checkpoint.bin.partial beside the
+    // complete previous one: the previous one still resumes (checked by a full resume below,
+    // after the failure cases that need the directory as it is).
+    std::fs::write(&ck, &good).unwrap();
+    std::fs::write(b.join("checkpoint.bin.partial"), &good[..good.len() / 3]).unwrap();
+    let copy = tmp("ckpt-damaged-copy");
+    std::fs::create_dir_all(&copy).unwrap();
+    for f in std::fs::read_dir(&b).unwrap() {
+        let f = f.unwrap().path();
+        std::fs::copy(&f, copy.join(f.file_name().unwrap())).unwrap();
+    }
+    let o = bin().args(["run", "--resume", "--out"]).arg(&copy).output().unwrap();
+    assert!(o.status.success(), "a half-written newer checkpoint must not spoil the previous one: {}", stderr(&o));
     // The output the checkpoint covers has been lost (a truncated .partial file).
     std::fs::write(&ck, &good).unwrap();
     let series = b.join("timeseries.csv.partial");

@@ -1,18 +1,8 @@
 //! `granclust run` end to end through the real binary: outputs, determinism, errors.
 
+use crate::common::{bin, tmp};
 use granclust::io::snapshot;
-use std::path::{Path, PathBuf};
-use std::process::Command;
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_granclust"))
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("granclust-it-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
-}
+use std::path::Path;
 
 const SMALL: &[&str] = &[
     "--set",

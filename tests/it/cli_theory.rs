@@ -1,10 +1,6 @@
 //! `granclust theory` through the binary: outputs and refusals.
 
-use std::process::Command;
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_granclust"))
-}
+use crate::common::bin;
 
 #[test]
 fn theory_writes_profiles_and_refuses_bad_input() {

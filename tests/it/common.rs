@@ -98,3 +98,15 @@ pub fn analyse(tr: &Trajectory, radius: f64, warmup: f64, bins: usize) -> grancl
     })
     .unwrap_or_else(|e| panic!("analysis: {e}"))
 }
+
+/// The granclust binary built for these tests.
+pub fn bin() -> std::process::Command {
+    std::process::Command::new(env!("CARGO_BIN_EXE_granclust"))
+}
+
+/// A fresh (removed) temporary path unique to this test process.
+pub fn tmp(name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("granclust-it-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}

@@ -1,11 +1,10 @@
 //! The numerical extremes: restitution from elastic to collapsing, N from 1 to the densest
 //! placement, tiny boxes, LAMMPS stiffness and time step at and beyond their limits.
 
-use crate::common::{engine, scene};
+use crate::common::{bin, engine, scene};
 use granclust::edmd::placement::max_disks;
 use granclust::error::EngineError;
 use granclust::scene::{Container, Scene};
-use std::process::Command;
 
 fn circle(n: usize, r: f64, eps: f64, extra: &str) -> Scene {
     scene(&format!(
@@ -89,10 +88,6 @@ fn boxes_of_a_few_diameters() {
         assert!(e.counts().wall_hits > 100, "n {n} R {r}");
         assert!(residual(&e, ke0) < 1e-9);
     }
-}
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_granclust"))
 }
 
 /// LAMMPS stiffness at its bounds: kn = 1e2 and 1e8 are accepted (with a warning for the soft

@@ -1,14 +1,10 @@
 //! Every command's inputs: an empty, missing or foreign directory, a half-finished or
 //! interrupted run, too little data, bad numbers: one clear line, exit code 2.
 
+use crate::common::bin;
 use std::path::PathBuf;
-use std::process::Command;
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_granclust"))
-}
-
-fn tmp(name: &str) -> PathBuf {
+fn fresh_dir(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("granclust-it-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
@@ -17,13 +13,13 @@ fn tmp(name: &str) -> PathBuf {
 
 #[test]
 fn commands_refuse_foreign_unfinished_and_thin_inputs() {
-    let empty = tmp("in-empty");
-    let foreign = tmp("in-foreign");
+    let empty = fresh_dir("in-empty");
+    let foreign = fresh_dir("in-foreign");
     std::fs::write(foreign.join("summary.json"), "{\"hello\": 1}").unwrap();
     std::fs::write(foreign.join("sweep.json"), "not json").unwrap();
-    let half = tmp("in-half");
+    let half = fresh_dir("in-half");
     std::fs::write(half.join("timeseries.csv.partial"), "time\n").unwrap();
-    let interrupted = tmp("in-interrupted");
+    let interrupted = fresh_dir("in-interrupted");
     let small = ["--set", "particles.n=60", "--set", "container.radius=10", "--set", "run.warmup=0"];
     let o = bin()
         .args(["run", "--out"])
@@ -33,7 +29,7 @@ fn commands_refuse_foreign_unfinished_and_thin_inputs() {
         .output()
         .unwrap();
     assert_eq!(o.status.code(), Some(130));
-    let thin = tmp("in-thin");
+    let thin = fresh_dir("in-thin");
     let o = bin()
         .args(["run", "--force", "--no-analyze", "--out"])
         .arg(&thin)
@@ -55,7 +51,13 @@ fn commands_refuse_foreign_unfinished_and_thin_inputs() {
         (vec!["figures".into(), s(&foreign)], "sweep.json: not a granclust sweep plan"),
         (vec!["sweep".into(), "--collect".into(), s(&foreign)], "not a granclust sweep plan"),
         (
-            vec!["lammps-run".into(), "--lmp".into(), "/nonexistent/lmp".into(), "--out".into(), s(&tmp("in-lmp"))],
+            vec![
+                "lammps-run".into(),
+                "--lmp".into(),
+                "/nonexistent/lmp".into(),
+                "--out".into(),
+                s(&fresh_dir("in-lmp")),
+            ],
             "LAMMPS not found",
         ),
         (
@@ -70,7 +72,7 @@ fn commands_refuse_foreign_unfinished_and_thin_inputs() {
         (vec!["stability".into()], "give --lambda L for the curve k(f), or --kmax"),
         (vec!["bench".into(), "--long".into(), "5".into()], "--long = 5: allowed: 1e3 to 1e13 events"),
         (
-            vec!["run".into(), "--checkpoint-interval=-1".into(), "--out".into(), s(&tmp("in-ck"))],
+            vec!["run".into(), "--checkpoint-interval=-1".into(), "--out".into(), s(&fresh_dir("in-ck"))],
             "--checkpoint-interval = -1",
         ),
         (

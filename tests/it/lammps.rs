@@ -1,6 +1,7 @@
 //! The LAMMPS harness against real LAMMPS (Debian's `lmp`; scripts/test.sh installs it and sets
 //! GRANCLUST_REQUIRE_LAMMPS=1, so that a missing binary fails rather than skips there).
 
+use crate::common::tmp;
 use granclust::lammps::{checks, deck, runner};
 use std::path::PathBuf;
 
@@ -13,12 +14,6 @@ fn lmp() -> Option<PathBuf> {
             None
         }
     }
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("granclust-it-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
 }
 
 /// The deck for a fixed scene is stable: any change to the generated text must be deliberate.

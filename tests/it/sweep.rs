@@ -2,18 +2,9 @@
 //! bad input, and a real single-node Slurm (scripts/slurm-up.sh; scripts/test.sh starts it and
 //! sets GRANCLUST_REQUIRE_SLURM=1, so that a missing cluster fails rather than skips there).
 
-use std::path::{Path, PathBuf};
+use crate::common::{bin, tmp};
+use std::path::Path;
 use std::process::{Command, Output};
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_granclust"))
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("granclust-it-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
-}
 
 const SMALL: &[&str] = &[
     "--set",
