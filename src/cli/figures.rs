@@ -410,7 +410,7 @@ fn fig3(cx: &mut Ctx, aggs: &[sweep::Aggregate]) -> Result<()> {
                 },
             ],
             hlines: vec![],
-            legend: Legend::UpperRight,
+            legend: Legend::UpperLeft,
         },
     ];
     both(&cx.out, "fig3_nmax_sigma", (1300, 520), &Panels { panels: figs })?;
