@@ -228,7 +228,7 @@ fn write_tables(dir: &Path, plan: &Plan) -> Result<Vec<sweep::Row>> {
 }
 
 /// Prints one line per (engine, N) and the runs that did not complete; the exit code.
-fn report(dir: &Path, rows: &[sweep::Row]) -> u8 {
+fn print_summary(dir: &Path, rows: &[sweep::Row]) -> u8 {
     for g in sweep::aggregate(rows) {
         let f = |c: Option<sweep::Combined>| {
             c.map_or_else(|| "-".to_string(), |c| format!("{:.4} ± {:.4}", c.mean, c.error))
@@ -261,7 +261,7 @@ fn report(dir: &Path, rows: &[sweep::Row]) -> u8 {
 fn collect(dir: &Path) -> Result<u8> {
     let plan = Plan::read(dir)?;
     let rows = write_tables(dir, &plan)?;
-    Ok(report(dir, &rows))
+    Ok(print_summary(dir, &rows))
 }
 
 fn pending(dir: &Path, plan: &Plan, force: bool) -> Vec<usize> {
@@ -363,7 +363,7 @@ fn local(a: &SweepArgs, plan: Plan) -> Result<u8> {
         eprintln!("granclust sweep: run failed: {f}");
     }
     let rows = write_tables(dir, &plan)?;
-    Ok(report(dir, &rows))
+    Ok(print_summary(dir, &rows))
 }
 
 /// What each Slurm array task runs: job `i` of the plan in `dir`.
