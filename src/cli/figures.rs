@@ -160,11 +160,19 @@ pub fn run(a: FiguresArgs) -> Result<u8> {
         ),
     };
     let aggs: Vec<sweep::Aggregate> = sweep::aggregate(&rows).into_iter().filter(|g| g.engine == engine).collect();
+    let say = |what: &str| eprintln!("granclust figures: {what}");
+    say("Fig. 1, snapshots");
     fig1(&mut cx)?;
+    say("Fig. 2, profiles against the hydrostatic theory");
     fig2(&mut cx)?;
+    say("Fig. 3, n_max and sigma against N");
     fig3(&mut cx, &aggs)?;
+    say("Fig. 4, centre-of-mass PDFs");
     fig4(&mut cx)?;
     fig_hk(&mut cx, &aggs)?;
+    if !a.no_stability {
+        say("Fig. 2b, marginal-stability curves (about 30 s; --no-stability skips it)");
+    }
     if a.no_stability {
         let _ = writeln!(cx.index, "- Fig. 2b skipped (`--no-stability`).");
     } else {

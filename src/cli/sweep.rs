@@ -324,11 +324,32 @@ fn local(a: &SweepArgs, plan: Plan) -> Result<u8> {
                     let slot = Arc::clone(&running[k]);
                     let report: super::run::Report =
                         Box::new(move |t: f64| slot.store((t * 1000.0) as u64, Ordering::Relaxed));
+                    let run_started = std::time::Instant::now();
                     let result = run_job(dir, &plan, j, Some(report));
                     let s = &scenes[k];
                     running[k].store(0, Ordering::Relaxed);
                     done_time.fetch_add(((s.run.warmup + s.run.production) * 1000.0) as u64, Ordering::Relaxed);
-                    finished.fetch_add(1, Ordering::Relaxed);
+                    let done = finished.fetch_add(1, Ordering::Relaxed) + 1;
+                    // One line per finished run, printed also when stderr is a log file.
+                    let line = match (&result, sweep::read_row(dir, j)) {
+                        (Ok(()), Ok(r)) => format!(
+                            "{}, n_max/n_c = {}, sigma/R = {}",
+                            r.status,
+                            r.n_max_over_nc.map_or("-".into(), |v| format!("{:.4} ± {:.4}", v.0, v.1)),
+                            r.sigma_over_r.map_or("-".into(), |v| format!("{:.4} ± {:.4}", v.0, v.1))
+                        ),
+                        (Err(e), _) => format!("{e:#}"),
+                        (Ok(()), Err(e)) => format!("{e}"),
+                    };
+                    pb.suspend(|| {
+                        eprintln!(
+                            "granclust sweep: [{done}/{n_todo}] {} N = {} seed {} ({:.0} s): {line}",
+                            j.engine,
+                            j.n,
+                            j.seed,
+                            run_started.elapsed().as_secs_f64()
+                        )
+                    });
                     if let Err(e) = result {
                         failures
                             .lock()
