@@ -178,9 +178,7 @@ pub fn long_run(
         checks += 1;
         overlap = overlap.max(r.max_overlap);
         wall = wall.max(r.max_wall_excess);
-        let scale = ke0.max(e.energy_injected()).max(e.energy_dissipated()).max(f64::MIN_POSITIVE);
-        let res = ((e.kinetic_energy() - ke0) - (e.energy_injected() - e.energy_dissipated())) / scale;
-        budget = budget.max(res.abs());
+        budget = budget.max(e.energy_budget_residual(ke0).abs());
         if r.non_finite > 0 || r.misplaced > 0 {
             return Err(EngineError::Invariant { time: e.now(), what: format!("{r:?}") });
         }

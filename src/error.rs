@@ -87,12 +87,13 @@ pub enum EngineError {
 #[derive(Debug, thiserror::Error)]
 pub enum FormatError {
     /// Underlying I/O failure.
-    #[error("{path}: {source}")]
+    #[error("{path}: {error}")]
     Io {
         /// File concerned.
         path: PathBuf,
-        /// The I/O error.
-        source: std::io::Error,
+        /// The I/O error (shown in the message, so deliberately not a `source`: error chains
+        /// would print it twice).
+        error: std::io::Error,
     },
     /// The file is not of the expected format or is damaged.
     #[error("{path}: {what}")]

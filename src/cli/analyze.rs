@@ -324,8 +324,7 @@ fn figures(dir: &Path, an: &Analysis, last: &[[f64; 2]], radius: f64, diameter: 
     let umax = u.iter().cloned().fold(1e-12, f64::max) * 1.05;
     let fit_u = vec![0.0, umax];
     let fit_y: Vec<f64> = fit_u.iter().map(|x| -(std::f64::consts::PI * s2).ln() - x / s2).collect();
-    let lo = lp.iter().chain(&fit_y).cloned().fold(f64::INFINITY, f64::min) - 0.5;
-    let hi = lp.iter().chain(&fit_y).cloned().fold(f64::NEG_INFINITY, f64::max) + 0.5;
+    let (lo, hi) = granclust::plot::padded_range(lp.iter().chain(&fit_y).cloned(), 0.5);
     both(
         dir,
         "com_pdf",

@@ -107,6 +107,11 @@ impl Ctx {
         3f64.sqrt() / (2.0 * std::f64::consts::PI) * n as f64 * (self.diameter / self.radius).powi(2)
     }
 
+    /// The completed run directories at N (N is always one of `runs`).
+    fn dirs(&self, n: usize) -> &[PathBuf] {
+        &self.runs.iter().find(|r| r.0 == n).expect("N picked from the runs").1
+    }
+
     fn entry(&mut self, stem: &str, csv: &str, what: &str) {
         let _ = writeln!(self.index, "- **{stem}** (`{stem}.png`, `{stem}.svg`; data `{csv}`): {what}");
     }
@@ -190,7 +195,7 @@ fn fig1(cx: &mut Ctx) -> Result<()> {
     let mut frames = vec![];
     let mut csv = String::from("n,x_over_d,y_over_d\n");
     for &n in &pick {
-        let dir = &cx.runs.iter().find(|r| r.0 == n).expect("picked from runs").1[0];
+        let dir = &cx.dirs(n)[0];
         let s = snapshot::read(&dir.join("snapshots.bin")).with_context(|| dir.display().to_string())?;
         let last = s.frames.last().ok_or_else(|| anyhow!("{}: no snapshots", dir.display()))?;
         let x: Vec<[f64; 2]> = last.x.clone();
@@ -262,7 +267,7 @@ fn fig2(cx: &mut Ctx) -> Result<()> {
     }
     let mut panels = vec![];
     for &n in &pick {
-        let dirs = &cx.runs.iter().find(|r| r.0 == n).expect("picked").1;
+        let dirs = cx.dirs(n);
         let (r, nc, ec, nb, eb) = profile_of(dirs)?;
         let f = cx.f_of(n);
         let gb = hydrostatic::shoot(&g, f, &r)?;
@@ -441,7 +446,7 @@ fn fig4(cx: &mut Ctx) -> Result<()> {
     let mut csv = String::from("n,r_mid_over_R_squared,ln_pdf,ln_pdf_error,ln_gaussian_pdf\n");
     let mut data = vec![];
     for &n in &pick {
-        let dirs = &cx.runs.iter().find(|r| r.0 == n).expect("picked").1;
+        let dirs = cx.dirs(n);
         let mut per = vec![];
         let mut gauss = vec![];
         let mut u = vec![];
@@ -464,8 +469,7 @@ fn fig4(cx: &mut Ctx) -> Result<()> {
         data.push((n, x, y, ye, gy));
     }
     let xmax = data.iter().flat_map(|d| d.1.iter()).cloned().fold(1e-9, f64::max) * 1.05;
-    let lo = data.iter().flat_map(|d| d.2.iter().chain(&d.4)).cloned().fold(f64::INFINITY, f64::min) - 0.5;
-    let hi = data.iter().flat_map(|d| d.2.iter().chain(&d.4)).cloned().fold(f64::NEG_INFINITY, f64::max) + 0.5;
+    let (lo, hi) = granclust::plot::padded_range(data.iter().flat_map(|d| d.2.iter().chain(&d.4)).cloned(), 0.5);
     let labels: Vec<(String, String)> =
         data.iter().map(|d| (format!("N = {}", d.0), format!("Gaussian, N = {}", d.0))).collect();
     let mut series = vec![];

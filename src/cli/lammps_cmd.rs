@@ -65,6 +65,14 @@ pub struct RunArgs {
     pub(crate) force: bool,
 }
 
+impl RunArgs {
+    /// A LAMMPS run inside a larger job: the given scene (passed to `run_lammps`), into `out`,
+    /// replacing what is there, no MPI, no time limit.
+    pub fn quiet(out: PathBuf, lmp: Option<PathBuf>) -> RunArgs {
+        RunArgs { scene: SceneArgs { scene: None, set: vec![] }, out, lmp, np: None, time_limit: None, force: true }
+    }
+}
+
 /// What a LAMMPS run produced, in native terms.
 pub struct LammpsOutcome {
     /// Wall-clock seconds of LAMMPS itself.

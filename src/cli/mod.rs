@@ -6,6 +6,7 @@ mod checkpoint;
 mod crosscheck;
 mod figures;
 mod lammps_cmd;
+mod pool;
 mod run;
 mod scene_cmd;
 mod stability;
@@ -86,13 +87,7 @@ pub fn main() -> u8 {
             EXIT_INTERRUPTED
         }
         Err(e) => {
-            // Errors that print their source themselves are not repeated.
-            let mut chain: Vec<String> = vec![];
-            for c in e.chain().map(|c| c.to_string()) {
-                if !chain.last().is_some_and(|l| l.ends_with(&c)) {
-                    chain.push(c);
-                }
-            }
+            let chain: Vec<String> = e.chain().map(|c| c.to_string()).collect();
             eprintln!("granclust: error: {}", chain.join(": "));
             EXIT_ERROR
         }
@@ -116,15 +111,24 @@ fn dispatch(cli: Cli) -> Result<u8> {
     }
 }
 
-/// Loads the scene named by the arguments (or the default) with overrides applied.
-pub fn load_scene(a: &SceneArgs) -> Result<granclust::scene::Scene> {
+/// Reads the scene text the arguments name (the embedded default when none) with its overrides.
+pub fn read_source(a: &SceneArgs) -> Result<checkpoint::SceneSource> {
     let text = match &a.scene {
         Some(p) => std::fs::read_to_string(p).map_err(|e| anyhow::anyhow!("{}: {e}", p.display()))?,
         None => granclust::scene::DEFAULT_SCENE.to_string(),
     };
-    let scene = granclust::scene::Scene::parse(&text, &a.set).map_err(|e| match &a.scene {
+    Ok(checkpoint::SceneSource { text, overrides: a.set.clone() })
+}
+
+/// Parses a scene read by [`read_source`]; errors name the file when there is one.
+pub fn parse_source(a: &SceneArgs, src: &checkpoint::SceneSource) -> Result<granclust::scene::Scene> {
+    granclust::scene::Scene::parse(&src.text, &src.overrides).map_err(|e| match &a.scene {
         Some(p) => anyhow::anyhow!("{}: {e}", p.display()),
         None => anyhow::anyhow!("{e}"),
-    })?;
-    Ok(scene)
+    })
+}
+
+/// Loads the scene named by the arguments (or the default) with overrides applied.
+pub fn load_scene(a: &SceneArgs) -> Result<granclust::scene::Scene> {
+    parse_source(a, &read_source(a)?)
 }

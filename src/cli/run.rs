@@ -155,20 +155,11 @@ pub struct Interrupted {
     pub dir: String,
 }
 
-/// The scene text and overrides the arguments name.
-pub fn scene_source(a: &SceneArgs) -> Result<SceneSource> {
-    let text = match &a.scene {
-        Some(p) => std::fs::read_to_string(p).map_err(|e| anyhow::anyhow!("{}: {e}", p.display()))?,
-        None => granclust::scene::DEFAULT_SCENE.to_string(),
-    };
-    Ok(SceneSource { text, overrides: a.set.clone() })
-}
-
 pub fn run(a: RunArgs) -> Result<u8> {
     if !(a.checkpoint_interval.is_finite() && a.checkpoint_interval >= 0.0) {
         bail!("--checkpoint-interval = {}: allowed: seconds ≥ 0 (0 = only on a signal)", a.checkpoint_interval);
     }
-    let (scene, source) = if a.resume {
+    let (scene, source, resume) = if a.resume {
         let c = RunCheckpoint::read(&a.out)?;
         let scene = c.scene()?;
         if a.scene.scene.is_some() || !a.scene.set.is_empty() {
@@ -188,9 +179,10 @@ pub fn run(a: RunArgs) -> Result<u8> {
                 );
             }
         }
-        (scene, c.source)
+        (scene, c.source.clone(), Some(c))
     } else {
-        (load_scene(&a.scene)?, scene_source(&a.scene)?)
+        let src = super::read_source(&a.scene)?;
+        (super::parse_source(&a.scene, &src)?, src, None)
     };
     let opts = RunOptions {
         out: a.out.clone(),
@@ -198,12 +190,7 @@ pub fn run(a: RunArgs) -> Result<u8> {
         check: a.check,
         no_analyze: a.no_analyze,
         report: None,
-        checkpoints: Some(Checkpointing {
-            source,
-            interval: a.checkpoint_interval,
-            resume: a.resume,
-            stop_at: a.stop_at,
-        }),
+        checkpoints: Some(Checkpointing { source, interval: a.checkpoint_interval, resume, stop_at: a.stop_at }),
     };
     run_scene(&scene, &opts)?;
     Ok(EXIT_OK)
@@ -216,8 +203,8 @@ pub struct Checkpointing {
     pub source: SceneSource,
     /// Wall-clock seconds between checkpoints (0: only on a signal).
     pub interval: f64,
-    /// Continue from `out/checkpoint.bin`.
-    pub resume: bool,
+    /// Continue from this checkpoint (read from `out/checkpoint.bin`).
+    pub resume: Option<RunCheckpoint>,
     /// Stop as if interrupted at this simulated time (tests).
     pub stop_at: Option<f64>,
 }
@@ -239,6 +226,15 @@ pub struct RunOptions {
     pub checkpoints: Option<Checkpointing>,
 }
 
+impl RunOptions {
+    /// A run inside a larger job (sweep, trade-off study): into `out`, replacing what is
+    /// there, no invariant checks, no analysis, silent (the caller reports).
+    pub fn quiet(out: PathBuf, report: Option<Report>, checkpoints: Option<Checkpointing>) -> RunOptions {
+        let report = report.or_else(|| Some(Box::new(|_| {})));
+        RunOptions { out, force: true, check: false, no_analyze: true, report, checkpoints }
+    }
+}
+
 /// Progress callback of a run inside a larger job: receives the run's simulated time.
 pub type Report = Box<dyn Fn(f64) + Send + Sync>;
 
@@ -246,9 +242,11 @@ pub type Report = Box<dyn Fn(f64) + Send + Sync>;
 /// wall-clock seconds of the simulation.
 pub fn run_scene(scene: &Scene, a: &RunOptions) -> Result<f64> {
     let scene = scene.clone();
-    let resume = a.checkpoints.as_ref().is_some_and(|c| c.resume);
-    if !resume {
+    let resume = a.checkpoints.as_ref().and_then(|c| c.resume.as_ref());
+    if resume.is_none() {
         prepare_out(&a.out, a.force)?;
+        // A fresh run must never be continued from an older run's checkpoint.
+        let _ = std::fs::remove_file(a.out.join(ckpt::FILE));
     }
     if a.checkpoints.is_some() {
         granclust::interrupt::install();
@@ -260,8 +258,7 @@ pub fn run_scene(scene: &Scene, a: &RunOptions) -> Result<f64> {
     let pb = if a.report.is_some() { ProgressBar::hidden() } else { progress(total) };
     let snap_path = a.out.join("snapshots.bin");
     let series_path = a.out.join("timeseries.csv");
-    let (mut st, mut snaps, mut csv_file) = if resume {
-        let c = RunCheckpoint::read(&a.out)?;
+    let (mut st, mut snaps, mut csv_file) = if let Some(c) = resume {
         let mut r = granclust::io::bytes::ByteReader::new(&c.engine);
         e.restore_state(&mut r).with_context(|| format!("{}/{}", a.out.display(), ckpt::FILE))?;
         let snaps = match (rc.snapshots, c.snapshots) {
@@ -280,7 +277,7 @@ pub fn run_scene(scene: &Scene, a: &RunOptions) -> Result<f64> {
                 e.counts().pair_collisions
             );
         }
-        (c.state, snaps, csv)
+        (c.state.clone(), snaps, csv)
     } else {
         let snaps = if rc.snapshots {
             Some(snapshot::SnapshotWriter::create(&snap_path, snapshot_header(&scene, 4))?)
@@ -418,7 +415,7 @@ pub fn run_scene(scene: &Scene, a: &RunOptions) -> Result<f64> {
         kinetic_energy_final: ke1,
         energy_injected: e.energy_injected(),
         energy_dissipated: e.energy_dissipated(),
-        energy_budget_residual: budget_residual(&e, ke0),
+        energy_budget_residual: e.energy_budget_residual(ke0),
         tc_elastic_collisions: e.tc_elastic_collisions(),
         checks,
         wall_clock_seconds: wall,
@@ -467,20 +464,12 @@ pub fn run_scene(scene: &Scene, a: &RunOptions) -> Result<f64> {
     Ok(wall)
 }
 
-/// (KE − KE₀) − (injected − dissipated), relative to the largest energy involved.
-fn budget_residual(e: &Engine<TournamentTree>, ke0: f64) -> f64 {
-    let lhs = e.kinetic_energy() - ke0;
-    let rhs = e.energy_injected() - e.energy_dissipated();
-    let scale = ke0.max(e.energy_injected()).max(e.energy_dissipated()).max(f64::MIN_POSITIVE);
-    (lhs - rhs) / scale
-}
-
 fn check(e: &Engine<TournamentTree>, ke0: f64, acc: &mut Checks) -> Result<(), EngineError> {
     let r = e.check();
     acc.count += 1;
     acc.max_overlap_over_d = acc.max_overlap_over_d.max(r.max_overlap);
     acc.max_wall_excess_over_d = acc.max_wall_excess_over_d.max(r.max_wall_excess);
-    let res = budget_residual(e, ke0).abs();
+    let res = e.energy_budget_residual(ke0).abs();
     acc.max_energy_budget_residual = acc.max_energy_budget_residual.max(res);
     if !r.ok(1e-9) {
         return Err(EngineError::Invariant { time: r.time, what: format!("{r:?}") });

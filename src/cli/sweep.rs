@@ -1,6 +1,7 @@
 //! `granclust sweep`: one run per (engine, N, seed), in parallel on local cores or as a Slurm
 //! job array; resumable; `sweep.csv` and `sweep_by_n.csv` collect every run's summary.
 
+use super::pool::pool;
 use super::{EXIT_OK, SceneArgs};
 use anyhow::{Context, Result, anyhow, bail};
 use granclust::io::atomic;
@@ -97,19 +98,17 @@ fn make_plan(a: &SweepArgs) -> Result<Plan> {
         bail!("--seeds = {}: allowed: 1 to 10000", a.seeds);
     }
     let engines = sweep::parse_engines(&a.engine)?;
-    let (source, origin) = match &a.scene.scene {
-        Some(p) => (std::fs::read_to_string(p).with_context(|| p.display().to_string())?, p.display().to_string()),
-        None => (granclust::scene::DEFAULT_SCENE.to_string(), "(default)".to_string()),
-    };
+    let src = super::read_source(&a.scene)?;
+    let origin = a.scene.scene.as_ref().map_or_else(|| "(default)".to_string(), |p| p.display().to_string());
     // The scene's own N may not fit where the sweep's do: check it with the sweep's first N.
-    let mut first = a.scene.clone();
-    first.set.push(format!("particles.n={}", ns[0]));
-    let base = super::load_scene(&first)?;
+    let mut first = src.clone();
+    first.overrides.push(format!("particles.n={}", ns[0]));
+    let base = super::parse_source(&a.scene, &first)?;
     if !matches!(base.container, Container::Circle { .. }) {
         bail!("scene key `container.kind` = \"periodic\": a sweep measures radial profiles, it needs the circle");
     }
     let seeds: Vec<u64> = (0..a.seeds).map(|k| base.run.seed + k).collect();
-    let mut plan = Plan::new(source, origin, a.scene.set.clone(), &engines, &ns, &seeds);
+    let mut plan = Plan::new(src.text, origin, src.overrides, &engines, &ns, &seeds);
     if engines.contains(&EngineKind::Lammps) {
         let lmp = granclust::lammps::runner::find(a.lmp.as_deref())?;
         plan.lmp = Some(std::fs::canonicalize(&lmp).unwrap_or(lmp));
@@ -146,10 +145,12 @@ fn run_job(dir: &Path, plan: &Plan, j: &Job, report: Option<super::run::Report>)
     let out = dir.join(&j.dir);
     // A killed or interrupted native run continues from its checkpoint when it has a sound
     // one; otherwise (files but no summary.json) it starts again from nothing.
-    let mut resume = false;
+    let mut resume = None;
     if sweep::run_state(&out) == RunState::Unfinished {
-        resume = j.engine == EngineKind::Native && super::checkpoint::RunCheckpoint::read(&out).is_ok();
-        if !resume {
+        if j.engine == EngineKind::Native {
+            resume = super::checkpoint::RunCheckpoint::read(&out).ok();
+        }
+        if resume.is_none() {
             std::fs::remove_dir_all(&out).with_context(|| format!("cannot clear unfinished run {}", out.display()))?;
         }
     }
@@ -166,30 +167,12 @@ fn run_job(dir: &Path, plan: &Plan, j: &Job, report: Option<super::run::Report>)
                 resume,
                 stop_at: None,
             });
-            let opts = super::run::RunOptions {
-                out: out.clone(),
-                force: true,
-                check: false,
-                no_analyze: true,
-                report,
-                checkpoints,
-            };
-            super::run::run_scene(&scene, &opts).map(|_| ())
+            super::run::run_scene(&scene, &super::run::RunOptions::quiet(out.clone(), report, checkpoints)).map(|_| ())
         }
         EngineKind::Lammps => {
-            let args = super::lammps_cmd::RunArgs {
-                scene: SceneArgs { scene: None, set: vec![] },
-                out: out.clone(),
-                lmp: plan.lmp.clone(),
-                np: None,
-                time_limit: None,
-                force: true,
-            };
+            let args = super::lammps_cmd::RunArgs::quiet(out.clone(), plan.lmp.clone());
             let quiet = |_: f64| {};
-            let r: &(dyn Fn(f64) + Sync) = match &report {
-                Some(f) => f.as_ref(),
-                None => &quiet,
-            };
+            let r: &(dyn Fn(f64) + Sync) = report.as_deref().map_or(&quiet, |f| f);
             super::lammps_cmd::run_lammps(&scene, &args, Some(r)).map(|_| ())
         }
     };
@@ -299,7 +282,6 @@ fn local(a: &SweepArgs, plan: Plan) -> Result<u8> {
     let done_time = AtomicU64::new(0); // milli time units of finished runs
     let running: Vec<Arc<AtomicU64>> = todo.iter().map(|_| Arc::new(AtomicU64::new(0))).collect();
     let finished = AtomicUsize::new(0);
-    let next = AtomicUsize::new(0);
     let table_lock = Mutex::new(());
     let failures = Mutex::new(Vec::<String>::new());
     let n_todo = todo.len();
@@ -309,65 +291,58 @@ fn local(a: &SweepArgs, plan: Plan) -> Result<u8> {
         pb.set_message(format!("{}/{} runs", finished.load(Ordering::Relaxed), n_todo));
     };
     show(&pb);
-    std::thread::scope(|sc| {
-        for _ in 0..jobs.min(n_todo) {
-            sc.spawn(|| {
-                loop {
-                    if granclust::interrupt::requested() {
-                        break;
-                    }
-                    let k = next.fetch_add(1, Ordering::SeqCst);
-                    if k >= n_todo {
-                        break;
-                    }
-                    let j = &plan.jobs[todo[k]];
-                    let slot = Arc::clone(&running[k]);
-                    let report: super::run::Report =
-                        Box::new(move |t: f64| slot.store((t * 1000.0) as u64, Ordering::Relaxed));
-                    let run_started = std::time::Instant::now();
-                    let result = run_job(dir, &plan, j, Some(report));
-                    let s = &scenes[k];
-                    running[k].store(0, Ordering::Relaxed);
-                    done_time.fetch_add(((s.run.warmup + s.run.production) * 1000.0) as u64, Ordering::Relaxed);
-                    let done = finished.fetch_add(1, Ordering::Relaxed) + 1;
-                    // One line per finished run, printed also when stderr is a log file.
-                    let line = match (&result, sweep::read_row(dir, j)) {
-                        (Ok(()), Ok(r)) => format!(
-                            "{}, n_max/n_c = {}, sigma/R = {}",
-                            r.status,
-                            r.n_max_over_nc.map_or("-".into(), |v| format!("{:.4} ± {:.4}", v.0, v.1)),
-                            r.sigma_over_r.map_or("-".into(), |v| format!("{:.4} ± {:.4}", v.0, v.1))
-                        ),
-                        (Err(e), _) => format!("{e:#}"),
-                        (Ok(()), Err(e)) => format!("{e}"),
-                    };
-                    pb.suspend(|| {
-                        eprintln!(
-                            "granclust sweep: [{done}/{n_todo}] {} N = {} seed {} ({:.0} s): {line}",
-                            j.engine,
-                            j.n,
-                            j.seed,
-                            run_started.elapsed().as_secs_f64()
-                        )
-                    });
-                    if let Err(e) = result {
-                        failures
-                            .lock()
-                            .expect("no panics hold this lock")
-                            .push(format!("{} N = {} seed {}: {e:#}", j.engine, j.n, j.seed));
-                    }
-                    {
-                        let _g = table_lock.lock().expect("no panics hold this lock");
-                        if let Err(e) = write_tables(dir, &plan) {
-                            pb.suspend(|| eprintln!("granclust sweep: cannot update sweep.csv: {e:#}"));
-                        }
-                    }
-                    show(&pb);
-                }
-            });
+    let run_one = |k: usize| {
+        // After a signal the runs in progress checkpoint and stop; no new one starts.
+        if granclust::interrupt::requested() {
+            return;
         }
+        let j = &plan.jobs[todo[k]];
+        let slot = Arc::clone(&running[k]);
+        let report: super::run::Report = Box::new(move |t: f64| slot.store((t * 1000.0) as u64, Ordering::Relaxed));
+        let run_started = std::time::Instant::now();
+        let result = run_job(dir, &plan, j, Some(report));
+        let s = &scenes[k];
+        running[k].store(0, Ordering::Relaxed);
+        done_time.fetch_add(((s.run.warmup + s.run.production) * 1000.0) as u64, Ordering::Relaxed);
+        let done = finished.fetch_add(1, Ordering::Relaxed) + 1;
+        // One line per finished run, printed also when stderr is a log file.
+        let line = match (&result, sweep::read_row(dir, j)) {
+            (Ok(()), Ok(r)) => format!(
+                "{}, n_max/n_c = {}, sigma/R = {}",
+                r.status,
+                r.n_max_over_nc.map_or("-".into(), |v| format!("{:.4} ± {:.4}", v.0, v.1)),
+                r.sigma_over_r.map_or("-".into(), |v| format!("{:.4} ± {:.4}", v.0, v.1))
+            ),
+            (Err(e), _) => format!("{e:#}"),
+            (Ok(()), Err(e)) => format!("{e}"),
+        };
+        pb.suspend(|| {
+            eprintln!(
+                "granclust sweep: [{done}/{n_todo}] {} N = {} seed {} ({:.0} s): {line}",
+                j.engine,
+                j.n,
+                j.seed,
+                run_started.elapsed().as_secs_f64()
+            )
+        });
+        if let Err(e) = result {
+            failures
+                .lock()
+                .expect("no panics hold this lock")
+                .push(format!("{} N = {} seed {}: {e:#}", j.engine, j.n, j.seed));
+        }
+        {
+            let _g = table_lock.lock().expect("no panics hold this lock");
+            if let Err(e) = write_tables(dir, &plan) {
+                pb.suspend(|| eprintln!("granclust sweep: cannot update sweep.csv: {e:#}"));
+            }
+        }
+        show(&pb);
+    };
+    std::thread::scope(|sc| {
+        let workers = sc.spawn(|| pool(jobs, (0..n_todo).collect(), run_one));
         // The display is refreshed from the runs' reports by this thread, twice a second.
-        while finished.load(Ordering::Relaxed) < n_todo && !granclust::interrupt::requested() {
+        while !workers.is_finished() {
             show(&pb);
             std::thread::sleep(std::time::Duration::from_millis(500));
         }

@@ -2,18 +2,17 @@
 //! its thermal-wall stand-ins, the native TC threshold, production length against error bars,
 //! and event-driven against soft-disk cost versus N; tradeoff.md, tradeoff.csv and figures.
 
+use super::pool::pool;
 use super::{EXIT_OK, SceneArgs};
 use anyhow::{Context, Result, anyhow, bail};
 use granclust::edmd;
 use granclust::io::{atomic, snapshot};
 use granclust::observe::analysis::{self, Analysis};
-use granclust::plot::{Axes, Legend, Panels, Series, Style, XyFigure, both};
+use granclust::plot::{Axes, Legend, Panels, Series, Style, XyFigure, both, padded_range};
 use granclust::scene::{Container, Scene};
 use plotters::style::RGBColor;
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
-use std::sync::Mutex;
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
 #[derive(clap::Args, Debug)]
@@ -108,30 +107,6 @@ fn csv_line(e: &Entry) -> String {
     )
 }
 
-/// Runs `f` over `items` on `jobs` threads; results in the order of `items`.
-fn pool<T: Send, R: Send>(jobs: usize, items: Vec<T>, f: impl Fn(T) -> R + Sync) -> Vec<R> {
-    let n = items.len();
-    let slots: Vec<Mutex<Option<T>>> = items.into_iter().map(|t| Mutex::new(Some(t))).collect();
-    let out: Vec<Mutex<Option<R>>> = (0..n).map(|_| Mutex::new(None)).collect();
-    let next = AtomicUsize::new(0);
-    std::thread::scope(|s| {
-        for _ in 0..jobs.clamp(1, n.max(1)) {
-            s.spawn(|| {
-                loop {
-                    let k = next.fetch_add(1, Ordering::SeqCst);
-                    if k >= n {
-                        break;
-                    }
-                    let item = slots[k].lock().expect("no panics hold this lock").take().expect("taken once");
-                    let r = f(item);
-                    *out[k].lock().expect("no panics hold this lock") = Some(r);
-                }
-            });
-        }
-    });
-    out.into_iter().map(|m| m.into_inner().expect("no panics hold this lock").expect("every item ran")).collect()
-}
-
 /// Profile agreement about the centre of mass: (χ² per bin, max |Δ n/n_c|) over bins where
 /// both runs saw disks.
 fn profile_deviation(a: &Analysis, reference: &Analysis) -> (f64, f64) {
@@ -208,14 +183,7 @@ impl Ctx {
 
     fn native(&self, scene: &Scene, name: &str) -> Result<(Analysis, serde_json::Value)> {
         let dir = self.out.join("runs").join(name);
-        let opts = super::run::RunOptions {
-            out: dir.clone(),
-            force: true,
-            check: false,
-            no_analyze: true,
-            report: Some(Box::new(|_| {})),
-            checkpoints: None,
-        };
+        let opts = super::run::RunOptions::quiet(dir.clone(), None, None);
         super::run::run_scene(scene, &opts)?;
         let an = super::analyze::analyze_dir(&dir, 50)?;
         let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json"))?)?;
@@ -224,14 +192,7 @@ impl Ctx {
 
     fn lammps(&self, scene: &Scene, name: &str) -> Result<(Analysis, super::lammps_cmd::LammpsOutcome)> {
         let dir = self.out.join("runs").join(name);
-        let args = super::lammps_cmd::RunArgs {
-            scene: SceneArgs { scene: None, set: vec![] },
-            out: dir.clone(),
-            lmp: self.lmp.clone(),
-            np: None,
-            time_limit: None,
-            force: true,
-        };
+        let args = super::lammps_cmd::RunArgs::quiet(dir.clone(), self.lmp.clone());
         let o = super::lammps_cmd::run_lammps(scene, &args, Some(&|_| {}))?;
         let an = super::analyze::analyze_dir(&dir, 50)?;
         Ok((an, o))
@@ -587,14 +548,7 @@ fn production_study(cx: &Ctx) -> Result<Vec<Entry>> {
         scene.run.production
     ));
     let dir = cx.out.join("runs").join("production");
-    let opts = super::run::RunOptions {
-        out: dir.clone(),
-        force: true,
-        check: false,
-        no_analyze: true,
-        report: Some(Box::new(|_| {})),
-        checkpoints: None,
-    };
+    let opts = super::run::RunOptions::quiet(dir.clone(), None, None);
     let wall = super::run::run_scene(&scene, &opts)?;
     // The whole run is analysed as `analyze` would (summary.json, figures); prefixes below.
     super::analyze::analyze_dir(&dir, 50)?;
@@ -704,14 +658,7 @@ fn methods_study(cx: &Ctx, ns: &[usize]) -> Result<Vec<Entry>> {
             format!("run.snapshot_interval={lspan}"),
         ])?;
         let dir = cx.out.join("runs").join(format!("methods-lammps-n{n}"));
-        let args = super::lammps_cmd::RunArgs {
-            scene: SceneArgs { scene: None, set: vec![] },
-            out: dir,
-            lmp: cx.lmp.clone(),
-            np: None,
-            time_limit: None,
-            force: true,
-        };
+        let args = super::lammps_cmd::RunArgs::quiet(dir, cx.lmp.clone());
         let o = super::lammps_cmd::run_lammps(&lscene, &args, Some(&|_| {}))?;
         let lammps = o.loop_seconds.unwrap_or(o.wall_seconds) / o.simulated_time;
         progress(&format!(
@@ -775,7 +722,10 @@ const BLUE: RGBColor = RGBColor(30, 80, 160);
 const RED: RGBColor = RGBColor(200, 40, 40);
 const GREEN: RGBColor = RGBColor(20, 140, 60);
 
-/// tradeoff_lammps.png (cost and ε error against kn), tradeoff_methods.png (cost against N),
+/// One n_c of the LAMMPS grid: label, log10 kn, log10 cost, profile χ² per bin.
+type PerNc = (String, Vec<f64>, Vec<f64>, Vec<f64>);
+
+/// tradeoff_lammps.png (cost and profile χ² against kn), tradeoff_methods.png (cost against N),
 /// tradeoff_production.png (relative error against production time).
 fn figures(out: &Path, es: &[Entry]) -> Result<()> {
     let colors = [BLUE, RED, GREEN];
@@ -784,7 +734,7 @@ fn figures(out: &Path, es: &[Entry]) -> Result<()> {
         let mut ncs: Vec<f64> = lam.iter().filter_map(|e| e.steps_per_contact).collect();
         ncs.sort_by(f64::total_cmp);
         ncs.dedup();
-        let mut data = vec![];
+        let mut data: Vec<PerNc> = vec![];
         for &nc in &ncs {
             let pts: Vec<&&Entry> = lam.iter().filter(|e| e.steps_per_contact == Some(nc)).collect();
             let x: Vec<f64> = pts.iter().map(|e| e.kn.unwrap_or(f64::NAN).log10()).collect();
@@ -793,14 +743,19 @@ fn figures(out: &Path, es: &[Entry]) -> Result<()> {
             data.push((format!("n_c = {nc}"), x, cost, chi));
         }
         let bounds = |v: &mut dyn Iterator<Item = f64>| {
-            let w: Vec<f64> = v.filter(|x| x.is_finite()).collect();
-            let lo = w.iter().cloned().fold(f64::INFINITY, f64::min);
-            let hi = w.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+            let (lo, hi) = padded_range(v, 0.0);
             if lo.is_finite() { (lo - 0.1 * (hi - lo).max(0.5), hi + 0.1 * (hi - lo).max(0.5)) } else { (0.0, 1.0) }
         };
         let xr = bounds(&mut data.iter().flat_map(|d| d.1.iter().cloned()));
         let cr = bounds(&mut data.iter().flat_map(|d| d.2.iter().cloned()));
         let chr = bounds(&mut data.iter().flat_map(|d| d.3.iter().cloned()).chain([0.0, 1.0]));
+        // One series per n_c, against log10 kn.
+        let per_nc = |y: fn(&PerNc) -> &Vec<f64>, style: Style| -> Vec<Series> {
+            data.iter()
+                .enumerate()
+                .map(|(k, d)| Series { label: &d.0, x: &d.1, y: y(d), err: &[], color: colors[k % 3], style })
+                .collect()
+        };
         let figs = vec![
             XyFigure {
                 axes: Axes {
@@ -810,18 +765,7 @@ fn figures(out: &Path, es: &[Entry]) -> Result<()> {
                     x: xr,
                     y: cr,
                 },
-                series: data
-                    .iter()
-                    .enumerate()
-                    .map(|(k, d)| Series {
-                        label: &d.0,
-                        x: &d.1,
-                        y: &d.2,
-                        err: &[],
-                        color: colors[k % 3],
-                        style: Style::Line,
-                    })
-                    .collect(),
+                series: per_nc(|d| &d.2, Style::Line),
                 hlines: vec![],
                 legend: Legend::UpperLeft,
             },
@@ -833,18 +777,7 @@ fn figures(out: &Path, es: &[Entry]) -> Result<()> {
                     x: xr,
                     y: (0.0, chr.1),
                 },
-                series: data
-                    .iter()
-                    .enumerate()
-                    .map(|(k, d)| Series {
-                        label: &d.0,
-                        x: &d.1,
-                        y: &d.3,
-                        err: &[],
-                        color: colors[k % 3],
-                        style: Style::Points,
-                    })
-                    .collect(),
+                series: per_nc(|d| &d.3, Style::Points),
                 hlines: vec![1.0],
                 legend: Legend::UpperRight,
             },
@@ -862,8 +795,7 @@ fn figures(out: &Path, es: &[Entry]) -> Result<()> {
         let (nx, ny) = pick("native");
         let (lx, ly) = pick("lammps");
         let all: Vec<f64> = ny.iter().chain(&ly).cloned().filter(|v| v.is_finite()).collect();
-        let lo = all.iter().cloned().fold(f64::INFINITY, f64::min) - 0.3;
-        let hi = all.iter().cloned().fold(f64::NEG_INFINITY, f64::max) + 0.3;
+        let (lo, hi) = padded_range(all.iter().cloned(), 0.3);
         let xmax = nx.iter().cloned().fold(1.0, f64::max) * 1.08;
         both(
             out,
@@ -905,8 +837,7 @@ fn figures(out: &Path, es: &[Entry]) -> Result<()> {
         let last = x.len() - 1;
         let guide: Vec<f64> = x.iter().map(|&t| ys[last] - 0.5 * (t - x[last])).collect();
         let all: Vec<f64> = yn.iter().chain(&ys).chain(&guide).cloned().filter(|v| v.is_finite()).collect();
-        let lo = all.iter().cloned().fold(f64::INFINITY, f64::min) - 0.2;
-        let hi = all.iter().cloned().fold(f64::NEG_INFINITY, f64::max) + 0.2;
+        let (lo, hi) = padded_range(all.iter().cloned(), 0.2);
         both(
             out,
             "tradeoff_production",

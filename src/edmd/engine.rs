@@ -253,6 +253,15 @@ impl<Q: EventQueue> Engine<Q> {
         self.virial
     }
 
+    /// (KE − KE₀) − (injected − dissipated), relative to the largest energy involved: zero to
+    /// round-off when the energy bookkeeping closes. `ke0` is the kinetic energy at t = 0.
+    pub fn energy_budget_residual(&self, ke0: f64) -> f64 {
+        let lhs = self.kinetic_energy() - ke0;
+        let rhs = self.injected - self.dissipated;
+        let scale = ke0.max(self.injected).max(self.dissipated).max(f64::MIN_POSITIVE);
+        (lhs - rhs) / scale
+    }
+
     /// Collisions made elastic by the TC model (0 when it is off).
     pub fn tc_elastic_collisions(&self) -> u64 {
         self.tc.as_ref().map_or(0, |t| t.elastic_collisions)

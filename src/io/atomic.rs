@@ -21,7 +21,7 @@ fn partial_of(path: &Path) -> PathBuf {
 }
 
 fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> FormatError + '_ {
-    move |source| FormatError::Io { path: path.to_path_buf(), source }
+    move |source| FormatError::Io { path: path.to_path_buf(), error: source }
 }
 
 impl AtomicFile {
@@ -75,7 +75,7 @@ impl AtomicFile {
     /// Flushes, fsyncs and renames into place.
     pub fn commit(self) -> Result<(), FormatError> {
         let AtomicFile { path, partial, out, .. } = self;
-        let f = out.into_inner().map_err(|e| FormatError::Io { path: partial.clone(), source: e.into_error() })?;
+        let f = out.into_inner().map_err(|e| FormatError::Io { path: partial.clone(), error: e.into_error() })?;
         f.sync_all().map_err(io_err(&partial))?;
         drop(f);
         std::fs::rename(&partial, &path).map_err(io_err(&path))?;

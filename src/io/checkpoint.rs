@@ -30,7 +30,7 @@ pub fn write(path: &Path, payload: &[u8]) -> Result<(), FormatError> {
 /// another crate version.
 pub fn read(path: &Path) -> Result<Vec<u8>, FormatError> {
     let bad = |what: String| FormatError::Corrupt { path: path.to_path_buf(), what };
-    let data = std::fs::read(path).map_err(|source| FormatError::Io { path: path.to_path_buf(), source })?;
+    let data = std::fs::read(path).map_err(|source| FormatError::Io { path: path.to_path_buf(), error: source })?;
     if data.len() < MAGIC.len() || &data[..MAGIC.len()] != MAGIC {
         return Err(bad("not a granclust checkpoint (no GRANCKPT header)".into()));
     }

@@ -178,7 +178,7 @@ pub fn read(path: &Path) -> Result<Snapshots, FormatError> {
     let mut bytes = Vec::new();
     std::fs::File::open(path)
         .and_then(|mut f| f.read_to_end(&mut bytes))
-        .map_err(|source| FormatError::Io { path: path.to_path_buf(), source })?;
+        .map_err(|source| FormatError::Io { path: path.to_path_buf(), error: source })?;
     let header = Header::decode(&bytes, path)?;
     let flen = header.frame_len();
     let body = &bytes[HEADER_LEN..];

@@ -137,7 +137,7 @@ pub fn build(scene: &Scene) -> Result<Deck, DeckError> {
     if c.typical_overlap > 0.03 {
         warnings.push(format!(
             "lammps.kn = {}: typical overlaps of {:.1} % of d (1.33 √(T/kn)); soft disks this soft shift the \
-             dense profile (see granclust tradeoff); kn ≥ 1e4 keeps them below 1.3 %",
+             dense profile (see granclust tradeoff); kn ≥ 1e4 keeps them at 1.3 % or less",
             scene.lammps.kn,
             100.0 * c.typical_overlap
         ));

@@ -23,7 +23,8 @@ fn corrupt(path: &Path, line: usize, what: &str) -> FormatError {
 /// (LAMMPS killed while writing) is dropped and reported by the flag; anything else malformed
 /// is an error naming the line.
 pub fn read_dump(path: &Path) -> Result<(Vec<DumpFrame>, bool), FormatError> {
-    let text = std::fs::read_to_string(path).map_err(|source| FormatError::Io { path: path.to_path_buf(), source })?;
+    let text =
+        std::fs::read_to_string(path).map_err(|source| FormatError::Io { path: path.to_path_buf(), error: source })?;
     let lines: Vec<&str> = text.lines().collect();
     let mut frames = vec![];
     let mut i = 0;
@@ -82,7 +83,8 @@ pub struct SeriesRow {
 
 /// Reads the fix ave/time series; a partial last line is dropped.
 pub fn read_series(path: &Path) -> Result<Vec<SeriesRow>, FormatError> {
-    let text = std::fs::read_to_string(path).map_err(|source| FormatError::Io { path: path.to_path_buf(), source })?;
+    let text =
+        std::fs::read_to_string(path).map_err(|source| FormatError::Io { path: path.to_path_buf(), error: source })?;
     let complete = text.ends_with('\n');
     let lines: Vec<&str> = text.lines().collect();
     let mut rows = vec![];

@@ -60,6 +60,16 @@ pub fn both(dir: &Path, stem: &str, size: (u32, u32), fig: &impl Figure) -> Resu
     Ok(())
 }
 
+/// The smallest and largest finite values, widened by `pad` on each side: an axis range.
+/// (±∞, the empty range, when there is no finite value.)
+pub fn padded_range(values: impl IntoIterator<Item = f64>, pad: f64) -> (f64, f64) {
+    let (lo, hi) = values
+        .into_iter()
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)));
+    (lo - pad, hi + pad)
+}
+
 /// An x–y chart as a figure.
 pub struct XyFigure<'a> {
     /// Axes.

@@ -42,12 +42,20 @@ pub enum SweepError {
         why: String,
     },
     /// File system.
-    #[error("{path}: {source}")]
+    #[error("{path}: {error}")]
     Io {
         /// The file.
         path: String,
-        /// The error.
-        source: std::io::Error,
+        /// The error (in the message, so not a `source`).
+        error: std::io::Error,
+    },
+    /// A run's summary.json is unreadable.
+    #[error("{path}: not a granclust run summary: {why}")]
+    BadSummary {
+        /// The file.
+        path: String,
+        /// Why.
+        why: String,
     },
 }
 
@@ -208,7 +216,7 @@ impl Plan {
                     why: "missing: this directory is not a sweep (run `granclust sweep --out DIR` first)".into(),
                 }
             } else {
-                SweepError::Io { path: path.display().to_string(), source: e }
+                SweepError::Io { path: path.display().to_string(), error: e }
             }
         })?;
         let plan: Plan = serde_json::from_str(&text)

@@ -86,16 +86,16 @@ pub fn read_row(sweep_dir: &Path, job: &Job) -> Result<Row, SweepError> {
         }
         RunState::Unfinished => {
             row.status = "unfinished".into();
-            row.note = "no summary.json: still running, or killed (rerun the sweep to restart it)".into();
+            row.note = "no summary.json: still running, or killed (rerun the sweep to continue it)".into();
             return Ok(row);
         }
         RunState::Finished => {}
     }
     let path = dir.join("summary.json");
     let text =
-        std::fs::read_to_string(&path).map_err(|e| SweepError::Io { path: path.display().to_string(), source: e })?;
+        std::fs::read_to_string(&path).map_err(|e| SweepError::Io { path: path.display().to_string(), error: e })?;
     let s: Value = serde_json::from_str(&text)
-        .map_err(|e| SweepError::BadPlan { path: path.display().to_string(), why: format!("summary.json: {e}") })?;
+        .map_err(|e| SweepError::BadSummary { path: path.display().to_string(), why: e.to_string() })?;
     row.status = s["status"].as_str().unwrap_or("unknown").to_string();
     if let Some(err) = s["error"].as_str() {
         row.note = err.replace(['\n', ','], " ");

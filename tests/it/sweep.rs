@@ -17,16 +17,13 @@ const SMALL: &[&str] = &[
     "run.snapshot_interval=15",
 ];
 
+/// `granclust sweep` of the small scene at the N values `n`, two seeds.
+fn sweep_n(out: &Path, n: &str, extra: &[&str]) -> Output {
+    bin().arg("sweep").arg("--out").arg(out).args(["--n", n, "--seeds", "2"]).args(SMALL).args(extra).output().unwrap()
+}
+
 fn sweep(out: &Path, extra: &[&str]) -> Output {
-    bin()
-        .arg("sweep")
-        .arg("--out")
-        .arg(out)
-        .args(["--n", "100,200", "--seeds", "2"])
-        .args(SMALL)
-        .args(extra)
-        .output()
-        .unwrap()
+    sweep_n(out, "100,200", extra)
 }
 
 fn stderr(o: &Output) -> String {
@@ -116,14 +113,7 @@ fn local_sweep_collects_resumes_and_restarts_killed_runs() {
     assert_eq!(physics(&out.join("sweep.csv")), before);
 
     // Extending the sweep appends runs; the same directory with another scene is refused.
-    let o = bin()
-        .arg("sweep")
-        .arg("--out")
-        .arg(&out)
-        .args(["--n", "100,200,300", "--seeds", "2"])
-        .args(SMALL)
-        .output()
-        .unwrap();
+    let o = sweep_n(&out, "100,200,300", &[]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stderr(&o).contains("2 runs added"), "{}", stderr(&o));
     assert_eq!(table(&out.join("sweep.csv")).len(), 6);
@@ -217,14 +207,7 @@ fn column(path: &Path, name: &str) -> Vec<f64> {
 #[test]
 fn figures_from_a_sweep() {
     let out = tmp("sweep-figures");
-    let o = bin()
-        .arg("sweep")
-        .arg("--out")
-        .arg(&out)
-        .args(["--n", "100,160,220,280,340", "--seeds", "2"])
-        .args(SMALL)
-        .output()
-        .unwrap();
+    let o = sweep_n(&out, "100,160,220,280,340", &[]);
     assert!(o.status.success(), "{}", stderr(&o));
     let o = bin().arg("figures").arg(&out).args(["--stability-points", "3", "--kmax-points", "2"]).output().unwrap();
     assert!(o.status.success(), "{}", stderr(&o));
