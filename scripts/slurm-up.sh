@@ -2,10 +2,14 @@
 # Starts a single-node Slurm on localhost for the sweep tests (Debian's slurmctld, slurmd,
 # munge; installed first when missing). Idempotent: when the cluster answers already it only
 # prints the configuration path. Prints `SLURM_CONF=...` on its last line; callers export it.
+# What it starts (munged, slurmctld, slurmd) is listed in STATE_DIR/started, so that
+# scripts/slurm-down.sh stops exactly those and leaves daemons that were already running.
 # Usage: scripts/slurm-up.sh [STATE_DIR]   (default /tmp/granclust-slurm)
 set -euo pipefail
 dir=${1:-/tmp/granclust-slurm}
 conf="$dir/slurm.conf"
+mkdir -p "$dir"
+: >"$dir/started"
 
 if ! command -v slurmctld >/dev/null || ! command -v slurmd >/dev/null || ! command -v munged >/dev/null \
     || ! command -v sbatch >/dev/null; then
@@ -36,6 +40,7 @@ fi
 chmod 0400 /etc/munge/munge.key
 if ! munge -n 2>/dev/null | unmunge >/dev/null 2>&1; then
     munged --force
+    echo munged >>"$dir/started"
     for _ in $(seq 50); do munge -n 2>/dev/null | unmunge >/dev/null 2>&1 && break; sleep 0.1; done
 fi
 
@@ -76,6 +81,7 @@ pkill -x slurmd 2>/dev/null || true
 sleep 0.5
 slurmctld -f "$conf"
 slurmd -f "$conf"
+echo slurm >>"$dir/started"
 for _ in $(seq 100); do
     if sinfo -h -o %T 2>/dev/null | grep -qE '^(idle|mixed|allocated)'; then
         echo "SLURM_CONF=$conf"

@@ -1,7 +1,10 @@
 #!/usr/bin/env bash
-# The whole test suite on a fresh Debian machine: installs what the tests need, checks
-# formatting and lints, then runs every test in release mode (the physics tests simulate
-# millions of collisions). Usage: scripts/test.sh
+# The whole test suite on a fresh Debian machine: installs what the tests need (LAMMPS, Open
+# MPI, a single-node Slurm), runs every test in release mode (the physics tests simulate
+# millions of collisions) with the LAMMPS and Slurm tests required, then checks that the
+# tests left nothing behind: no file in the checkout, no temporary directory, no daemon this
+# script started. Lints (fmt, clippy) are not run here, so a newer toolchain's new lints
+# cannot fail a user's test run; CI runs them in .ci/run. Usage: scripts/test.sh
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -25,13 +28,27 @@ if ! command -v cargo >/dev/null; then
     echo "scripts/test.sh: cargo not found; install Rust (https://rustup.rs or Debian's cargo)" >&2
     exit 2
 fi
-rustup component list --installed 2>/dev/null | grep -q rustfmt || rustup component add rustfmt clippy 2>/dev/null || true
 
 # A single-node Slurm on localhost for the sweep tests (installs slurmctld, slurmd, munge).
+# Whatever slurm-up.sh starts is stopped again when this script ends, however it ends.
+trap 'scripts/slurm-down.sh' EXIT
 slurm_conf_line=$(scripts/slurm-up.sh | tail -n 1)
 export "${slurm_conf_line?}"
 
-cargo fmt --check
-cargo clippy --release --all-targets -- -D warnings
+# Leftovers are judged against this marker: anything newer in the checkout or the temporary
+# directory was written by the tests.
+tmp_root=${TMPDIR:-/tmp}
+marker=$(mktemp "$tmp_root/granclust-test-marker.XXXXXX")
+trap 'rm -f "$marker"; scripts/slurm-down.sh' EXIT
+
 # With LAMMPS and Slurm set up above, their tests must run, not skip.
 GRANCLUST_REQUIRE_LAMMPS=1 GRANCLUST_REQUIRE_SLURM=1 cargo test --release
+
+left_in_checkout=$(find . \( -path ./target -o -path ./.git \) -prune -o -newer "$marker" -print | grep -v '^\.$' || true)
+left_in_tmp=$(find "$tmp_root" -maxdepth 1 -name 'granclust-it-*' -newer "$marker" -print || true)
+if [ -n "$left_in_checkout" ] || [ -n "$left_in_tmp" ]; then
+    echo "scripts/test.sh: the tests left files behind:" >&2
+    printf '%s\n' $left_in_checkout $left_in_tmp >&2
+    exit 1
+fi
+echo "scripts/test.sh: all tests passed; nothing left in the checkout or in $tmp_root"

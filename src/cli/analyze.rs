@@ -277,19 +277,16 @@ fn figures(dir: &Path, an: &Analysis, last: &[[f64; 2]], radius: f64, diameter: 
     let n = last.len().max(1) as f64;
     let com = last.iter().fold([0.0, 0.0], |a, p| [a[0] + p[0] / n, a[1] + p[1] / n]);
     let edge = an.cluster_radius_over_r.unwrap_or(0.2) * radius;
-    both(
-        dir,
-        "snapshot",
-        (900, 900),
-        &SnapshotFigure {
-            title: &format!("N = {}", last.len()),
-            x: last,
-            radius,
-            diameter,
-            inset_at: [com[0] + 0.85 * edge, com[1]],
-            inset_side: 14.0 * diameter,
-        },
-    )?;
+    let snap = SnapshotFigure {
+        title: &format!("N = {}", last.len()),
+        x: last,
+        radius,
+        diameter,
+        inset_at: [com[0] + 0.85 * edge, com[1]],
+        inset_side: 14.0 * diameter,
+        target_px: 800,
+    };
+    both(dir, "snapshot", snap.size(), &snap)?;
     let r: Vec<f64> = an.profile.iter().map(|b| 0.5 * (b.r_lo + b.r_hi)).collect();
     let nb: Vec<f64> = an.profile.iter().map(|b| b.density_box.value).collect();
     let eb: Vec<f64> = an.profile.iter().map(|b| b.density_box.error).collect();
@@ -313,6 +310,8 @@ fn figures(dir: &Path, an: &Analysis, last: &[[f64; 2]], radius: f64, diameter: 
                 Series { label: "about the centre of mass", x: &r, y: &nc, err: &ec, color: red, style: Style::Points },
             ],
             hlines: vec![1.0],
+            vlines: vec![],
+            log_x: false,
             legend: Legend::MiddleRight,
         },
     )?;
@@ -349,6 +348,8 @@ fn figures(dir: &Path, an: &Analysis, last: &[[f64; 2]], radius: f64, diameter: 
                 },
             ],
             hlines: vec![],
+            vlines: vec![],
+            log_x: false,
             legend: Legend::MiddleRight,
         },
     )?;
@@ -381,6 +382,8 @@ fn figures(dir: &Path, an: &Analysis, last: &[[f64; 2]], radius: f64, diameter: 
                 },
             ],
             hlines: vec![0.0],
+            vlines: vec![],
+            log_x: false,
             legend: Legend::MiddleRight,
         },
     )?;

@@ -304,6 +304,8 @@ fn plot(dir: &Path, r: &[f64], nan: &Analysis, lan: Option<&Analysis>, theory: &
             },
             series,
             hlines: vec![1.0],
+            vlines: vec![],
+            log_x: false,
             legend: Legend::MiddleRight,
         },
     )?;

@@ -218,11 +218,12 @@ fn fig1(cx: &mut Ctx) -> Result<()> {
                 diameter: cx.diameter,
                 inset_at: com,
                 inset_side: 14.0 * cx.diameter,
+                target_px: 560,
             }
         })
         .collect();
-    let w = 600 * panels.len() as u32;
-    both(&cx.out, "fig1_snapshots", (w, 600), &Panels { panels })?;
+    let (w, h) = panels.first().map_or((600, 600), |p| p.size());
+    both(&cx.out, "fig1_snapshots", (w * panels.len() as u32, h), &Panels { panels })?;
     atomic::write(&cx.out.join("fig1_snapshots.csv"), csv.as_bytes())?;
     cx.entry("fig1_snapshots", "fig1_snapshots.csv", &format!("Fig. 1: the last snapshot at N = {pick:?} (first seed), disks to scale, inset magnifying the centre of mass"));
     Ok(())
@@ -301,6 +302,8 @@ fn fig2(cx: &mut Ctx) -> Result<()> {
                 Series { label: "Enskog-type", x: &grid, y: &p.s, err: &[], color: COLORS[2], style: Style::Dashed },
             ],
             hlines: vec![1.0],
+            vlines: vec![],
+            log_x: false,
             legend: Legend::UpperRight,
         })
         .collect();
@@ -401,6 +404,8 @@ fn fig3(cx: &mut Ctx, aggs: &[sweep::Aggregate]) -> Result<()> {
                 Series { label: "Enskog-type", x: &tn, y: &te, err: &[], color: COLORS[2], style: Style::Dashed },
             ],
             hlines: vec![1.0],
+            vlines: vec![],
+            log_x: false,
             legend: Legend::UpperLeft,
         },
         XyFigure {
@@ -423,6 +428,8 @@ fn fig3(cx: &mut Ctx, aggs: &[sweep::Aggregate]) -> Result<()> {
                 },
             ],
             hlines: vec![],
+            vlines: vec![],
+            log_x: false,
             legend: Legend::UpperLeft,
         },
     ];
@@ -505,6 +512,8 @@ fn fig4(cx: &mut Ctx) -> Result<()> {
             },
             series,
             hlines: vec![],
+            vlines: vec![],
+            log_x: false,
             legend: Legend::UpperRight,
         },
     )?;
@@ -552,6 +561,8 @@ fn fig_hk(cx: &mut Ctx, aggs: &[sweep::Aggregate]) -> Result<()> {
                 style: Style::Points,
             }],
             hlines: vec![],
+            vlines: vec![],
+            log_x: false,
             legend: Legend::UpperLeft,
         },
     )?;
@@ -623,6 +634,8 @@ fn fig2b(cx: &mut Ctx, points: usize, kmax_points: usize) -> Result<()> {
             Series { label: "Lambda = 1e5", x: &c2.0, y: &c2.1, err: &[], color: COLORS[1], style: Style::Dashed },
         ],
         hlines: vec![],
+        vlines: vec![],
+        log_x: false,
         legend: Legend::UpperLeft,
     };
     let inset = XyFigure {
@@ -635,6 +648,8 @@ fn fig2b(cx: &mut Ctx, points: usize, kmax_points: usize) -> Result<()> {
         },
         series: vec![Series { label: "k_max", x: &lx, y: &ky, err: &[], color: COLORS[2], style: Style::Points }],
         hlines: vec![1.0],
+        vlines: vec![],
+        log_x: false,
         legend: Legend::Hidden,
     };
     both(&cx.out, "fig2b_marginal", (900, 650), &InsetFigure { main, inset, at: (0.58, 0.1, 0.4, 0.42) })?;

@@ -220,6 +220,8 @@ fn kmax(dir: &Path, lo: f64, hi: f64, n: usize) -> Result<()> {
                 style: Style::Points,
             }],
             hlines: vec![1.0],
+            vlines: vec![],
+            log_x: false,
             legend: Legend::MiddleRight,
         },
     )?;

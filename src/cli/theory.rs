@@ -187,6 +187,8 @@ fn plot(dir: &std::path::Path, profiles: &[Profile], lambda: f64, f: f64) -> Res
             axes: Axes { title: &title, x_label: "r / R", y_label: "n / n_c", x: (0.0, 1.0), y: (0.0, ymax) },
             series,
             hlines: vec![1.0],
+            vlines: vec![],
+            log_x: false,
             legend: Legend::MiddleRight,
         },
     )?;

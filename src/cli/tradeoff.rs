@@ -55,6 +55,8 @@ struct Entry {
     tc: Option<f64>,
     n: Option<usize>,
     production: Option<f64>,
+    /// LAMMPS time steps per simulated time unit, 1/dt with dt = t_c/n_c (deterministic).
+    steps_per_time_unit: Option<f64>,
     wall_seconds_per_time_unit: Option<f64>,
     collisions_per_second: Option<f64>,
     collisions_per_time_unit: Option<f64>,
@@ -72,7 +74,7 @@ struct Entry {
     elastic_fraction: Option<f64>,
 }
 
-const CSV_HEADER: &str = "study,label,kn,steps_per_contact,tc,n,production,wall_seconds_per_time_unit,\
+const CSV_HEADER: &str = "study,label,kn,steps_per_contact,tc,n,production,steps_per_time_unit,wall_seconds_per_time_unit,\
 collisions_per_second,collisions_per_time_unit,restitution_target,restitution_achieved,max_overlap_over_d,\
 typical_overlap_over_d,profile_chi2_per_bin,profile_max_abs_deviation,n_max_over_nc,n_max_over_nc_error,n_max_z,\
 sigma_over_R,sigma_over_R_error,sigma_z,mean_temperature_over_T0,elastic_fraction\n";
@@ -81,7 +83,7 @@ fn csv_line(e: &Entry) -> String {
     let o = |x: Option<f64>| x.map_or(String::new(), |v| v.to_string());
     let p = |x: Option<(f64, f64)>| format!("{},{}", o(x.map(|v| v.0)), o(x.map(|v| v.1)));
     format!(
-        "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+        "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
         e.study,
         e.label,
         o(e.kn),
@@ -89,6 +91,7 @@ fn csv_line(e: &Entry) -> String {
         o(e.tc),
         e.n.map_or(String::new(), |n| n.to_string()),
         o(e.production),
+        o(e.steps_per_time_unit),
         o(e.wall_seconds_per_time_unit),
         o(e.collisions_per_second),
         o(e.collisions_per_time_unit),
@@ -337,6 +340,7 @@ fn lammps_grid(cx: &Ctx, base: &Scene, reference: &Analysis) -> Result<Vec<Entry
             steps_per_contact: Some(nc),
             n: Some(scene.particles.n),
             production: Some(scene.run.production),
+            steps_per_time_unit: Some(1.0 / contact.dt),
             wall_seconds_per_time_unit: Some(o.loop_seconds.unwrap_or(o.wall_seconds) / o.simulated_time),
             restitution_target: Some(eps),
             restitution_achieved: Some(achieved),
@@ -423,6 +427,7 @@ fn wall_study(cx: &Ctx, reference: &Analysis) -> Result<Vec<Entry>> {
             label: label.clone(),
             n: Some(scene.particles.n),
             production: Some(scene.run.production),
+            steps_per_time_unit: Some(1.0 / granclust::lammps::deck::build(&scene)?.dt),
             wall_seconds_per_time_unit: Some(o.loop_seconds.unwrap_or(o.wall_seconds) / o.simulated_time),
             max_overlap_over_d: Some(o.max_overlap),
             ..Default::default()
@@ -682,6 +687,7 @@ fn methods_study(cx: &Ctx, ns: &[usize]) -> Result<Vec<Entry>> {
             kn: Some(lscene.lammps.kn),
             steps_per_contact: Some(lscene.lammps.steps_per_contact),
             production: Some(o.simulated_time),
+            steps_per_time_unit: Some(1.0 / granclust::lammps::deck::build(&lscene)?.dt),
             wall_seconds_per_time_unit: Some(lammps),
             max_overlap_over_d: Some(o.max_overlap),
             ..Default::default()
@@ -767,6 +773,8 @@ fn figures(out: &Path, es: &[Entry]) -> Result<()> {
                 },
                 series: per_nc(|d| &d.2, Style::Line),
                 hlines: vec![],
+                vlines: vec![],
+                log_x: false,
                 legend: Legend::UpperLeft,
             },
             XyFigure {
@@ -779,6 +787,8 @@ fn figures(out: &Path, es: &[Entry]) -> Result<()> {
                 },
                 series: per_nc(|d| &d.3, Style::Points),
                 hlines: vec![1.0],
+                vlines: vec![],
+                log_x: false,
                 legend: Legend::UpperRight,
             },
         ];
@@ -821,6 +831,8 @@ fn figures(out: &Path, es: &[Entry]) -> Result<()> {
                     Series { label: "LAMMPS gran/hooke", x: &lx, y: &ly, err: &[], color: RED, style: Style::Dashed },
                 ],
                 hlines: vec![],
+                vlines: vec![],
+                log_x: false,
                 legend: Legend::LowerRight,
             },
         )?;
@@ -856,6 +868,8 @@ fn figures(out: &Path, es: &[Entry]) -> Result<()> {
                     Series { label: "T^(-1/2)", x: &x, y: &guide, err: &[], color: GREEN, style: Style::Dashed },
                 ],
                 hlines: vec![-2.0],
+                vlines: vec![],
+                log_x: false,
                 legend: Legend::UpperRight,
             },
         )?;

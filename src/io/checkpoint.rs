@@ -75,8 +75,8 @@ mod tests {
 
     #[test]
     fn refuses_truncated_corrupted_foreign_and_other_versions() {
-        let dir = std::env::temp_dir().join(format!("granclust-ckpt-unit-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
+        let tmp = tempfile::tempdir().unwrap();
+        let dir = tmp.path();
         let p = dir.join("c.bin");
         write(&p, b"payload bytes").unwrap();
         assert_eq!(read(&p).unwrap(), b"payload bytes");
@@ -108,6 +108,5 @@ mod tests {
         std::fs::write(&p, &other).unwrap();
         let e = read(&p).unwrap_err().to_string();
         assert!(e.contains("written by granclust 9.9.9"), "{e}");
-        let _ = std::fs::remove_dir_all(&dir);
     }
 }

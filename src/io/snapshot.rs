@@ -236,8 +236,8 @@ mod tests {
 
     #[test]
     fn round_trip_and_truncation() {
-        let dir = std::env::temp_dir().join(format!("granclust-snap-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
+        let tmp = tempfile::tempdir().unwrap();
+        let dir = tmp.path();
         let path = dir.join("s.bin");
         let h = Header { precision: 8, n: 2, diameter: 1.0, periodic: false, size: 10.0 };
         let x = [[1.0, 2.0], [-3.0, 0.5]];
@@ -260,6 +260,5 @@ mod tests {
         assert!(s.truncated);
         std::fs::write(&path, b"not a snapshot at all, clearly").unwrap();
         assert!(read(&path).unwrap_err().to_string().contains("bad magic"));
-        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -120,8 +120,8 @@ mod tests {
 
     #[test]
     fn dump_and_series_parse_and_truncation_is_reported() {
-        let dir = std::env::temp_dir().join(format!("granclust-parse-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
+        let tmp = tempfile::tempdir().unwrap();
+        let dir = tmp.path();
         let frame = |step: u64| {
             format!(
                 "ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ATOMS\n2\nITEM: BOX BOUNDS ff ff pp\n-5 5\n-5 5\n-0.5 0.5\nITEM: ATOMS id x y vx vy\n1 0.5 1.5 0.1 0.2\n2 -1 2 -0.3 0.4\n"
@@ -141,6 +141,5 @@ mod tests {
         let rows = read_series(&s).unwrap();
         assert_eq!(rows.len(), 2);
         assert_eq!(rows[1].injected, 2.5);
-        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

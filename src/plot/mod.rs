@@ -34,6 +34,9 @@ pub trait Figure {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String>;
 }
 
+mod snapshot;
+pub use snapshot::SnapshotFigure;
+
 /// Draws one figure as `stem.png` and `stem.svg` in `dir`, each written to a temporary name
 /// first and renamed into place.
 pub fn both(dir: &Path, stem: &str, size: (u32, u32), fig: &impl Figure) -> Result<(), PlotError> {
@@ -78,6 +81,10 @@ pub struct XyFigure<'a> {
     pub series: Vec<Series<'a>>,
     /// Horizontal reference lines (y values) drawn dashed-grey.
     pub hlines: Vec<f64>,
+    /// Vertical reference lines (x values) drawn dashed-grey, e.g. the ends of a window.
+    pub vlines: Vec<f64>,
+    /// A logarithmic x axis (for ranges that span decades, such as N).
+    pub log_x: bool,
     /// Where the legend goes.
     pub legend: Legend,
 }
@@ -95,13 +102,15 @@ pub enum Legend {
     LowerLeft,
     /// Lower right.
     LowerRight,
+    /// Outside the plotting area, in a band below the chart, so it can never cover data.
+    Below,
     /// No legend.
     Hidden,
 }
 
 impl Figure for XyFigure<'_> {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
-        xy_chart(root, &self.axes, &self.series, &self.hlines, self.legend)
+        xy_chart(root, self)
     }
 }
 
@@ -148,28 +157,6 @@ impl<F: Figure> Figure for Panels<F> {
     }
 }
 
-/// A snapshot to scale as a figure.
-pub struct SnapshotFigure<'a> {
-    /// Title.
-    pub title: &'a str,
-    /// Positions.
-    pub x: &'a [[f64; 2]],
-    /// Circle radius.
-    pub radius: f64,
-    /// Disk diameter.
-    pub diameter: f64,
-    /// Centre of the magnified square.
-    pub inset_at: [f64; 2],
-    /// Its side.
-    pub inset_side: f64,
-}
-
-impl Figure for SnapshotFigure<'_> {
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
-        snapshot(root, self.title, self.x, self.radius, self.diameter, self.inset_at, self.inset_side)
-    }
-}
-
 /// A series of points with symmetric error bars.
 pub struct Series<'a> {
     /// Legend label.
@@ -211,79 +198,171 @@ pub struct Axes<'a> {
     pub y: (f64, f64),
 }
 
-/// Draws an x–y chart of several series (points with error bars or lines) on any backend.
-pub fn xy_chart<DB: DrawingBackend>(
-    root: &DrawingArea<DB, Shift>,
-    axes: &Axes,
-    series: &[Series],
-    hlines: &[f64],
-    legend: Legend,
-) -> Result<(), String> {
-    let mut chart = ChartBuilder::on(root)
-        .caption(axes.title, ("sans-serif", 22))
-        .margin(12)
-        .x_label_area_size(45)
-        .y_label_area_size(65)
-        .build_cartesian_2d(axes.x.0..axes.x.1, axes.y.0..axes.y.1)
-        .map_err(|e| e.to_string())?;
-    chart
-        .configure_mesh()
-        .x_desc(axes.x_label)
-        .y_desc(axes.y_label)
-        .label_style(("sans-serif", 15))
-        .draw()
-        .map_err(|e| e.to_string())?;
-    for &h in hlines {
-        chart
-            .draw_series(DashedLineSeries::new(
-                vec![(axes.x.0, h), (axes.x.1, h)],
-                6,
-                4,
-                RGBColor(120, 120, 120).stroke_width(1),
-            ))
-            .map_err(|e| e.to_string())?;
+/// A tick label: integers without a decimal point ("500", not "500.0"), other values with
+/// the fewest digits that represent the tick, and scientific notation for very large or very
+/// small magnitudes.
+pub fn tick_label(v: f64) -> String {
+    if !v.is_finite() {
+        return String::new();
     }
-    for s in series {
-        let color = s.color;
-        let pts: Vec<(f64, f64)> =
-            s.x.iter().zip(s.y).filter(|(a, b)| a.is_finite() && b.is_finite()).map(|(a, b)| (*a, *b)).collect();
-        if s.style == Style::Line {
-            chart
-                .draw_series(LineSeries::new(pts, color.stroke_width(2)))
-                .map_err(|e| e.to_string())?
-                .label(s.label)
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2)));
-        } else if s.style == Style::Dashed {
-            chart
-                .draw_series(DashedLineSeries::new(pts, 8, 5, color.stroke_width(2)))
-                .map_err(|e| e.to_string())?
-                .label(s.label)
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 7, y)], color.stroke_width(2)));
-        } else {
-            if !s.err.is_empty() {
-                let bars: Vec<(f64, f64, f64)> =
-                    s.x.iter()
-                        .zip(s.y)
-                        .zip(s.err)
-                        .filter(|((a, b), e)| a.is_finite() && b.is_finite() && e.is_finite())
-                        .map(|((a, b), e)| (*a, *b - *e, *b + *e))
-                        .collect();
-                chart
-                    .draw_series(
-                        bars.into_iter()
-                            .map(|(x, lo, hi)| ErrorBar::new_vertical(x, lo, 0.5 * (lo + hi), hi, color.filled(), 5)),
-                    )
-                    .map_err(|e| e.to_string())?;
-            }
-            chart
-                .draw_series(pts.into_iter().map(|p| Circle::new(p, 3, color.filled())))
-                .map_err(|e| e.to_string())?
-                .label(s.label)
-                .legend(move |(x, y)| Circle::new((x + 9, y), 4, color.filled()));
+    let a = v.abs();
+    if a == 0.0 {
+        return "0".into();
+    }
+    if !(1e-3..1e6).contains(&a) {
+        return format!("{v:.1e}").replace(".0e", "e");
+    }
+    if (v - v.round()).abs() < 1e-9 * a.max(1.0) {
+        return format!("{}", v.round() as i64);
+    }
+    for digits in 1..=6 {
+        let s = format!("{v:.digits$}");
+        if (s.parse::<f64>().unwrap_or(f64::NAN) - v).abs() <= 1e-9 * a {
+            return s;
         }
     }
-    let position = match legend {
+    format!("{v:.6}")
+}
+
+/// Splits a series into runs of finite points, so a line is not drawn across a gap (NaN).
+fn finite_runs(x: &[f64], y: &[f64]) -> Vec<Vec<(f64, f64)>> {
+    let mut runs: Vec<Vec<(f64, f64)>> = vec![vec![]];
+    for (a, b) in x.iter().zip(y) {
+        if a.is_finite() && b.is_finite() {
+            runs.last_mut().expect("never empty").push((*a, *b));
+        } else if !runs.last().expect("never empty").is_empty() {
+            runs.push(vec![]);
+        }
+    }
+    runs.retain(|r| !r.is_empty());
+    runs
+}
+
+/// Draws an x–y chart of several series (points with error bars or lines) on any backend,
+/// with a linear or a logarithmic x axis.
+pub fn xy_chart<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, fig: &XyFigure) -> Result<(), String> {
+    let axes = &fig.axes;
+    let (w, h) = root.dim_in_pixel();
+    // A legend below the chart gets a band of its own, so it never covers data.
+    let shown = fig.series.iter().filter(|s| !finite_runs(s.x, s.y).is_empty()).count() as u32;
+    let legend_rows = if fig.legend == Legend::Below { shown.div_ceil(2) } else { 0 };
+    let (area, legend_area) = if legend_rows > 0 {
+        let (a, b) = root.split_vertically(h.saturating_sub(12 + 22 * legend_rows));
+        (a, Some(b))
+    } else {
+        (root.clone(), None)
+    };
+    let (_, ah) = area.dim_in_pixel();
+    // Fewer ticks on small panels (insets), so their labels do not crowd.
+    let x_ticks = (w / 110).clamp(3, 10) as usize;
+    let y_ticks = (ah / 60).clamp(3, 10) as usize;
+    let small = ah < 320;
+    let mut builder = ChartBuilder::on(&area);
+    builder
+        .caption(axes.title, ("sans-serif", if small { 16 } else { 22 }))
+        .margin(if small { 6 } else { 12 })
+        .x_label_area_size(if small { 38 } else { 45 })
+        .y_label_area_size(if small { 55 } else { 70 });
+    let font = ("sans-serif", if small { 13 } else { 15 });
+    macro_rules! mesh_and_body {
+        ($chart:expr) => {{
+            let mut chart = $chart.map_err(|e| e.to_string())?;
+            chart
+                .configure_mesh()
+                .x_desc(axes.x_label)
+                .y_desc(axes.y_label)
+                .x_labels(x_ticks)
+                .y_labels(y_ticks)
+                .x_label_formatter(&|v| tick_label(*v))
+                .y_label_formatter(&|v| tick_label(*v))
+                .label_style(font)
+                .draw()
+                .map_err(|e| e.to_string())?;
+            chart_body(&mut chart, fig, legend_area.as_ref())
+        }};
+    }
+    if fig.log_x {
+        let lo = axes.x.0.max(f64::MIN_POSITIVE);
+        mesh_and_body!(builder.build_cartesian_2d((lo..axes.x.1).log_scale(), axes.y.0..axes.y.1))
+    } else {
+        mesh_and_body!(builder.build_cartesian_2d(axes.x.0..axes.x.1, axes.y.0..axes.y.1))
+    }
+}
+
+/// Reference lines, series and legend of [`xy_chart`], for either kind of x axis.
+fn chart_body<'a, DB: DrawingBackend + 'a, X: Ranged<ValueType = f64>>(
+    chart: &mut ChartContext<'a, DB, Cartesian2d<X, plotters::coord::types::RangedCoordf64>>,
+    fig: &XyFigure,
+    legend_area: Option<&DrawingArea<DB, Shift>>,
+) -> Result<(), String> {
+    let axes = &fig.axes;
+    let grey = RGBColor(120, 120, 120).stroke_width(1);
+    for &y in &fig.hlines {
+        chart
+            .draw_series(DashedLineSeries::new(vec![(axes.x.0, y), (axes.x.1, y)], 6, 4, grey))
+            .map_err(|e| e.to_string())?;
+    }
+    for &x in &fig.vlines {
+        chart
+            .draw_series(DashedLineSeries::new(vec![(x, axes.y.0), (x, axes.y.1)], 6, 4, grey))
+            .map_err(|e| e.to_string())?;
+    }
+    let inline = !matches!(fig.legend, Legend::Below | Legend::Hidden);
+    let mut below: Vec<(&str, RGBColor, Style)> = vec![];
+    for s in &fig.series {
+        let color = s.color;
+        let runs = finite_runs(s.x, s.y);
+        if runs.is_empty() {
+            continue;
+        }
+        below.push((s.label, color, s.style));
+        match s.style {
+            Style::Line | Style::Dashed => {
+                for (k, pts) in runs.into_iter().enumerate() {
+                    let drawn = if s.style == Style::Line {
+                        chart.draw_series(LineSeries::new(pts, color.stroke_width(2)))
+                    } else {
+                        chart.draw_series(DashedLineSeries::new(pts, 8, 5, color.stroke_width(2)))
+                    }
+                    .map_err(|e| e.to_string())?;
+                    if k == 0 && inline {
+                        let dash = if s.style == Style::Line { 18 } else { 7 };
+                        drawn
+                            .label(s.label)
+                            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + dash, y)], color.stroke_width(2)));
+                    }
+                }
+            }
+            Style::Points => {
+                if !s.err.is_empty() {
+                    let bars: Vec<(f64, f64, f64)> =
+                        s.x.iter()
+                            .zip(s.y)
+                            .zip(s.err)
+                            .filter(|((a, b), e)| a.is_finite() && b.is_finite() && e.is_finite())
+                            .map(|((a, b), e)| (*a, *b - *e, *b + *e))
+                            .collect();
+                    chart
+                        .draw_series(
+                            bars.into_iter().map(|(x, lo, hi)| {
+                                ErrorBar::new_vertical(x, lo, 0.5 * (lo + hi), hi, color.filled(), 5)
+                            }),
+                        )
+                        .map_err(|e| e.to_string())?;
+                }
+                let pts: Vec<(f64, f64)> = runs.into_iter().flatten().collect();
+                let drawn = chart
+                    .draw_series(pts.into_iter().map(|p| Circle::new(p, 3, color.filled())))
+                    .map_err(|e| e.to_string())?;
+                if inline {
+                    drawn.label(s.label).legend(move |(x, y)| Circle::new((x + 9, y), 4, color.filled()));
+                }
+            }
+        }
+    }
+    let position = match fig.legend {
         Legend::Hidden => return Ok(()),
+        Legend::Below => return legend_below(legend_area.expect("split off with the band"), &below),
         Legend::MiddleRight => SeriesLabelPosition::MiddleRight,
         Legend::UpperLeft => SeriesLabelPosition::UpperLeft,
         Legend::UpperRight => SeriesLabelPosition::UpperRight,
@@ -301,56 +380,49 @@ pub fn xy_chart<DB: DrawingBackend>(
     Ok(())
 }
 
-/// Draws disks to scale inside the circle of radius `radius`, with an inset magnifying a
-/// square of side `inset_side` centred at `inset_at` (e.g. on the cluster edge).
-pub fn snapshot<DB: DrawingBackend>(
-    root: &DrawingArea<DB, Shift>,
-    title: &str,
-    x: &[[f64; 2]],
-    radius: f64,
-    diameter: f64,
-    inset_at: [f64; 2],
-    inset_side: f64,
+/// A legend in its own band under the chart, two entries to a row.
+fn legend_below<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    items: &[(&str, RGBColor, Style)],
 ) -> Result<(), String> {
-    let (w, h) = root.dim_in_pixel();
-    let side = w.min(h) as f64;
-    let mut chart = ChartBuilder::on(root)
-        .caption(title, ("sans-serif", 22))
-        .margin(10)
-        .build_cartesian_2d(-radius..radius, -radius..radius)
+    let (w, _) = area.dim_in_pixel();
+    let col = (w as i32 - 100) / 2;
+    for (k, (label, color, style)) in items.iter().enumerate() {
+        let (x, y) = (80 + (k as i32 % 2) * col, 14 + (k as i32 / 2) * 22);
+        let c = *color;
+        match style {
+            Style::Points => area.draw(&Circle::new((x + 9, y), 4, c.filled())),
+            Style::Line => area.draw(&PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2))),
+            Style::Dashed => area
+                .draw(&PathElement::new(vec![(x, y), (x + 7, y)], c.stroke_width(2)))
+                .and_then(|_| area.draw(&PathElement::new(vec![(x + 11, y), (x + 18, y)], c.stroke_width(2)))),
+        }
         .map_err(|e| e.to_string())?;
-    let px_per_unit = (side - 60.0) / (2.0 * radius);
-    let disk_px = ((0.5 * diameter * px_per_unit).round() as i32).max(1);
-    chart
-        .draw_series(std::iter::once(Circle::new((0.0, 0.0), (radius * px_per_unit) as i32, BLACK.stroke_width(2))))
-        .map_err(|e| e.to_string())?;
-    chart
-        .draw_series(x.iter().map(|p| Circle::new((p[0], p[1]), disk_px, RGBColor(30, 80, 160).filled())))
-        .map_err(|e| e.to_string())?;
-    let half = 0.5 * inset_side;
-    chart
-        .draw_series(std::iter::once(Rectangle::new(
-            [(inset_at[0] - half, inset_at[1] - half), (inset_at[0] + half, inset_at[1] + half)],
-            RED.stroke_width(2),
-        )))
-        .map_err(|e| e.to_string())?;
-    // Inset in the lower-right corner, a third of the figure wide.
-    let iw = (w as f64 * 0.34) as u32;
-    let inset = root.margin(h - iw - 8, 8, w - iw - 8, 8);
-    inset.fill(&WHITE).map_err(|e| e.to_string())?;
-    let mut ic = ChartBuilder::on(&inset)
-        .build_cartesian_2d(inset_at[0] - half..inset_at[0] + half, inset_at[1] - half..inset_at[1] + half)
-        .map_err(|e| e.to_string())?;
-    let ipx = iw as f64 / inset_side;
-    let r_in = ((0.5 * diameter * ipx).round() as i32).max(1);
-    ic.draw_series(
-        x.iter()
-            .filter(|p| (p[0] - inset_at[0]).abs() < half + diameter && (p[1] - inset_at[1]).abs() < half + diameter)
-            .map(|p| Circle::new((p[0], p[1]), r_in, RGBColor(30, 80, 160).filled())),
-    )
-    .map_err(|e| e.to_string())?;
-    inset
-        .draw(&Rectangle::new([(0, 0), (iw as i32 - 1, iw as i32 - 1)], RED.stroke_width(2)))
-        .map_err(|e| e.to_string())?;
+        area.draw(&Text::new(label.to_string(), (x + 26, y - 8), ("sans-serif", 15))).map_err(|e| e.to_string())?;
+    }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tick_labels_drop_needless_decimals() {
+        assert_eq!(tick_label(500.0), "500");
+        assert_eq!(tick_label(1000.0), "1000");
+        assert_eq!(tick_label(0.25), "0.25");
+        assert_eq!(tick_label(0.1 + 0.2), "0.3");
+        assert_eq!(tick_label(-2.0), "-2");
+        assert_eq!(tick_label(0.0), "0");
+        assert_eq!(tick_label(2.5e7), "2.5e7");
+        assert_eq!(tick_label(1e-5), "1e-5");
+    }
+
+    #[test]
+    fn lines_break_at_gaps() {
+        let x = [0.0, 1.0, 2.0, 3.0, 4.0];
+        let y = [1.0, f64::NAN, 2.0, 3.0, f64::NAN];
+        assert_eq!(finite_runs(&x, &y), vec![vec![(0.0, 1.0)], vec![(2.0, 2.0), (3.0, 3.0)]]);
+    }
 }

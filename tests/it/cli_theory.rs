@@ -1,11 +1,10 @@
 //! `granclust theory` through the binary: outputs and refusals.
 
-use crate::common::bin;
+use crate::common::{bin, tmp};
 
 #[test]
 fn theory_writes_profiles_and_refuses_bad_input() {
-    let out = std::env::temp_dir().join(format!("granclust-it-{}-theory", std::process::id()));
-    let _ = std::fs::remove_dir_all(&out);
+    let out = tmp("theory");
     let o = bin().arg("theory").arg("--out").arg(&out).output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let j: serde_json::Value =
@@ -52,13 +51,11 @@ fn theory_writes_profiles_and_refuses_bad_input() {
     let j: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("theory.json")).unwrap()).unwrap();
     assert!(j["grossman"]["log10_one_minus_n_max_over_nc"].as_f64().unwrap() < -1000.0);
-    std::fs::remove_dir_all(&out).unwrap();
 }
 
 #[test]
 fn stability_writes_the_marginal_curve_and_refuses_bad_input() {
-    let out = std::env::temp_dir().join(format!("granclust-it-{}-stability", std::process::id()));
-    let _ = std::fs::remove_dir_all(&out);
+    let out = tmp("stability");
     let o = bin()
         .arg("stability")
         .args(["--lambda", "1e5", "--f-range", "0.008,0.013", "--points", "11", "--out"])
@@ -88,5 +85,4 @@ fn stability_writes_the_marginal_curve_and_refuses_bad_input() {
         assert_eq!(o.status.code(), Some(2), "{args:?}");
         assert!(String::from_utf8_lossy(&o.stderr).contains(want), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
     }
-    std::fs::remove_dir_all(&out).unwrap();
 }

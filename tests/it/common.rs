@@ -99,14 +99,51 @@ pub fn analyse(tr: &Trajectory, radius: f64, warmup: f64, bins: usize) -> grancl
     .unwrap_or_else(|e| panic!("analysis: {e}"))
 }
 
-/// The granclust binary built for these tests.
+/// The granclust binary built for these tests. It starts in the OS temporary directory, so a
+/// command that falls back to a default output directory never writes into the checkout.
 pub fn bin() -> std::process::Command {
-    std::process::Command::new(env!("CARGO_BIN_EXE_granclust"))
+    let mut c = std::process::Command::new(env!("CARGO_BIN_EXE_granclust"));
+    c.current_dir(std::env::temp_dir());
+    c
 }
 
-/// A fresh (removed) temporary path unique to this test process.
-pub fn tmp(name: &str) -> std::path::PathBuf {
-    let d = std::env::temp_dir().join(format!("granclust-it-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
+/// A path inside a fresh temporary directory that is removed (with everything in it) when the
+/// value is dropped, even when the test fails. The path itself does not exist yet, so commands
+/// that refuse an existing output directory can create it.
+pub struct Tmp {
+    _root: tempfile::TempDir,
+    path: std::path::PathBuf,
+}
+
+impl std::ops::Deref for Tmp {
+    type Target = std::path::Path;
+    fn deref(&self) -> &std::path::Path {
+        &self.path
+    }
+}
+
+impl AsRef<std::path::Path> for Tmp {
+    fn as_ref(&self) -> &std::path::Path {
+        &self.path
+    }
+}
+
+impl AsRef<std::ffi::OsStr> for Tmp {
+    fn as_ref(&self) -> &std::ffi::OsStr {
+        self.path.as_os_str()
+    }
+}
+
+/// A not-yet-existing path `name` inside a fresh temporary directory (see [`Tmp`]).
+pub fn tmp(name: &str) -> Tmp {
+    let root = tempfile::Builder::new().prefix("granclust-it-").tempdir().expect("a temporary directory");
+    let path = root.path().join(name);
+    Tmp { _root: root, path }
+}
+
+/// Like [`tmp`], but the directory exists (empty).
+pub fn tmp_dir(name: &str) -> Tmp {
+    let t = tmp(name);
+    std::fs::create_dir_all(&*t).expect("create the temporary directory");
+    t
 }

@@ -1,7 +1,7 @@
 //! The numerical extremes: restitution from elastic to collapsing, N from 1 to the densest
 //! placement, tiny boxes, LAMMPS stiffness and time step at and beyond their limits.
 
-use crate::common::{bin, engine, scene};
+use crate::common::{bin, engine, scene, tmp};
 use granclust::edmd::placement::max_disks;
 use granclust::error::EngineError;
 use granclust::scene::{Container, Scene};
@@ -105,7 +105,7 @@ fn lammps_stiffness_and_step_limits() {
         "--set",
         "run.production=1",
     ];
-    let dir = std::env::temp_dir().join(format!("granclust-it-{}-deck-limits", std::process::id()));
+    let dir = tmp("deck-limits");
     for (kn, nc, ok, want) in [
         ("1e2", "50", true, "typical overlaps of 13.3 % of d"),
         ("1e8", "50", true, ""),
@@ -148,7 +148,7 @@ fn lammps_restitution_converges_with_the_time_step() {
     for kn in [1e2, 1e8] {
         let mut errs = vec![];
         for nc in [10.0, 25.0, 100.0] {
-            let dir = std::env::temp_dir().join(format!("granclust-it-{}-conv-{kn}-{nc}", std::process::id()));
+            let dir = tmp(&format!("conv-{kn}-{nc}"));
             let got = granclust::lammps::checks::two_disk_restitution(&lmp, &dir, kn, 0.888, nc).unwrap();
             errs.push((got / 0.888 - 1.0).abs());
             let _ = std::fs::remove_dir_all(&dir);

@@ -1,15 +1,8 @@
 //! Every command's inputs: an empty, missing or foreign directory, a half-finished or
 //! interrupted run, too little data, bad numbers: one clear line, exit code 2.
 
-use crate::common::bin;
-use std::path::PathBuf;
-
-fn fresh_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("granclust-it-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
+use crate::common::{bin, tmp_dir as fresh_dir};
+use std::path::Path;
 
 #[test]
 fn commands_refuse_foreign_unfinished_and_thin_inputs() {
@@ -39,7 +32,8 @@ fn commands_refuse_foreign_unfinished_and_thin_inputs() {
         .unwrap();
     assert!(o.status.success());
     let missing = empty.join("nope");
-    let s = |p: &PathBuf| p.display().to_string();
+    let (lmp_out, ck_out) = (fresh_dir("in-lmp"), fresh_dir("in-ck"));
+    let s = |p: &Path| p.display().to_string();
     let cases: Vec<(Vec<String>, &str)> = vec![
         (vec!["analyze".into(), s(&empty)], "is not a granclust run directory (no summary.json)"),
         (vec!["analyze".into(), s(&missing)], "does not exist or is not a directory"),
@@ -51,13 +45,7 @@ fn commands_refuse_foreign_unfinished_and_thin_inputs() {
         (vec!["figures".into(), s(&foreign)], "sweep.json: not a granclust sweep plan"),
         (vec!["sweep".into(), "--collect".into(), s(&foreign)], "not a granclust sweep plan"),
         (
-            vec![
-                "lammps-run".into(),
-                "--lmp".into(),
-                "/nonexistent/lmp".into(),
-                "--out".into(),
-                s(&fresh_dir("in-lmp")),
-            ],
+            vec!["lammps-run".into(), "--lmp".into(), "/nonexistent/lmp".into(), "--out".into(), s(&lmp_out)],
             "LAMMPS not found",
         ),
         (
@@ -72,7 +60,7 @@ fn commands_refuse_foreign_unfinished_and_thin_inputs() {
         (vec!["stability".into()], "give --lambda L for the curve k(f), or --kmax"),
         (vec!["bench".into(), "--long".into(), "5".into()], "--long = 5: allowed: 1e3 to 1e13 events"),
         (
-            vec!["run".into(), "--checkpoint-interval=-1".into(), "--out".into(), s(&fresh_dir("in-ck"))],
+            vec!["run".into(), "--checkpoint-interval=-1".into(), "--out".into(), s(&ck_out)],
             "--checkpoint-interval = -1",
         ),
         (

@@ -6,6 +6,7 @@ mod cli_theory;
 mod common;
 mod engine_physics;
 mod extremes;
+mod figures;
 mod fuzz_scene;
 mod inputs;
 mod lammps;

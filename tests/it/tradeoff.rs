@@ -2,6 +2,7 @@
 //! LAMMPS ones against real `lmp` (required under scripts/test.sh).
 
 use crate::common::{bin, tmp};
+use approx::assert_relative_eq;
 use std::collections::HashMap;
 use std::path::Path;
 
@@ -93,15 +94,20 @@ fn lammps_studies_quick() {
             assert!(f(r, "profile_chi2_per_bin") < 2.0, "{r:?}");
         }
     }
-    // Steps per time unit ∝ √kn · n_c: the cost follows (start-up excluded).
-    let cost = |kn: f64, nc: f64| {
+    // Steps per time unit ∝ √kn · n_c (dt = t_c/n_c, t_c = sqrt(m_eff/kn)·sqrt(π² + ln² ε)):
+    // the deterministic work behind the cost. The measured seconds are reported in
+    // tradeoff.md, never asserted (a shared machine makes any timing ratio noisy).
+    let steps = |kn: f64, nc: f64| {
         grid.iter()
             .find(|r| f(r, "kn") == kn && f(r, "steps_per_contact") == nc)
-            .map(|r| f(r, "wall_seconds_per_time_unit"))
+            .map(|r| f(r, "steps_per_time_unit"))
             .unwrap()
     };
-    let kn_ratio = cost(1e5, 50.0) / cost(1e3, 50.0);
-    assert!((3.0..30.0).contains(&kn_ratio), "100x kn costs {kn_ratio}x, expected about 10x");
+    assert_relative_eq!(steps(1e5, 50.0) / steps(1e3, 50.0), 10.0, max_relative = 1e-12);
+    assert_relative_eq!(steps(1e5, 50.0) / steps(1e5, 25.0), 2.0, max_relative = 1e-12);
+    for r in &grid {
+        assert!(f(r, "wall_seconds_per_time_unit") > 0.0, "a cost is measured: {r:?}");
+    }
     // Peak overlap ∝ g √(m_eff/kn): 100x kn, a tenth of the overlap (measured in LAMMPS's series).
     let overlap = |kn: f64| {
         grid.iter()
@@ -111,15 +117,16 @@ fn lammps_studies_quick() {
     };
     let ov_ratio = overlap(1e3) / overlap(1e5);
     assert!((4.0..25.0).contains(&ov_ratio), "overlap ratio {ov_ratio}, expected about 10");
-    let nc_ratio = cost(1e5, 50.0) / cost(1e5, 25.0);
-    assert!((1.4..2.8).contains(&nc_ratio), "2x n_c costs {nc_ratio}x, expected about 2x");
     // EDMD against DEM: the soft-disk code pays per time step, the event-driven one per event.
     let methods: Vec<_> = rows.iter().filter(|r| r["study"] == "methods").collect();
     assert_eq!(methods.len(), 4);
     for n in ["100", "300"] {
         let nat = methods.iter().find(|r| r["n"] == n && r["label"] == "native").unwrap();
         let lam = methods.iter().find(|r| r["n"] == n && r["label"] == "lammps").unwrap();
-        assert!(f(lam, "wall_seconds_per_time_unit") > 10.0 * f(nat, "wall_seconds_per_time_unit"), "{nat:?} {lam:?}");
+        // Elementary updates per time unit: N disk-steps for the DEM against the engine's
+        // collisions (each costs a few neighbour predictions): far more for the soft disks.
+        let dem_work = f(lam, "steps_per_time_unit") * f(lam, "n");
+        assert!(dem_work > 10.0 * f(nat, "collisions_per_time_unit"), "{nat:?} {lam:?}");
     }
     for fig in ["tradeoff_lammps", "tradeoff_methods"] {
         assert!(out.join(format!("{fig}.png")).exists() && out.join(format!("{fig}.svg")).exists(), "{fig}");

@@ -1,0 +1,214 @@
+//! Snapshot figures: disks to scale inside the circular wall, with a magnified square shown in
+//! a panel of its own beside the container (never over it).
+//!
+//! Geometry: the container panel is a square whose chart maps data onto pixels with one scale
+//! for x and y, read back from the chart's own mapping. The scale is chosen so that a disk's
+//! radius is a whole number of pixels (d/2 · px_per_unit ∈ ℕ), so the drawn disks have their
+//! true diameter; only where a disk would be smaller than a pixel within the size limit are
+//! they drawn one pixel wide, and the caption says so.
+
+use super::Figure;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+/// A snapshot to scale as a figure.
+pub struct SnapshotFigure<'a> {
+    /// Title.
+    pub title: &'a str,
+    /// Positions.
+    pub x: &'a [[f64; 2]],
+    /// Circle radius.
+    pub radius: f64,
+    /// Disk diameter.
+    pub diameter: f64,
+    /// Centre of the magnified square.
+    pub inset_at: [f64; 2],
+    /// Its side (at most R/2, so the panel always magnifies).
+    pub inset_side: f64,
+    /// About how many pixels wide the container should be.
+    pub target_px: u32,
+}
+
+/// Pixel layout of a snapshot figure, a pure function of the figure's numbers.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Layout {
+    /// Half-width of the data window: R plus a little room for the wall's stroke.
+    half: f64,
+    /// Side of the container's square plotting area in pixels.
+    side: u32,
+    /// Pixels per data unit in the container.
+    px_per_unit: f64,
+    /// Disk radius in the container, in pixels.
+    disk_px: i32,
+    /// Whether `disk_px` is the disks' true radius.
+    to_scale: bool,
+    /// Side of the magnified panel's square.
+    inset_px: u32,
+    /// Disk radius in the magnified panel, in pixels.
+    inset_disk_px: i32,
+    /// Gap between the container and the magnified panel: wide enough that a magnified disk
+    /// cut by the frame (drawn whole, then masked) never reaches the container.
+    gap: u32,
+}
+
+const TITLE_PX: u32 = 44;
+const MARGIN: u32 = 12;
+/// The container is never drawn larger than this.
+const MAX_SIDE: u32 = 2400;
+
+impl SnapshotFigure<'_> {
+    fn layout(&self) -> Layout {
+        let half = self.radius + 0.02 * self.radius.max(self.diameter);
+        let target = self.target_px.max(100) as f64;
+        // Pixel width of the window is side − 1 (plotters maps [a, b] onto [0, side − 1]).
+        let r_px = (0.5 * self.diameter * target / (2.0 * half)).round().max(1.0);
+        let px_per_unit = 2.0 * r_px / self.diameter;
+        let side = (2.0 * half * px_per_unit).round() + 1.0;
+        let (side, px_per_unit, to_scale) = if side <= MAX_SIDE as f64 {
+            (side as u32, px_per_unit, true)
+        } else {
+            let side = target.round();
+            (side as u32, (side - 1.0) / (2.0 * half), false)
+        };
+        let inset_px = ((side as f64 * 0.5) as u32).max(120);
+        let inset_disk_px = ((0.5 * self.diameter * (inset_px - 1) as f64 / self.inset_side()).round() as i32).max(1);
+        Layout {
+            half,
+            side,
+            px_per_unit,
+            disk_px: r_px as i32,
+            to_scale,
+            inset_px,
+            inset_disk_px,
+            gap: (2 * inset_disk_px as u32 + 8).max(40),
+        }
+    }
+
+    /// The magnified square's side: as asked, but at most half the radius.
+    fn inset_side(&self) -> f64 {
+        self.inset_side.min(0.5 * self.radius)
+    }
+
+    /// The figure's size in pixels: the container square and the magnified panel beside it.
+    pub fn size(&self) -> (u32, u32) {
+        let l = self.layout();
+        (MARGIN + l.side + l.gap + l.inset_px + MARGIN, TITLE_PX + l.side + MARGIN)
+    }
+
+    /// Pixels per data unit in the container (the figure's own scale; tests read it back).
+    pub fn px_per_unit(&self) -> f64 {
+        self.layout().px_per_unit
+    }
+}
+
+impl Figure for SnapshotFigure<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+        let l = self.layout();
+        let (w, h) = self.size();
+        let (rw, rh) = root.dim_in_pixel();
+        // Centre the figure in a larger area (a panel of a row); never scale it.
+        let area = root.margin((rh.saturating_sub(h)) / 2, 0, (rw.saturating_sub(w)) / 2, 0);
+        let inset_side = self.inset_side();
+        let magnification = (l.inset_px as f64 / inset_side) / l.px_per_unit;
+        let note = if l.to_scale {
+            String::new()
+        } else {
+            format!(" (disks drawn 1 px; true diameter {:.2} px)", self.diameter * l.px_per_unit)
+        };
+        area.draw(&Text::new(format!("{}{note}", self.title), (MARGIN as i32, 10), ("sans-serif", 22))).map_err(e)?;
+        let blue = RGBColor(30, 80, 160);
+        // The container.
+        let panel = area.margin(TITLE_PX, 0, MARGIN, 0).shrink((0, 0), (l.side, l.side));
+        let mut chart =
+            ChartBuilder::on(&panel).build_cartesian_2d(-l.half..l.half, -l.half..l.half).map_err(|e| e.to_string())?;
+        // The scale read back from the chart: one pixel per 1/px_per_unit in x and in y.
+        let (x0, y0) = chart.backend_coord(&(0.0, 0.0));
+        let (xr, _) = chart.backend_coord(&(self.radius, 0.0));
+        let (_, yr) = chart.backend_coord(&(0.0, self.radius));
+        let (sx, sy) = ((xr - x0) as f64 / self.radius, (y0 - yr) as f64 / self.radius);
+        if (sx - l.px_per_unit).abs() > 1.0 / self.radius || (sy - l.px_per_unit).abs() > 1.0 / self.radius {
+            return Err(format!("snapshot scale {sx}×{sy} px per unit, expected {}", l.px_per_unit));
+        }
+        let wall_px = (self.radius * l.px_per_unit).round() as i32;
+        chart.draw_series(std::iter::once(Circle::new((0.0, 0.0), wall_px, BLACK.stroke_width(2)))).map_err(e)?;
+        chart.draw_series(self.x.iter().map(|p| Circle::new((p[0], p[1]), l.disk_px, blue.filled()))).map_err(e)?;
+        let half = 0.5 * inset_side;
+        let [ax, ay] = self.inset_at;
+        chart
+            .draw_series(std::iter::once(Rectangle::new(
+                [(ax - half, ay - half), (ax + half, ay + half)],
+                RED.stroke_width(2),
+            )))
+            .map_err(e)?;
+        // The magnified square, in its own panel beside the container, clipped to its frame.
+        let top = TITLE_PX + (l.side - l.inset_px) / 2;
+        let left = MARGIN + l.side + l.gap;
+        let column = area.margin(TITLE_PX, 0, MARGIN + l.side, 0);
+        let frame = area.margin(top, 0, left, 0).shrink((0, 0), (l.inset_px, l.inset_px));
+        let mut ic = ChartBuilder::on(&frame)
+            .build_cartesian_2d(ax - half..ax + half, ay - half..ay + half)
+            .map_err(|e| e.to_string())?;
+        let r_in = l.inset_disk_px;
+        ic.draw_series(
+            self.x
+                .iter()
+                .filter(|p| {
+                    (p[0] - ax).abs() < half + 0.5 * self.diameter && (p[1] - ay).abs() < half + 0.5 * self.diameter
+                })
+                .map(|p| Circle::new((p[0], p[1]), r_in, blue.filled())),
+        )
+        .map_err(e)?;
+        // Clip: paint over whatever spilled past the frame, inside the panel's own column.
+        let (cw, ch) = column.dim_in_pixel();
+        let (fx, fy) = ((left - MARGIN - l.side) as i32, (top - TITLE_PX) as i32);
+        let (fw, fh) = (l.inset_px as i32, l.inset_px as i32);
+        for r in [
+            [(0, 0), (cw as i32, fy)],
+            [(0, fy + fh), (cw as i32, ch as i32)],
+            [(0, fy), (fx, fy + fh)],
+            [(fx + fw, fy), (cw as i32, fy + fh)],
+        ] {
+            column.draw(&Rectangle::new(r, WHITE.filled())).map_err(e)?;
+        }
+        frame.draw(&Rectangle::new([(0, 0), (fw - 1, fh - 1)], RED.stroke_width(2))).map_err(e)?;
+        column
+            .draw(&Text::new(
+                format!("red square magnified ×{magnification:.0} ({:.0} d wide)", inset_side / self.diameter),
+                (fx, fy - 22),
+                ("sans-serif", 15),
+            ))
+            .map_err(e)?;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn fig(radius: f64, target: u32) -> SnapshotFigure<'static> {
+        SnapshotFigure {
+            title: "t",
+            x: &[],
+            radius,
+            diameter: 1.0,
+            inset_at: [0.0, 0.0],
+            inset_side: 14.0,
+            target_px: target,
+        }
+    }
+
+    #[test]
+    fn disks_have_a_whole_pixel_radius_at_their_true_size() {
+        for (r, target) in [(100.0, 800), (20.0, 800), (100.0, 560), (3.0, 800), (1.0, 400)] {
+            let l = fig(r, target).layout();
+            assert!(l.to_scale, "R = {r}");
+            assert_eq!(0.5 * 1.0 * l.px_per_unit, l.disk_px as f64, "R = {r}");
+            assert!(l.side <= MAX_SIDE && l.side as f64 > 0.6 * target as f64, "R = {r}: side {}", l.side);
+        }
+        // R = 1000 d at 800 px: a disk would be 0.4 px wide; drawn 1 px, and said so.
+        let l = fig(1000.0, 800).layout();
+        assert!(!l.to_scale && l.disk_px == 1 && l.side == 800);
+    }
+}
