@@ -12,6 +12,7 @@ pub mod io;
 pub mod lammps;
 pub mod observe;
 pub mod plot;
+pub mod progress;
 pub mod scene;
 pub mod sweep;
 pub mod theory;

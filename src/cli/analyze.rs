@@ -12,6 +12,7 @@ use std::fmt::Write;
 use std::path::{Path, PathBuf};
 
 #[derive(clap::Args, Debug)]
+#[command(allow_negative_numbers = true)]
 pub struct AnalyzeArgs {
     /// Directory of a finished `granclust run`.
     dir: PathBuf,
@@ -197,7 +198,8 @@ pub fn analyze_dir(dir: &Path, bins: usize) -> Result<Analysis> {
     }
     write_outputs(dir, &an)?;
     let last = &data.frames[data.frames.len() - 1].0;
-    figures(dir, &an, last, data.radius, data.diameter)?;
+    let theory = theory_overlay(&data);
+    figures(dir, &an, last, data.radius, data.diameter, theory.as_ref())?;
     let obj = summary.as_object_mut().ok_or_else(|| anyhow!("{}: not a JSON object", summary_path.display()))?;
     obj.insert("n_max_over_nc".into(), an.n_max_over_nc.into());
     obj.insert("n_max_over_nc_error".into(), an.n_max_over_nc_error.into());
@@ -268,8 +270,37 @@ fn write_outputs(dir: &Path, an: &Analysis) -> Result<()> {
     Ok(())
 }
 
-/// snapshot.png, profile.png, com_pdf.png, com_acf.png (and SVGs).
-fn figures(dir: &Path, an: &Analysis, last: &[[f64; 2]], radius: f64, diameter: f64) -> Result<()> {
+/// Grossman and Enskog-type hydrostatic profiles n/n_c on a grid of r/R for a run with a
+/// thermal wall (no theory applies to an elastic wall): (grid, Grossman, Enskog).
+type TheoryCurves = (Vec<f64>, Vec<f64>, Vec<f64>);
+
+fn theory_overlay(data: &RunData) -> Option<TheoryCurves> {
+    use granclust::theory::constitutive::{Enskog, Grossman};
+    use granclust::theory::hydrostatic;
+    let scene = data.summary.get("scene")?;
+    if scene["wall"]["kind"] != "thermal" {
+        return None;
+    }
+    let eps = scene["collisions"]["restitution"].as_f64()?;
+    let n = data.frames.first().map(|f| f.0.len())?;
+    let f = granclust::theory::mean_density_over_close_packing(n, data.radius, data.diameter);
+    let grid: Vec<f64> = (0..=200).map(|i| i as f64 / 200.0).collect();
+    let r_over_d = data.radius / data.diameter;
+    let g = hydrostatic::shoot(&Grossman::from_system(r_over_d, eps), f, &grid).ok()?;
+    let e = hydrostatic::shoot(&Enskog::from_system(r_over_d, eps), f, &grid).ok()?;
+    Some((grid, g.density, e.density))
+}
+
+/// snapshot.png, profile.png (with the hydrostatic theory when the wall is thermal),
+/// com_pdf.png, com_acf.png (and SVGs).
+fn figures(
+    dir: &Path,
+    an: &Analysis,
+    last: &[[f64; 2]],
+    radius: f64,
+    diameter: f64,
+    theory: Option<&TheoryCurves>,
+) -> Result<()> {
     use granclust::plot::{Axes, Legend, Series, SnapshotFigure, Style, XyFigure, both};
     use plotters::style::RGBColor;
     let blue = RGBColor(30, 80, 160);
@@ -292,27 +323,55 @@ fn figures(dir: &Path, an: &Analysis, last: &[[f64; 2]], radius: f64, diameter: 
     let eb: Vec<f64> = an.profile.iter().map(|b| b.density_box.error).collect();
     let nc: Vec<f64> = an.profile.iter().map(|b| b.density_com.value).collect();
     let ec: Vec<f64> = an.profile.iter().map(|b| b.density_com.error).collect();
-    let ymax = nb.iter().chain(&nc).cloned().fold(1.0, f64::max) * 1.1;
+    let mut series = vec![
+        Series { label: "about the box centre", x: &r, y: &nb, err: &eb, color: blue, style: Style::Points },
+        Series { label: "about the centre of mass", x: &r, y: &nc, err: &ec, color: red, style: Style::Points },
+    ];
+    if let Some((grid, g, e)) = theory {
+        let green = RGBColor(20, 140, 60);
+        series.push(Series {
+            label: "Grossman hydrostatics",
+            x: grid,
+            y: g,
+            err: &[],
+            color: black(),
+            style: Style::Line,
+        });
+        series.push(Series {
+            label: "Enskog-type hydrostatics",
+            x: grid,
+            y: e,
+            err: &[],
+            color: green,
+            style: Style::Dashed,
+        });
+    }
+    let ymax = nb
+        .iter()
+        .zip(&eb)
+        .chain(nc.iter().zip(&ec))
+        .map(|(v, e)| v + e)
+        .chain(theory.iter().flat_map(|t| t.1.iter().chain(&t.2).cloned()))
+        .filter(|v| v.is_finite())
+        .fold(0.0, f64::max)
+        * 1.1;
     both(
         dir,
         "profile",
-        (900, 600),
+        (900, 640),
         &XyFigure {
             axes: Axes {
                 title: "Radial density profile",
                 x_label: "r / R",
                 y_label: "n / n_c",
                 x: (0.0, 1.0),
-                y: (0.0, ymax),
+                y: (0.0, ymax.max(1e-3)),
             },
-            series: vec![
-                Series { label: "about the box centre", x: &r, y: &nb, err: &eb, color: blue, style: Style::Points },
-                Series { label: "about the centre of mass", x: &r, y: &nc, err: &ec, color: red, style: Style::Points },
-            ],
+            series,
             hlines: vec![1.0],
             vlines: vec![],
             log_x: false,
-            legend: Legend::MiddleRight,
+            legend: Legend::Below,
         },
     )?;
     let pdf: Vec<_> = an.com.pdf.iter().filter(|b| b.count > 0).collect();
@@ -331,8 +390,8 @@ fn figures(dir: &Path, an: &Analysis, last: &[[f64; 2]], radius: f64, diameter: 
         &XyFigure {
             axes: Axes {
                 title: "Centre-of-mass PDF",
-                x_label: "(r_m / R)^2",
-                y_label: "ln P(r_m)",
+                x_label: "(r_m / R)²",
+                y_label: "ln [P(r_m) R²]",
                 x: (0.0, umax),
                 y: (lo, hi),
             },
@@ -365,15 +424,15 @@ fn figures(dir: &Path, an: &Analysis, last: &[[f64; 2]], radius: f64, diameter: 
         &XyFigure {
             axes: Axes {
                 title: "Centre-of-mass autocorrelation",
-                x_label: "t",
-                y_label: "<r_m(t) . r_m(0)> / <r_m^2>",
+                x_label: "lag t  (d·√(m/T0))",
+                y_label: "⟨r_m(t)·r_m(0)⟩ / ⟨r_m²⟩",
                 x: (0.0, tmax),
                 y: (ymin, 1.05),
             },
             series: vec![
                 Series { label: "measured", x: &t, y: &an.com.acf, err: &[], color: blue, style: Style::Line },
                 Series {
-                    label: &format!("exp(-t/(h/k)), h/k = {:.1}", an.com.relaxation_time),
+                    label: &format!("exp(−t/(h/k)), h/k = {:.1}", an.com.relaxation_time),
                     x: &t,
                     y: &fit,
                     err: &[],
@@ -390,37 +449,64 @@ fn figures(dir: &Path, an: &Analysis, last: &[[f64; 2]], radius: f64, diameter: 
     Ok(())
 }
 
+/// A table cell: the number, or "—" where there is none (an error that was not estimated).
+fn cell(v: f64, digits: usize) -> String {
+    if v.is_finite() { format!("{v:.digits$}") } else { "—".into() }
+}
+
 fn markdown(an: &Analysis) -> String {
     let c = &an.com;
     let s = &an.steady_state;
-    let mut m =
-        String::from("# Steady-state analysis\n\n| quantity | value | error | note |\n| --- | --- | --- | --- |\n");
-    let mut row = |q: &str, v: f64, e: f64, note: &str| {
-        let _ = writeln!(m, "| {q} | {v:.6} | {e:.6} | {note} |");
+    let mut m = String::from(
+        "# Steady-state analysis\n\nUnits: lengths in d and R, times in d·√(m/T0), temperatures in T0; \
+         n_c = 2/(√3 d²) is the density of hexagonal close packing.\n\n\
+         | quantity | value | error | unit | note |\n| --- | --- | --- | --- | --- |\n",
+    );
+    let mut row = |q: &str, v: f64, e: f64, unit: &str, note: &str| {
+        let _ = writeln!(m, "| {q} | {} | {} | {unit} | {note} |", cell(v, 6), cell(e, 6));
     };
     row(
         "n_max / n_c (box frame)",
         an.n_max_over_nc,
         an.n_max_over_nc_error,
+        "1",
         "peak bin of the profile about the centre",
     );
-    row("n_max / n_c (centre-of-mass frame)", an.n_max_over_nc_com_frame, an.n_max_over_nc_com_frame_error, "");
-    row("cluster radius / R", an.cluster_radius_over_r.unwrap_or(f64::NAN), f64::NAN, "where n falls to n_max/2");
-    row("mean T / T0", an.mean_temperature_over_t0, f64::NAN, "all disks");
-    row("core T / T0", an.core_temperature_over_t0, f64::NAN, "innermost bin");
-    row("sigma / R", c.sigma_over_r, c.sigma_over_r_error, "sqrt<r_m^2>, block error");
-    row("sigma / R from ln P slope", c.sigma_over_r_from_slope, c.sigma_over_r_from_slope_error, "Gaussian fit");
-    row("kurtosis <r^4>/<r^2>^2", c.kurtosis, c.kurtosis_error, "Gaussian: 2");
-    row("KS p-value, x", c.ks_p_x, f64::NAN, "vs Normal, effective n");
-    row("KS p-value, y", c.ks_p_y, f64::NAN, "");
-    row("relaxation time h/k", c.relaxation_time, c.relaxation_time_error, "e-folding time of the ACF of r_m");
-    row("h/k, integrated ACF", c.relaxation_time_integrated, c.relaxation_time_integrated_error, "Sokal window");
-    row("h/k, exponential fit", c.relaxation_time_fit, f64::NAN, "fit of ln ACF where ACF > e^-2");
-    row("ACF minimum", c.acf_minimum, f64::NAN, &format!("at t = {:.1}; an exponential stays >= 0", c.acf_minimum_lag));
-    row("independent samples", c.independent_samples, f64::NAN, "production / (2 h/k)");
+    row("n_max / n_c (centre-of-mass frame)", an.n_max_over_nc_com_frame, an.n_max_over_nc_com_frame_error, "1", "");
+    row("cluster radius / R", an.cluster_radius_over_r.unwrap_or(f64::NAN), f64::NAN, "1", "where n falls to n_max/2");
+    row("mean T / T0", an.mean_temperature_over_t0, f64::NAN, "1", "all disks");
+    row("core T / T0", an.core_temperature_over_t0, f64::NAN, "1", "innermost bin");
+    row("σ / R", c.sigma_over_r, c.sigma_over_r_error, "1", "√⟨r_m²⟩, block error");
+    row("σ / R from ln P slope", c.sigma_over_r_from_slope, c.sigma_over_r_from_slope_error, "1", "Gaussian fit");
+    row("kurtosis ⟨r⁴⟩/⟨r²⟩²", c.kurtosis, c.kurtosis_error, "1", "Gaussian: 2");
+    row("KS p-value, x", c.ks_p_x, f64::NAN, "1", "vs Normal, effective n");
+    row("KS p-value, y", c.ks_p_y, f64::NAN, "1", "");
+    row(
+        "relaxation time h/k",
+        c.relaxation_time,
+        c.relaxation_time_error,
+        "d·√(m/T0)",
+        "e-folding time of the ACF of r_m",
+    );
+    row(
+        "h/k, integrated ACF",
+        c.relaxation_time_integrated,
+        c.relaxation_time_integrated_error,
+        "d·√(m/T0)",
+        "Sokal window",
+    );
+    row("h/k, exponential fit", c.relaxation_time_fit, f64::NAN, "d·√(m/T0)", "fit of ln ACF where ACF > e⁻²");
+    row(
+        "ACF minimum",
+        c.acf_minimum,
+        f64::NAN,
+        "1",
+        &format!("at t = {:.1}; an exponential stays ≥ 0", c.acf_minimum_lag),
+    );
+    row("independent samples", c.independent_samples, f64::NAN, "1", "production / (2 h/k)");
     let _ = writeln!(
         m,
-        "\nGaussian: **{}** (|kurtosis z| = {:.2} < 3 and both KS p > 0.001).\n\nTransient: warm-up {} , MSER-5 end {}, analysed from t = {} ({} snapshots, {} series rows; {} snapshots discarded).\n",
+        "\nGaussian: **{}** (|kurtosis z| = {:.2} < 3 and both KS p > 0.001).\n\nTransient: warm-up {}, MSER-5 end {}, analysed from t = {} ({} snapshots, {} series rows; {} snapshots discarded).\n",
         if c.gaussian { "yes" } else { "no" },
         c.kurtosis_z.abs(),
         s.warmup,
@@ -439,4 +525,8 @@ fn markdown(an: &Analysis) -> String {
         }
     }
     m
+}
+
+fn black() -> plotters::style::RGBColor {
+    plotters::style::RGBColor(0, 0, 0)
 }

@@ -7,6 +7,7 @@ use granclust::io::atomic;
 use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
+#[command(allow_negative_numbers = true)]
 pub struct BenchArgs {
     /// Shorten every case (fraction of the standard lengths, e.g. 0.1 for a quick look).
     #[arg(long, default_value_t = 1.0)]

@@ -18,6 +18,7 @@ use std::path::{Path, PathBuf};
 pub const EXIT_DISAGREE: u8 = 1;
 
 #[derive(clap::Args, Debug)]
+#[command(allow_negative_numbers = true)]
 pub struct CrossArgs {
     #[command(flatten)]
     scene: SceneArgs,
@@ -79,7 +80,18 @@ pub fn run(a: CrossArgs) -> Result<u8> {
     if a.out.join("crosscheck.md").exists() && !a.force {
         bail!("{} already holds a cross-check; choose another --out or pass --force", a.out.display());
     }
-    std::fs::create_dir_all(&a.out)?;
+    // LAMMPS: an explicit --lmp that is missing or does not run is an error before any work;
+    // only a missing `lmp` on PATH (no --lmp) skips the LAMMPS side.
+    let lmp = match granclust::lammps::runner::find(a.lmp.as_deref()) {
+        Ok(p) => Some(p),
+        Err(e) if a.lmp.is_some() => return Err(e.into()),
+        Err(e) => {
+            eprintln!("granclust cross-check: {e}: skipped; comparing the engine with the theory only");
+            None
+        }
+    };
+    std::fs::create_dir_all(&a.out)
+        .map_err(|e| anyhow::anyhow!("cannot create output directory {}: {e}", a.out.display()))?;
     // Native.
     let ndir = a.out.join("native");
     super::run::run_scene(
@@ -97,16 +109,13 @@ pub fn run(a: CrossArgs) -> Result<u8> {
     let nfacts = facts(&ndir, &nan, scene.particles.n, t0)?;
     // LAMMPS, if there is one.
     let ldir = a.out.join("lammps");
-    let lammps: Option<(Analysis, RunFacts)> = match granclust::lammps::runner::find(a.lmp.as_deref()) {
-        Err(e) => {
-            eprintln!("granclust cross-check: {e}: skipped; comparing the engine with the theory only");
-            None
-        }
-        Ok(_) => {
+    let lammps: Option<(Analysis, RunFacts)> = match lmp {
+        None => None,
+        Some(lmp) => {
             let args = super::lammps_cmd::RunArgs {
                 scene: a.scene.clone(),
                 out: ldir.clone(),
-                lmp: a.lmp.clone(),
+                lmp: Some(lmp),
                 np: None,
                 time_limit: a.time_limit,
                 force: true,
@@ -118,9 +127,7 @@ pub fn run(a: CrossArgs) -> Result<u8> {
         }
     };
     // Theory on the bin centres.
-    let f = 3f64.sqrt() / (2.0 * std::f64::consts::PI)
-        * scene.particles.n as f64
-        * (scene.particles.diameter / radius).powi(2);
+    let f = granclust::theory::mean_density_over_close_packing(scene.particles.n, radius, scene.particles.diameter);
     let g = Grossman::from_system(radius / scene.particles.diameter, scene.collisions.restitution);
     let mids: Vec<f64> = nan.profile.iter().map(|b| 0.5 * (b.r_lo + b.r_hi)).collect();
     let theory = hydrostatic::shoot(&g, f, &mids)?;
@@ -306,7 +313,7 @@ fn plot(dir: &Path, r: &[f64], nan: &Analysis, lan: Option<&Analysis>, theory: &
             hlines: vec![1.0],
             vlines: vec![],
             log_x: false,
-            legend: Legend::MiddleRight,
+            legend: Legend::Below,
         },
     )?;
     Ok(())

@@ -14,6 +14,7 @@ use std::fmt::Write;
 use std::path::{Path, PathBuf};
 
 #[derive(clap::Args, Debug)]
+#[command(allow_negative_numbers = true)]
 pub struct FiguresArgs {
     /// A sweep directory (`granclust sweep --out DIR`).
     dir: PathBuf,
@@ -75,6 +76,35 @@ fn mean_bins(values: &[(Vec<f64>, Vec<f64>)]) -> (Vec<f64>, Vec<f64>) {
     (mean, err)
 }
 
+/// The ends of the f window where a curve k(f) has solutions (finite k).
+fn window(f: &[f64], k: &[f64]) -> Vec<f64> {
+    let inside: Vec<f64> = f.iter().zip(k).filter(|(_, k)| k.is_finite()).map(|(f, _)| *f).collect();
+    match (inside.first(), inside.last()) {
+        (Some(a), Some(b)) => vec![*a, *b],
+        _ => vec![],
+    }
+}
+
+/// "1 seed", "3 seeds".
+fn seeds(k: usize) -> String {
+    if k == 1 { "1 seed".into() } else { format!("{k} seeds") }
+}
+
+/// Whether values span more than a decade (then the axis is logarithmic).
+fn spans_decades(xs: &[f64]) -> bool {
+    let (lo, hi) = xs
+        .iter()
+        .filter(|x| x.is_finite() && **x > 0.0)
+        .fold((f64::INFINITY, 0.0f64), |(l, h), &x| (l.min(x), h.max(x)));
+    hi > 10.0 * lo
+}
+
+/// An x range for N values: padded linearly from 0, or by a factor on a log axis.
+fn n_range(xs: &[f64], log: bool) -> (f64, f64) {
+    let (lo, hi) = xs.iter().fold((f64::INFINITY, 1.0f64), |(l, h), &x| (l.min(x), h.max(x)));
+    if log { (lo / 1.3, hi * 1.3) } else { (0.0, hi * 1.05) }
+}
+
 /// Up to `k` values spread evenly over a sorted list (always its ends).
 fn spread(ns: &[usize], k: usize) -> Vec<usize> {
     if ns.len() <= k {
@@ -103,8 +133,7 @@ struct Ctx {
 
 impl Ctx {
     fn f_of(&self, n: usize) -> f64 {
-        // f = N d² √3 / (2π R²) = N / (n_c π R²), n_c = 2/(√3 d²) (PHYSICS.md §3).
-        3f64.sqrt() / (2.0 * std::f64::consts::PI) * n as f64 * (self.diameter / self.radius).powi(2)
+        granclust::theory::mean_density_over_close_packing(n, self.radius, self.diameter)
     }
 
     /// The completed run directories at N (N is always one of `runs`).
@@ -166,22 +195,34 @@ pub fn run(a: FiguresArgs) -> Result<u8> {
     };
     let aggs: Vec<sweep::Aggregate> = sweep::aggregate(&rows).into_iter().filter(|g| g.engine == engine).collect();
     let say = |what: &str| eprintln!("granclust figures: {what}");
+    // One step per figure; on a log a line every ~30 s says the long ones are still going.
+    let total = if a.no_stability { 5.0 } else { 6.0 };
+    let pb = granclust::progress::Progress::new("granclust figures", "figures", total).with_heartbeat();
+    let mut done = 0.0;
+    let mut step = || {
+        done += 1.0;
+        pb.set(done, String::new);
+    };
     say("Fig. 1, snapshots");
     fig1(&mut cx)?;
+    step();
     say("Fig. 2, profiles against the hydrostatic theory");
     fig2(&mut cx)?;
+    step();
     say("Fig. 3, n_max and sigma against N");
     fig3(&mut cx, &aggs)?;
+    step();
     say("Fig. 4, centre-of-mass PDFs");
     fig4(&mut cx)?;
+    step();
     fig_hk(&mut cx, &aggs)?;
-    if !a.no_stability {
-        say("Fig. 2b, marginal-stability curves (about 30 s; --no-stability skips it)");
-    }
+    step();
     if a.no_stability {
         let _ = writeln!(cx.index, "- Fig. 2b skipped (`--no-stability`).");
     } else {
+        say("Fig. 2b, marginal-stability curves (about 30 s; --no-stability skips it)");
         fig2b(&mut cx, a.stability_points, a.kmax_points)?;
+        step();
     }
     atomic::write(&cx.out.join("figures.md"), cx.index.as_bytes())?;
     eprintln!("granclust figures: {} (index figures.md)", cx.out.display());
@@ -283,7 +324,7 @@ fn fig2(cx: &mut Ctx) -> Result<()> {
         let gl = hydrostatic::shoot(&g, f, &grid)?;
         let el = hydrostatic::shoot(&e, f, &grid)?;
         panels.push(Panel {
-            title: format!("N = {n}, f = {f:.4} ({} seeds)", dirs.len()),
+            title: format!("N = {n}, f = {f:.4} ({})", seeds(dirs.len())),
             r,
             n: nc,
             e: ec,
@@ -291,11 +332,27 @@ fn fig2(cx: &mut Ctx) -> Result<()> {
             s: el.density,
         });
     }
-    let ymax = panels.iter().flat_map(|p| p.n.iter().chain(&p.g).chain(&p.s)).cloned().fold(1.0, f64::max) * 1.08;
+    // Each panel scaled to its own data (a dilute N is not squashed under a dense one).
+    let ymax = |p: &Panel| {
+        p.n.iter()
+            .zip(&p.e)
+            .map(|(n, e)| n + e)
+            .chain(p.g.iter().cloned())
+            .chain(p.s.iter().cloned())
+            .filter(|v| v.is_finite())
+            .fold(0.0, f64::max)
+            * 1.1
+    };
     let figs: Vec<XyFigure> = panels
         .iter()
         .map(|p| XyFigure {
-            axes: Axes { title: &p.title, x_label: "r / R", y_label: "n / n_c", x: (0.0, 1.0), y: (0.0, ymax) },
+            axes: Axes {
+                title: &p.title,
+                x_label: "r / R",
+                y_label: "n / n_c",
+                x: (0.0, 1.0),
+                y: (0.0, ymax(p).max(1e-3)),
+            },
             series: vec![
                 Series { label: "engine", x: &p.r, y: &p.n, err: &p.e, color: COLORS[0], style: Style::Points },
                 Series { label: "Grossman", x: &grid, y: &p.g, err: &[], color: COLORS[1], style: Style::Line },
@@ -359,8 +416,11 @@ fn fig3(cx: &mut Ctx, aggs: &[sweep::Aggregate]) -> Result<()> {
         sg.push(s.mean);
         sge.push(honest(&s));
     }
-    let nmax = nx.iter().cloned().fold(1.0, f64::max) * 1.05;
-    let tn: Vec<f64> = (1..=60).map(|i| nmax * i as f64 / 60.0).collect();
+    let log = spans_decades(&nx);
+    let (xlo, xhi) = n_range(&nx, log);
+    // Theory curves on a grid that suits the axis (geometric on a log axis).
+    let tn: Vec<f64> =
+        (1..=60).map(|i| if log { xlo * (xhi / xlo).powf(i as f64 / 60.0) } else { xhi * i as f64 / 60.0 }).collect();
     let tg: Vec<f64> = tn
         .iter()
         .map(|&n| hydrostatic::shoot(&g, cx.f_of(n as usize), &[0.0]).map(|p| p.n_max_over_nc))
@@ -372,7 +432,17 @@ fn fig3(cx: &mut Ctx, aggs: &[sweep::Aggregate]) -> Result<()> {
     let nmin = nx.iter().cloned().fold(f64::INFINITY, f64::min);
     let guide_n: Vec<f64> = tn.iter().cloned().filter(|&n| n >= 2.0 && n >= 0.7 * nmin).collect();
     let guide: Vec<f64> = guide_n.iter().map(|n| rw / (2.0 * n).sqrt()).collect();
-    let ymax1 = nb.iter().chain(&ncm).chain(&tg).chain(&te).cloned().fold(1.0, f64::max) * 1.08;
+    // Autoscaled with padding: the data with their bars and the theory over the data's N.
+    let (lo1, hi1) = granclust::plot::padded_range(
+        nb.iter()
+            .zip(&nbe)
+            .flat_map(|(v, e)| [v - e, v + e])
+            .chain(ncm.iter().zip(&nce).flat_map(|(v, e)| [v - e, v + e]))
+            .chain(tg.iter().cloned())
+            .chain(te.iter().cloned()),
+        0.0,
+    );
+    let pad1 = 0.08 * (hi1 - lo1).max(1e-3);
     let smax = sg.iter().zip(&sge).map(|(s, e)| s + e).chain(guide.iter().take(1).cloned()).fold(0.0, f64::max) * 1.15;
     let figs = vec![
         XyFigure {
@@ -380,8 +450,8 @@ fn fig3(cx: &mut Ctx, aggs: &[sweep::Aggregate]) -> Result<()> {
                 title: "Peak density versus N",
                 x_label: "N",
                 y_label: "n_max / n_c",
-                x: (0.0, nmax),
-                y: (0.0, ymax1),
+                x: (xlo, xhi),
+                y: ((lo1 - pad1).max(0.0), hi1 + pad1),
             },
             series: vec![
                 Series {
@@ -405,21 +475,21 @@ fn fig3(cx: &mut Ctx, aggs: &[sweep::Aggregate]) -> Result<()> {
             ],
             hlines: vec![1.0],
             vlines: vec![],
-            log_x: false,
-            legend: Legend::UpperLeft,
+            log_x: log,
+            legend: Legend::Below,
         },
         XyFigure {
             axes: Axes {
                 title: "Centre-of-mass spread versus N",
                 x_label: "N",
-                y_label: "sigma / R",
-                x: (0.0, nmax),
+                y_label: "σ / R",
+                x: (xlo, xhi),
                 y: (0.0, smax.max(1e-3)),
             },
             series: vec![
                 Series { label: "engine", x: &nx, y: &sg, err: &sge, color: COLORS[0], style: Style::Points },
                 Series {
-                    label: "independent disks, (R_w/R)/sqrt(2N)",
+                    label: "independent disks, (R_w/R)/√(2N)",
                     x: &guide_n,
                     y: &guide,
                     err: &[],
@@ -429,8 +499,8 @@ fn fig3(cx: &mut Ctx, aggs: &[sweep::Aggregate]) -> Result<()> {
             ],
             hlines: vec![],
             vlines: vec![],
-            log_x: false,
-            legend: Legend::UpperLeft,
+            log_x: log,
+            legend: Legend::Below,
         },
     ];
     both(&cx.out, "fig3_nmax_sigma", (1300, 520), &Panels { panels: figs })?;
@@ -505,8 +575,8 @@ fn fig4(cx: &mut Ctx) -> Result<()> {
         &XyFigure {
             axes: Axes {
                 title: "Centre-of-mass PDF",
-                x_label: "(r_m / R)^2",
-                y_label: "ln P(r_m)",
+                x_label: "(r_m / R)²",
+                y_label: "ln [P(r_m) R²]",
                 x: (0.0, xmax),
                 y: (lo, hi),
             },
@@ -538,7 +608,8 @@ fn fig_hk(cx: &mut Ctx, aggs: &[sweep::Aggregate]) -> Result<()> {
             e.push(honest(&h));
         }
     }
-    let xmax = x.iter().cloned().fold(1.0, f64::max) * 1.05;
+    let log = spans_decades(&x);
+    let (xlo, xhi) = n_range(&x, log);
     let ymax = y.iter().zip(&e).map(|(a, b)| a + b).fold(1.0, f64::max) * 1.1;
     both(
         &cx.out,
@@ -548,8 +619,8 @@ fn fig_hk(cx: &mut Ctx, aggs: &[sweep::Aggregate]) -> Result<()> {
             axes: Axes {
                 title: "Relaxation time of the wandering",
                 x_label: "N",
-                y_label: "h / k (time units)",
-                x: (0.0, xmax),
+                y_label: "h / k  (d·√(m/T0))",
+                x: (xlo, xhi),
                 y: (0.0, ymax),
             },
             series: vec![Series {
@@ -562,7 +633,7 @@ fn fig_hk(cx: &mut Ctx, aggs: &[sweep::Aggregate]) -> Result<()> {
             }],
             hlines: vec![],
             vlines: vec![],
-            log_x: false,
+            log_x: log,
             legend: Legend::UpperLeft,
         },
     )?;
@@ -624,24 +695,25 @@ fn fig2b(cx: &mut Ctx, points: usize, kmax_points: usize) -> Result<()> {
     let main = XyFigure {
         axes: Axes {
             title: "Marginal stability of the symmetric state",
-            x_label: "f",
+            x_label: "f = N / N_cp",
             y_label: "k",
             x: (fmin.min(fmax * 0.5), fmax.max(1e-6)),
             y: (0.0, kmax_y.max(0.1)),
         },
         series: vec![
-            Series { label: "Lambda = 5e4", x: &c1.0, y: &c1.1, err: &[], color: COLORS[0], style: Style::Line },
-            Series { label: "Lambda = 1e5", x: &c2.0, y: &c2.1, err: &[], color: COLORS[1], style: Style::Dashed },
+            Series { label: "Λ = 5·10⁴", x: &c1.0, y: &c1.1, err: &[], color: COLORS[0], style: Style::Line },
+            Series { label: "Λ = 10⁵", x: &c2.0, y: &c2.1, err: &[], color: COLORS[1], style: Style::Dashed },
         ],
         hlines: vec![],
-        vlines: vec![],
+        // The windows where marginal solutions exist (nothing is drawn outside them).
+        vlines: [&c1, &c2].iter().flat_map(|c| window(&c.0, &c.1)).collect(),
         log_x: false,
         legend: Legend::UpperLeft,
     };
     let inset = XyFigure {
         axes: Axes {
             title: "k_max",
-            x_label: "ln Lambda",
+            x_label: "ln Λ",
             y_label: "k_max",
             x: (lambdas[0].ln() - 0.5, lambdas[lambdas.len() - 1].ln() + 0.5),
             y: (0.0, 1.05),

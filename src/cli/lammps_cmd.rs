@@ -8,6 +8,7 @@ use granclust::lammps::deck;
 use std::path::{Path, PathBuf};
 
 #[derive(clap::Args, Debug)]
+#[command(allow_negative_numbers = true)]
 pub struct DeckArgs {
     #[command(flatten)]
     scene: SceneArgs,
@@ -45,6 +46,7 @@ pub fn deck_cmd(a: DeckArgs) -> Result<u8> {
 }
 
 #[derive(clap::Args, Debug)]
+#[command(allow_negative_numbers = true)]
 pub struct RunArgs {
     #[command(flatten)]
     pub(crate) scene: SceneArgs,

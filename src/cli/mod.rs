@@ -77,9 +77,33 @@ enum Cmd {
     Bench(bench::BenchArgs),
 }
 
+/// A clap usage error as one line in the `granclust: error: ...` form: clap's first line and
+/// its tip, without the usage block (`--help` still prints the full usage).
+fn usage_error_line(e: &clap::Error) -> String {
+    let text = e.to_string();
+    let mut lines = text.lines().map(str::trim).filter(|l| !l.is_empty());
+    let first = lines.next().unwrap_or("invalid arguments").trim_start_matches("error: ").to_string();
+    let tip = lines.find_map(|l| l.strip_prefix("tip: ")).map(|t| format!("; {t}")).unwrap_or_default();
+    format!("{first}{tip} (see `granclust --help`)")
+}
+
 /// Parses arguments and runs; returns the process exit code.
 pub fn main() -> u8 {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) if matches!(e.kind(), clap::error::ErrorKind::DisplayHelp | clap::error::ErrorKind::DisplayVersion) => {
+            let _ = e.print();
+            return EXIT_OK;
+        }
+        Err(e) if e.kind() == clap::error::ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => {
+            let _ = e.print();
+            return EXIT_ERROR;
+        }
+        Err(e) => {
+            eprintln!("granclust: error: {}", usage_error_line(&e));
+            return EXIT_ERROR;
+        }
+    };
     match dispatch(cli) {
         Ok(code) => code,
         Err(e) if e.downcast_ref::<run::Interrupted>().is_some() => {
@@ -121,11 +145,17 @@ pub fn read_source(a: &SceneArgs) -> Result<checkpoint::SceneSource> {
 }
 
 /// Parses a scene read by [`read_source`]; errors name the file when there is one.
+/// Keys an override made inapplicable are dropped with a note on stderr.
 pub fn parse_source(a: &SceneArgs, src: &checkpoint::SceneSource) -> Result<granclust::scene::Scene> {
-    granclust::scene::Scene::parse(&src.text, &src.overrides).map_err(|e| match &a.scene {
-        Some(p) => anyhow::anyhow!("{}: {e}", p.display()),
-        None => anyhow::anyhow!("{e}"),
-    })
+    let (scene, notes) =
+        granclust::scene::Scene::parse_noted(&src.text, &src.overrides).map_err(|e| match &a.scene {
+            Some(p) => anyhow::anyhow!("{}: {e}", p.display()),
+            None => anyhow::anyhow!("{e}"),
+        })?;
+    for n in notes {
+        eprintln!("granclust: note: {n}");
+    }
+    Ok(scene)
 }
 
 /// Loads the scene named by the arguments (or the default) with overrides applied.

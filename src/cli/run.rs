@@ -8,13 +8,14 @@ use granclust::edmd::{self, Engine, EventCounts, TournamentTree};
 use granclust::error::EngineError;
 use granclust::io::{atomic, snapshot};
 use granclust::observe::series;
+use granclust::progress::Progress;
 use granclust::scene::{Container, Placement, Scene};
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 #[derive(clap::Args, Debug)]
+#[command(allow_negative_numbers = true)]
 pub struct RunArgs {
     #[command(flatten)]
     scene: SceneArgs,
@@ -114,7 +115,8 @@ fn build(s: &Scene) -> Result<Engine<TournamentTree>> {
     }
 }
 
-fn prepare_out(dir: &Path, force: bool) -> Result<()> {
+/// Refuses to overwrite a finished or interrupted run without `--force`.
+fn refuse_finished(dir: &Path, force: bool) -> Result<()> {
     if dir.join("summary.json").exists() && !force {
         bail!(
             "{} already holds a run (summary.json); choose another --out or pass --force to replace it",
@@ -129,18 +131,7 @@ fn prepare_out(dir: &Path, force: bool) -> Result<()> {
             dir.display()
         );
     }
-    std::fs::create_dir_all(dir).with_context(|| format!("cannot create output directory {}", dir.display()))?;
     Ok(())
-}
-
-fn progress(total: f64) -> ProgressBar {
-    let pb = ProgressBar::with_draw_target(Some((total * 1000.0).ceil() as u64), ProgressDrawTarget::stderr());
-    pb.set_style(
-        ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:30} t = {msg} (eta {eta})")
-            .expect("static template")
-            .progress_chars("=> "),
-    );
-    pb
 }
 
 /// A run stopped by SIGINT/SIGTERM (or `--stop-at`) after writing its checkpoint.
@@ -244,18 +235,24 @@ pub fn run_scene(scene: &Scene, a: &RunOptions) -> Result<f64> {
     let scene = scene.clone();
     let resume = a.checkpoints.as_ref().and_then(|c| c.resume.as_ref());
     if resume.is_none() {
-        prepare_out(&a.out, a.force)?;
+        refuse_finished(&a.out, a.force)?;
+    }
+    let started = Instant::now();
+    // The engine is built (a state file read, the disks placed) before the output directory
+    // exists, so bad inputs leave nothing behind.
+    let mut e = build(&scene)?;
+    if resume.is_none() {
+        std::fs::create_dir_all(&a.out)
+            .with_context(|| format!("cannot create output directory {}", a.out.display()))?;
         // A fresh run must never be continued from an older run's checkpoint.
         let _ = std::fs::remove_file(a.out.join(ckpt::FILE));
     }
     if a.checkpoints.is_some() {
         granclust::interrupt::install();
     }
-    let started = Instant::now();
-    let mut e = build(&scene)?;
     let rc = &scene.run;
     let total = rc.warmup + rc.production;
-    let pb = if a.report.is_some() { ProgressBar::hidden() } else { progress(total) };
+    let pb = if a.report.is_some() { Progress::hidden() } else { Progress::new("granclust run", "t", total) };
     let snap_path = a.out.join("snapshots.bin");
     let series_path = a.out.join("timeseries.csv");
     let (mut st, mut snaps, mut csv_file) = if let Some(c) = resume {
@@ -289,6 +286,7 @@ pub fn run_scene(scene: &Scene, a: &RunOptions) -> Result<f64> {
         (LoopState { k_check: 1, ke0: e.kinetic_energy(), ..Default::default() }, snaps, csv)
     };
     let ke0 = st.ke0;
+    let collisions_at_start = e.counts().pair_collisions;
     let mut csv = String::new();
     let check_every = if a.check { rc.series_interval } else { scene.engine.check_interval };
     let n_snap = if rc.snapshots { (rc.production / rc.snapshot_interval).floor() as u64 + 1 } else { 0 };
@@ -313,8 +311,11 @@ pub fn run_scene(scene: &Scene, a: &RunOptions) -> Result<f64> {
                 if let Some(r) = &a.report {
                     r(t);
                 } else {
-                    pb.set_position((t * 1000.0) as u64);
-                    pb.set_message(format!("{t:.0} / {total}, {} collisions", e.counts().pair_collisions));
+                    pb.set(t, || {
+                        let c = e.counts().pair_collisions;
+                        let wall = started.elapsed().as_secs_f64().max(1e-9);
+                        format!("{c} collisions, {:.2e} collisions/s", (c - collisions_at_start) as f64 / wall)
+                    });
                 }
             }
             if t == t_snap {
@@ -365,7 +366,7 @@ pub fn run_scene(scene: &Scene, a: &RunOptions) -> Result<f64> {
         e.advance_to(total)?;
         Ok(())
     })();
-    pb.finish_and_clear();
+    pb.finish();
     let wall = st.wall_before + started.elapsed().as_secs_f64();
     if let Err(err) = &outcome
         && err.downcast_ref::<Interrupted>().is_some()

@@ -16,6 +16,7 @@ use std::sync::{Arc, Mutex};
 const EXIT_INCOMPLETE: u8 = 1;
 
 #[derive(clap::Args, Debug)]
+#[command(allow_negative_numbers = true)]
 pub struct SweepArgs {
     #[command(flatten)]
     scene: SceneArgs,

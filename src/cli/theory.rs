@@ -22,6 +22,7 @@ pub enum Cr {
 }
 
 #[derive(clap::Args, Debug)]
+#[command(allow_negative_numbers = true)]
 pub struct TheoryArgs {
     #[command(flatten)]
     scene: SceneArgs,
@@ -97,7 +98,7 @@ pub fn run(a: TheoryArgs) -> Result<u8> {
     let eps = scene.collisions.restitution;
     let f = match a.f {
         Some(f) => f,
-        None => 3f64.sqrt() / (2.0 * std::f64::consts::PI) * scene.particles.n as f64 * (d / radius).powi(2),
+        None => granclust::theory::mean_density_over_close_packing(scene.particles.n, radius, d),
     };
     if !(f.is_finite() && f > 0.0 && f < 1.0) {
         bail!("f = {f}: the mean density over close packing must be in (0, 1); f >= 1 does not fit in the box");
@@ -147,15 +148,19 @@ pub fn run(a: TheoryArgs) -> Result<u8> {
     atomic::write(&a.out.join("theory.json"), serde_json::to_string_pretty(&report)?.as_bytes())?;
     plot(&a.out, &profiles, lambda, f)?;
     for p in &profiles {
+        // Above close packing (the Enskog-type relation allows it) 1 − n_max/n_c < 0 has no
+        // logarithm: say so instead of printing NaN.
+        let gap = if p.n_max_over_nc > 1.0 {
+            "above close packing".to_string()
+        } else {
+            format!("log10(1 - n_max/n_c) = {:.3}", p.log10_one_minus_n_max_over_nc)
+        };
         eprintln!(
-            "granclust theory: {}: n_max/n_c = {:.10} (log10(1 - n_max/n_c) = {:.3}), p/(n_c T0) = {:.6e}, residual {:.1e}",
-            p.relation,
-            p.n_max_over_nc,
-            p.log10_one_minus_n_max_over_nc,
-            p.pressure_over_nc_t0,
-            p.normalization_residual
+            "granclust theory: {}: n_max/n_c = {:.10} ({gap}), p/(n_c T0) = {:.6e}, residual {:.1e}",
+            p.relation, p.n_max_over_nc, p.pressure_over_nc_t0, p.normalization_residual
         );
     }
+    eprintln!("granclust theory: outputs in {} (theory.json, theory_profile.csv, theory_profile.png)", a.out.display());
     Ok(EXIT_OK)
 }
 

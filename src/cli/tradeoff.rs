@@ -16,6 +16,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 #[derive(clap::Args, Debug)]
+#[command(allow_negative_numbers = true)]
 pub struct TradeoffArgs {
     /// Scene of the LAMMPS studies (default: the small cross-check scene, N = 150, R = 20, ε = 0.95).
     #[command(flatten)]
@@ -266,6 +267,13 @@ pub fn run(a: TradeoffArgs) -> Result<u8> {
         jobs
     );
     let want = |s: &str| only.iter().any(|o| o == s);
+    // One step per study; on a log (not a terminal) a line every ~30 s says the study is alive.
+    let pb = granclust::progress::Progress::new("granclust tradeoff", "studies", only.len() as f64).with_heartbeat();
+    let mut studies_done = 0.0;
+    let mut step = || {
+        studies_done += 1.0;
+        pb.set(studies_done, String::new);
+    };
     let reference = if want("lammps") || want("wall") {
         progress("native reference run on the LAMMPS-study scene");
         Some(cx.native(&base, "native-reference")?.0)
@@ -276,26 +284,31 @@ pub fn run(a: TradeoffArgs) -> Result<u8> {
         let e = lammps_grid(&cx, &base, reference.as_ref().expect("made above"))?;
         md.push_str(&lammps_md(&e, &base));
         entries.extend(e);
+        step();
     }
     if want("wall") {
         let e = wall_study(&cx, reference.as_ref().expect("made above"))?;
         md.push_str(&wall_md(&e));
         entries.extend(e);
+        step();
     }
     if want("tc") {
         let e = tc_study(&cx)?;
         md.push_str(&tc_md(&e));
         entries.extend(e);
+        step();
     }
     if want("production") {
         let e = production_study(&cx)?;
         md.push_str(&production_md(&e));
         entries.extend(e);
+        step();
     }
     if want("methods") {
         let e = methods_study(&cx, &methods_n)?;
         md.push_str(&methods_md(&e));
         entries.extend(e);
+        step();
     }
     figures(&cx.out, &entries)?;
     let mut csv = String::from(CSV_HEADER);

@@ -41,7 +41,7 @@ pub fn read(path: &Path) -> Result<Vec<u8>, FormatError> {
     let stored = u32::from_le_bytes(tail.try_into().expect("4 bytes"));
     if crc32fast::hash(body) != stored {
         return Err(bad(
-            "damaged checkpoint (CRC-32 mismatch: truncated or corrupted); it cannot be resumed, rerun without --resume"
+            "damaged checkpoint (CRC-32 mismatch: truncated or corrupted); it cannot be resumed: start the run afresh with --force (without --resume)"
                 .into(),
         ));
     }

@@ -12,6 +12,9 @@ pub enum RunError {
     /// No binary.
     #[error("LAMMPS not found: no `{0}` on PATH (install Debian's `lammps` package or pass --lmp PATH)")]
     NotFound(String),
+    /// The binary the user named is missing or does not run.
+    #[error("LAMMPS not found: --lmp {0}: {1}")]
+    Explicit(String, String),
     /// Could not start it.
     #[error("cannot start {0}: {1}")]
     Spawn(String, std::io::Error),
@@ -37,10 +40,25 @@ pub fn catch_interrupts() {
     crate::interrupt::install();
 }
 
-/// Finds `lmp`: an explicit path, else the PATH.
+/// Finds `lmp`: an explicit path (which must exist and run: `lmp -h` is tried), else the PATH.
 pub fn find(explicit: Option<&Path>) -> Result<PathBuf, RunError> {
     if let Some(p) = explicit {
-        return if p.is_file() { Ok(p.to_path_buf()) } else { Err(RunError::NotFound(p.display().to_string())) };
+        let name = p.display().to_string();
+        if !p.is_file() {
+            return Err(RunError::Explicit(name, "no such file".into()));
+        }
+        let tried = Command::new(p)
+            .arg("-h")
+            .stdin(Stdio::null())
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .current_dir(std::env::temp_dir())
+            .status();
+        return match tried {
+            Ok(s) if s.success() => Ok(p.to_path_buf()),
+            Ok(s) => Err(RunError::Explicit(name, format!("`{} -h` exited with {s}; is it LAMMPS?", p.display()))),
+            Err(e) => Err(RunError::Explicit(name, format!("cannot run it: {e}"))),
+        };
     }
     let path = std::env::var_os("PATH").unwrap_or_default();
     std::env::split_paths(&path)

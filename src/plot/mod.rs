@@ -297,12 +297,13 @@ fn chart_body<'a, DB: DrawingBackend + 'a, X: Ranged<ValueType = f64>>(
 ) -> Result<(), String> {
     let axes = &fig.axes;
     let grey = RGBColor(120, 120, 120).stroke_width(1);
-    for &y in &fig.hlines {
+    let inside = |v: f64, r: (f64, f64)| v >= r.0.min(r.1) && v <= r.0.max(r.1);
+    for &y in fig.hlines.iter().filter(|&&y| inside(y, axes.y)) {
         chart
             .draw_series(DashedLineSeries::new(vec![(axes.x.0, y), (axes.x.1, y)], 6, 4, grey))
             .map_err(|e| e.to_string())?;
     }
-    for &x in &fig.vlines {
+    for &x in fig.vlines.iter().filter(|&&x| inside(x, axes.x)) {
         chart
             .draw_series(DashedLineSeries::new(vec![(x, axes.y.0), (x, axes.y.1)], 6, 4, grey))
             .map_err(|e| e.to_string())?;

@@ -4,7 +4,7 @@
 mod reader;
 
 use crate::error::SceneError;
-use reader::{Section, apply_override, check_sections};
+use reader::{Section, apply_override, check_sections, drop_inapplicable};
 use serde::Serialize;
 use std::path::PathBuf;
 use toml::Table;
@@ -164,11 +164,20 @@ impl Scene {
 
     /// Parses TOML text, applies `key=value` overrides, validates.
     pub fn parse(text: &str, overrides: &[String]) -> Result<Scene, SceneError> {
+        Scene::parse_noted(text, overrides).map(|(s, _)| s)
+    }
+
+    /// Like [`Scene::parse`], also returning a note for every key of the text that an override
+    /// made inapplicable and that was therefore dropped (e.g. `wall.temperature` after
+    /// `--set wall.kind="elastic"`).
+    pub fn parse_noted(text: &str, overrides: &[String]) -> Result<(Scene, Vec<String>), SceneError> {
         let mut root: Table = text.parse::<Table>().map_err(|e| SceneError::Syntax(e.message().replace('\n', " ")))?;
+        let mut keys = vec![];
         for o in overrides {
-            apply_override(&mut root, o)?;
+            keys.push(apply_override(&mut root, o)?);
         }
-        Scene::from_table(&root)
+        let notes = drop_inapplicable(&mut root, &keys);
+        Ok((Scene::from_table(&root)?, notes))
     }
 
     fn from_table(root: &Table) -> Result<Scene, SceneError> {
@@ -417,6 +426,35 @@ mod tests {
         assert!(err(&["container.radius=nan"]).contains("container.radius"));
         assert!(err(&["run.production=-1"]).contains("run.production"));
         assert!(err(&["collisions.restitution=1", "collisions.tc=1e-3"]).contains("collisions.tc"));
-        assert!(err(&["container.kind=\"periodic\"", "container.side=20"]).contains("container.radius"));
+        assert!(
+            err(&["container.kind=\"periodic\"", "container.side=20", "container.radius=5"])
+                .contains("container.radius")
+        );
+        assert!(err(&["particles.n=1.5"]).contains("must be an integer"));
+    }
+
+    #[test]
+    fn an_integer_may_be_written_as_an_exact_float() {
+        let s = Scene::parse(DEFAULT_SCENE, &["particles.n=1e3".into(), "run.seed=7.0".into()]).unwrap();
+        assert_eq!((s.particles.n, s.run.seed), (1000, 7));
+    }
+
+    #[test]
+    fn switching_a_kind_drops_the_other_kinds_keys_with_a_note() {
+        let parse = |o: &[&str]| {
+            let o: Vec<String> = o.iter().map(|s| s.to_string()).collect();
+            Scene::parse_noted(DEFAULT_SCENE, &o).unwrap()
+        };
+        let (s, notes) = parse(&["wall.kind=elastic"]);
+        assert_eq!(s.wall, Some(Wall::Elastic));
+        assert_eq!(notes, ["scene key `wall.temperature` = 1.0 dropped: an elastic wall has no temperature"]);
+        let (s, notes) = parse(&["container.kind=periodic", "container.side=60", "particles.n=500"]);
+        assert_eq!((s.container, s.wall), (Container::Periodic { side: 60.0 }, None));
+        assert_eq!(notes.len(), 2, "{notes:?}");
+        assert!(notes[0].contains("container.radius") && notes[1].contains("[wall]"), "{notes:?}");
+        // A contradiction typed on the command line is still refused.
+        assert!(err(&["wall.kind=elastic", "wall.temperature=2"]).contains("an elastic wall has no temperature"));
+        // Without a switch nothing is dropped.
+        assert!(parse(&["particles.n=100"]).1.is_empty());
     }
 }

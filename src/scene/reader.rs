@@ -90,12 +90,15 @@ impl<'a> Section<'a> {
         if x > 0.0 || (allow_zero && x == 0.0) { Ok(x) } else { Err(self.bad(k, what)) }
     }
 
-    /// A non-negative integer with a default.
+    /// A non-negative integer with a default. A float that is exactly an integer (`1e3`,
+    /// `2761.0`) is accepted: TOML has no integer exponent notation.
     pub fn u64(&self, k: &str, default: Option<u64>, min: u64) -> Result<u64, SceneError> {
         let what = format!("must be an integer >= {min}");
         match self.raw(k) {
             None => default.ok_or_else(|| self.missing(k, what)),
             Some(Value::Integer(i)) if *i >= 0 && (*i as u64) >= min => Ok(*i as u64),
+            // Below 2^53 every integer is exact in f64, so the conversion loses nothing.
+            Some(Value::Float(x)) if x.fract() == 0.0 && *x >= min as f64 && *x < 9007199254740992.0 => Ok(*x as u64),
             Some(_) => Err(self.bad(k, what)),
         }
     }
@@ -143,8 +146,9 @@ pub fn check_sections(root: &Table, allowed: &[&str]) -> Result<(), SceneError> 
     Ok(())
 }
 
-/// Applies one `key=value` override (value parsed as a TOML value, else taken as a string).
-pub fn apply_override(root: &mut Table, assignment: &str) -> Result<(), SceneError> {
+/// Applies one `key=value` override (value parsed as a TOML value, else taken as a string);
+/// returns the dotted key.
+pub fn apply_override(root: &mut Table, assignment: &str) -> Result<String, SceneError> {
     let (key, raw) = assignment.split_once('=').ok_or_else(|| SceneError::BadOverride(assignment.to_string()))?;
     let key = key.trim();
     let raw = raw.trim();
@@ -171,5 +175,51 @@ pub fn apply_override(root: &mut Table, assignment: &str) -> Result<(), SceneErr
         };
     }
     table.insert(parts[parts.len() - 1].to_string(), value);
-    Ok(())
+    Ok(key.to_string())
+}
+
+/// After overrides that switch a kind (`container.kind`, `wall.kind`, `particles.placement`),
+/// drops the keys of the scene text that belong only to the kind switched away from, so every
+/// variant is one `--set` from the default scene. Keys the overrides set themselves are kept
+/// (a contradiction the user typed is refused by validation). Returns one note per drop.
+pub fn drop_inapplicable(root: &mut Table, overridden: &[String]) -> Vec<String> {
+    let set = |k: &str| overridden.iter().any(|o| o == k);
+    let set_under = |s: &str| overridden.iter().any(|o| o.split('.').next() == Some(s));
+    let text = |root: &Table, s: &str, k: &str| -> Option<String> {
+        root.get(s)?.as_table()?.get(k)?.as_str().map(str::to_string)
+    };
+    let mut notes = vec![];
+    let drop = |root: &mut Table, notes: &mut Vec<String>, section: &str, key: &str, why: &str| {
+        if let Some(t) = root.get_mut(section).and_then(|v| v.as_table_mut())
+            && let Some(v) = t.remove(key)
+        {
+            notes.push(format!("scene key `{section}.{key}` = {} dropped: {why}", show(&v)));
+        }
+    };
+    if set("container.kind") {
+        match text(root, "container", "kind").as_deref() {
+            Some("periodic") => {
+                if !set("container.radius") {
+                    drop(root, &mut notes, "container", "radius", "a periodic box has a side, not a radius");
+                }
+                if !set_under("wall") && root.remove("wall").is_some() {
+                    notes.push("scene section [wall] dropped: a periodic box has no wall".into());
+                }
+            }
+            Some("circle") if !set("container.side") => {
+                drop(root, &mut notes, "container", "side", "a circle has a radius, not a side");
+            }
+            _ => {}
+        }
+    }
+    if set("wall.kind") && text(root, "wall", "kind").as_deref() == Some("elastic") && !set("wall.temperature") {
+        drop(root, &mut notes, "wall", "temperature", "an elastic wall has no temperature");
+    }
+    if set("particles.placement")
+        && text(root, "particles", "placement").as_deref() != Some("file")
+        && !set("particles.state")
+    {
+        drop(root, &mut notes, "particles", "state", "only placement = \"file\" reads a state");
+    }
+    notes
 }

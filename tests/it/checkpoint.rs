@@ -177,6 +177,10 @@ fn damaged_checkpoints_and_outputs_are_refused() {
         let e = stderr(&o);
         assert_eq!(e.lines().count(), 1, "{e}");
         assert!(e.contains(want), "{want}: {e}");
+        if want.contains("CRC") {
+            // The advice names the way out that works (no loop back to --resume).
+            assert!(e.contains("start the run afresh with --force"), "{e}");
+        }
     }
     // A crash while writing the next checkpoint leaves checkpoint.bin.partial beside the
     // complete previous one: the previous one still resumes (checked by a full resume below,

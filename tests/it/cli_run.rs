@@ -184,6 +184,13 @@ fn run_ends_with_an_analysis_and_analyze_refuses_what_is_not_a_run() {
         })
         .sum();
     assert!((total - 200.0).abs() < 1e-6, "profile integrates to {total}");
+    // analysis.md: units given, errors that were not estimated shown as "—", never NaN.
+    let md = std::fs::read_to_string(out.join("analysis.md")).unwrap();
+    assert!(md.contains("| quantity | value | error | unit | note |") && md.contains("| — |"), "{md}");
+    assert!(!md.contains("NaN") && !md.contains(" ,"), "{md}");
+    // The run's own profile figure carries the hydrostatic theory (a thermal wall).
+    let svg = std::fs::read_to_string(out.join("profile.svg")).unwrap();
+    assert!(svg.contains("Grossman hydrostatics") && svg.contains("Enskog-type hydrostatics"));
 
     let empty = tmp("empty");
     std::fs::create_dir_all(&empty).unwrap();

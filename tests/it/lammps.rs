@@ -1,7 +1,7 @@
 //! The LAMMPS harness against real LAMMPS (Debian's `lmp`; scripts/test.sh installs it and sets
 //! GRANCLUST_REQUIRE_LAMMPS=1, so that a missing binary fails rather than skips there).
 
-use crate::common::tmp;
+use crate::common::{bin, tmp};
 use granclust::lammps::{checks, deck, runner};
 use std::path::PathBuf;
 
@@ -171,34 +171,44 @@ fn small_cross_check_agrees() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
-/// Without LAMMPS the cross-check says so and compares engine and theory only (exit 0).
+/// Without LAMMPS on PATH (and no --lmp) the cross-check says so and compares engine and
+/// theory only (exit 0); an explicit --lmp that does not exist fails before any work (exit 2).
 #[test]
 fn cross_check_without_lammps_skips_it() {
     let dir = tmp("crosscheck-nolmp");
-    let o = std::process::Command::new(env!("CARGO_BIN_EXE_granclust"))
+    let small = [
+        "--set",
+        "particles.n=100",
+        "--set",
+        "container.radius=20",
+        "--set",
+        "run.warmup=50",
+        "--set",
+        "run.production=300",
+        "--set",
+        "run.snapshot_interval=5",
+    ];
+    let o = bin()
         .arg("cross-check")
-        .args([
-            "--lmp",
-            "/nonexistent/lmp",
-            "--set",
-            "particles.n=100",
-            "--set",
-            "container.radius=20",
-            "--set",
-            "run.warmup=50",
-            "--set",
-            "run.production=300",
-            "--set",
-            "run.snapshot_interval=5",
-        ])
+        .args(["--lmp", "/nonexistent/lmp"])
+        .args(small)
         .arg("--out")
         .arg(&dir)
         .output()
         .unwrap();
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert_eq!(e.lines().count(), 1, "{e}");
+    assert!(e.contains("LAMMPS not found: --lmp /nonexistent/lmp: no such file"), "{e}");
+    assert!(!dir.exists(), "nothing is written before the inputs are valid");
+    // `--lmp` naming something that is not LAMMPS: it does not run `-h` successfully.
+    let o = bin().arg("cross-check").args(["--lmp", "/bin/false"]).args(small).arg("--out").arg(&dir).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("is it LAMMPS?"), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = bin().arg("cross-check").env("PATH", "/nonexistent").args(small).arg("--out").arg(&dir).output().unwrap();
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(String::from_utf8_lossy(&o.stdout).contains("LAMMPS not found: skipped"));
     assert!(std::fs::read_to_string(dir.join("crosscheck.md")).unwrap().contains("LAMMPS not found: skipped"));
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 /// Stored reference values of the native engine at small N: any change in the physics that

@@ -14,3 +14,4 @@ mod observables;
 mod scenes;
 mod sweep;
 mod tradeoff;
+mod usability;

@@ -1,0 +1,224 @@
+//! Progress of long work on stderr: an indicatif bar on a terminal, and a plain line at most
+//! every ~30 s otherwise (a log file, a Slurm job), so batch users see progress too.
+//!
+//! A plain line reads `granclust run: 42.0 % (t = 4200 of 10000), elapsed 1m02s, eta 1m25s,
+//! 2.10e6 collisions/s`. The interval can be changed with the environment variable
+//! `GRANCLUST_PROGRESS_INTERVAL` (seconds; 0 prints at every update), which the tests use.
+
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use std::io::IsTerminal;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+/// Seconds between plain progress lines when stderr is not a terminal.
+pub const PLAIN_INTERVAL_SECONDS: f64 = 30.0;
+
+/// Where a progress report goes.
+enum Sink {
+    /// Nowhere (quiet runs inside larger jobs).
+    Hidden,
+    /// An indicatif bar on a terminal.
+    Bar(ProgressBar),
+    /// Plain lines, at most one per interval.
+    Lines(Arc<Lines>),
+}
+
+/// State of the plain-line sink, shared with an optional heartbeat thread.
+struct Lines {
+    interval: Duration,
+    /// When the last line was printed.
+    last: Mutex<Option<Instant>>,
+    /// The last reported amount done and rate text (what a heartbeat repeats).
+    latest: Mutex<(f64, String)>,
+    stop: AtomicBool,
+}
+
+/// Progress of one piece of work measured in some unit (simulated time, points, runs).
+pub struct Progress {
+    label: String,
+    unit: String,
+    total: f64,
+    started: Instant,
+    sink: Sink,
+    heartbeat: Option<std::thread::JoinHandle<()>>,
+}
+
+fn plain_interval() -> Duration {
+    let s = std::env::var("GRANCLUST_PROGRESS_INTERVAL")
+        .ok()
+        .and_then(|v| v.parse::<f64>().ok())
+        .filter(|v| v.is_finite() && *v >= 0.0)
+        .unwrap_or(PLAIN_INTERVAL_SECONDS);
+    Duration::from_secs_f64(s)
+}
+
+/// `1m02s`, `3h05m`, `12s`.
+pub fn duration_text(seconds: f64) -> String {
+    if !seconds.is_finite() || seconds < 0.0 {
+        return "?".into();
+    }
+    let s = seconds.round() as u64;
+    match s {
+        0..60 => format!("{s}s"),
+        60..3600 => format!("{}m{:02}s", s / 60, s % 60),
+        _ => format!("{}h{:02}m", s / 3600, (s % 3600) / 60),
+    }
+}
+
+impl Progress {
+    /// Progress of `label` towards `total` units called `unit` ("t" for simulated time), shown
+    /// as a bar on a terminal and as plain lines elsewhere.
+    pub fn new(label: &str, unit: &str, total: f64) -> Progress {
+        let sink = if std::io::stderr().is_terminal() {
+            let pb = ProgressBar::with_draw_target(Some(1000), ProgressDrawTarget::stderr());
+            pb.set_style(
+                ProgressStyle::with_template(&format!("{label} {{bar:30}} {{msg}} [{{elapsed_precise}}, eta {{eta}}]"))
+                    .expect("static template")
+                    .progress_chars("=> "),
+            );
+            Sink::Bar(pb)
+        } else {
+            Sink::Lines(Arc::new(Lines {
+                interval: plain_interval(),
+                last: Mutex::new(None),
+                latest: Mutex::new((0.0, String::new())),
+                stop: AtomicBool::new(false),
+            }))
+        };
+        Progress {
+            label: label.to_string(),
+            unit: unit.to_string(),
+            total,
+            started: Instant::now(),
+            sink,
+            heartbeat: None,
+        }
+    }
+
+    /// Progress that shows nothing.
+    pub fn hidden() -> Progress {
+        Progress {
+            label: String::new(),
+            unit: String::new(),
+            total: 1.0,
+            started: Instant::now(),
+            sink: Sink::Hidden,
+            heartbeat: None,
+        }
+    }
+
+    /// For work whose updates can be minutes apart (one per finished configuration): when
+    /// stderr is not a terminal, a background thread repeats the latest state once per
+    /// interval, so a log shows the job is alive. Stopped when the progress is dropped.
+    pub fn with_heartbeat(mut self) -> Progress {
+        if let Sink::Lines(lines) = &self.sink {
+            let lines = Arc::clone(lines);
+            let (label, unit, total, started) = (self.label.clone(), self.unit.clone(), self.total, self.started);
+            self.heartbeat = Some(std::thread::spawn(move || {
+                let tick = lines.interval.clamp(Duration::from_millis(100), Duration::from_millis(500));
+                while !lines.stop.load(Ordering::Relaxed) {
+                    std::thread::park_timeout(tick);
+                    let (done, rate) = lines.latest.lock().unwrap_or_else(|e| e.into_inner()).clone();
+                    print_line(&lines, &label, &unit, total, started, done, || rate);
+                }
+            }));
+        }
+        self
+    }
+
+    /// Reports `done` of the total; `rate` says how fast (e.g. "2.1e6 collisions/s"), empty for
+    /// nothing. A plain line is printed only when the interval has passed since the last one.
+    pub fn set(&self, done: f64, rate: impl FnOnce() -> String) {
+        let fraction = if self.total > 0.0 { (done / self.total).clamp(0.0, 1.0) } else { 1.0 };
+        match &self.sink {
+            Sink::Hidden => {}
+            Sink::Bar(pb) => {
+                pb.set_position((fraction * 1000.0) as u64);
+                let r = rate();
+                let sep = if r.is_empty() { "" } else { ", " };
+                pb.set_message(format!("{} = {} of {}{sep}{r}", self.unit, short(done), short(self.total)));
+            }
+            Sink::Lines(lines) => {
+                let r = rate();
+                *lines.latest.lock().unwrap_or_else(|e| e.into_inner()) = (done, r.clone());
+                print_line(lines, &self.label, &self.unit, self.total, self.started, done, || r);
+            }
+        }
+    }
+
+    /// Prints a message without tearing the bar.
+    pub fn println(&self, line: &str) {
+        match &self.sink {
+            Sink::Bar(pb) => pb.suspend(|| eprintln!("{line}")),
+            _ => eprintln!("{line}"),
+        }
+    }
+
+    /// Removes the bar (plain lines need no clean-up).
+    pub fn finish(&self) {
+        if let Sink::Bar(pb) = &self.sink {
+            pb.finish_and_clear();
+        }
+    }
+}
+
+impl Drop for Progress {
+    fn drop(&mut self) {
+        if let (Sink::Lines(lines), Some(h)) = (&self.sink, self.heartbeat.take()) {
+            lines.stop.store(true, Ordering::Relaxed);
+            h.thread().unpark();
+            let _ = h.join();
+        }
+    }
+}
+
+/// Prints one plain progress line when the interval has passed since the last one.
+fn print_line(
+    lines: &Lines,
+    label: &str,
+    unit: &str,
+    total: f64,
+    started: Instant,
+    done: f64,
+    rate: impl FnOnce() -> String,
+) {
+    let now = Instant::now();
+    let mut last = lines.last.lock().unwrap_or_else(|e| e.into_inner());
+    let since = now.duration_since(last.unwrap_or(started));
+    if since < lines.interval {
+        return;
+    }
+    *last = Some(now);
+    let fraction = if total > 0.0 { (done / total).clamp(0.0, 1.0) } else { 1.0 };
+    let elapsed = now.duration_since(started).as_secs_f64();
+    let eta = if fraction > 0.0 { elapsed * (1.0 - fraction) / fraction } else { f64::NAN };
+    let r = rate();
+    let sep = if r.is_empty() { "" } else { ", " };
+    eprintln!(
+        "{label}: {:.1} % ({unit} = {} of {}), elapsed {}, eta {}{sep}{r}",
+        100.0 * fraction,
+        short(done),
+        short(total),
+        duration_text(elapsed),
+        duration_text(eta)
+    );
+}
+
+/// A number as a progress line shows it: integers plainly, others with 4 significant digits.
+fn short(x: f64) -> String {
+    if x.fract() == 0.0 && x.abs() < 1e15 { format!("{x:.0}") } else { format!("{x:.4}") }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn durations_read_like_a_clock() {
+        assert_eq!(duration_text(5.2), "5s");
+        assert_eq!(duration_text(62.0), "1m02s");
+        assert_eq!(duration_text(3.0 * 3600.0 + 5.0 * 60.0), "3h05m");
+        assert_eq!(duration_text(f64::NAN), "?");
+    }
+}
