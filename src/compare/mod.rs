@@ -44,7 +44,7 @@ pub fn compare(quantity: &str, a: Measured, b: Measured, z: f64, model_rel: f64,
 
 /// Declared model errors of the soft-disk, thermostat-layer stand-in (relative, absolute):
 /// overlaps of ≲ 0.5 % d shift the packing by about twice that; the Langevin layer is hotter
-/// than a hard thermal wall and injects ~10 % more energy (PHYSICS.md §5).
+/// than a hard thermal wall and injects ~10 % more energy (docs/physics.md §5).
 pub mod model {
     /// n/n_c per radial bin.
     pub const DENSITY: (f64, f64) = (0.03, 0.002);

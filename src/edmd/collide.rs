@@ -7,13 +7,13 @@ pub struct PairOutcome {
     pub vi: [f64; 2],
     /// New velocity of j.
     pub vj: [f64; 2],
-    /// Kinetic energy dissipated, (1 − ε²) m g_n² / 4 (PHYSICS.md §1).
+    /// Kinetic energy dissipated, (1 − ε²) m g_n² / 4 (docs/physics.md §1).
     pub dissipated: f64,
     /// Collision virial r_ij · Δp_i (> 0), for the pressure of a periodic box.
     pub virial: f64,
 }
 
-/// Constant-restitution rule (PHYSICS.md §1; Pöschel & Schwager, Computational Granular
+/// Constant-restitution rule (docs/physics.md §1; Pöschel & Schwager, Computational Granular
 /// Dynamics, 2005, eq. 2.5): with e = (r_i − r_j)/|r_i − r_j| and g_n = (v_i − v_j)·e,
 /// v_i' = v_i − (1+ε)/2 g_n e, v_j' = v_j + (1+ε)/2 g_n e. Momentum is conserved exactly up to
 /// round-off and the normal relative velocity becomes −ε g_n.

@@ -6,7 +6,7 @@ use rand_distr::StandardNormal;
 /// What happens to a disk that reaches the wall.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum WallRule {
-    /// Thermal wall at temperature T0 (PHYSICS.md §1; Pöschel & Schwager, Computational
+    /// Thermal wall at temperature T0 (docs/physics.md §1; Pöschel & Schwager, Computational
     /// Granular Dynamics, 2005): the disk leaves with inward normal speed drawn from the
     /// flux-weighted Maxwellian p(v_n) ∝ v_n exp(−m v_n²/2T0), v_n = sqrt(−2 (T0/m) ln(1−u)),
     /// and tangential speed from Normal(0, T0/m).

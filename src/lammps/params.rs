@@ -1,4 +1,4 @@
-//! Mapping hard disks onto LAMMPS's Hookean soft disks (PHYSICS.md §5): damping from the
+//! Mapping hard disks onto LAMMPS's Hookean soft disks (docs/physics.md §5): damping from the
 //! restitution, contact time, time step, expected overlaps.
 
 /// Parameters of a `gran/hooke` contact that stands in for a hard-disk collision.
@@ -20,7 +20,7 @@ pub struct Contact {
 /// force kn δ + m_eff γ_n δ'), the half period t_c = π/ω with ω = √(kn/m_eff − γ²/4), and
 /// ε = exp(−γ t_c / 2) = exp(−π γ/(2ω)). Solving for γ:
 /// γ_n = −2 ln ε √(kn/m_eff) / √(π² + ln² ε),  t_c = √(m_eff/kn) √(π² + ln² ε)
-/// (PHYSICS.md §5; Pöschel & Schwager, Computational Granular Dynamics, 2005, ch. 3).
+/// (docs/physics.md §5; Pöschel & Schwager, Computational Granular Dynamics, 2005, ch. 3).
 pub fn contact(kn: f64, eps: f64, mass: f64, diameter: f64, temperature: f64, steps_per_contact: f64) -> Contact {
     let m_eff = 0.5 * mass;
     let l = eps.ln();
@@ -28,7 +28,7 @@ pub fn contact(kn: f64, eps: f64, mass: f64, diameter: f64, temperature: f64, st
     let gamma_n = -2.0 * l * (kn / m_eff).sqrt() / root;
     let contact_time = (m_eff / kn).sqrt() * root;
     // Head-on at relative speed g: δ_max ≈ g √(m_eff/kn) (undamped); g_rms = √(2·2T/m) in 2D.
-    // PHYSICS.md §5 gives the rms peak overlap as ≈ 1.33 √(T/(kn d²)) d.
+    // docs/physics.md §5 gives the rms peak overlap as ≈ 1.33 √(T/(kn d²)) d.
     let typical_overlap = 1.33 * (temperature / (kn * diameter * diameter)).sqrt();
     Contact { kn, gamma_n, contact_time, dt: contact_time / steps_per_contact, typical_overlap }
 }

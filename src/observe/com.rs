@@ -1,6 +1,6 @@
 //! The centre of mass r_m(t) of the whole system: its radial PDF, σ² = ⟨r_m²⟩, Gaussianity,
 //! and the Langevin relaxation time h/k from the autocorrelation ⟨r_m(t)·r_m(0)⟩
-//! (PHYSICS.md §2).
+//! (docs/physics.md §2).
 
 use super::stats::{Estimate, block_estimate, integrated_time, mean};
 

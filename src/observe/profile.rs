@@ -3,7 +3,7 @@
 
 use super::stats::{Estimate, block_estimate, mean};
 
-/// Hexagonal close packing, n_c = 2/(√3 d²) (PHYSICS.md §1).
+/// Hexagonal close packing, n_c = 2/(√3 d²) (docs/physics.md §1).
 pub fn close_packing_density(d: f64) -> f64 {
     2.0 / (3f64.sqrt() * d * d)
 }
@@ -26,7 +26,7 @@ pub struct Bin {
 }
 
 /// Computes the profile over frames of positions and velocities: `bins` annuli of equal
-/// width in [0, R), areas π(r_hi² − r_lo²) (PHYSICS.md §2). Temperature per bin is the mean
+/// width in [0, R), areas π(r_hi² − r_lo²) (docs/physics.md §2). Temperature per bin is the mean
 /// kinetic energy per disk, m|v|²/2 (2D), over T0; its error comes from 8 contiguous blocks of
 /// frames.
 pub fn radial_profile(

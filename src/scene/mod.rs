@@ -44,7 +44,7 @@ pub enum LammpsWall {
     Exact,
 }
 
-/// LAMMPS mapping: stiff Hookean disks standing in for hard ones (PHYSICS.md §5).
+/// LAMMPS mapping: stiff Hookean disks standing in for hard ones (docs/physics.md §5).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct LammpsOptions {
     /// Normal stiffness kn (force per length, units m T0 / d²).

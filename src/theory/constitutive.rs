@@ -11,10 +11,10 @@
 //!   (1/r) (r P y')' + P y'² = Λ S,
 //!
 //! which stays well scaled even when s falls far below double-precision resolution of the
-//! density (PHYSICS.md §3: "carry Z − 1 or its logarithm as the unknown"): y = −2000 is an
+//! density (docs/physics.md §3: "carry Z − 1 or its logarithm as the unknown"): y = −2000 is an
 //! ordinary number, while Z − 1 = e^{−4000} is not. The pressure cancels; T(R) = T0 fixes it.
 //!
-//! **Grossman, Zhou & Ben-Naim, Phys. Rev. E 55, 4200 (1997)** (PHYSICS.md §3): with
+//! **Grossman, Zhou & Ben-Naim, Phys. Rev. E 55, 4200 (1997)** (docs/physics.md §3): with
 //! z = n_c/n, the study's equation (1/r)(r F(z) z')' = Λ Q(z) has F = F̃/√(z−1) and
 //! Q = Q̃ √(z−1), F̃ = (z²+2z−1)[α z(z−1) + √(32/3)(z−a)]² / [(z−a) z^{3/2} (z+1)^{5/2}],
 //! Q̃ = (z−a)/[(z+1)^{3/2} z^{1/2}]. With s = √(z−1), z' = 2 s s', so P = 2F̃, S = Q̃ and
@@ -82,7 +82,7 @@ pub struct Grossman {
 }
 
 impl Grossman {
-    /// Λ from the scene's R/d and ε (PHYSICS.md §3).
+    /// Λ from the scene's R/d and ε (docs/physics.md §3).
     pub fn from_system(r_over_d: f64, eps: f64) -> Grossman {
         Grossman { lambda: 32.0 / (3.0 * GROSSMAN_GAMMA) * r_over_d * r_over_d * (1.0 - eps * eps) }
     }

@@ -1,4 +1,4 @@
-//! Marginal stability of the symmetric Grossman state (PHYSICS.md §4; Meerson et al. 2008):
+//! Marginal stability of the symmetric Grossman state (docs/physics.md §4; Meerson et al. 2008):
 //! with z = Z(r) + δ Φ_k(r) sin(kφ) and ζ = Φ_k F(Z),
 //!
 //!   ζ'' + ζ'/r − [k²/r² + Λ Q'(Z)/F(Z)] ζ = 0,   ζ(0) = 0,   ζ(1) = 0,

@@ -154,7 +154,7 @@ fn elastic_disks_with_thermal_wall_equilibrate_at_t0() {
 }
 
 /// The seed system (ε = 0.888, thermal wall) at small N reaches a steady state with a denser,
-/// colder centre. Here Λ ≈ 900 and f ≈ 0.09 (PHYSICS.md §3), a weak cluster: the centre must
+/// colder centre. Here Λ ≈ 900 and f ≈ 0.09 (docs/physics.md §3), a weak cluster: the centre must
 /// be at least 1.5 times denser than the outer quarter and under 0.6 of its temperature, and
 /// the kinetic energy of the two halves of the sampling window must agree (stationarity).
 #[test]

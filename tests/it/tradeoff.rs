@@ -85,7 +85,7 @@ fn lammps_studies_quick() {
     assert_eq!(grid.len(), 4);
     for r in &grid {
         let (kn, nc) = (f(r, "kn"), f(r, "steps_per_contact"));
-        // The γ_n mapping gives the target ε within 0.5 % at n_c ≥ 25 (PHYSICS.md §5).
+        // The γ_n mapping gives the target ε within 0.5 % at n_c ≥ 25 (docs/physics.md §5).
         assert!((f(r, "restitution_achieved") / f(r, "restitution_target") - 1.0).abs() < 5e-3, "{r:?}");
         // The largest overlap LAMMPS saw exceeds the rms estimate for a thermal head-on pair.
         assert!(f(r, "max_overlap_over_d") > f(r, "typical_overlap_over_d"), "{r:?}");
