@@ -126,3 +126,129 @@ pub enum TheoryError {
     #[error("theory solver failed: {0}")]
     Numerics(String),
 }
+
+/// Any failure of the library's higher layers (runs, run directories, LAMMPS runs, sweeps,
+/// studies): the typed errors of the layers below, a run stopped by a signal, or a one-line
+/// message that names what was wrong (built with [`fail!`](crate::fail) and
+/// [`err!`](crate::err)). Every variant's message is complete on its own: context added with
+/// [`ResultExt::context`] is prefixed to it, and no variant exposes a `source`, so printing an
+/// error never repeats a cause.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// A scene that cannot be run.
+    #[error(transparent)]
+    Scene(#[from] SceneError),
+    /// The engine failed.
+    #[error(transparent)]
+    Engine(#[from] EngineError),
+    /// A file of the crate's own formats.
+    #[error(transparent)]
+    Format(#[from] FormatError),
+    /// The steady-state analysis.
+    #[error(transparent)]
+    Analysis(#[from] AnalysisError),
+    /// The theory solvers.
+    #[error(transparent)]
+    Theory(#[from] TheoryError),
+    /// A figure.
+    #[error(transparent)]
+    Plot(#[from] crate::plot::PlotError),
+    /// A LAMMPS run.
+    #[error(transparent)]
+    Lammps(#[from] crate::lammps::runner::RunError),
+    /// A sweep's files.
+    #[error(transparent)]
+    Sweep(#[from] crate::sweep::SweepError),
+    /// A run stopped by SIGINT/SIGTERM (or a requested stop time) after its checkpoint was written.
+    #[error(
+        "interrupted at t = {time}: checkpoint written to {path}; continue with `granclust run --resume --out {dir}`"
+    )]
+    Interrupted {
+        /// Simulated time reached.
+        time: f64,
+        /// The checkpoint.
+        path: String,
+        /// The run directory.
+        dir: String,
+    },
+    /// A one-line message naming what was wrong.
+    #[error("{0}")]
+    Message(String),
+    /// Context (a file, a run) in front of an error.
+    #[error("{what}: {inner}")]
+    Context {
+        /// What was being done or read.
+        what: String,
+        /// The error (its message follows the context).
+        inner: Box<Error>,
+    },
+}
+
+impl Error {
+    /// The error under any context prefixes.
+    pub fn root(&self) -> &Error {
+        match self {
+            Error::Context { inner, .. } => inner.root(),
+            e => e,
+        }
+    }
+
+    /// Whether a signal (or a requested stop) ended the work after a checkpoint.
+    pub fn is_interrupted(&self) -> bool {
+        matches!(self.root(), Error::Interrupted { .. })
+    }
+}
+
+impl From<std::io::Error> for Error {
+    fn from(e: std::io::Error) -> Error {
+        Error::Message(e.to_string())
+    }
+}
+
+impl From<serde_json::Error> for Error {
+    fn from(e: serde_json::Error) -> Error {
+        Error::Message(format!("JSON: {e}"))
+    }
+}
+
+impl From<csv::Error> for Error {
+    fn from(e: csv::Error) -> Error {
+        Error::Message(format!("CSV: {e}"))
+    }
+}
+
+/// `Result` with the library's [`Error`].
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+/// Adds context (what was being done, which file) in front of an error.
+pub trait ResultExt<T> {
+    /// Prefixes `what: ` to the error.
+    fn context(self, what: impl std::fmt::Display) -> Result<T>;
+    /// Prefixes the lazily built `what: ` to the error.
+    fn with_context<S: std::fmt::Display>(self, what: impl FnOnce() -> S) -> Result<T>;
+}
+
+impl<T, E: Into<Error>> ResultExt<T> for std::result::Result<T, E> {
+    fn context(self, what: impl std::fmt::Display) -> Result<T> {
+        self.map_err(|e| Error::Context { what: what.to_string(), inner: Box::new(e.into()) })
+    }
+    fn with_context<S: std::fmt::Display>(self, what: impl FnOnce() -> S) -> Result<T> {
+        self.map_err(|e| Error::Context { what: what().to_string(), inner: Box::new(e.into()) })
+    }
+}
+
+/// Returns early with an [`Error::Message`] built like `format!`.
+#[macro_export]
+macro_rules! fail {
+    ($($arg:tt)*) => {
+        return Err($crate::error::Error::Message(format!($($arg)*)))
+    };
+}
+
+/// An [`Error::Message`] built like `format!`.
+#[macro_export]
+macro_rules! err {
+    ($($arg:tt)*) => {
+        $crate::error::Error::Message(format!($($arg)*))
+    };
+}

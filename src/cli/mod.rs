@@ -2,11 +2,9 @@
 
 mod analyze;
 mod bench;
-mod checkpoint;
 mod crosscheck;
 mod figures;
 mod lammps_cmd;
-mod pool;
 mod run;
 mod scene_cmd;
 mod stability;
@@ -16,6 +14,7 @@ mod tradeoff;
 
 use anyhow::Result;
 use clap::{Parser, Subcommand};
+use granclust::scene::SceneSource;
 use std::path::PathBuf;
 
 /// Exit code when a run or check succeeded.
@@ -106,7 +105,7 @@ pub fn main() -> u8 {
     };
     match dispatch(cli) {
         Ok(code) => code,
-        Err(e) if e.downcast_ref::<run::Interrupted>().is_some() => {
+        Err(e) if e.downcast_ref::<granclust::error::Error>().is_some_and(|e| e.is_interrupted()) => {
             eprintln!("granclust: {e}");
             EXIT_INTERRUPTED
         }
@@ -136,17 +135,17 @@ fn dispatch(cli: Cli) -> Result<u8> {
 }
 
 /// Reads the scene text the arguments name (the embedded default when none) with its overrides.
-pub fn read_source(a: &SceneArgs) -> Result<checkpoint::SceneSource> {
+pub fn read_source(a: &SceneArgs) -> Result<SceneSource> {
     let text = match &a.scene {
         Some(p) => std::fs::read_to_string(p).map_err(|e| anyhow::anyhow!("{}: {e}", p.display()))?,
         None => granclust::scene::DEFAULT_SCENE.to_string(),
     };
-    Ok(checkpoint::SceneSource { text, overrides: a.set.clone() })
+    Ok(SceneSource { text, overrides: a.set.clone() })
 }
 
 /// Parses a scene read by [`read_source`]; errors name the file when there is one.
 /// Keys an override made inapplicable are dropped with a note on stderr.
-pub fn parse_source(a: &SceneArgs, src: &checkpoint::SceneSource) -> Result<granclust::scene::Scene> {
+pub fn parse_source(a: &SceneArgs, src: &SceneSource) -> Result<granclust::scene::Scene> {
     let (scene, notes) =
         granclust::scene::Scene::parse_noted(&src.text, &src.overrides).map_err(|e| match &a.scene {
             Some(p) => anyhow::anyhow!("{}: {e}", p.display()),

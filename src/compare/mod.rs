@@ -1,10 +1,12 @@
 //! Engine against engine against theory: quantities with errors, differences with combined
 //! statistical errors, and verdicts that allow a declared model error.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
+
+pub mod crosscheck;
 
 /// A measured number with its standard error (0 for exact or theory values).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Measured {
     /// Value.
     pub value: f64,
@@ -13,7 +15,7 @@ pub struct Measured {
 }
 
 /// The verdict on one quantity measured two ways.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Verdict {
     /// What was compared.
     pub quantity: String,

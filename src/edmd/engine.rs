@@ -143,7 +143,7 @@ pub struct Engine<Q: EventQueue = TournamentTree> {
 impl<Q: EventQueue> Engine<Q> {
     /// Builds the engine at t = 0 from positions and velocities; refuses overlaps and disks
     /// outside the container.
-    pub fn new(cfg: &EngineConfig, x: &[[f64; 2]], v: &[[f64; 2]], rng: ChaCha8Rng) -> Result<Self, EngineError> {
+    pub fn new(cfg: &EngineConfig, x: &[[f64; 2]], v: &[[f64; 2]], rng: super::RunRng) -> Result<Self, EngineError> {
         let n = x.len();
         if v.len() != n {
             return Err(EngineError::Placement(format!("{n} positions but {} velocities", v.len())));
@@ -193,7 +193,7 @@ impl<Q: EventQueue> Engine<Q> {
             periodic,
             wall: cfg.wall,
             tc: cfg.tc.map(|tc| TcModel::new(tc, n)),
-            rng,
+            rng: rng.0,
             now: 0.0,
             counts: EventCounts::default(),
             injected: 0.0,

@@ -15,17 +15,46 @@ pub use queue::{EventQueue, ReferenceQueue, TournamentTree};
 
 use crate::error::EngineError;
 use crate::scene::{Container, Placement, Scene};
-use rand::SeedableRng;
+use rand::{RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 
-/// Positions and velocities of all disks.
+/// Positions and velocities of all disks (one type for engine states, snapshots and the
+/// analysis's frames).
 pub type State = (Vec<[f64; 2]>, Vec<[f64; 2]>);
+
+/// A run's one random stream, seeded from `run.seed`: the placement, the initial velocities
+/// and the thermal wall's draws come from it, in that order, so the same seed gives the same
+/// trajectory. (ChaCha8 inside: its stream is fixed across versions and its position can be
+/// saved and restored exactly.)
+pub struct RunRng(pub(crate) ChaCha8Rng);
+
+impl RunRng {
+    /// The stream of seed `seed`, at its start.
+    pub fn from_seed(seed: u64) -> RunRng {
+        RunRng(ChaCha8Rng::seed_from_u64(seed))
+    }
+}
+
+impl RngCore for RunRng {
+    fn next_u32(&mut self) -> u32 {
+        self.0.next_u32()
+    }
+    fn next_u64(&mut self) -> u64 {
+        self.0.next_u64()
+    }
+    fn fill_bytes(&mut self, dest: &mut [u8]) {
+        self.0.fill_bytes(dest)
+    }
+    fn try_fill_bytes(&mut self, dest: &mut [u8]) -> Result<(), rand::Error> {
+        self.0.try_fill_bytes(dest)
+    }
+}
 
 /// Initial positions and velocities for a scene (not from a file), drawn from `rng`.
 /// Velocities are Maxwellian at the scene's temperature; in the periodic box the total
 /// momentum is removed.
-pub fn initial_state(scene: &Scene, rng: &mut ChaCha8Rng) -> Result<State, EngineError> {
+pub fn initial_state(scene: &Scene, rng: &mut RunRng) -> Result<State, EngineError> {
     let n = scene.particles.n;
     let d = scene.particles.diameter;
     let dense = scene.area_fraction() >= placement::RANDOM_BELOW;
@@ -59,9 +88,9 @@ pub fn initial_state(scene: &Scene, rng: &mut ChaCha8Rng) -> Result<State, Engin
     Ok((x, v))
 }
 
-/// The run's RNG: one ChaCha8 stream seeded from the scene's seed.
-pub fn rng_for(scene: &Scene) -> ChaCha8Rng {
-    ChaCha8Rng::seed_from_u64(scene.run.seed)
+/// The run's RNG: one stream seeded from the scene's seed.
+pub fn rng_for(scene: &Scene) -> RunRng {
+    RunRng::from_seed(scene.run.seed)
 }
 
 /// Builds the engine for a scene from given initial state.
@@ -69,7 +98,7 @@ pub fn build<Q: EventQueue>(
     scene: &Scene,
     x: &[[f64; 2]],
     v: &[[f64; 2]],
-    rng: ChaCha8Rng,
+    rng: RunRng,
 ) -> Result<Engine<Q>, EngineError> {
     Engine::new(&EngineConfig::from_scene(scene), x, v, rng)
 }
@@ -78,5 +107,43 @@ pub fn build<Q: EventQueue>(
 pub fn build_fresh<Q: EventQueue>(scene: &Scene) -> Result<Engine<Q>, EngineError> {
     let mut rng = rng_for(scene);
     let (x, v) = initial_state(scene, &mut rng)?;
+    build(scene, &x, &v, rng)
+}
+
+/// The state a scene starts from, and the RNG positioned after drawing it: freshly placed
+/// disks, or the saved state `particles.state` names (`final_state.bin`, `collapse_state.bin`),
+/// which must hold the scene's N disks in the scene's container. The one place that loads a
+/// state file for a scene (native runs and LAMMPS decks).
+pub fn starting_state(scene: &Scene) -> Result<(State, RunRng), EngineError> {
+    let mut rng = rng_for(scene);
+    let Placement::File(path) = &scene.particles.placement else {
+        let s = initial_state(scene, &mut rng)?;
+        return Ok((s, rng));
+    };
+    let key = format!("scene key `particles.state` = {:?}", path.display().to_string());
+    let (h, f) = crate::io::snapshot::read_state(path).map_err(|e| EngineError::Placement(format!("{key}: {e}")))?;
+    let (periodic, size) = match scene.container {
+        Container::Circle { radius } => (false, radius),
+        Container::Periodic { side } => (true, side),
+    };
+    if h.n != scene.particles.n as u64 {
+        return Err(EngineError::Placement(format!(
+            "{key}: holds {} disks but particles.n = {}",
+            h.n, scene.particles.n
+        )));
+    }
+    if h.periodic != periodic || h.size != size || h.diameter != scene.particles.diameter {
+        return Err(EngineError::Placement(format!(
+            "{key}: saved for another container or diameter (periodic {}, size {}, d {}) than the scene's \
+             (periodic {periodic}, size {size}, d {})",
+            h.periodic, h.size, h.diameter, scene.particles.diameter
+        )));
+    }
+    Ok(((f.x, f.v), rng))
+}
+
+/// Builds the engine a scene starts from (see [`starting_state`]).
+pub fn from_scene<Q: EventQueue>(scene: &Scene) -> Result<Engine<Q>, EngineError> {
+    let ((x, v), rng) = starting_state(scene)?;
     build(scene, &x, &v, rng)
 }

@@ -89,6 +89,19 @@ impl AtomicFile {
     }
 }
 
+/// Lets writers such as `csv::Writer` stream into the file; the byte count stays exact.
+impl Write for AtomicFile {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        let n = self.out.write(buf)?;
+        self.written += n as u64;
+        Ok(n)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.out.flush()
+    }
+}
+
 /// Writes a whole file atomically.
 pub fn write(path: &Path, bytes: &[u8]) -> Result<(), FormatError> {
     let mut f = AtomicFile::create(path)?;

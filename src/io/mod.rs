@@ -1,6 +1,9 @@
-//! The crate's own file formats: atomic output files and the snapshot/state format.
+//! The crate's own file formats: atomic output files, the snapshot/state format, CSV tables
+//! with typed rows, the checkpoint envelope, and the plumbing behind them.
 
 pub mod atomic;
-pub mod bytes;
+pub(crate) mod bytes;
 pub mod checkpoint;
+pub(crate) mod json;
 pub mod snapshot;
+pub mod table;

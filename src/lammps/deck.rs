@@ -221,23 +221,7 @@ pub fn build(scene: &Scene) -> Result<Deck, DeckError> {
 
     // The native engine's initial state, or the saved state the scene names (e.g. a native
     // run's final_state.bin, so both codes start from the same steady cluster).
-    let (x, v) = match &scene.particles.placement {
-        crate::scene::Placement::File(path) => {
-            let (h, f) = crate::io::snapshot::read_state(path).map_err(|e| {
-                DeckError::Unsupported(format!("scene key `particles.state` = {:?}: {e}", path.display().to_string()))
-            })?;
-            if h.n != p.n as u64 {
-                return Err(DeckError::Unsupported(format!(
-                    "scene key `particles.state` = {:?}: holds {} disks but particles.n = {}",
-                    path.display().to_string(),
-                    h.n,
-                    p.n
-                )));
-            }
-            (f.x, f.v)
-        }
-        _ => edmd::initial_state(scene, &mut edmd::rng_for(scene))?,
-    };
+    let ((x, v), _) = edmd::starting_state(scene)?;
     let (lo, hi) = match scene.container {
         Container::Circle { radius } => (-radius - p.diameter, radius + p.diameter),
         Container::Periodic { side } => (0.0, side),

@@ -4,4 +4,5 @@ pub mod checks;
 pub mod deck;
 pub mod params;
 pub mod parse;
+pub mod run;
 pub mod runner;

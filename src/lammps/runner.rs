@@ -114,6 +114,19 @@ pub fn run_input(
     let started = Instant::now();
     let mut child = cmd.spawn().map_err(|e| RunError::Spawn(lmp.display().to_string(), e))?;
     let stdout = child.stdout.take().expect("piped");
+    // stderr is drained while LAMMPS runs (a full pipe would block it for ever); its last
+    // lines are kept for the error message.
+    let stderr = child.stderr.take().expect("piped");
+    let err_reader = std::thread::spawn(move || {
+        let mut tail: std::collections::VecDeque<String> = std::collections::VecDeque::new();
+        for line in BufReader::new(stderr).lines().map_while(Result::ok) {
+            tail.push_back(line);
+            if tail.len() > 50 {
+                tail.pop_front();
+            }
+        }
+        tail.into_iter().collect::<Vec<String>>()
+    });
     let (tx, rx) = std::sync::mpsc::channel::<String>();
     let reader = std::thread::spawn(move || {
         for line in BufReader::new(stdout).lines().map_while(Result::ok) {
@@ -140,6 +153,7 @@ pub fn run_input(
         if crate::interrupt::requested() {
             let _ = child.kill();
             let _ = child.wait();
+            let _ = err_reader.join();
             return Err(RunError::Interrupted);
         }
         if let Some(s) = child.try_wait().map_err(|e| RunError::Spawn(lmp.display().to_string(), e))? {
@@ -150,6 +164,7 @@ pub fn run_input(
         {
             let _ = child.kill();
             let _ = child.wait();
+            let _ = err_reader.join();
             return Err(RunError::TimeLimit(limit));
         }
         std::thread::sleep(Duration::from_millis(50));
@@ -161,14 +176,11 @@ pub fn run_input(
         }
         last_lines.push(line);
     }
+    let err_lines = err_reader.join().unwrap_or_default();
     if !status.success() {
-        let mut err = String::new();
-        if let Some(mut e) = child.stderr.take() {
-            let _ = std::io::Read::read_to_string(&mut e, &mut err);
-        }
         let last_error = last_lines
             .iter()
-            .chain(err.lines().map(str::to_string).collect::<Vec<_>>().iter())
+            .chain(err_lines.iter())
             .rev()
             .find(|l| l.contains("ERROR"))
             .cloned()

@@ -34,13 +34,16 @@ pub struct Input<'a> {
 }
 
 /// How the transient was handled.
-#[derive(Debug, Clone, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SteadyState {
     /// The user's warm-up.
+    #[serde(deserialize_with = "crate::io::json::nan_if_null")]
     pub warmup: f64,
     /// Where MSER-5 on the kinetic energy and on r_m² puts the end of the transient.
+    #[serde(deserialize_with = "crate::io::json::nan_if_null")]
     pub detected_transient_end: f64,
     /// Analysis starts here: the later of the two.
+    #[serde(deserialize_with = "crate::io::json::nan_if_null")]
     pub analysed_from: f64,
     /// Snapshots discarded before it.
     pub discarded_snapshots: usize,
@@ -53,30 +56,37 @@ pub struct SteadyState {
 }
 
 /// The analysis result.
-#[derive(Debug, Clone, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Analysis {
     /// Transient handling.
     pub steady_state: SteadyState,
     /// Peak of the box-frame profile, n_max/n_c.
+    #[serde(deserialize_with = "crate::io::json::nan_if_null")]
     pub n_max_over_nc: f64,
     /// Its standard error.
+    #[serde(deserialize_with = "crate::io::json::nan_if_null")]
     pub n_max_over_nc_error: f64,
     /// Peak of the centre-of-mass-frame profile.
+    #[serde(deserialize_with = "crate::io::json::nan_if_null")]
     pub n_max_over_nc_com_frame: f64,
     /// Its standard error.
+    #[serde(deserialize_with = "crate::io::json::nan_if_null")]
     pub n_max_over_nc_com_frame_error: f64,
     /// Where the box-frame profile falls to half its peak, r/R (null if it never does).
     #[serde(rename = "cluster_radius_over_R")]
     pub cluster_radius_over_r: Option<f64>,
     /// Mean temperature of all disks over T0.
     #[serde(rename = "mean_temperature_over_T0")]
+    #[serde(deserialize_with = "crate::io::json::nan_if_null")]
     pub mean_temperature_over_t0: f64,
     /// Temperature of the innermost occupied bin over T0.
     #[serde(rename = "core_temperature_over_T0")]
+    #[serde(deserialize_with = "crate::io::json::nan_if_null")]
     pub core_temperature_over_t0: f64,
     /// Centre-of-mass statistics.
     pub com: ComStats,
     /// The profile.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub profile: Vec<Bin>,
     /// Plain-language warnings (run too short, warm-up too short, unreliable errors).
     pub warnings: Vec<String>,

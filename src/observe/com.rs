@@ -5,81 +5,106 @@
 use super::stats::{Estimate, block_estimate, integrated_time, mean};
 
 /// One bin of the radial PDF P(r_m), normalised so that 2π ∫ P r dr = 1.
-#[derive(Debug, Clone, Copy, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PdfBin {
     /// Inner edge, r_m/R.
+    #[serde(deserialize_with = "crate::io::json::nan_if_null")]
     pub r_lo: f64,
     /// Outer edge, r_m/R.
+    #[serde(deserialize_with = "crate::io::json::nan_if_null")]
     pub r_hi: f64,
     /// Samples in the bin.
     pub count: u64,
     /// P(r_m) in units of 1/R².
+    #[serde(deserialize_with = "crate::io::json::nan_if_null")]
     pub pdf: f64,
     /// Its error (Poisson, inflated by √(2τ_int) of r_m² for correlated samples).
+    #[serde(deserialize_with = "crate::io::json::nan_if_null")]
     pub pdf_error: f64,
 }
 
 /// Everything measured on the centre of mass.
-#[derive(Debug, Clone, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ComStats {
     /// Samples used.
     pub samples: usize,
     /// Spacing of the samples in time.
+    #[serde(deserialize_with = "crate::io::json::nan_if_null")]
     pub sample_interval: f64,
     /// σ²/R² = ⟨r_m²⟩/R² with block error.
     #[serde(rename = "sigma2_over_R2")]
     pub sigma2_over_r2: Estimate,
     /// σ/R.
     #[serde(rename = "sigma_over_R")]
+    #[serde(deserialize_with = "crate::io::json::nan_if_null")]
     pub sigma_over_r: f64,
     /// Its error.
     #[serde(rename = "sigma_over_R_error")]
+    #[serde(deserialize_with = "crate::io::json::nan_if_null")]
     pub sigma_over_r_error: f64,
     /// σ/R from the slope of ln P versus (r_m/R)² (a Gaussian is a straight line of slope −R²/σ²).
     #[serde(rename = "sigma_over_R_from_slope")]
+    #[serde(deserialize_with = "crate::io::json::nan_if_null")]
     pub sigma_over_r_from_slope: f64,
     /// Its error from the weighted least-squares fit.
     #[serde(rename = "sigma_over_R_from_slope_error")]
+    #[serde(deserialize_with = "crate::io::json::nan_if_null")]
     pub sigma_over_r_from_slope_error: f64,
     /// 2D kurtosis ⟨r_m⁴⟩/⟨r_m²⟩² (Gaussian: 2; uniform in a disk: 4/3).
+    #[serde(deserialize_with = "crate::io::json::nan_if_null")]
     pub kurtosis: f64,
     /// Its error from 8 blocks.
+    #[serde(deserialize_with = "crate::io::json::nan_if_null")]
     pub kurtosis_error: f64,
     /// (kurtosis − 2)/error.
+    #[serde(deserialize_with = "crate::io::json::nan_if_null")]
     pub kurtosis_z: f64,
     /// Kolmogorov–Smirnov p-values of the x and y components against Normal(0, ⟨x²⟩), with
     /// the sample size reduced to the effective number of independent samples.
+    #[serde(deserialize_with = "crate::io::json::nan_if_null")]
     pub ks_p_x: f64,
     /// See `ks_p_x`.
+    #[serde(deserialize_with = "crate::io::json::nan_if_null")]
     pub ks_p_y: f64,
     /// |kurtosis_z| < 3 and both KS p-values > 0.001.
     pub gaussian: bool,
     /// Relaxation time h/k (time units): the e-folding time of ρ(t) = ⟨r_m(t)·r_m(0)⟩/⟨r_m²⟩,
     /// where ρ first falls to 1/e. For the overdamped Langevin picture, ρ = exp(−t k/h), this
     /// is h/k; unlike the integrated time it stays meaningful when ρ is not exponential.
+    #[serde(deserialize_with = "crate::io::json::nan_if_null")]
     pub relaxation_time: f64,
     /// Its standard error, from the spread of the e-folding time over 8 blocks of the series.
+    #[serde(deserialize_with = "crate::io::json::nan_if_null")]
     pub relaxation_time_error: f64,
     /// Integrated autocorrelation time ½Δt + Σ ρ_k Δt with Sokal's window (equal to h/k for
     /// an exponential ρ; smaller when ρ has negative lobes).
+    #[serde(deserialize_with = "crate::io::json::nan_if_null")]
     pub relaxation_time_integrated: f64,
     /// Its Madras–Sokal standard error.
+    #[serde(deserialize_with = "crate::io::json::nan_if_null")]
     pub relaxation_time_integrated_error: f64,
     /// h/k from a least-squares fit of ln ρ(t) over the lags where ρ > e^{-2}: a check on
     /// the exponential form.
+    #[serde(deserialize_with = "crate::io::json::nan_if_null")]
     pub relaxation_time_fit: f64,
     /// Smallest value of ρ over the lags computed (an exponential never goes below 0).
+    #[serde(deserialize_with = "crate::io::json::nan_if_null")]
     pub acf_minimum: f64,
     /// Lag time of that minimum.
+    #[serde(deserialize_with = "crate::io::json::nan_if_null")]
     pub acf_minimum_lag: f64,
     /// Production time over h/k: the number of independent looks at the cluster's position.
+    #[serde(deserialize_with = "crate::io::json::nan_if_null")]
     pub independent_samples: f64,
     /// Γ/k = σ² (the Langevin noise strength over the stiffness), in units of R².
     #[serde(rename = "noise_over_stiffness_over_R2")]
+    #[serde(deserialize_with = "crate::io::json::nan_if_null")]
     pub noise_over_stiffness_over_r2: f64,
     /// The PDF.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub pdf: Vec<PdfBin>,
     /// Normalised autocorrelation ρ(t) at lags 0, Δt, … up to 5 h/k.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub acf: Vec<f64>,
 }
 

@@ -9,19 +9,23 @@ pub fn close_packing_density(d: f64) -> f64 {
 }
 
 /// One radial bin of the profile.
-#[derive(Debug, Clone, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Bin {
     /// Inner edge, r/R.
+    #[serde(deserialize_with = "crate::io::json::nan_if_null")]
     pub r_lo: f64,
     /// Outer edge, r/R.
+    #[serde(deserialize_with = "crate::io::json::nan_if_null")]
     pub r_hi: f64,
     /// n/n_c about the box centre.
     pub density_box: Estimate,
     /// n/n_c about the instantaneous centre of mass.
     pub density_com: Estimate,
     /// T/T0 about the box centre (NaN where no disk was ever seen).
+    #[serde(deserialize_with = "crate::io::json::nan_if_null")]
     pub temperature: f64,
     /// Its standard error (block ratio estimator).
+    #[serde(deserialize_with = "crate::io::json::nan_if_null")]
     pub temperature_error: f64,
 }
 

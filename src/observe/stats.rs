@@ -57,19 +57,23 @@ pub fn integrated_time(x: &[f64]) -> (f64, f64, usize) {
 }
 
 /// A mean with an honest error bar from a correlated series.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Estimate {
     /// The mean.
+    #[serde(deserialize_with = "crate::io::json::nan_if_null")]
     pub value: f64,
     /// Standard error from block averaging.
+    #[serde(deserialize_with = "crate::io::json::nan_if_null")]
     pub error: f64,
     /// Block length used, in samples.
     pub block: usize,
     /// Number of blocks.
     pub blocks: usize,
     /// Integrated autocorrelation time, in samples.
+    #[serde(deserialize_with = "crate::io::json::nan_if_null")]
     pub tau_int: f64,
     /// Effective number of independent samples, n / (2 τ_int).
+    #[serde(deserialize_with = "crate::io::json::nan_if_null")]
     pub effective_samples: f64,
     /// False when fewer than 8 blocks of ≥ 10 τ_int fit: the error bar is then a rough guide.
     pub reliable: bool,

@@ -5,7 +5,7 @@ mod reader;
 
 use crate::error::SceneError;
 use reader::{Section, apply_override, check_sections, drop_inapplicable};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 use toml::Table;
 
@@ -16,7 +16,7 @@ pub const DEFAULT_SCENE: &str = include_str!("default.toml");
 pub const TRADEOFF_SCENE: &str = include_str!("tradeoff.toml");
 
 /// Everything a run needs, validated.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Scene {
     /// The container.
     pub container: Container,
@@ -35,7 +35,7 @@ pub struct Scene {
 }
 
 /// How the thermal wall is represented in LAMMPS.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum LammpsWall {
     /// A Langevin-thermostatted annulus R − w < r < R inside an elastic wall.
@@ -45,7 +45,7 @@ pub enum LammpsWall {
 }
 
 /// LAMMPS mapping: stiff Hookean disks standing in for hard ones (docs/physics.md §5).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct LammpsOptions {
     /// Normal stiffness kn (force per length, units m T0 / d²).
     pub kn: f64,
@@ -60,7 +60,7 @@ pub struct LammpsOptions {
 }
 
 /// The container the disks live in.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum Container {
     /// A circle of radius R; disk centres stay within R − d/2.
@@ -76,7 +76,7 @@ pub enum Container {
 }
 
 /// How the initial positions are made.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Placement {
     /// Random insertion when dilute, lattice when dense.
@@ -90,7 +90,7 @@ pub enum Placement {
 }
 
 /// The disks.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Particles {
     /// N.
     pub n: usize,
@@ -105,7 +105,7 @@ pub struct Particles {
 }
 
 /// The collision rule.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Collisions {
     /// Constant normal restitution ε in (0, 1].
     pub restitution: f64,
@@ -114,7 +114,7 @@ pub struct Collisions {
 }
 
 /// The circular wall.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum Wall {
     /// Re-draws the velocity of a disk that hits it from the flux-weighted Maxwellian at T0.
@@ -127,7 +127,7 @@ pub enum Wall {
 }
 
 /// Run control.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunControl {
     /// RNG seed.
     pub seed: u64,
@@ -144,7 +144,7 @@ pub struct RunControl {
 }
 
 /// Engine tuning knobs (defaults are measured choices).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct EngineOptions {
     /// Minimum cell width in units of d (≥ 1).
     pub cell_size: f64,
@@ -156,7 +156,138 @@ pub struct EngineOptions {
     pub collapse_min_advance: f64,
 }
 
+/// Where a scene came from: its TOML text and the `key=value` overrides applied to it (what
+/// checkpoints and sweep plans store, so a scene can be rebuilt exactly).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SceneSource {
+    /// The TOML text.
+    pub text: String,
+    /// The overrides, in order.
+    pub overrides: Vec<String>,
+}
+
+impl SceneSource {
+    /// The embedded default scene with overrides.
+    pub fn default_with(overrides: &[String]) -> SceneSource {
+        SceneSource { text: DEFAULT_SCENE.to_string(), overrides: overrides.to_vec() }
+    }
+
+    /// The source of a scene built in Rust: its TOML form, no overrides.
+    pub fn of(scene: &Scene) -> SceneSource {
+        SceneSource { text: scene.to_toml(), overrides: vec![] }
+    }
+
+    /// The scene, validated.
+    pub fn parse(&self) -> Result<Scene, SceneError> {
+        Scene::parse(&self.text, &self.overrides)
+    }
+}
+
 impl Scene {
+    /// The scene as TOML text in the input format: `Scene::parse(&s.to_toml(), &[])` gives
+    /// back `s` for every valid scene.
+    pub fn to_toml(&self) -> String {
+        use toml::Value;
+        let mut root = Table::new();
+        let table = |pairs: Vec<(&str, Value)>| -> Value {
+            Value::Table(pairs.into_iter().map(|(k, v)| (k.to_string(), v)).collect())
+        };
+        let f = Value::Float;
+        let int = |x: u64| Value::Integer(i64::try_from(x).unwrap_or(i64::MAX));
+        let s = |x: &str| Value::String(x.to_string());
+        root.insert(
+            "container".into(),
+            match self.container {
+                Container::Circle { radius } => table(vec![("kind", s("circle")), ("radius", f(radius))]),
+                Container::Periodic { side } => table(vec![("kind", s("periodic")), ("side", f(side))]),
+            },
+        );
+        let p = &self.particles;
+        let mut particles = vec![
+            ("n", int(p.n as u64)),
+            ("diameter", f(p.diameter)),
+            ("mass", f(p.mass)),
+            ("temperature", f(p.temperature)),
+        ];
+        match &p.placement {
+            Placement::Auto => particles.push(("placement", s("auto"))),
+            Placement::Random => particles.push(("placement", s("random"))),
+            Placement::Lattice => particles.push(("placement", s("lattice"))),
+            Placement::File(path) => {
+                particles.push(("placement", s("file")));
+                particles.push(("state", s(&path.display().to_string())));
+            }
+        }
+        root.insert("particles".into(), table(particles));
+        let mut collisions = vec![("restitution", f(self.collisions.restitution))];
+        if let Some(tc) = self.collisions.tc {
+            collisions.push(("tc", f(tc)));
+        }
+        root.insert("collisions".into(), table(collisions));
+        match self.wall {
+            Some(Wall::Thermal { temperature }) => {
+                root.insert("wall".into(), table(vec![("kind", s("thermal")), ("temperature", f(temperature))]));
+            }
+            Some(Wall::Elastic) => {
+                root.insert("wall".into(), table(vec![("kind", s("elastic"))]));
+            }
+            None => {}
+        }
+        let r = &self.run;
+        root.insert(
+            "run".into(),
+            table(vec![
+                ("seed", int(r.seed)),
+                ("warmup", f(r.warmup)),
+                ("production", f(r.production)),
+                ("snapshot_interval", f(r.snapshot_interval)),
+                ("series_interval", f(r.series_interval)),
+                ("snapshots", Value::Boolean(r.snapshots)),
+            ]),
+        );
+        let e = &self.engine;
+        root.insert(
+            "engine".into(),
+            table(vec![
+                ("cell_size", f(e.cell_size)),
+                ("check_interval", f(e.check_interval)),
+                ("collapse_window", int(e.collapse_window)),
+                ("collapse_min_advance", f(e.collapse_min_advance)),
+            ]),
+        );
+        let l = &self.lammps;
+        root.insert(
+            "lammps".into(),
+            table(vec![
+                ("kn", f(l.kn)),
+                ("steps_per_contact", f(l.steps_per_contact)),
+                (
+                    "wall",
+                    s(match l.wall {
+                        LammpsWall::Layer => "layer",
+                        LammpsWall::Exact => "exact",
+                    }),
+                ),
+                ("layer_width", f(l.layer_width)),
+                ("layer_damping", f(l.layer_damping)),
+            ]),
+        );
+        toml::to_string(&root).unwrap_or_default()
+    }
+
+    /// Validates a scene built or changed in Rust with the same rules (and messages) as a scene
+    /// file: `let mut s = Scene::default_scene(); s.particles.n = 1716; let s = s.validated()?;`.
+    pub fn validated(self) -> Result<Scene, SceneError> {
+        if self.run.seed > i64::MAX as u64 || self.engine.collapse_window > i64::MAX as u64 {
+            return Err(SceneError::BadValue {
+                key: if self.run.seed > i64::MAX as u64 { "run.seed" } else { "engine.collapse_window" }.into(),
+                value: self.run.seed.max(self.engine.collapse_window).to_string(),
+                allowed: "must be at most 2^63 - 1".into(),
+            });
+        }
+        Scene::parse(&self.to_toml(), &[])
+    }
+
     /// Parses the embedded default scene.
     pub fn default_scene() -> Scene {
         Scene::parse(DEFAULT_SCENE, &[]).expect("the embedded default scene is valid")
@@ -431,6 +562,32 @@ mod tests {
                 .contains("container.radius")
         );
         assert!(err(&["particles.n=1.5"]).contains("must be an integer"));
+    }
+
+    #[test]
+    fn scenes_built_in_rust_validate_like_files() {
+        let mut s = Scene::default_scene();
+        s.particles.n = 1716;
+        s.collisions.tc = Some(1e-4);
+        s.lammps.wall = LammpsWall::Exact;
+        let v = s.clone().validated().unwrap();
+        assert_eq!(v, s);
+        // The TOML form round-trips for other kinds too.
+        for o in [
+            vec!["container.kind=periodic", "container.side=60", "particles.n=500"],
+            vec!["wall.kind=elastic", "particles.placement=lattice"],
+        ] {
+            let o: Vec<String> = o.iter().map(|x| x.to_string()).collect();
+            let s = Scene::parse(DEFAULT_SCENE, &o).unwrap();
+            assert_eq!(Scene::parse(&s.to_toml(), &[]).unwrap(), s);
+        }
+        // A bad value built in Rust gets the file's message.
+        let mut bad = Scene::default_scene();
+        bad.collisions.restitution = 1.5;
+        assert_eq!(
+            bad.validated().unwrap_err().to_string(),
+            "scene key `collisions.restitution` = 1.5: must be in (0, 1]"
+        );
     }
 
     #[test]

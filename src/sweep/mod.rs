@@ -1,9 +1,11 @@
 //! Sweeps over N and seeds: the plan stored in `sweep.json`, the run directories, the rows of
-//! `sweep.csv` and `sweep_by_n.csv`, and the Slurm job-array script. Running is the CLI's job.
+//! `sweep.csv` and `sweep_by_n.csv`, the Slurm job-array script, and running it all
+//! ([`exec`]).
 
+pub mod exec;
 mod table;
 
-pub use table::{Aggregate, Combined, Row, aggregate, read_row, write_aggregate_csv, write_rows_csv};
+pub use table::{Aggregate, AggregateRow, Combined, Row, aggregate, aggregate_rows, pair, read_row};
 
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -60,10 +62,11 @@ pub enum SweepError {
 }
 
 /// Which simulator a run uses.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum EngineKind {
     /// The native event-driven engine.
+    #[default]
     Native,
     /// LAMMPS (soft Hookean disks).
     Lammps,

@@ -2,12 +2,11 @@
 //! combined per engine and N).
 
 use super::{EngineKind, Job, RunState, SweepError, run_state};
-use serde_json::Value;
-use std::fmt::Write;
+use serde::{Deserialize, Serialize};
 use std::path::Path;
 
-/// One run's results as `sweep.csv` holds them.
-#[derive(Debug, Clone, PartialEq)]
+/// One run's results: a row of `sweep.csv` (the column names are the field names).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct Row {
     /// Simulator.
     pub engine: EngineKind,
@@ -17,24 +16,37 @@ pub struct Row {
     pub seed: u64,
     /// completed, inelastic_collapse, failed, unfinished, not_started.
     pub status: String,
-    /// Peak density about the box centre, with its error.
-    pub n_max_over_nc: Option<(f64, f64)>,
+    /// Peak density about the box centre.
+    pub n_max_over_nc: Option<f64>,
+    /// Its error.
+    pub n_max_over_nc_error: Option<f64>,
     /// Peak density about the instantaneous centre of mass.
-    pub n_max_over_nc_com: Option<(f64, f64)>,
+    pub n_max_over_nc_com: Option<f64>,
+    /// Its error.
+    pub n_max_over_nc_com_error: Option<f64>,
     /// σ/R of the centre of mass.
-    pub sigma_over_r: Option<(f64, f64)>,
+    #[serde(rename = "sigma_over_R")]
+    pub sigma_over_r: Option<f64>,
+    /// Its error.
+    #[serde(rename = "sigma_over_R_error")]
+    pub sigma_over_r_error: Option<f64>,
     /// Kurtosis of the centre-of-mass position (2 for a 2D Gaussian).
-    pub kurtosis: Option<(f64, f64)>,
+    pub kurtosis: Option<f64>,
+    /// Its error.
+    pub kurtosis_error: Option<f64>,
     /// e-folding time h/k of the centre-of-mass autocorrelation.
-    pub relaxation_time: Option<(f64, f64)>,
+    pub relaxation_time: Option<f64>,
+    /// Its error.
+    pub relaxation_time_error: Option<f64>,
     /// Mean granular temperature over T0.
+    #[serde(rename = "mean_temperature_over_T0")]
     pub mean_temperature_over_t0: Option<f64>,
     /// Independent centre-of-mass samples.
     pub independent_samples: Option<f64>,
     /// Simulated time reached.
     pub simulated_time: Option<f64>,
     /// Pair collisions (native only).
-    pub collisions: Option<f64>,
+    pub collisions: Option<u64>,
     /// Wall-clock seconds of the simulation.
     pub wall_clock_seconds: Option<f64>,
     /// Simulated time per wall-clock second.
@@ -45,40 +57,20 @@ pub struct Row {
     pub note: String,
 }
 
-fn at<'a>(v: &'a Value, path: &[&str]) -> Option<&'a Value> {
-    path.iter().try_fold(v, |v, k| v.get(k))
+/// A finite value.
+fn finite(x: Option<f64>) -> Option<f64> {
+    x.filter(|v| v.is_finite())
 }
 
-fn num(v: &Value, path: &[&str]) -> Option<f64> {
-    at(v, path)?.as_f64().filter(|x| x.is_finite())
-}
-
-fn pair(v: &Value, value: &[&str], error: &[&str]) -> Option<(f64, f64)> {
-    Some((num(v, value)?, num(v, error)?))
+/// A value with its error, when both exist.
+pub fn pair(v: Option<f64>, e: Option<f64>) -> Option<(f64, f64)> {
+    Some((finite(v)?, finite(e)?))
 }
 
 /// Reads one run's row from `SWEEP/job.dir/summary.json`.
 pub fn read_row(sweep_dir: &Path, job: &Job) -> Result<Row, SweepError> {
     let dir = sweep_dir.join(&job.dir);
-    let mut row = Row {
-        engine: job.engine,
-        n: job.n,
-        seed: job.seed,
-        status: String::new(),
-        n_max_over_nc: None,
-        n_max_over_nc_com: None,
-        sigma_over_r: None,
-        kurtosis: None,
-        relaxation_time: None,
-        mean_temperature_over_t0: None,
-        independent_samples: None,
-        simulated_time: None,
-        collisions: None,
-        wall_clock_seconds: None,
-        simulated_time_per_wall_second: None,
-        dir: job.dir.clone(),
-        note: String::new(),
-    };
+    let mut row = Row { engine: job.engine, n: job.n, seed: job.seed, dir: job.dir.clone(), ..Default::default() };
     match run_state(&dir) {
         RunState::NotStarted => {
             row.status = "not_started".into();
@@ -91,70 +83,36 @@ pub fn read_row(sweep_dir: &Path, job: &Job) -> Result<Row, SweepError> {
         }
         RunState::Finished => {}
     }
-    let path = dir.join("summary.json");
-    let text =
-        std::fs::read_to_string(&path).map_err(|e| SweepError::Io { path: path.display().to_string(), error: e })?;
-    let s: Value = serde_json::from_str(&text)
-        .map_err(|e| SweepError::BadSummary { path: path.display().to_string(), why: e.to_string() })?;
-    row.status = s["status"].as_str().unwrap_or("unknown").to_string();
-    if let Some(err) = s["error"].as_str() {
-        row.note = err.replace(['\n', ','], " ");
+    let s = crate::run::Summary::read(&dir).map_err(|e| SweepError::BadSummary {
+        path: dir.join("summary.json").display().to_string(),
+        why: e.to_string(),
+    })?;
+    row.status = s.status.to_string();
+    if let Some(err) = &s.error {
+        row.note = err.replace('\n', " ");
     }
-    row.n_max_over_nc = pair(&s, &["n_max_over_nc"], &["n_max_over_nc_error"]);
-    row.n_max_over_nc_com =
-        pair(&s, &["analysis", "n_max_over_nc_com_frame"], &["analysis", "n_max_over_nc_com_frame_error"]);
-    row.sigma_over_r = pair(&s, &["sigma_over_R"], &["sigma_over_R_error"]);
-    row.kurtosis = pair(&s, &["analysis", "com", "kurtosis"], &["analysis", "com", "kurtosis_error"]);
-    row.relaxation_time = pair(&s, &["relaxation_time"], &["relaxation_time_error"]);
-    row.mean_temperature_over_t0 = num(&s, &["analysis", "mean_temperature_over_T0"]);
-    row.independent_samples = num(&s, &["analysis", "com", "independent_samples"]);
-    row.simulated_time = num(&s, &["simulated_time"]);
-    row.collisions = num(&s, &["collisions"]);
-    row.wall_clock_seconds = num(&s, &["wall_clock_seconds"]);
-    row.simulated_time_per_wall_second = num(&s, &["simulated_time_per_wall_second"]);
-    if row.status == "completed" && s.get("analysis").is_none() && row.note.is_empty() {
+    row.n_max_over_nc = finite(s.n_max_over_nc);
+    row.n_max_over_nc_error = finite(s.n_max_over_nc_error);
+    row.sigma_over_r = finite(s.sigma_over_r);
+    row.sigma_over_r_error = finite(s.sigma_over_r_error);
+    row.relaxation_time = finite(s.relaxation_time);
+    row.relaxation_time_error = finite(s.relaxation_time_error);
+    if let Some(a) = &s.analysis {
+        row.n_max_over_nc_com = finite(Some(a.n_max_over_nc_com_frame));
+        row.n_max_over_nc_com_error = finite(Some(a.n_max_over_nc_com_frame_error));
+        row.kurtosis = finite(Some(a.com.kurtosis));
+        row.kurtosis_error = finite(Some(a.com.kurtosis_error));
+        row.mean_temperature_over_t0 = finite(Some(a.mean_temperature_over_t0));
+        row.independent_samples = finite(Some(a.com.independent_samples));
+    }
+    row.simulated_time = finite(Some(s.simulated_time));
+    row.collisions = s.collisions;
+    row.wall_clock_seconds = finite(s.wall_clock_seconds);
+    row.simulated_time_per_wall_second = finite(s.simulated_time_per_wall_second);
+    if row.status == "completed" && s.analysis.is_none() && row.note.is_empty() {
         row.note = format!("not analysed: run `granclust analyze {}`", dir.display());
     }
     Ok(row)
-}
-
-fn opt(w: &mut String, x: Option<f64>) {
-    if let Some(x) = x {
-        let _ = write!(w, ",{x}");
-    } else {
-        w.push(',');
-    }
-}
-
-fn opt_pair(w: &mut String, x: Option<(f64, f64)>) {
-    opt(w, x.map(|p| p.0));
-    opt(w, x.map(|p| p.1));
-}
-
-/// Header of `sweep.csv`.
-pub const ROWS_HEADER: &str = "engine,n,seed,status,n_max_over_nc,n_max_over_nc_error,n_max_over_nc_com,n_max_over_nc_com_error,\
-sigma_over_R,sigma_over_R_error,kurtosis,kurtosis_error,relaxation_time,relaxation_time_error,mean_temperature_over_T0,\
-independent_samples,simulated_time,collisions,wall_clock_seconds,simulated_time_per_wall_second,dir,note\n";
-
-/// `sweep.csv` text.
-pub fn write_rows_csv(rows: &[Row]) -> String {
-    let mut w = String::from(ROWS_HEADER);
-    for r in rows {
-        let _ = write!(w, "{},{},{},{}", r.engine, r.n, r.seed, r.status);
-        opt_pair(&mut w, r.n_max_over_nc);
-        opt_pair(&mut w, r.n_max_over_nc_com);
-        opt_pair(&mut w, r.sigma_over_r);
-        opt_pair(&mut w, r.kurtosis);
-        opt_pair(&mut w, r.relaxation_time);
-        opt(&mut w, r.mean_temperature_over_t0);
-        opt(&mut w, r.independent_samples);
-        opt(&mut w, r.simulated_time);
-        opt(&mut w, r.collisions);
-        opt(&mut w, r.wall_clock_seconds);
-        opt(&mut w, r.simulated_time_per_wall_second);
-        let _ = writeln!(w, ",{},{}", r.dir, r.note);
-    }
-    w
 }
 
 /// A quantity combined over the seeds of one (engine, N).
@@ -221,44 +179,105 @@ pub fn aggregate(rows: &[Row]) -> Vec<Aggregate> {
             let done: Vec<&Row> = all.iter().copied().filter(|r| r.status == "completed").collect();
             let cost: Vec<f64> =
                 done.iter().filter_map(|r| r.simulated_time_per_wall_second).map(|x| 1.0 / x).collect();
+            let of = |f: fn(&Row) -> Option<(f64, f64)>| combine(done.iter().filter_map(|r| f(r)));
             Aggregate {
                 engine,
                 n,
                 runs: all.len(),
                 completed: done.len(),
-                n_max_over_nc: combine(done.iter().filter_map(|r| r.n_max_over_nc)),
-                n_max_over_nc_com: combine(done.iter().filter_map(|r| r.n_max_over_nc_com)),
-                sigma_over_r: combine(done.iter().filter_map(|r| r.sigma_over_r)),
-                kurtosis: combine(done.iter().filter_map(|r| r.kurtosis)),
-                relaxation_time: combine(done.iter().filter_map(|r| r.relaxation_time)),
+                n_max_over_nc: of(|r| pair(r.n_max_over_nc, r.n_max_over_nc_error)),
+                n_max_over_nc_com: of(|r| pair(r.n_max_over_nc_com, r.n_max_over_nc_com_error)),
+                sigma_over_r: of(|r| pair(r.sigma_over_r, r.sigma_over_r_error)),
+                kurtosis: of(|r| pair(r.kurtosis, r.kurtosis_error)),
+                relaxation_time: of(|r| pair(r.relaxation_time, r.relaxation_time_error)),
                 wall_seconds_per_time_unit: (!cost.is_empty()).then(|| cost.iter().sum::<f64>() / cost.len() as f64),
             }
         })
         .collect()
 }
 
-/// Header of `sweep_by_n.csv`.
-pub const AGGREGATE_HEADER: &str = "engine,n,runs,completed,\
-n_max_over_nc,n_max_over_nc_error,n_max_over_nc_spread_error,\
-n_max_over_nc_com,n_max_over_nc_com_error,n_max_over_nc_com_spread_error,\
-sigma_over_R,sigma_over_R_error,sigma_over_R_spread_error,\
-kurtosis,kurtosis_error,kurtosis_spread_error,\
-relaxation_time,relaxation_time_error,relaxation_time_spread_error,wall_seconds_per_time_unit\n";
+/// One line of `sweep_by_n.csv`: each quantity as its mean over seeds, the runs' errors
+/// propagated (`_error`), and the seed-to-seed standard error (`_spread_error`).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct AggregateRow {
+    /// Simulator.
+    pub engine: EngineKind,
+    /// Disks.
+    pub n: usize,
+    /// Runs planned.
+    pub runs: usize,
+    /// Runs completed.
+    pub completed: usize,
+    /// n_max/n_c about the box centre.
+    pub n_max_over_nc: Option<f64>,
+    /// Propagated error.
+    pub n_max_over_nc_error: Option<f64>,
+    /// Seed-to-seed standard error.
+    pub n_max_over_nc_spread_error: Option<f64>,
+    /// n_max/n_c about the centre of mass.
+    pub n_max_over_nc_com: Option<f64>,
+    /// Propagated error.
+    pub n_max_over_nc_com_error: Option<f64>,
+    /// Seed-to-seed standard error.
+    pub n_max_over_nc_com_spread_error: Option<f64>,
+    /// σ/R.
+    #[serde(rename = "sigma_over_R")]
+    pub sigma_over_r: Option<f64>,
+    /// Propagated error.
+    #[serde(rename = "sigma_over_R_error")]
+    pub sigma_over_r_error: Option<f64>,
+    /// Seed-to-seed standard error.
+    #[serde(rename = "sigma_over_R_spread_error")]
+    pub sigma_over_r_spread_error: Option<f64>,
+    /// Kurtosis.
+    pub kurtosis: Option<f64>,
+    /// Propagated error.
+    pub kurtosis_error: Option<f64>,
+    /// Seed-to-seed standard error.
+    pub kurtosis_spread_error: Option<f64>,
+    /// h/k.
+    pub relaxation_time: Option<f64>,
+    /// Propagated error.
+    pub relaxation_time_error: Option<f64>,
+    /// Seed-to-seed standard error.
+    pub relaxation_time_spread_error: Option<f64>,
+    /// Mean wall-clock seconds per simulated time unit.
+    pub wall_seconds_per_time_unit: Option<f64>,
+}
 
-/// `sweep_by_n.csv` text.
-pub fn write_aggregate_csv(aggs: &[Aggregate]) -> String {
-    let mut w = String::from(AGGREGATE_HEADER);
-    for a in aggs {
-        let _ = write!(w, "{},{},{},{}", a.engine, a.n, a.runs, a.completed);
-        for c in [a.n_max_over_nc, a.n_max_over_nc_com, a.sigma_over_r, a.kurtosis, a.relaxation_time] {
-            opt(&mut w, c.map(|c| c.mean));
-            opt(&mut w, c.map(|c| c.error));
-            opt(&mut w, c.and_then(|c| c.spread_error));
+impl From<&Aggregate> for AggregateRow {
+    fn from(a: &Aggregate) -> AggregateRow {
+        let m = |c: Option<Combined>| c.map(|c| c.mean);
+        let e = |c: Option<Combined>| c.map(|c| c.error);
+        let s = |c: Option<Combined>| c.and_then(|c| c.spread_error);
+        AggregateRow {
+            engine: a.engine,
+            n: a.n,
+            runs: a.runs,
+            completed: a.completed,
+            n_max_over_nc: m(a.n_max_over_nc),
+            n_max_over_nc_error: e(a.n_max_over_nc),
+            n_max_over_nc_spread_error: s(a.n_max_over_nc),
+            n_max_over_nc_com: m(a.n_max_over_nc_com),
+            n_max_over_nc_com_error: e(a.n_max_over_nc_com),
+            n_max_over_nc_com_spread_error: s(a.n_max_over_nc_com),
+            sigma_over_r: m(a.sigma_over_r),
+            sigma_over_r_error: e(a.sigma_over_r),
+            sigma_over_r_spread_error: s(a.sigma_over_r),
+            kurtosis: m(a.kurtosis),
+            kurtosis_error: e(a.kurtosis),
+            kurtosis_spread_error: s(a.kurtosis),
+            relaxation_time: m(a.relaxation_time),
+            relaxation_time_error: e(a.relaxation_time),
+            relaxation_time_spread_error: s(a.relaxation_time),
+            wall_seconds_per_time_unit: a.wall_seconds_per_time_unit,
         }
-        opt(&mut w, a.wall_seconds_per_time_unit);
-        w.push('\n');
     }
-    w
+}
+
+/// The rows of `sweep_by_n.csv`.
+pub fn aggregate_rows(aggs: &[Aggregate]) -> Vec<AggregateRow> {
+    aggs.iter().map(AggregateRow::from).collect()
 }
 
 #[cfg(test)]

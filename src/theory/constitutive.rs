@@ -82,9 +82,14 @@ pub struct Grossman {
 }
 
 impl Grossman {
-    /// Λ from the scene's R/d and ε (docs/physics.md §3).
+    /// Λ per unit (R/d)²: (32/(3γ)) (1 − ε²) (docs/physics.md §3).
+    pub fn lambda_per_area(eps: f64) -> f64 {
+        32.0 / (3.0 * GROSSMAN_GAMMA) * (1.0 - eps * eps)
+    }
+
+    /// Λ from the scene's R/d and ε: Λ = (32/(3γ)) (R/d)² (1 − ε²) (docs/physics.md §3).
     pub fn from_system(r_over_d: f64, eps: f64) -> Grossman {
-        Grossman { lambda: 32.0 / (3.0 * GROSSMAN_GAMMA) * r_over_d * r_over_d * (1.0 - eps * eps) }
+        Grossman { lambda: Grossman::lambda_per_area(eps) * r_over_d * r_over_d }
     }
 
     /// z = 1 + e^{2y} (z − 1 carried exactly as e^{2y}).

@@ -21,6 +21,19 @@ use super::hydrostatic;
 use super::numerics::{bracketed_root, dopri5};
 use crate::error::TheoryError;
 
+/// A row of `stability_kmax.csv` and `fig2b_kmax.csv`: the largest marginal k at Λ and where.
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct KmaxRow {
+    /// Λ.
+    pub lambda: f64,
+    /// ln Λ.
+    pub ln_lambda: f64,
+    /// k_max (NaN when no marginal solution exists).
+    pub k_max: f64,
+    /// f at k_max.
+    pub f_at_k_max: f64,
+}
+
 /// V(y)/Λ = Q'(Z)/F(Z) at y = ln √(Z−1).
 pub fn q_prime_over_f(y: f64) -> f64 {
     let e = (2.0 * y).exp();

@@ -5,7 +5,6 @@
 use crate::common;
 use crate::common::{bin, tmp};
 use granclust::edmd::{self, Engine, TournamentTree};
-use granclust::io::bytes::{ByteReader, ByteWriter};
 use std::path::Path;
 use std::process::{Command, Output};
 
@@ -32,22 +31,21 @@ fn engine_state_restores_exactly() {
         let s = common::scene(text);
         let mut a = common::engine(&s);
         a.advance_to(37.3).unwrap();
-        let mut w = ByteWriter::default();
-        a.save_state(&mut w);
+        let saved = a.save();
         a.advance_to(90.0).unwrap();
         let mut b: Engine<TournamentTree> = edmd::build_fresh(&s).unwrap();
-        b.restore_state(&mut ByteReader::new(&w.buf)).unwrap();
+        b.restore(&saved).unwrap();
         assert_eq!(b.now(), 37.3);
         b.advance_to(90.0).unwrap();
         assert_eq!(fingerprint(&a), fingerprint(&b), "{text}");
         // A state saved for another N is refused, not misread.
         let other = common::scene(&text.replace("n = 300", "n = 200"));
         let mut c: Engine<TournamentTree> = edmd::build_fresh(&other).unwrap();
-        let e = c.restore_state(&mut ByteReader::new(&w.buf)).unwrap_err().to_string();
+        let e = c.restore(&saved).unwrap_err().to_string();
         assert!(e.contains("holds 300 disks, the scene has 200"), "{e}");
         // Truncated state: an error, whatever the cut.
-        for cut in [0, 7, w.buf.len() / 2, w.buf.len() - 1] {
-            assert!(b.restore_state(&mut ByteReader::new(&w.buf[..cut])).is_err());
+        for cut in [0, 7, saved.len() / 2, saved.len() - 1] {
+            assert!(b.restore(&saved[..cut]).is_err());
         }
     }
 }
@@ -84,8 +82,13 @@ fn assert_same_run(a: &Path, b: &Path) {
     let strip = |p: &Path| {
         let mut v: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(p.join("summary.json")).unwrap()).unwrap();
-        for k in ["wall_clock_seconds", "collisions_per_second", "events_per_second", "simulated_time_per_wall_second"]
-        {
+        for k in [
+            "wall_clock_seconds",
+            "collisions_per_second",
+            "events_per_second",
+            "simulated_time_per_wall_second",
+            "wall_seconds_per_time_unit",
+        ] {
             v.as_object_mut().unwrap().remove(k);
         }
         v

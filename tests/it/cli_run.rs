@@ -95,8 +95,13 @@ fn same_seed_same_bytes_different_seed_different_trajectory() {
         assert_eq!(std::fs::read(a.join(f)).unwrap(), std::fs::read(b.join(f)).unwrap(), "{f} differs");
     }
     let strip = |mut v: serde_json::Value| {
-        for k in ["wall_clock_seconds", "collisions_per_second", "events_per_second", "simulated_time_per_wall_second"]
-        {
+        for k in [
+            "wall_clock_seconds",
+            "collisions_per_second",
+            "events_per_second",
+            "simulated_time_per_wall_second",
+            "wall_seconds_per_time_unit",
+        ] {
             v.as_object_mut().unwrap().remove(k);
         }
         v

@@ -147,3 +147,10 @@ pub fn tmp_dir(name: &str) -> Tmp {
     std::fs::create_dir_all(&*t).expect("create the temporary directory");
     t
 }
+
+/// A CSV file (read with the csv crate: quoted fields, named columns) as rows of named fields.
+pub fn csv_table(path: &std::path::Path) -> Vec<std::collections::HashMap<String, String>> {
+    let mut r = csv::Reader::from_path(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let head: Vec<String> = r.headers().unwrap().iter().map(String::from).collect();
+    r.records().map(|rec| head.iter().cloned().zip(rec.unwrap().iter().map(String::from)).collect()).collect()
+}

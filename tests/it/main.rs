@@ -11,6 +11,7 @@ mod fuzz_scene;
 mod inputs;
 mod lammps;
 mod observables;
+mod run_dir;
 mod scenes;
 mod sweep;
 mod tradeoff;

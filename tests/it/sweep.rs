@@ -32,10 +32,7 @@ fn stderr(o: &Output) -> String {
 
 /// sweep.csv as rows of named fields.
 fn table(path: &Path) -> Vec<std::collections::HashMap<String, String>> {
-    let text = std::fs::read_to_string(path).unwrap();
-    let mut lines = text.lines();
-    let head: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
-    lines.map(|l| head.iter().cloned().zip(l.split(',').map(String::from)).collect()).collect()
+    crate::common::csv_table(path)
 }
 
 /// The physics columns of sweep.csv (everything but wall-clock costs), row by row.

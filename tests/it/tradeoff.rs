@@ -7,10 +7,7 @@ use std::collections::HashMap;
 use std::path::Path;
 
 fn table(path: &Path) -> Vec<HashMap<String, String>> {
-    let text = std::fs::read_to_string(path).unwrap();
-    let mut lines = text.lines();
-    let head: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
-    lines.map(|l| head.iter().cloned().zip(l.split(',').map(String::from)).collect()).collect()
+    crate::common::csv_table(path)
 }
 
 fn f(r: &HashMap<String, String>, k: &str) -> f64 {

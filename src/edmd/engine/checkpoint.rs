@@ -32,8 +32,27 @@ fn get_event(r: &mut ByteReader, what: &str) -> Result<Event, ShortRead> {
 }
 
 impl<Q: EventQueue> Engine<Q> {
+    /// The engine's dynamic state as bytes (the configuration comes from the scene):
+    /// restoring it into an engine built from the same scene continues bit for bit.
+    pub fn save(&self) -> Vec<u8> {
+        let mut w = ByteWriter::default();
+        self.save_state(&mut w);
+        w.buf
+    }
+
+    /// Restores a state made by [`Engine::save`] into an engine freshly built from the same
+    /// scene; refuses a state that does not fit, or bytes left over.
+    pub fn restore(&mut self, bytes: &[u8]) -> Result<(), EngineError> {
+        let mut r = ByteReader::new(bytes);
+        self.restore_state(&mut r)?;
+        if !r.at_end() {
+            return Err(EngineError::Checkpoint("bytes after the engine state".into()));
+        }
+        Ok(())
+    }
+
     /// Appends the engine's dynamic state to `w` (the configuration comes from the scene).
-    pub fn save_state(&self, w: &mut ByteWriter) {
+    pub(crate) fn save_state(&self, w: &mut ByteWriter) {
         w.u64(self.p.len() as u64);
         for q in &self.p {
             for x in [q.x[0], q.x[1], q.v[0], q.v[1], q.t] {
@@ -74,7 +93,7 @@ impl<Q: EventQueue> Engine<Q> {
 
     /// Replaces this engine's dynamic state (an engine freshly built from the same scene) with
     /// one saved by [`Engine::save_state`]; checks that it fits before changing anything.
-    pub fn restore_state(&mut self, r: &mut ByteReader) -> Result<(), EngineError> {
+    pub(crate) fn restore_state(&mut self, r: &mut ByteReader) -> Result<(), EngineError> {
         let bad = |e: ShortRead| EngineError::Checkpoint(e.0);
         let n = r.len("particle count", 60).map_err(bad)?;
         if n != self.p.len() {

@@ -1,0 +1,122 @@
+//! A finished run directory read back: its typed summary, time series and snapshots, in the
+//! shape the analysis takes (native and LAMMPS runs alike).
+
+use super::Summary;
+use super::series::{self, Series};
+use crate::edmd::State;
+use crate::error::{AnalysisError, Result};
+use crate::io::snapshot;
+use crate::observe::analysis;
+use crate::scene::{Container, Wall};
+use std::path::{Path, PathBuf};
+
+/// A finished run loaded from its directory.
+#[derive(Debug, Clone)]
+pub struct RunDir {
+    /// The directory.
+    pub dir: PathBuf,
+    /// `summary.json`.
+    pub summary: Summary,
+    /// Circle radius R.
+    pub radius: f64,
+    /// Disk diameter.
+    pub diameter: f64,
+    /// Disk mass.
+    pub mass: f64,
+    /// Temperature unit: the thermal wall's T0, else the initial temperature.
+    pub t0: f64,
+    /// The scene's warm-up.
+    pub warmup: f64,
+    /// Snapshot times.
+    pub frame_times: Vec<f64>,
+    /// Snapshots (positions, velocities).
+    pub frames: Vec<State>,
+    /// The time series.
+    pub series: Series,
+    /// `snapshots.bin` ended inside a frame (an interrupted writer); that frame was dropped.
+    pub truncated: bool,
+}
+
+fn not_a_run(what: String) -> crate::error::Error {
+    AnalysisError::NotARun(what).into()
+}
+
+impl RunDir {
+    /// Loads a finished run; says plainly when the directory is not one (missing, interrupted,
+    /// unfinished, foreign, not a circle, no snapshots).
+    pub fn load(dir: &Path) -> Result<RunDir> {
+        if !dir.is_dir() {
+            return Err(not_a_run(format!("{} does not exist or is not a directory", dir.display())));
+        }
+        let summary_path = dir.join(super::summary::FILE);
+        if !summary_path.exists() && dir.join(super::checkpoint::FILE).exists() {
+            return Err(not_a_run(format!(
+                "{} holds an interrupted run (checkpoint.bin, no summary.json): finish it with `granclust run --resume --out {}`",
+                dir.display(),
+                dir.display()
+            )));
+        }
+        if !summary_path.exists() {
+            let partial = std::fs::read_dir(dir)
+                .map(|d| d.filter_map(|e| e.ok()).any(|e| e.file_name().to_string_lossy().ends_with(".partial")))
+                .unwrap_or(false);
+            return Err(not_a_run(if partial {
+                format!(
+                    "{} holds an unfinished run (only *.partial files, no summary.json): wait for it or rerun",
+                    dir.display()
+                )
+            } else {
+                format!("{} is not a granclust run directory (no summary.json)", dir.display())
+            }));
+        }
+        let summary = Summary::read(dir)?;
+        let scene = &summary.scene;
+        let Container::Circle { radius } = scene.container else {
+            crate::fail!("{}: radial analysis needs a circular container, this run is periodic", dir.display());
+        };
+        let t0 = match scene.wall {
+            Some(Wall::Thermal { temperature }) => temperature,
+            _ => scene.particles.temperature,
+        };
+        let snaps_path = dir.join(super::observers::SNAPSHOTS_FILE);
+        if !snaps_path.exists() {
+            crate::fail!("{}: no snapshots.bin (run with run.snapshots = true to analyse profiles)", dir.display());
+        }
+        let snaps = snapshot::read(&snaps_path)?;
+        let frame_times: Vec<f64> = snaps.frames.iter().map(|f| f.time).collect();
+        let frames: Vec<State> = snaps.frames.into_iter().map(|f| (f.x, f.v)).collect();
+        let series = series::read(&dir.join(series::FILE))?;
+        Ok(RunDir {
+            dir: dir.to_path_buf(),
+            radius,
+            diameter: scene.particles.diameter,
+            mass: scene.particles.mass,
+            t0,
+            warmup: scene.run.warmup,
+            summary,
+            frame_times,
+            frames,
+            series,
+            truncated: snaps.truncated,
+        })
+    }
+
+    /// The analysis input using only what was recorded up to time `until` (∞: everything).
+    pub fn input(&self, bins: usize, until: f64) -> analysis::Input<'_> {
+        let nf = self.frame_times.partition_point(|&t| t <= until);
+        let ns = self.series.times.partition_point(|&t| t <= until);
+        analysis::Input {
+            radius: self.radius,
+            diameter: self.diameter,
+            mass: self.mass,
+            t0: self.t0,
+            warmup: self.warmup,
+            frame_times: &self.frame_times[..nf],
+            frames: &self.frames[..nf],
+            series_times: &self.series.times[..ns],
+            series_com: &self.series.com[..ns],
+            series_ke: &self.series.kinetic_energy[..ns],
+            profile_bins: bins,
+        }
+    }
+}

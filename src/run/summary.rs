@@ -1,0 +1,287 @@
+//! `summary.json`: one typed record of a run, written by native and LAMMPS runs alike and read
+//! by the analysis, sweeps, the cross-check and the trade-off study (a schema drift fails to
+//! compile instead of silently). Summaries written by granclust 0.1.0 still load.
+
+use super::observers::Checks;
+use crate::edmd::EventCounts;
+use crate::error::{FormatError, Result};
+use crate::observe::analysis::Analysis;
+use crate::scene::Scene;
+use crate::sweep::EngineKind;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// File name inside the run directory.
+pub const FILE: &str = "summary.json";
+
+/// How a run ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Status {
+    /// It reached the end.
+    Completed,
+    /// The native engine stopped on inelastic collapse.
+    InelasticCollapse,
+    /// It failed (the error says why).
+    Failed,
+}
+
+impl std::fmt::Display for Status {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Status::Completed => "completed",
+            Status::InelasticCollapse => "inelastic_collapse",
+            Status::Failed => "failed",
+        })
+    }
+}
+
+/// What LAMMPS was asked to do (LAMMPS runs only).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LammpsInfo {
+    /// The `lmp` binary.
+    pub binary: String,
+    /// Hookean stiffness.
+    pub kn: f64,
+    /// Normal damping.
+    pub gamma_n: f64,
+    /// Binary contact time t_c.
+    pub contact_time: f64,
+    /// Time step t_c/n_c.
+    pub dt: f64,
+    /// Steps asked for (warm-up and production).
+    pub steps: u64,
+    /// Typical peak overlap of a thermal head-on pair, in d.
+    pub typical_overlap_over_d: f64,
+    /// Whether the wall is a Langevin layer (false: exact re-draws).
+    pub thermostat_layer: bool,
+    /// Seconds inside LAMMPS's run loops ("Loop time"), when its log says.
+    pub loop_seconds: Option<f64>,
+    /// Warnings about the deck (soft or coarse contacts).
+    #[serde(default)]
+    pub warnings: Vec<String>,
+}
+
+/// Everything `summary.json` holds. Native-only and LAMMPS-only fields are `None` for the
+/// other engine (and absent from its file); analysis fields appear once the run is analysed.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Summary {
+    /// How it ended.
+    pub status: Status,
+    /// The error that ended it, if any.
+    pub error: Option<String>,
+    /// Which simulator.
+    #[serde(default = "native")]
+    pub engine: EngineKind,
+    /// granclust version that wrote it.
+    pub crate_version: String,
+    /// The scene as run.
+    pub scene: Scene,
+    /// The RNG seed.
+    pub seed: u64,
+    /// Disks.
+    pub n: usize,
+    /// Executed events by kind (native).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub events: Option<EventCounts>,
+    /// Pair collisions (native).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub collisions: Option<u64>,
+    /// Wall hits (native).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wall_hits: Option<u64>,
+    /// Cell crossings (native).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cell_crossings: Option<u64>,
+    /// Simulated time reached.
+    pub simulated_time: f64,
+    /// The scene's warm-up.
+    #[serde(default)]
+    pub warmup_time: f64,
+    /// The scene's production time.
+    #[serde(default)]
+    pub production_time: f64,
+    /// Snapshots written.
+    pub snapshots_written: u64,
+    /// Whether a LAMMPS dump ended inside a frame (that frame was dropped).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub snapshots_truncated: bool,
+    /// Kinetic energy at t = 0 (native).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kinetic_energy_initial: Option<f64>,
+    /// Kinetic energy at the end (native).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kinetic_energy_final: Option<f64>,
+    /// Energy injected by the wall (or the thermostat).
+    pub energy_injected: f64,
+    /// Energy dissipated by collisions (native).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub energy_dissipated: Option<f64>,
+    /// (ΔKE − injected + dissipated) relative to the largest of them (native).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub energy_budget_residual: Option<f64>,
+    /// Collisions the TC model made elastic (native).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tc_elastic_collisions: Option<u64>,
+    /// Invariant checks (native) or the largest overlap LAMMPS showed.
+    #[serde(default)]
+    pub checks: Option<Checks>,
+    /// The LAMMPS deck's parameters (LAMMPS).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lammps: Option<LammpsInfo>,
+    /// Wall-clock seconds of the simulation (summed over resumed sessions).
+    pub wall_clock_seconds: Option<f64>,
+    /// Pair collisions per wall-clock second (native).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub collisions_per_second: Option<f64>,
+    /// Events per wall-clock second (native).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub events_per_second: Option<f64>,
+    /// Simulated time per wall-clock second.
+    pub simulated_time_per_wall_second: Option<f64>,
+    /// Wall-clock seconds per simulated time unit.
+    #[serde(default)]
+    pub wall_seconds_per_time_unit: Option<f64>,
+    /// n_max/n_c about the box centre (analysis).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub n_max_over_nc: Option<f64>,
+    /// Its error.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub n_max_over_nc_error: Option<f64>,
+    /// σ/R of the centre of mass (analysis).
+    #[serde(rename = "sigma_over_R", default, skip_serializing_if = "Option::is_none")]
+    pub sigma_over_r: Option<f64>,
+    /// Its error.
+    #[serde(rename = "sigma_over_R_error", default, skip_serializing_if = "Option::is_none")]
+    pub sigma_over_r_error: Option<f64>,
+    /// The relaxation time h/k (analysis).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub relaxation_time: Option<f64>,
+    /// Its error.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub relaxation_time_error: Option<f64>,
+    /// The whole analysis without its long tables (profile, PDF, autocorrelation: those are
+    /// in the CSVs).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub analysis: Option<Analysis>,
+    /// granclust 0.1.0 wrote a LAMMPS run's largest overlap here; read into `checks`.
+    #[serde(default, skip_serializing)]
+    max_overlap_over_d: Option<f64>,
+}
+
+fn native() -> EngineKind {
+    EngineKind::Native
+}
+
+impl Summary {
+    /// A summary with the fields every run has; the rest is filled in by whoever writes it.
+    pub fn new(engine: EngineKind, scene: &Scene, status: Status, error: Option<String>) -> Summary {
+        Summary {
+            status,
+            error,
+            engine,
+            crate_version: env!("CARGO_PKG_VERSION").to_string(),
+            scene: scene.clone(),
+            seed: scene.run.seed,
+            n: scene.particles.n,
+            events: None,
+            collisions: None,
+            wall_hits: None,
+            cell_crossings: None,
+            simulated_time: 0.0,
+            warmup_time: scene.run.warmup,
+            production_time: scene.run.production,
+            snapshots_written: 0,
+            snapshots_truncated: false,
+            kinetic_energy_initial: None,
+            kinetic_energy_final: None,
+            energy_injected: 0.0,
+            energy_dissipated: None,
+            energy_budget_residual: None,
+            tc_elastic_collisions: None,
+            checks: None,
+            lammps: None,
+            wall_clock_seconds: None,
+            collisions_per_second: None,
+            events_per_second: None,
+            simulated_time_per_wall_second: None,
+            wall_seconds_per_time_unit: None,
+            n_max_over_nc: None,
+            n_max_over_nc_error: None,
+            sigma_over_r: None,
+            sigma_over_r_error: None,
+            relaxation_time: None,
+            relaxation_time_error: None,
+            analysis: None,
+            max_overlap_over_d: None,
+        }
+    }
+
+    /// Sets the wall-clock cost fields from the seconds the simulation took.
+    pub fn set_wall_clock(&mut self, seconds: f64) {
+        let ok = seconds.is_finite() && seconds > 0.0;
+        self.wall_clock_seconds = seconds.is_finite().then_some(seconds);
+        self.simulated_time_per_wall_second = ok.then(|| self.simulated_time / seconds);
+        self.wall_seconds_per_time_unit = (ok && self.simulated_time > 0.0).then(|| seconds / self.simulated_time);
+        if let (true, Some(c)) = (ok, self.collisions) {
+            self.collisions_per_second = Some(c as f64 / seconds);
+        }
+        if let (true, Some(e)) = (ok, self.events) {
+            self.events_per_second = Some(e.total() as f64 / seconds);
+        }
+    }
+
+    /// Records an analysis: the headline numbers at the top level, the rest under `analysis`.
+    pub fn set_analysis(&mut self, an: &Analysis) {
+        self.n_max_over_nc = Some(an.n_max_over_nc);
+        self.n_max_over_nc_error = Some(an.n_max_over_nc_error);
+        self.sigma_over_r = Some(an.com.sigma_over_r);
+        self.sigma_over_r_error = Some(an.com.sigma_over_r_error);
+        self.relaxation_time = Some(an.com.relaxation_time);
+        self.relaxation_time_error = Some(an.com.relaxation_time_error);
+        let mut compact = an.clone();
+        compact.profile.clear();
+        compact.com.pdf.clear();
+        compact.com.acf.clear();
+        self.analysis = Some(compact);
+    }
+
+    /// The largest overlap seen, in d (native checks, or LAMMPS's series).
+    pub fn max_overlap_over_d(&self) -> Option<f64> {
+        self.checks.map(|c| c.max_overlap_over_d)
+    }
+
+    /// Reads `dir/summary.json` (also as granclust 0.1.0 wrote it).
+    pub fn read(dir: &Path) -> Result<Summary> {
+        let path = dir.join(FILE);
+        let text = std::fs::read_to_string(&path).map_err(|e| FormatError::Io { path: path.clone(), error: e })?;
+        Summary::from_json(&path, &text)
+    }
+
+    /// Parses summary text read from `path` (named in errors).
+    pub fn from_json(path: &Path, text: &str) -> Result<Summary> {
+        let value: serde_json::Value = serde_json::from_str(text)
+            .map_err(|e| FormatError::Corrupt { path: path.to_path_buf(), what: format!("not valid JSON: {e}") })?;
+        if value.get("scene").is_none() {
+            return Err(FormatError::Corrupt {
+                path: path.to_path_buf(),
+                what: "not a granclust run summary (no scene recorded)".into(),
+            }
+            .into());
+        }
+        let mut s: Summary = serde_json::from_value(value).map_err(|e| FormatError::Corrupt {
+            path: path.to_path_buf(),
+            what: format!("not a granclust run summary: {e}"),
+        })?;
+        if let (None, Some(m)) = (s.checks, s.max_overlap_over_d.take()) {
+            s.checks = Some(Checks { max_overlap_over_d: m, ..Checks::default() });
+        }
+        Ok(s)
+    }
+
+    /// Writes `dir/summary.json` atomically.
+    pub fn write(&self, dir: &Path) -> Result<()> {
+        crate::io::atomic::write(&dir.join(FILE), serde_json::to_string_pretty(self)?.as_bytes())?;
+        Ok(())
+    }
+}

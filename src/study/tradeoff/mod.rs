@@ -1,0 +1,445 @@
+//! The trade-off of speed against accuracy: LAMMPS stiffness and time step, its thermal-wall
+//! stand-ins, the native TC threshold, production length against error bars, and
+//! event-driven against soft-disk cost versus N; `tradeoff.md`, `tradeoff.csv` and figures.
+
+mod figures;
+mod report;
+mod studies;
+
+use crate::error::{Result, ResultExt};
+use crate::io::{atomic, table};
+use crate::lammps::run::{LammpsOutcome, LammpsRunOptions, run_lammps};
+use crate::observe::analysis::Analysis;
+use crate::run::{DEFAULT_PROFILE_BINS, RunOptions, Summary, analyze_dir, run_scene};
+use crate::scene::{Container, Scene};
+use figures::figures;
+use report::{lammps_md, methods_md, production_md, tc_md, wall_md};
+use serde::{Deserialize, Serialize};
+use std::fmt::Write;
+use std::path::PathBuf;
+use std::time::Instant;
+use studies::{lammps_grid, methods_study, production_study, tc_study, wall_study};
+
+/// One study of the trade-off.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Study {
+    /// LAMMPS stiffness kn and time step.
+    Lammps,
+    /// LAMMPS thermal-wall stand-ins.
+    Wall,
+    /// The native TC threshold.
+    Tc,
+    /// Production time against error bars.
+    Production,
+    /// Event-driven against soft-disk cost versus N.
+    Methods,
+}
+
+impl Study {
+    /// Every study, in the order they run.
+    pub const ALL: [Study; 5] = [Study::Lammps, Study::Wall, Study::Tc, Study::Production, Study::Methods];
+
+    /// Its name on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Study::Lammps => "lammps",
+            Study::Wall => "wall",
+            Study::Tc => "tc",
+            Study::Production => "production",
+            Study::Methods => "methods",
+        }
+    }
+
+    /// Parses `--only`: comma-separated study names.
+    pub fn parse_list(s: &str) -> Result<Vec<Study>> {
+        s.split(',')
+            .map(str::trim)
+            .map(|t| {
+                Study::ALL.into_iter().find(|k| k.name() == t).ok_or_else(|| {
+                    crate::err!(
+                        "--only = {s:?}: `{t}` is not a study; allowed: {}",
+                        Study::ALL.map(Study::name).join(", ")
+                    )
+                })
+            })
+            .collect()
+    }
+}
+
+/// What the trade-off study is asked to do.
+pub struct TradeoffOptions {
+    /// The scene of the LAMMPS studies (the embedded small cross-check scene by default).
+    pub scene: Scene,
+    /// Output directory.
+    pub out: PathBuf,
+    /// A small grid and short runs (about a minute).
+    pub quick: bool,
+    /// The studies to run.
+    pub only: Vec<Study>,
+    /// N values of the EDMD-against-DEM study (default 500, 1000, 2000, 2761, 4000).
+    pub methods_n: Option<Vec<usize>>,
+    /// The LAMMPS binary (needed by the lammps, wall and methods studies).
+    pub lmp: Option<PathBuf>,
+    /// Runs at once.
+    pub jobs: usize,
+    /// Replace an earlier study in `out`.
+    pub force: bool,
+    /// Progress lines on stderr.
+    pub progress: bool,
+}
+
+/// The embedded scene of the LAMMPS studies (N = 150, R = 20, ε = 0.95).
+pub fn default_scene() -> Scene {
+    Scene::parse(crate::scene::TRADEOFF_SCENE, &[]).expect("the embedded trade-off scene is valid")
+}
+
+/// One measured configuration: a row of tradeoff.csv.
+#[derive(Debug, Clone, Default)]
+pub struct Entry {
+    /// Which study.
+    pub study: &'static str,
+    /// label.
+    pub label: String,
+    /// kn.
+    pub kn: Option<f64>,
+    /// steps per contact.
+    pub steps_per_contact: Option<f64>,
+    /// tc.
+    pub tc: Option<f64>,
+    /// n.
+    pub n: Option<usize>,
+    /// production.
+    pub production: Option<f64>,
+    /// LAMMPS time steps per simulated time unit, 1/dt with dt = t_c/n_c (deterministic).
+    pub steps_per_time_unit: Option<f64>,
+    /// wall seconds per time unit.
+    pub wall_seconds_per_time_unit: Option<f64>,
+    /// collisions per second.
+    pub collisions_per_second: Option<f64>,
+    /// collisions per time unit.
+    pub collisions_per_time_unit: Option<f64>,
+    /// restitution target.
+    pub restitution_target: Option<f64>,
+    /// restitution achieved.
+    pub restitution_achieved: Option<f64>,
+    /// max overlap over d.
+    pub max_overlap_over_d: Option<f64>,
+    /// typical overlap over d.
+    pub typical_overlap_over_d: Option<f64>,
+    /// profile chi2 per bin.
+    pub profile_chi2_per_bin: Option<f64>,
+    /// profile max abs deviation.
+    pub profile_max_abs_deviation: Option<f64>,
+    /// n max over nc.
+    pub n_max_over_nc: Option<(f64, f64)>,
+    /// n max z.
+    pub n_max_z: Option<f64>,
+    /// sigma over r.
+    pub sigma_over_r: Option<(f64, f64)>,
+    /// sigma z.
+    pub sigma_z: Option<f64>,
+    /// mean temperature over t0.
+    pub mean_temperature_over_t0: Option<f64>,
+    /// elastic fraction.
+    pub elastic_fraction: Option<f64>,
+}
+
+/// A row of `tradeoff.csv` (empty cells where a study does not measure a column).
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+pub struct TradeoffRow {
+    /// Which study.
+    pub study: String,
+    /// The configuration.
+    pub label: String,
+    /// LAMMPS stiffness.
+    pub kn: Option<f64>,
+    /// LAMMPS steps per contact.
+    pub steps_per_contact: Option<f64>,
+    /// TC duration.
+    pub tc: Option<f64>,
+    /// N.
+    pub n: Option<usize>,
+    /// Production time.
+    pub production: Option<f64>,
+    /// LAMMPS time steps per time unit (deterministic: 1/dt).
+    pub steps_per_time_unit: Option<f64>,
+    /// Measured cost.
+    pub wall_seconds_per_time_unit: Option<f64>,
+    /// Native speed.
+    pub collisions_per_second: Option<f64>,
+    /// Native collision rate (deterministic for a seed).
+    pub collisions_per_time_unit: Option<f64>,
+    /// Target restitution.
+    pub restitution_target: Option<f64>,
+    /// Restitution LAMMPS achieved in a two-disk collision.
+    pub restitution_achieved: Option<f64>,
+    /// Largest overlap seen.
+    pub max_overlap_over_d: Option<f64>,
+    /// Typical (rms) peak overlap.
+    pub typical_overlap_over_d: Option<f64>,
+    /// Profile χ² per bin against the reference.
+    pub profile_chi2_per_bin: Option<f64>,
+    /// Largest |Δ n/n_c| of any bin.
+    pub profile_max_abs_deviation: Option<f64>,
+    /// n_max/n_c (centre-of-mass frame).
+    pub n_max_over_nc: Option<f64>,
+    /// Its error.
+    pub n_max_over_nc_error: Option<f64>,
+    /// z-score of n_max against the reference.
+    pub n_max_z: Option<f64>,
+    /// σ/R.
+    #[serde(rename = "sigma_over_R")]
+    pub sigma_over_r: Option<f64>,
+    /// Its error.
+    #[serde(rename = "sigma_over_R_error")]
+    pub sigma_over_r_error: Option<f64>,
+    /// z-score of σ against the reference.
+    pub sigma_z: Option<f64>,
+    /// Mean T/T0.
+    #[serde(rename = "mean_temperature_over_T0")]
+    pub mean_temperature_over_t0: Option<f64>,
+    /// Fraction of collisions the TC model made elastic.
+    pub elastic_fraction: Option<f64>,
+}
+
+impl From<&Entry> for TradeoffRow {
+    fn from(e: &Entry) -> TradeoffRow {
+        TradeoffRow {
+            study: e.study.to_string(),
+            label: e.label.clone(),
+            kn: e.kn,
+            steps_per_contact: e.steps_per_contact,
+            tc: e.tc,
+            n: e.n,
+            production: e.production,
+            steps_per_time_unit: e.steps_per_time_unit,
+            wall_seconds_per_time_unit: e.wall_seconds_per_time_unit,
+            collisions_per_second: e.collisions_per_second,
+            collisions_per_time_unit: e.collisions_per_time_unit,
+            restitution_target: e.restitution_target,
+            restitution_achieved: e.restitution_achieved,
+            max_overlap_over_d: e.max_overlap_over_d,
+            typical_overlap_over_d: e.typical_overlap_over_d,
+            profile_chi2_per_bin: e.profile_chi2_per_bin,
+            profile_max_abs_deviation: e.profile_max_abs_deviation,
+            n_max_over_nc: e.n_max_over_nc.map(|p| p.0),
+            n_max_over_nc_error: e.n_max_over_nc.map(|p| p.1),
+            n_max_z: e.n_max_z,
+            sigma_over_r: e.sigma_over_r.map(|p| p.0),
+            sigma_over_r_error: e.sigma_over_r.map(|p| p.1),
+            sigma_z: e.sigma_z,
+            mean_temperature_over_t0: e.mean_temperature_over_t0,
+            elastic_fraction: e.elastic_fraction,
+        }
+    }
+}
+
+/// Profile agreement about the centre of mass: (χ² per bin, max |Δ n/n_c|) over bins where
+/// both runs saw disks.
+fn profile_deviation(a: &Analysis, reference: &Analysis) -> (f64, f64) {
+    let (mut chi2, mut bins, mut worst) = (0.0, 0usize, 0.0f64);
+    for (x, y) in a.profile.iter().zip(&reference.profile) {
+        let (dx, dy) = (x.density_com, y.density_com);
+        let var = dx.error.powi(2) + dy.error.powi(2);
+        if var > 0.0 && var.is_finite() {
+            chi2 += (dx.value - dy.value).powi(2) / var;
+            bins += 1;
+            worst = worst.max((dx.value - dy.value).abs());
+        }
+    }
+    (chi2 / bins.max(1) as f64, worst)
+}
+
+fn z(a: (f64, f64), b: (f64, f64)) -> f64 {
+    (a.0 - b.0) / (a.1 * a.1 + b.1 * b.1).sqrt()
+}
+
+/// Fills the accuracy columns of `e` from a run's analysis against the reference analysis.
+fn accuracy(e: &mut Entry, an: &Analysis, reference: &Analysis) {
+    let (chi2, worst) = profile_deviation(an, reference);
+    let nm = (an.n_max_over_nc_com_frame, an.n_max_over_nc_com_frame_error);
+    let nr = (reference.n_max_over_nc_com_frame, reference.n_max_over_nc_com_frame_error);
+    let sm = (an.com.sigma_over_r, an.com.sigma_over_r_error);
+    let sr = (reference.com.sigma_over_r, reference.com.sigma_over_r_error);
+    e.profile_chi2_per_bin = Some(chi2);
+    e.profile_max_abs_deviation = Some(worst);
+    e.n_max_over_nc = Some(nm);
+    e.n_max_z = Some(z(nm, nr));
+    e.sigma_over_r = Some(sm);
+    e.sigma_z = Some(z(sm, sr));
+    e.mean_temperature_over_t0 = Some(an.mean_temperature_over_t0);
+}
+
+struct Ctx {
+    out: PathBuf,
+    jobs: usize,
+    quick: bool,
+    lmp: Option<PathBuf>,
+    /// The LAMMPS-study scene.
+    small: Scene,
+    progress: bool,
+}
+
+impl Ctx {
+    /// The LAMMPS-study scene (short in quick mode), changed by `f`, validated.
+    fn small(&self, f: impl FnOnce(&mut Scene)) -> Result<Scene> {
+        let mut s = self.small.clone();
+        if self.quick {
+            s.run.warmup = 100.0;
+            s.run.production = 400.0;
+        }
+        f(&mut s);
+        Ok(s.validated()?)
+    }
+
+    /// The seed scene (the embedded default) changed by `f`, or in quick mode a small
+    /// stand-in (N = 300, R = 20).
+    fn seed(&self, f: impl FnOnce(&mut Scene)) -> Result<Scene> {
+        let mut s = Scene::default_scene();
+        if self.quick {
+            s.container = Container::Circle { radius: 20.0 };
+            s.particles.n = 300;
+            s.run.warmup = 200.0;
+            s.run.production = 800.0;
+            s.run.snapshot_interval = 5.0;
+        }
+        f(&mut s);
+        Ok(s.validated()?)
+    }
+
+    /// A native run and its analysis.
+    fn native(&self, scene: &Scene, name: &str) -> Result<(Analysis, Summary)> {
+        let dir = self.out.join("runs").join(name);
+        let r = run_scene(scene, &RunOptions::quiet(dir.clone(), None, None))?;
+        let an = analyze_dir(&dir, DEFAULT_PROFILE_BINS)?;
+        Ok((an, r.summary))
+    }
+
+    /// A LAMMPS run and its analysis.
+    fn lammps(&self, scene: &Scene, name: &str) -> Result<(Analysis, LammpsOutcome)> {
+        let dir = self.out.join("runs").join(name);
+        let lmp = self.lmp.clone().ok_or_else(|| crate::err!("the LAMMPS studies need LAMMPS"))?;
+        let o = run_lammps(scene, &LammpsRunOptions::quiet(dir.clone(), lmp))?;
+        let an = analyze_dir(&dir, DEFAULT_PROFILE_BINS)?;
+        Ok((an, o))
+    }
+
+    fn say(&self, line: &str) {
+        if self.progress {
+            eprintln!("granclust tradeoff: {line}");
+        }
+    }
+}
+
+/// Runs the chosen studies; writes `tradeoff.md`, `tradeoff.csv` and the figures into
+/// `a.out`, and returns the measured configurations.
+pub fn tradeoff(a: &TradeoffOptions) -> Result<Vec<Entry>> {
+    if !(1..=256).contains(&a.jobs) {
+        crate::fail!("--jobs = {}: allowed: 1 to 256", a.jobs);
+    }
+    if a.out.join("tradeoff.md").exists() && !a.force {
+        crate::fail!(
+            "{} already holds a trade-off study (tradeoff.md); choose another --out or pass --force",
+            a.out.display()
+        );
+    }
+    let needs_lammps = a.only.iter().any(|s| matches!(s, Study::Lammps | Study::Wall | Study::Methods));
+    if needs_lammps && a.lmp.is_none() {
+        crate::fail!(
+            "LAMMPS not found: the lammps, wall and methods studies need LAMMPS (or pass --only tc,production)"
+        );
+    }
+    if !matches!(a.scene.container, Container::Circle { .. }) {
+        crate::fail!(
+            "scene key `container.kind` = \"periodic\": the trade-off study compares radial profiles in the circle"
+        );
+    }
+    let methods_n = match &a.methods_n {
+        Some(v) => v.clone(),
+        None if a.quick => vec![100, 300],
+        None => vec![500, 1000, 2000, 2761, 4000],
+    };
+    std::fs::create_dir_all(a.out.join("runs")).with_context(|| format!("cannot create {}", a.out.display()))?;
+    let cx = Ctx {
+        out: a.out.clone(),
+        jobs: a.jobs,
+        quick: a.quick,
+        lmp: a.lmp.clone(),
+        small: a.scene.clone(),
+        progress: a.progress,
+    };
+    let base = cx.small(|_| {})?;
+    let started = Instant::now();
+    let mut entries: Vec<Entry> = vec![];
+    let mut md = String::from("# Speed against accuracy\n\n");
+    let _ = writeln!(
+        md,
+        "Measured by `granclust tradeoff{}` with granclust {} on this machine ({} worker threads). \
+         Accuracy is judged against the native event-driven engine on the same scene: profile χ² per bin \
+         (about the centre of mass, both error bars), the largest |Δ n/n_c| of any bin, and z-scores of \
+         n_max/n_c (centre-of-mass frame) and σ/R.\n",
+        if a.quick { " --quick" } else { "" },
+        env!("CARGO_PKG_VERSION"),
+        a.jobs
+    );
+    let want = |s: Study| a.only.contains(&s);
+    // One step per study; on a log (not a terminal) a line every ~30 s says the study is alive.
+    let pb = if a.progress {
+        crate::progress::Progress::new("granclust tradeoff", "studies", a.only.len() as f64).with_heartbeat()
+    } else {
+        crate::progress::Progress::hidden()
+    };
+    let mut studies_done = 0.0;
+    let mut step = || {
+        studies_done += 1.0;
+        pb.set(studies_done, String::new);
+    };
+    let reference = if want(Study::Lammps) || want(Study::Wall) {
+        cx.say("native reference run on the LAMMPS-study scene");
+        Some(cx.native(&base, "native-reference")?.0)
+    } else {
+        None
+    };
+    if want(Study::Lammps) {
+        let e = lammps_grid(&cx, &base, reference.as_ref().expect("made above"))?;
+        md.push_str(&lammps_md(&e, &base));
+        entries.extend(e);
+        step();
+    }
+    if want(Study::Wall) {
+        let e = wall_study(&cx, reference.as_ref().expect("made above"))?;
+        md.push_str(&wall_md(&e));
+        entries.extend(e);
+        step();
+    }
+    if want(Study::Tc) {
+        let e = tc_study(&cx)?;
+        md.push_str(&tc_md(&e));
+        entries.extend(e);
+        step();
+    }
+    if want(Study::Production) {
+        let e = production_study(&cx)?;
+        md.push_str(&production_md(&e));
+        entries.extend(e);
+        step();
+    }
+    if want(Study::Methods) {
+        let e = methods_study(&cx, &methods_n)?;
+        md.push_str(&methods_md(&e));
+        entries.extend(e);
+        step();
+    }
+    figures(&cx.out, &entries)?;
+    let rows: Vec<TradeoffRow> = entries.iter().map(TradeoffRow::from).collect();
+    table::write(&cx.out.join("tradeoff.csv"), &rows)?;
+    let _ = writeln!(md, "\nTotal wall-clock time of the study: {:.0} s.", started.elapsed().as_secs_f64());
+    atomic::write(&cx.out.join("tradeoff.md"), md.as_bytes())?;
+    cx.say(&format!(
+        "{} configurations in {:.0} s; {}/tradeoff.md",
+        entries.len(),
+        started.elapsed().as_secs_f64(),
+        cx.out.display()
+    ));
+    Ok(entries)
+}
