@@ -153,62 +153,11 @@ pub fn cross_check(scene: &Scene, a: &CrossCheckOptions) -> Result<CrossCheckRep
     let g = Grossman::from_system(radius / scene.particles.diameter, scene.collisions.restitution);
     let mids: Vec<f64> = nan.profile.iter().map(|b| 0.5 * (b.r_lo + b.r_hi)).collect();
     let theory = hydrostatic::shoot(&g, f, &mids)?;
-    let m = |v: f64, e: f64| Measured { value: v, error: e };
-    let mut bins_bad = 0;
-    let mut rows = vec![];
-    for (k, b) in nan.profile.iter().enumerate() {
-        let nat = m(b.density_box.value, b.density_box.error);
-        let mut row = ProfileComparisonRow {
-            r_mid_over_r: mids[k],
-            n_over_nc_native: nat.value,
-            n_over_nc_native_error: nat.error,
-            n_over_nc_theory_grossman: theory.density[k],
-            agree: "no_lammps".into(),
-            ..Default::default()
-        };
-        if let Some((lan, _)) = &lammps {
-            let l = &lan.profile[k].density_box;
-            let v = compare("bin", nat, m(l.value, l.error), a.z + BIN_Z_MARGIN, model::DENSITY.0, model::DENSITY.1);
-            if !v.agree {
-                bins_bad += 1;
-            }
-            row.n_over_nc_lammps = Some(l.value);
-            row.n_over_nc_lammps_error = Some(l.error);
-            row.native_minus_lammps = Some(v.difference);
-            row.combined_error = Some(v.combined_error);
-            row.model_error = Some(v.model_error);
-            row.agree = v.agree.to_string();
-        }
-        rows.push(row);
-    }
-    let mut verdicts: Vec<Verdict> = vec![];
-    if let Some((lan, lf)) = &lammps {
-        let pairs = [
-            (
-                "n_max_over_nc",
-                m(nan.n_max_over_nc, nan.n_max_over_nc_error),
-                m(lan.n_max_over_nc, lan.n_max_over_nc_error),
-                model::N_MAX,
-            ),
-            (
-                "sigma_over_R",
-                m(nan.com.sigma_over_r, nan.com.sigma_over_r_error),
-                m(lan.com.sigma_over_r, lan.com.sigma_over_r_error),
-                model::SIGMA,
-            ),
-            (
-                "relaxation_time",
-                m(nan.com.relaxation_time, nan.com.relaxation_time_error),
-                m(lan.com.relaxation_time, lan.com.relaxation_time_error),
-                model::RELAXATION,
-            ),
-            ("mean_temperature_over_T0", nfacts.temperature, lf.temperature, model::TEMPERATURE),
-            ("energy_input_rate", nfacts.energy_rate, lf.energy_rate, model::ENERGY_RATE),
-        ];
-        for (q, x, y, (rel, abs)) in pairs {
-            verdicts.push(compare(q, x, y, a.z, rel, abs));
-        }
-    }
+    let (rows, bins_bad) = compare_profiles(&nan, lammps.as_ref().map(|l| &l.0), &mids, &theory.density, a.z);
+    let verdicts = match &lammps {
+        Some((lan, lf)) => scalar_verdicts(&nan, &nfacts, lan, lf, a.z),
+        None => vec![],
+    };
     table::write(&a.out.join("crosscheck.csv"), &rows)?;
     let disagree = verdicts.iter().any(|v| !v.agree) || bins_bad > 0;
     let report = CrossCheckReport {
@@ -229,6 +178,74 @@ pub fn cross_check(scene: &Scene, a: &CrossCheckOptions) -> Result<CrossCheckRep
     )?;
     plot(&a.out, &mids, &nan, lammps.as_ref().map(|(l, _)| l), &theory.density)?;
     Ok(report)
+}
+
+/// The profiles bin by bin (box frame): one row of `crosscheck.csv` each, and how many bins
+/// disagree (at z + [`BIN_Z_MARGIN`]).
+fn compare_profiles(
+    nan: &Analysis,
+    lan: Option<&Analysis>,
+    mids: &[f64],
+    theory: &[f64],
+    z: f64,
+) -> (Vec<ProfileComparisonRow>, usize) {
+    let m = |v: f64, e: f64| Measured { value: v, error: e };
+    let mut bins_bad = 0;
+    let mut rows = vec![];
+    for (k, b) in nan.profile.iter().enumerate() {
+        let nat = m(b.density_box.value, b.density_box.error);
+        let mut row = ProfileComparisonRow {
+            r_mid_over_r: mids[k],
+            n_over_nc_native: nat.value,
+            n_over_nc_native_error: nat.error,
+            n_over_nc_theory_grossman: theory[k],
+            agree: "no_lammps".into(),
+            ..Default::default()
+        };
+        if let Some(lan) = lan {
+            let l = &lan.profile[k].density_box;
+            let v = compare("bin", nat, m(l.value, l.error), z + BIN_Z_MARGIN, model::DENSITY.0, model::DENSITY.1);
+            if !v.agree {
+                bins_bad += 1;
+            }
+            row.n_over_nc_lammps = Some(l.value);
+            row.n_over_nc_lammps_error = Some(l.error);
+            row.native_minus_lammps = Some(v.difference);
+            row.combined_error = Some(v.combined_error);
+            row.model_error = Some(v.model_error);
+            row.agree = v.agree.to_string();
+        }
+        rows.push(row);
+    }
+    (rows, bins_bad)
+}
+
+/// The scalar verdicts: n_max, σ, h/k, mean T and the energy input rate.
+fn scalar_verdicts(nan: &Analysis, nfacts: &RunFacts, lan: &Analysis, lf: &RunFacts, z: f64) -> Vec<Verdict> {
+    let m = |v: f64, e: f64| Measured { value: v, error: e };
+    let pairs = [
+        (
+            "n_max_over_nc",
+            m(nan.n_max_over_nc, nan.n_max_over_nc_error),
+            m(lan.n_max_over_nc, lan.n_max_over_nc_error),
+            model::N_MAX,
+        ),
+        (
+            "sigma_over_R",
+            m(nan.com.sigma_over_r, nan.com.sigma_over_r_error),
+            m(lan.com.sigma_over_r, lan.com.sigma_over_r_error),
+            model::SIGMA,
+        ),
+        (
+            "relaxation_time",
+            m(nan.com.relaxation_time, nan.com.relaxation_time_error),
+            m(lan.com.relaxation_time, lan.com.relaxation_time_error),
+            model::RELAXATION,
+        ),
+        ("mean_temperature_over_T0", nfacts.temperature, lf.temperature, model::TEMPERATURE),
+        ("energy_input_rate", nfacts.energy_rate, lf.energy_rate, model::ENERGY_RATE),
+    ];
+    pairs.into_iter().map(|(q, x, y, (rel, abs))| compare(q, x, y, z, rel, abs)).collect()
 }
 
 #[allow(clippy::too_many_arguments)]

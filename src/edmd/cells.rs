@@ -8,26 +8,36 @@ pub const NONE: u32 = u32::MAX;
 
 /// Direction of a cell crossing.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-#[repr(u8)]
 pub enum Dir {
     /// +x.
-    East = 0,
+    East,
     /// −x.
-    West = 1,
+    West,
     /// +y.
-    North = 2,
+    North,
     /// −y.
-    South = 3,
+    South,
 }
 
 impl Dir {
-    /// From the code stored in an event.
-    pub fn from_code(c: u32) -> Dir {
+    /// Its code in a checkpoint.
+    pub fn code(self) -> u32 {
+        match self {
+            Dir::East => 0,
+            Dir::West => 1,
+            Dir::North => 2,
+            Dir::South => 3,
+        }
+    }
+
+    /// From a checkpoint's code; an unknown code is refused, not mapped to a direction.
+    pub fn from_code(c: u32) -> Option<Dir> {
         match c {
-            0 => Dir::East,
-            1 => Dir::West,
-            2 => Dir::North,
-            _ => Dir::South,
+            0 => Some(Dir::East),
+            1 => Some(Dir::West),
+            2 => Some(Dir::North),
+            3 => Some(Dir::South),
+            _ => None,
         }
     }
 

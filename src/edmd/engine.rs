@@ -12,7 +12,7 @@ mod checkpoint;
 
 use super::cells::{CellGrid, Dir, NONE};
 use super::collide::{TcModel, restitution};
-use super::event::{Event, EventCounts, Executed, Kind};
+use super::event::{Event, EventCounts, Executed, Target};
 use super::queue::{EventQueue, TournamentTree};
 use super::wall::{WallRule, time_to_wall};
 use crate::error::EngineError;
@@ -370,7 +370,7 @@ impl<Q: EventQueue> Engine<Q> {
             if ju != i {
                 let t = self.pair_time_with(xi, vi, q, self.now);
                 if t < best.time {
-                    *best = Event { time: t, kind: Kind::Pair, other: j, other_count: q.count };
+                    *best = Event { time: t, target: Target::Pair { partner: j, partner_count: q.count } };
                 }
             }
             j = q.next;
@@ -439,12 +439,12 @@ impl<Q: EventQueue> Engine<Q> {
         }
         let tcross = (q.t + tcross).max(self.now);
         if tcross < e.time {
-            e = Event { time: tcross, kind: Kind::Cross, other: dir as u32, other_count: 0 };
+            e = Event { time: tcross, target: Target::Cross(dir) };
         }
         if self.wall.is_some() && self.touches_wall(lo, hi) {
             let tw = (q.t + time_to_wall(q.x, q.v, self.rw)).max(self.now);
             if tw < e.time {
-                e = Event { time: tw, kind: Kind::Wall, other: 0, other_count: 0 };
+                e = Event { time: tw, target: Target::Wall };
             }
         }
         self.ev[i] = e;
@@ -486,10 +486,10 @@ impl<Q: EventQueue> Engine<Q> {
             self.since_mark = 0;
         }
         let e = self.ev[i];
-        match e.kind {
-            Kind::Pair => {
-                let j = e.other as usize;
-                if self.p[j].count != e.other_count {
+        match e.target {
+            Target::Pair { partner, partner_count } => {
+                let j = partner as usize;
+                if self.p[j].count != partner_count {
                     self.counts.stale_events += 1;
                     self.predict_full(i);
                     return Ok(Executed::Stale { t, i });
@@ -497,15 +497,15 @@ impl<Q: EventQueue> Engine<Q> {
                 self.collide(i, j)?;
                 Ok(Executed::Pair { t, i, j })
             }
-            Kind::Wall => {
+            Target::Wall => {
                 self.hit_wall(i)?;
                 Ok(Executed::Wall { t, i })
             }
-            Kind::Cross => {
-                self.cross(i, Dir::from_code(e.other))?;
+            Target::Cross(dir) => {
+                self.cross(i, dir)?;
                 Ok(Executed::Cross { t, i })
             }
-            Kind::Never => unreachable!("a never-event is filed at +inf and never popped"),
+            Target::Never => unreachable!("a never-event is filed at +inf and never popped"),
         }
     }
 
@@ -572,7 +572,13 @@ impl<Q: EventQueue> Engine<Q> {
         q.x[1] += shift[1];
         self.counts.cell_crossings += 1;
         let b = self.best[i];
-        if b.kind == Kind::Never || self.p[b.other as usize].count == b.other_count {
+        // The best candidate is a pair event or none (scans only ever file pairs).
+        let still_valid = match b.target {
+            Target::Never => true,
+            Target::Pair { partner, partner_count } => self.p[partner as usize].count == partner_count,
+            Target::Wall | Target::Cross(_) => false,
+        };
+        if still_valid {
             // The old neighbourhood's best candidate still stands: scan only the new cells.
             let xi = self.pos_at(i, self.now);
             let vi = self.p[i].v;

@@ -1,17 +1,24 @@
 //! Events: the one scheduled event per particle, and records of executed events.
 
-/// Kind of a scheduled event.
+use super::cells::Dir;
+
+/// What a scheduled event is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-#[repr(u8)]
-pub enum Kind {
+pub enum Target {
     /// Nothing will ever happen to this particle.
-    Never = 0,
-    /// Collision with `other`.
-    Pair = 1,
+    Never,
+    /// Collision with `partner`, valid while the partner's collision counter still equals
+    /// `partner_count` (else the event is stale).
+    Pair {
+        /// The partner particle.
+        partner: u32,
+        /// The partner's collision counter when the event was predicted.
+        partner_count: u32,
+    },
     /// Reaches the circular wall.
-    Wall = 2,
-    /// Leaves its cell in direction `other` (a [`crate::edmd::cells::Dir`] code).
-    Cross = 3,
+    Wall,
+    /// Leaves its cell in this direction.
+    Cross(Dir),
 }
 
 /// The earliest predicted event of one particle.
@@ -20,16 +27,12 @@ pub struct Event {
     /// Absolute time.
     pub time: f64,
     /// What happens.
-    pub kind: Kind,
-    /// Partner particle (Pair) or direction code (Cross).
-    pub other: u32,
-    /// Partner's collision counter when predicted: the event is stale if it changed.
-    pub other_count: u32,
+    pub target: Target,
 }
 
 impl Event {
     /// The never-happening event.
-    pub const NEVER: Event = Event { time: f64::INFINITY, kind: Kind::Never, other: 0, other_count: 0 };
+    pub const NEVER: Event = Event { time: f64::INFINITY, target: Target::Never };
 }
 
 /// What one engine step did (for tracing and tests).

@@ -78,8 +78,16 @@ pub fn expand(template: &str, vars: &[(&str, String)], flags: &[&str]) -> String
     out
 }
 
-/// Builds the deck for a scene.
-pub fn build(scene: &Scene) -> Result<Deck, DeckError> {
+/// Where the deck's wall and thermostat come from: the circle's radius, the thermal wall's T0,
+/// and whether the exact wall (fix python/invoke) stands in for it.
+struct Walls {
+    radius: Option<f64>,
+    thermal: Option<f64>,
+    exact: bool,
+}
+
+/// Refuses what a deck cannot express; says which wall the deck has.
+fn check(scene: &Scene) -> Result<Walls, DeckError> {
     let p = &scene.particles;
     if p.diameter != 1.0 || p.mass != 1.0 {
         return Err(DeckError::Unsupported(format!(
@@ -107,15 +115,20 @@ pub fn build(scene: &Scene) -> Result<Deck, DeckError> {
             r - p.diameter
         )));
     }
-    let t_ref = thermal.unwrap_or(p.temperature);
-    let c = contact(
-        scene.lammps.kn,
-        scene.collisions.restitution,
-        p.mass,
-        p.diameter,
-        t_ref,
-        scene.lammps.steps_per_contact,
-    );
+    Ok(Walls { radius, thermal, exact })
+}
+
+/// Integral steps per series row and per snapshot (dt shrinks slightly below t_c/n_c), and the
+/// run's length in steps, refused above [`MAX_STEPS`].
+struct Timing {
+    dt: f64,
+    series_every: u64,
+    snapshot_every: u64,
+    warmup_steps: u64,
+    production_steps: u64,
+}
+
+fn timing(scene: &Scene, c: &Contact) -> Result<Timing, DeckError> {
     let rc = &scene.run;
     // Integral steps per series row and per snapshot: dt shrinks slightly below t_c/n_c.
     let series_every = (rc.series_interval / c.dt).ceil().max(1.0) as u64;
@@ -133,6 +146,11 @@ pub fn build(scene: &Scene) -> Result<Deck, DeckError> {
             warmup_steps.saturating_add(production_steps)
         )));
     }
+    Ok(Timing { dt, series_every, snapshot_every, warmup_steps, production_steps })
+}
+
+/// Warnings about soft or coarse contacts.
+fn warnings(scene: &Scene, c: &Contact) -> Vec<String> {
     let mut warnings = vec![];
     if c.typical_overlap > 0.03 {
         warnings.push(format!(
@@ -149,15 +167,13 @@ pub fn build(scene: &Scene) -> Result<Deck, DeckError> {
             scene.lammps.steps_per_contact
         ));
     }
-    let mut flags = vec![];
-    if radius.is_some() && !exact {
-        flags.push("elastic_wall");
-    }
-    if thermal.is_some() {
-        flags.push(if exact { "exact" } else { "layer" });
-    }
-    let g = |x: f64| format!("{x}");
-    let summary = format!(
+    warnings
+}
+
+/// The deck's one-line description of the scene.
+fn describe(scene: &Scene, exact: bool) -> String {
+    let (p, rc) = (&scene.particles, &scene.run);
+    format!(
         "N = {}, {}, restitution {}, {}, seed {}",
         p.n,
         match scene.container {
@@ -166,14 +182,28 @@ pub fn build(scene: &Scene) -> Result<Deck, DeckError> {
         },
         scene.collisions.restitution,
         match scene.wall {
-            Some(Wall::Thermal { temperature }) =>
-                format!("thermal wall T0 = {temperature} (as a thermostatted layer)"),
+            Some(Wall::Thermal { temperature }) if exact => {
+                format!("thermal wall T0 = {temperature} (velocities re-drawn at R - d/2 by fix python/invoke)")
+            }
+            Some(Wall::Thermal { temperature }) => {
+                format!("thermal wall T0 = {temperature} (as a thermostatted layer)")
+            }
             Some(Wall::Elastic) => "elastic wall".into(),
             None => "no wall".into(),
         },
         rc.seed
-    );
-    let vars: Vec<(&str, String)> = vec![
+    )
+}
+
+/// The template's placeholders.
+fn template_vars(scene: &Scene, w: &Walls, c: &Contact, t: &Timing, summary: String) -> Vec<(&'static str, String)> {
+    let (p, rc) = (&scene.particles, &scene.run);
+    let (radius, thermal, exact, dt) = (w.radius, w.thermal, w.exact, t.dt);
+    let (series_every, snapshot_every, warmup_steps, production_steps) =
+        (t.series_every, t.snapshot_every, t.warmup_steps, t.production_steps);
+    let t_ref = thermal.unwrap_or(p.temperature);
+    let g = |x: f64| format!("{x}");
+    vec![
         ("SCENE", summary),
         ("KN", g(c.kn)),
         ("GAMMA_N", g(c.gamma_n)),
@@ -216,19 +246,19 @@ pub fn build(scene: &Scene) -> Result<Deck, DeckError> {
         ("SNAPSHOT_INTERVAL", g(rc.snapshot_interval)),
         ("SNAPSHOT_EVERY", snapshot_every.to_string()),
         ("PRODUCTION_STEPS", production_steps.to_string()),
-    ];
-    let input = expand(TEMPLATE, &vars, &flags);
+    ]
+}
 
-    // The native engine's initial state, or the saved state the scene names (e.g. a native
-    // run's final_state.bin, so both codes start from the same steady cluster).
-    let ((x, v), _) = edmd::starting_state(scene)?;
+/// The data file: positions and velocities of the state the scene starts from.
+fn data_file(scene: &Scene, x: &[[f64; 2]], v: &[[f64; 2]], summary: &str) -> String {
+    let p = &scene.particles;
     let (lo, hi) = match scene.container {
         Container::Circle { radius } => (-radius - p.diameter, radius + p.diameter),
         Container::Periodic { side } => (0.0, side),
     };
     let mut data = format!(
         "LAMMPS data file written by granclust: the native engine's initial state ({})\n\n{} atoms\n1 atom types\n\n{lo} {hi} xlo xhi\n{lo} {hi} ylo yhi\n-0.5 0.5 zlo zhi\n\nAtoms # sphere\n\n",
-        vars[0].1, p.n
+        summary, p.n
     );
     for (i, q) in x.iter().enumerate() {
         let _ = writeln!(data, "{} 1 {} 1.0 {:.17e} {:.17e} 0.0", i + 1, p.diameter, q[0], q[1]);
@@ -237,15 +267,47 @@ pub fn build(scene: &Scene) -> Result<Deck, DeckError> {
     for (i, u) in v.iter().enumerate() {
         let _ = writeln!(data, "{} {:.17e} {:.17e} 0.0 0.0 0.0 0.0", i + 1, u[0], u[1]);
     }
+    data
+}
+
+/// Builds the deck for a scene.
+pub fn build(scene: &Scene) -> Result<Deck, DeckError> {
+    let w = check(scene)?;
+    let p = &scene.particles;
+    let t_ref = w.thermal.unwrap_or(p.temperature);
+    let c = contact(
+        scene.lammps.kn,
+        scene.collisions.restitution,
+        p.mass,
+        p.diameter,
+        t_ref,
+        scene.lammps.steps_per_contact,
+    );
+    let t = timing(scene, &c)?;
+    let warnings = warnings(scene, &c);
+    let (radius, thermal, exact) = (w.radius, w.thermal, w.exact);
+    let mut flags = vec![];
+    if radius.is_some() && !exact {
+        flags.push("elastic_wall");
+    }
+    if thermal.is_some() {
+        flags.push(if exact { "exact" } else { "layer" });
+    }
+    let summary = describe(scene, exact);
+    let input = expand(TEMPLATE, &template_vars(scene, &w, &c, &t, summary.clone()), &flags);
+    // The native engine's initial state, or the saved state the scene names (e.g. a native
+    // run's final_state.bin, so both codes start from the same steady cluster).
+    let ((x, v), _) = edmd::starting_state(scene)?;
+    let data = data_file(scene, &x, &v, &summary);
     Ok(Deck {
         input,
         data,
         contact: c,
-        dt,
-        series_every,
-        snapshot_every,
-        warmup_steps,
-        production_steps,
+        dt: t.dt,
+        series_every: t.series_every,
+        snapshot_every: t.snapshot_every,
+        warmup_steps: t.warmup_steps,
+        production_steps: t.production_steps,
         thermostat: thermal.is_some(),
         exact_wall: exact,
         warnings,

@@ -22,7 +22,7 @@ pub struct Input<'a> {
     /// Snapshot times.
     pub frame_times: &'a [f64],
     /// Snapshot positions and velocities.
-    pub frames: &'a [super::Frame],
+    pub frames: &'a [crate::edmd::State],
     /// Time-series times (equally spaced).
     pub series_times: &'a [f64],
     /// Centre of mass at those times.
@@ -124,7 +124,7 @@ pub fn analyse(inp: &Input) -> Result<Analysis, AnalysisError> {
     let com = com::analyse(com_series, dt, inp.radius, 30);
 
     let f0 = inp.frame_times.partition_point(|&t| t < from);
-    let frames: Vec<super::FrameRef> = inp.frames[f0..].iter().map(|(x, v)| (x.as_slice(), v.as_slice())).collect();
+    let frames: Vec<super::StateRef> = inp.frames[f0..].iter().map(|(x, v)| (x.as_slice(), v.as_slice())).collect();
     if frames.len() < 10 {
         return Err(AnalysisError::TooShort(format!(
             "only {} snapshots after the transient (t >= {from}); at least 10 are needed (lengthen run.production or shorten run.snapshot_interval)",

@@ -2,7 +2,7 @@
 //! and the Langevin relaxation time h/k from the autocorrelation ⟨r_m(t)·r_m(0)⟩
 //! (docs/physics.md §2).
 
-use super::stats::{Estimate, block_estimate, integrated_time, mean};
+use super::stats::{Estimate, block_estimate, integrated_time, mean, sokal_window, standard_error_of_mean};
 
 /// One bin of the radial PDF P(r_m), normalised so that 2π ∫ P r dr = 1.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -115,99 +115,21 @@ pub fn analyse(com: &[[f64; 2]], dt: f64, radius: f64, pdf_bins: usize) -> ComSt
     let sigma2 = block_estimate(&r2);
     let sigma = sigma2.value.sqrt();
     let sigma_err = sigma2.error / (2.0 * sigma);
-
-    // Kurtosis per block (the same blocks for numerator and denominator).
-    let r4: Vec<f64> = r2.iter().map(|v| v * v).collect();
-    let kurt = mean(&r4) / mean(&r2).powi(2);
-    let b = 8;
-    let len = n / b;
-    let kb: Vec<f64> = (0..b)
-        .filter(|_| len > 1)
-        .map(|i| mean(&r4[i * len..(i + 1) * len]) / mean(&r2[i * len..(i + 1) * len]).powi(2))
-        .collect();
-    let kurt_err = if kb.len() > 1 {
-        let m = mean(&kb);
-        (kb.iter().map(|v| (v - m).powi(2)).sum::<f64>() / (kb.len() - 1) as f64 / kb.len() as f64).sqrt()
-    } else {
-        f64::INFINITY
-    };
-    let kurt_z = (kurt - 2.0) / kurt_err;
-
-    // Autocorrelation of the vector r_m (mean removed per component).
+    let (kurt, kurt_err, kurt_z) = kurtosis(&r2);
     let xs: Vec<f64> = com.iter().map(|c| c[0]).collect();
     let ys: Vec<f64> = com.iter().map(|c| c[1]).collect();
-    let (tx, _, wx) = integrated_time(&xs);
-    let (ty, _, wy) = integrated_time(&ys);
-    let max_lag = (((tx + ty) * 0.5 * 5.0).ceil() as usize).max(wx.max(wy)).min(n.saturating_sub(2)).max(1);
-    let acf = vector_acf(&xs, &ys, max_lag);
-    let mut tau = 0.5;
-    let mut w = 0;
-    for (k, r) in acf.iter().enumerate().skip(1) {
-        tau += r;
-        w = k;
-        if k as f64 >= 6.0 * tau {
-            break;
-        }
-    }
-    let tau = tau.max(0.5);
-    // Two components: twice the samples of one.
-    let tau_err = tau * (2.0 * (2 * w + 1) as f64 / (2 * n) as f64).sqrt();
-    let tau_fit = exp_fit(&acf, dt);
-    let t_e = efold(&acf).map_or(f64::NAN, |k| k * dt);
-    // Spread of the e-folding time over 8 blocks (each block's own ACF).
-    let nb = 8;
-    let bl = n / nb;
-    let te_blocks: Vec<f64> = (0..nb)
-        .filter(|_| bl > 10)
-        .filter_map(|b| {
-            let s = b * bl..(b + 1) * bl;
-            let a = vector_acf(&xs[s.clone()], &ys[s], (bl / 2).min(acf.len() * 2));
-            efold(&a).map(|k| k * dt)
-        })
-        .collect();
-    let te_err = if te_blocks.len() >= 2 {
-        let m = mean(&te_blocks);
-        (te_blocks.iter().map(|v| (v - m).powi(2)).sum::<f64>() / (te_blocks.len() - 1) as f64 / te_blocks.len() as f64)
-            .sqrt()
-    } else {
-        f64::INFINITY
-    };
-    let (kmin, rmin) = acf.iter().enumerate().fold((0, 1.0), |a, (k, &r)| if r < a.1 { (k, r) } else { a });
+    let rel = relaxation(&xs, &ys, dt);
 
     // KS on components, effective sample size n/(2τ) with τ the e-folding time in samples.
-    let tau_samples = if t_e.is_finite() { (t_e / dt).max(0.5) } else { tau };
+    let tau_samples = if rel.efold_time.is_finite() { (rel.efold_time / dt).max(0.5) } else { rel.tau };
     let neff = (n as f64 / (2.0 * tau_samples)).max(1.0);
     let sx = (mean(&xs.iter().map(|v| v * v).collect::<Vec<_>>())).sqrt();
     let sy = (mean(&ys.iter().map(|v| v * v).collect::<Vec<_>>())).sqrt();
     let ks_p_x = ks_pvalue(ks_statistic(&xs, sx), neff);
     let ks_p_y = ks_pvalue(ks_statistic(&ys, sy), neff);
 
-    // PDF in r_m/R up to the largest sample.
-    let rm: Vec<f64> = r2.iter().map(|v| v.sqrt()).collect();
-    let rmax = rm.iter().cloned().fold(0.0, f64::max) * (1.0 + 1e-9);
-    let dr = if rmax > 0.0 { rmax / pdf_bins as f64 } else { 1.0 };
-    let mut counts = vec![0u64; pdf_bins];
-    for r in &rm {
-        counts[((r / dr) as usize).min(pdf_bins - 1)] += 1;
-    }
-    let inflate = (2.0 * sigma2.tau_int).sqrt();
-    let pdf: Vec<PdfBin> = counts
-        .iter()
-        .enumerate()
-        .map(|(k, &c)| {
-            let (lo, hi) = (k as f64 * dr, (k + 1) as f64 * dr);
-            let area = std::f64::consts::PI * (hi * hi - lo * lo);
-            PdfBin {
-                r_lo: lo,
-                r_hi: hi,
-                count: c,
-                pdf: c as f64 / (n as f64 * area),
-                pdf_error: (c as f64).sqrt() * inflate / (n as f64 * area),
-            }
-        })
-        .collect();
+    let pdf = radial_pdf(&r2, pdf_bins, sigma2.tau_int);
     let (s_fit, s_fit_err) = slope_sigma(&pdf);
-
     let production = n as f64 * dt;
     ComStats {
         samples: n,
@@ -223,18 +145,108 @@ pub fn analyse(com: &[[f64; 2]], dt: f64, radius: f64, pdf_bins: usize) -> ComSt
         ks_p_x,
         ks_p_y,
         gaussian: kurt_z.abs() < 3.0 && ks_p_x > 1e-3 && ks_p_y > 1e-3,
-        relaxation_time: t_e,
-        relaxation_time_error: te_err,
-        relaxation_time_integrated: tau * dt,
-        relaxation_time_integrated_error: tau_err * dt,
-        relaxation_time_fit: tau_fit,
-        acf_minimum: rmin,
-        acf_minimum_lag: kmin as f64 * dt,
+        relaxation_time: rel.efold_time,
+        relaxation_time_error: rel.efold_time_error,
+        relaxation_time_integrated: rel.tau * dt,
+        relaxation_time_integrated_error: rel.tau_error * dt,
+        relaxation_time_fit: rel.fit_time,
+        acf_minimum: rel.acf_minimum,
+        acf_minimum_lag: rel.acf_minimum_lag as f64 * dt,
         independent_samples: production / (2.0 * tau_samples * dt),
         noise_over_stiffness_over_r2: sigma2.value,
         pdf,
-        acf,
+        acf: rel.acf,
     }
+}
+
+/// The 2D kurtosis ⟨r⁴⟩/⟨r²⟩² of r² = (r_m/R)² samples, its error from 8 blocks (the same
+/// blocks for numerator and denominator), and (kurtosis − 2)/error.
+fn kurtosis(r2: &[f64]) -> (f64, f64, f64) {
+    let n = r2.len();
+    let r4: Vec<f64> = r2.iter().map(|v| v * v).collect();
+    let kurt = mean(&r4) / mean(r2).powi(2);
+    let b = 8;
+    let len = n / b;
+    let kb: Vec<f64> = (0..b)
+        .filter(|_| len > 1)
+        .map(|i| mean(&r4[i * len..(i + 1) * len]) / mean(&r2[i * len..(i + 1) * len]).powi(2))
+        .collect();
+    let kurt_err = standard_error_of_mean(&kb);
+    (kurt, kurt_err, (kurt - 2.0) / kurt_err)
+}
+
+/// What the autocorrelation of r_m gives.
+struct Relaxation {
+    /// ρ(t) at lags 0, Δt, …
+    acf: Vec<f64>,
+    /// Integrated time in samples (Sokal window) and its error.
+    tau: f64,
+    tau_error: f64,
+    /// Fit of ln ρ, in time units.
+    fit_time: f64,
+    /// e-folding time in time units and its error from 8 blocks.
+    efold_time: f64,
+    efold_time_error: f64,
+    /// Smallest ρ and its lag (samples).
+    acf_minimum: f64,
+    acf_minimum_lag: usize,
+}
+
+/// Autocorrelation of the vector r_m (mean removed per component) and the times it gives.
+fn relaxation(xs: &[f64], ys: &[f64], dt: f64) -> Relaxation {
+    let n = xs.len();
+    let (tx, _, wx) = integrated_time(xs);
+    let (ty, _, wy) = integrated_time(ys);
+    let max_lag = (((tx + ty) * 0.5 * 5.0).ceil() as usize).max(wx.max(wy)).min(n.saturating_sub(2)).max(1);
+    let acf = vector_acf(xs, ys, max_lag);
+    let (tau, w) = sokal_window(acf.iter().skip(1).copied());
+    // Two components: twice the samples of one.
+    let tau_error = tau * (2.0 * (2 * w + 1) as f64 / (2 * n) as f64).sqrt();
+    let fit_time = exp_fit(&acf, dt);
+    let efold_time = efold(&acf).map_or(f64::NAN, |k| k * dt);
+    // Spread of the e-folding time over 8 blocks (each block's own ACF).
+    let nb = 8;
+    let bl = n / nb;
+    let te_blocks: Vec<f64> = (0..nb)
+        .filter(|_| bl > 10)
+        .filter_map(|b| {
+            let s = b * bl..(b + 1) * bl;
+            let a = vector_acf(&xs[s.clone()], &ys[s], (bl / 2).min(acf.len() * 2));
+            efold(&a).map(|k| k * dt)
+        })
+        .collect();
+    let efold_time_error = standard_error_of_mean(&te_blocks);
+    let (kmin, rmin) = acf.iter().enumerate().fold((0, 1.0), |a, (k, &r)| if r < a.1 { (k, r) } else { a });
+    Relaxation { acf, tau, tau_error, fit_time, efold_time, efold_time_error, acf_minimum: rmin, acf_minimum_lag: kmin }
+}
+
+/// The radial PDF of r_m/R up to the largest sample, normalised by 2π∫P r dr = 1; Poisson
+/// errors inflated by √(2 τ_int) for correlated samples.
+fn radial_pdf(r2: &[f64], pdf_bins: usize, tau_int: f64) -> Vec<PdfBin> {
+    let n = r2.len();
+    let rm: Vec<f64> = r2.iter().map(|v| v.sqrt()).collect();
+    let rmax = rm.iter().cloned().fold(0.0, f64::max) * (1.0 + 1e-9);
+    let dr = if rmax > 0.0 { rmax / pdf_bins as f64 } else { 1.0 };
+    let mut counts = vec![0u64; pdf_bins];
+    for r in &rm {
+        counts[((r / dr) as usize).min(pdf_bins - 1)] += 1;
+    }
+    let inflate = (2.0 * tau_int).sqrt();
+    counts
+        .iter()
+        .enumerate()
+        .map(|(k, &c)| {
+            let (lo, hi) = (k as f64 * dr, (k + 1) as f64 * dr);
+            let area = std::f64::consts::PI * (hi * hi - lo * lo);
+            PdfBin {
+                r_lo: lo,
+                r_hi: hi,
+                count: c,
+                pdf: c as f64 / (n as f64 * area),
+                pdf_error: (c as f64).sqrt() * inflate / (n as f64 * area),
+            }
+        })
+        .collect()
 }
 
 /// Fractional lag where ρ first falls to 1/e (linear interpolation), if it does.
@@ -313,6 +325,8 @@ fn ks_statistic(xs: &[f64], s: f64) -> f64 {
 }
 
 /// Standard normal CDF via erfc (Numerical Recipes `erfcc`, fractional error < 1.2e-7).
+/// Ten lines with a stated accuracy far below what a KS test on a few hundred effective
+/// samples can resolve; not worth a statistics crate (statrs) as a dependency.
 pub fn normal_cdf(z: f64) -> f64 {
     let x = z / std::f64::consts::SQRT_2;
     let a = x.abs();
@@ -330,7 +344,9 @@ pub fn normal_cdf(z: f64) -> f64 {
 }
 
 /// Asymptotic Kolmogorov p-value Q(√n D) with Stephens' small-sample correction
-/// (Numerical Recipes §14.3): Q(λ) = 2 Σ (−1)^{j−1} exp(−2 j² λ²).
+/// (Numerical Recipes §14.3): Q(λ) = 2 Σ (−1)^{j−1} exp(−2 j² λ²). Hand-written because the
+/// sample size must be the effective number of independent samples (a correlated series),
+/// which the KS implementations in crates do not take.
 fn ks_pvalue(d: f64, n: f64) -> f64 {
     let sn = n.sqrt();
     let lambda = (sn + 0.12 + 0.11 / sn) * d;

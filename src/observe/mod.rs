@@ -1,13 +1,11 @@
-//! Observers fed by the engine while it runs. Those here record what every run writes; the
-//! steady-state statistics live beside them.
+//! Steady-state statistics of a trajectory: radial profiles, the centre of mass, block
+//! averages, and the analysis that combines them. (What a run writes while it runs lives in
+//! `crate::run`.)
 
 pub mod analysis;
 pub mod com;
 pub mod profile;
-pub mod series;
 pub mod stats;
 
-/// Positions and velocities of one snapshot, owned.
-pub type Frame = (Vec<[f64; 2]>, Vec<[f64; 2]>);
-/// Positions and velocities of one snapshot, borrowed.
-pub type FrameRef<'a> = (&'a [[f64; 2]], &'a [[f64; 2]]);
+/// A snapshot's positions and velocities, borrowed (the owned form is [`crate::edmd::State`]).
+pub type StateRef<'a> = (&'a [[f64; 2]], &'a [[f64; 2]]);

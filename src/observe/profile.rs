@@ -1,7 +1,8 @@
 //! Radial profiles from snapshots: number density n(r)/n_c about the box centre and about the
 //! instantaneous centre of mass, and the temperature profile, with block-averaged errors.
 
-use super::stats::{Estimate, block_estimate, mean};
+use super::stats::{Estimate, block_estimate};
+use nalgebra::Vector2;
 
 /// Hexagonal close packing, n_c = 2/(√3 d²) (docs/physics.md §1).
 pub fn close_packing_density(d: f64) -> f64 {
@@ -34,7 +35,7 @@ pub struct Bin {
 /// kinetic energy per disk, m|v|²/2 (2D), over T0; its error comes from 8 contiguous blocks of
 /// frames.
 pub fn radial_profile(
-    frames: &[super::FrameRef],
+    frames: &[super::StateRef],
     radius: f64,
     diameter: f64,
     mass: f64,
@@ -52,16 +53,19 @@ pub fn radial_profile(
     let mut cnt = vec![vec![0.0; nf]; bins];
     for (f, (x, v)) in frames.iter().enumerate() {
         let n = x.len().max(1) as f64;
-        let com = x.iter().fold([0.0, 0.0], |a, p| [a[0] + p[0] / n, a[1] + p[1] / n]);
+        let com = x.iter().fold(Vector2::zeros(), |a, p| a + Vector2::from(*p) / n);
         for (p, u) in x.iter().zip(v.iter()) {
-            let r = p[0].hypot(p[1]);
+            let (p, u) = (Vector2::from(*p), Vector2::from(*u));
+            let r = p.x.hypot(p.y);
             let k = (r / dr) as usize;
             if k < bins {
                 box_series[k][f] += 1.0 / (area[k] * nc);
-                ke[k][f] += 0.5 * mass * (u[0] * u[0] + u[1] * u[1]);
+                ke[k][f] += 0.5 * mass * u.norm_squared();
                 cnt[k][f] += 1.0;
             }
-            let rc = (p[0] - com[0]).hypot(p[1] - com[1]);
+            // hypot, not norm(): the correctly rounded distance (norm squares first).
+            let d = p - com;
+            let rc = d.x.hypot(d.y);
             let kc = (rc / dr) as usize;
             if kc < bins {
                 com_series[kc][f] += 1.0 / (area[kc] * nc);
@@ -100,9 +104,7 @@ fn ratio_blocks(num: &[f64], den: &[f64], b: usize) -> (f64, f64) {
     if r.len() < 2 {
         return (total, f64::NAN);
     }
-    let m = mean(&r);
-    let var = r.iter().map(|v| (v - m).powi(2)).sum::<f64>() / (r.len() - 1) as f64;
-    (total, (var / r.len() as f64).sqrt())
+    (total, super::stats::standard_error_of_mean(&r))
 }
 
 /// The peak of a profile: (bin index, its estimate).
@@ -140,7 +142,7 @@ mod tests {
     fn uniform_points_give_a_flat_profile_at_the_right_density() {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(2);
         let (r, n, nf) = (10.0, 500, 400);
-        let frames: Vec<crate::observe::Frame> = (0..nf)
+        let frames: Vec<crate::edmd::State> = (0..nf)
             .map(|_| {
                 let x: Vec<[f64; 2]> = (0..n)
                     .map(|_| {
@@ -156,7 +158,7 @@ mod tests {
                 (x, v)
             })
             .collect();
-        let refs: Vec<crate::observe::FrameRef> = frames.iter().map(|(x, v)| (x.as_slice(), v.as_slice())).collect();
+        let refs: Vec<crate::observe::StateRef> = frames.iter().map(|(x, v)| (x.as_slice(), v.as_slice())).collect();
         let prof = radial_profile(&refs, r, 1.0, 1.0, 1.0, 10);
         let want = n as f64 / (std::f64::consts::PI * r * r) / close_packing_density(1.0);
         let mut chi2 = 0.0;

@@ -27,6 +27,33 @@ pub fn autocorrelation(x: &[f64], max_lag: usize) -> Vec<f64> {
         .collect()
 }
 
+/// Standard error of the mean of (nearly) independent values, such as block means:
+/// sd/√k with the sample standard deviation (k − 1 in the denominator); ∞ for fewer than 2.
+pub fn standard_error_of_mean(values: &[f64]) -> f64 {
+    let k = values.len();
+    if k < 2 {
+        return f64::INFINITY;
+    }
+    let m = mean(values);
+    (values.iter().map(|v| (v - m).powi(2)).sum::<f64>() / (k - 1) as f64 / k as f64).sqrt()
+}
+
+/// Sokal's automatic window over normalised autocorrelations ρ_1, ρ_2, …: the integrated
+/// time τ = 1/2 + Σ_{k=1}^{W} ρ_k in samples, summed until W ≥ c·τ(W), c = 6 (Madras &
+/// Sokal, J. Stat. Phys. 50, 109 (1988)); returns (τ ≥ 1/2, W).
+pub fn sokal_window(rho: impl IntoIterator<Item = f64>) -> (f64, usize) {
+    let mut tau = 0.5;
+    let mut w = 0;
+    for (k, r) in rho.into_iter().enumerate().map(|(i, r)| (i + 1, r)) {
+        tau += r;
+        w = k;
+        if k as f64 >= 6.0 * tau {
+            break;
+        }
+    }
+    (tau.max(0.5), w)
+}
+
 /// Integrated autocorrelation time in samples, τ = 1/2 + Σ_{k=1}^{W} ρ_k, with Sokal's
 /// automatic window (the smallest W ≥ c·τ(W), c = 6; Madras & Sokal, J. Stat. Phys. 50, 109
 /// (1988)), and its standard error √(2(2W+1)/n)·τ. Returns (τ, error, W).
@@ -41,18 +68,9 @@ pub fn integrated_time(x: &[f64]) -> (f64, f64, usize) {
     if c0 <= 0.0 {
         return (0.5, 0.0, 0);
     }
-    // Lags are computed one at a time and only up to the window: O(n·W), not O(n²).
-    let mut tau = 0.5;
-    let mut w = 0;
-    for k in 1..n / 2 {
-        let s: f64 = d[..n - k].iter().zip(&d[k..]).map(|(a, b)| a * b).sum();
-        tau += s / (n - k) as f64 / c0;
-        w = k;
-        if k as f64 >= 6.0 * tau {
-            break;
-        }
-    }
-    let tau = tau.max(0.5);
+    // Lags are computed lazily, one at a time and only up to the window: O(n·W), not O(n²).
+    let rho = (1..n / 2).map(|k| d[..n - k].iter().zip(&d[k..]).map(|(a, b)| a * b).sum::<f64>() / (n - k) as f64 / c0);
+    let (tau, w) = sokal_window(rho);
     (tau, tau * (2.0 * (2 * w + 1) as f64 / n as f64).sqrt(), w)
 }
 
@@ -89,12 +107,7 @@ pub fn block_estimate(x: &[f64]) -> Estimate {
     let block = want.clamp(1, (n / 8).max(1));
     let blocks = (n / block).max(1);
     let means: Vec<f64> = (0..blocks).map(|b| mean(&x[b * block..(b + 1) * block])).collect();
-    let m = mean(&means);
-    let err = if blocks > 1 {
-        (means.iter().map(|v| (v - m).powi(2)).sum::<f64>() / (blocks - 1) as f64 / blocks as f64).sqrt()
-    } else {
-        f64::INFINITY
-    };
+    let err = standard_error_of_mean(&means);
     Estimate {
         value: mean(&x[..blocks * block]),
         error: err,

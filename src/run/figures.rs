@@ -5,6 +5,8 @@
 use super::RunDir;
 use crate::error::Result;
 use crate::observe::analysis::Analysis;
+use crate::plot::{Axes, Legend, Series, SnapshotFigure, Style, XyFigure, both};
+use plotters::style::RGBColor;
 use std::path::Path;
 
 /// Draws snapshot, profile, com_pdf and com_acf (PNG + SVG) into `dir`.
@@ -44,10 +46,14 @@ fn figures(
     diameter: f64,
     theory: Option<&TheoryCurves>,
 ) -> Result<()> {
-    use crate::plot::{Axes, Legend, Series, SnapshotFigure, Style, XyFigure, both};
-    use plotters::style::RGBColor;
-    let blue = RGBColor(30, 80, 160);
-    let red = RGBColor(200, 40, 40);
+    snapshot_figure(dir, an, last, radius, diameter)?;
+    profile_figure(dir, an, theory)?;
+    pdf_figure(dir, an)?;
+    acf_figure(dir, an)
+}
+
+/// The last snapshot, disks to scale, with the cluster's edge magnified.
+fn snapshot_figure(dir: &Path, an: &Analysis, last: &[[f64; 2]], radius: f64, diameter: f64) -> Result<()> {
     let n = last.len().max(1) as f64;
     let com = last.iter().fold([0.0, 0.0], |a, p| [a[0] + p[0] / n, a[1] + p[1] / n]);
     let edge = an.cluster_radius_over_r.unwrap_or(0.2) * radius;
@@ -61,6 +67,13 @@ fn figures(
         target_px: 800,
     };
     both(dir, "snapshot", snap.size(), &snap)?;
+    Ok(())
+}
+
+/// n/n_c in both frames, with the hydrostatic theory.
+fn profile_figure(dir: &Path, an: &Analysis, theory: Option<&TheoryCurves>) -> Result<()> {
+    let blue = RGBColor(30, 80, 160);
+    let red = RGBColor(200, 40, 40);
     let r: Vec<f64> = an.profile.iter().map(|b| 0.5 * (b.r_lo + b.r_hi)).collect();
     let nb: Vec<f64> = an.profile.iter().map(|b| b.density_box.value).collect();
     let eb: Vec<f64> = an.profile.iter().map(|b| b.density_box.error).collect();
@@ -117,6 +130,13 @@ fn figures(
             legend: Legend::Below,
         },
     )?;
+    Ok(())
+}
+
+/// ln P(r_m) against (r_m/R)² with the Gaussian line.
+fn pdf_figure(dir: &Path, an: &Analysis) -> Result<()> {
+    let blue = RGBColor(30, 80, 160);
+    let red = RGBColor(200, 40, 40);
     let pdf: Vec<_> = an.com.pdf.iter().filter(|b| b.count > 0).collect();
     let u: Vec<f64> = pdf.iter().map(|b| 0.5 * (b.r_lo * b.r_lo + b.r_hi * b.r_hi)).collect();
     let lp: Vec<f64> = pdf.iter().map(|b| b.pdf.ln()).collect();
@@ -155,6 +175,13 @@ fn figures(
             legend: Legend::MiddleRight,
         },
     )?;
+    Ok(())
+}
+
+/// The autocorrelation of r_m with its exponential.
+fn acf_figure(dir: &Path, an: &Analysis) -> Result<()> {
+    let blue = RGBColor(30, 80, 160);
+    let red = RGBColor(200, 40, 40);
     let dt = an.com.sample_interval;
     let t: Vec<f64> = (0..an.com.acf.len()).map(|k| k as f64 * dt).collect();
     let fit: Vec<f64> = t.iter().map(|x| (-x / an.com.relaxation_time).exp()).collect();

@@ -20,6 +20,7 @@ pub mod analyze;
 pub mod checkpoint;
 pub mod dir;
 mod figures;
+pub mod memory;
 mod native;
 pub mod observer;
 pub mod observers;

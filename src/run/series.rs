@@ -39,17 +39,12 @@ impl SeriesRow {
     /// The row for the engine's current time.
     pub fn of(e: &Engine) -> SeriesRow {
         let n = e.len().max(1) as f64;
-        let mut com = [0.0, 0.0];
-        for i in 0..e.len() {
-            let x = e.position(i);
-            com[0] += x[0];
-            com[1] += x[1];
-        }
+        let com = (0..e.len()).fold(nalgebra::Vector2::zeros(), |a, i| a + nalgebra::Vector2::from(e.position(i))) / n;
         let c = e.counts();
         SeriesRow {
             time: e.now(),
-            com_x: com[0] / n,
-            com_y: com[1] / n,
+            com_x: com.x,
+            com_y: com.y,
             kinetic_energy: e.kinetic_energy(),
             collisions: c.pair_collisions,
             wall_hits: c.wall_hits,

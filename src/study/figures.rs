@@ -416,20 +416,17 @@ pub struct Fig3Row {
 }
 
 /// Fig. 3: n_max/n_c and σ/R versus N.
-fn fig3(cx: &mut Ctx, aggs: &[sweep::Aggregate]) -> Result<()> {
+/// The rows of fig3_nmax_sigma.csv: each N's combined numbers with both theories and the
+/// independent-disk guide.
+fn fig3_rows(cx: &Ctx, aggs: &[sweep::Aggregate]) -> Result<Vec<Fig3Row>> {
     let g = Grossman::from_system(cx.radius / cx.diameter, cx.eps);
     let e = Enskog::from_system(cx.radius / cx.diameter, cx.eps);
-    let mut csv: Vec<Fig3Row> = vec![];
     // Independent disks uniform in the disk of radius R_w = R − d/2: ⟨r_m²⟩ = R_w²/(2N).
     let rw = (cx.radius - 0.5 * cx.diameter) / cx.radius;
-    let (mut nx, mut nb, mut nbe, mut ncm, mut nce, mut sg, mut sge) =
-        (vec![], vec![], vec![], vec![], vec![], vec![], vec![]);
+    let mut csv = vec![];
     for a in aggs {
         let (Some(b), Some(c), Some(s)) = (a.n_max_over_nc, a.n_max_over_nc_com, a.sigma_over_r) else { continue };
         let f = cx.f_of(a.n);
-        let tg = hydrostatic::shoot(&g, f, &[0.0])?.n_max_over_nc;
-        let te = hydrostatic::shoot(&e, f, &[0.0])?.n_max_over_nc;
-        let ind = rw / (2.0 * a.n as f64).sqrt();
         csv.push(Fig3Row {
             n: a.n,
             f,
@@ -437,33 +434,40 @@ fn fig3(cx: &mut Ctx, aggs: &[sweep::Aggregate]) -> Result<()> {
             n_max_over_nc_box_error: honest(&b),
             n_max_over_nc_com: c.mean,
             n_max_over_nc_com_error: honest(&c),
-            n_max_over_nc_grossman: tg,
-            n_max_over_nc_enskog: te,
+            n_max_over_nc_grossman: hydrostatic::shoot(&g, f, &[0.0])?.n_max_over_nc,
+            n_max_over_nc_enskog: hydrostatic::shoot(&e, f, &[0.0])?.n_max_over_nc,
             sigma_over_r: s.mean,
             sigma_over_r_error: honest(&s),
-            sigma_over_r_independent: ind,
+            sigma_over_r_independent: rw / (2.0 * a.n as f64).sqrt(),
         });
-        nx.push(a.n as f64);
-        nb.push(b.mean);
-        nbe.push(honest(&b));
-        ncm.push(c.mean);
-        nce.push(honest(&c));
-        sg.push(s.mean);
-        sge.push(honest(&s));
     }
+    Ok(csv)
+}
+
+/// Grossman's and Enskog's n_max/n_c at each N of `ns`.
+fn theory_n_max(cx: &Ctx, ns: &[f64]) -> Result<(Vec<f64>, Vec<f64>)> {
+    let g = Grossman::from_system(cx.radius / cx.diameter, cx.eps);
+    let e = Enskog::from_system(cx.radius / cx.diameter, cx.eps);
+    let at = |c: &dyn Fn(f64) -> Result<f64>| ns.iter().map(|&n| c(n)).collect::<Result<Vec<f64>>>();
+    let tg = at(&|n| Ok(hydrostatic::shoot(&g, cx.f_of(n as usize), &[0.0])?.n_max_over_nc))?;
+    let te = at(&|n| Ok(hydrostatic::shoot(&e, cx.f_of(n as usize), &[0.0])?.n_max_over_nc))?;
+    Ok((tg, te))
+}
+
+fn fig3(cx: &mut Ctx, aggs: &[sweep::Aggregate]) -> Result<()> {
+    let csv = fig3_rows(cx, aggs)?;
+    let rw = (cx.radius - 0.5 * cx.diameter) / cx.radius;
+    let col = |f: fn(&Fig3Row) -> f64| csv.iter().map(f).collect::<Vec<f64>>();
+    let nx = col(|r| r.n as f64);
+    let (nb, nbe) = (col(|r| r.n_max_over_nc_box), col(|r| r.n_max_over_nc_box_error));
+    let (ncm, nce) = (col(|r| r.n_max_over_nc_com), col(|r| r.n_max_over_nc_com_error));
+    let (sg, sge) = (col(|r| r.sigma_over_r), col(|r| r.sigma_over_r_error));
     let log = spans_decades(&nx);
     let (xlo, xhi) = n_range(&nx, log);
     // Theory curves on a grid that suits the axis (geometric on a log axis).
     let tn: Vec<f64> =
         (1..=60).map(|i| if log { xlo * (xhi / xlo).powf(i as f64 / 60.0) } else { xhi * i as f64 / 60.0 }).collect();
-    let tg: Vec<f64> = tn
-        .iter()
-        .map(|&n| hydrostatic::shoot(&g, cx.f_of(n as usize), &[0.0]).map(|p| p.n_max_over_nc))
-        .collect::<Result<_, _>>()?;
-    let te: Vec<f64> = tn
-        .iter()
-        .map(|&n| hydrostatic::shoot(&e, cx.f_of(n as usize), &[0.0]).map(|p| p.n_max_over_nc))
-        .collect::<Result<_, _>>()?;
+    let (tg, te) = theory_n_max(cx, &tn)?;
     let nmin = nx.iter().cloned().fold(f64::INFINITY, f64::min);
     let guide_n: Vec<f64> = tn.iter().cloned().filter(|&n| n >= 2.0 && n >= 0.7 * nmin).collect();
     let guide: Vec<f64> = guide_n.iter().map(|n| rw / (2.0 * n).sqrt()).collect();

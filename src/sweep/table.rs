@@ -136,10 +136,8 @@ fn combine(vals: impl Iterator<Item = (f64, f64)>) -> Option<Combined> {
     let k = v.len() as f64;
     let mean = v.iter().map(|p| p.0).sum::<f64>() / k;
     let error = v.iter().map(|p| p.1 * p.1).sum::<f64>().sqrt() / k;
-    let spread_error = (v.len() >= 2).then(|| {
-        let var = v.iter().map(|p| (p.0 - mean).powi(2)).sum::<f64>() / (k - 1.0);
-        (var / k).sqrt()
-    });
+    let values: Vec<f64> = v.iter().map(|p| p.0).collect();
+    let spread_error = (v.len() >= 2).then(|| crate::observe::stats::standard_error_of_mean(&values));
     Some(Combined { mean, error, spread_error, count: v.len() })
 }
 

@@ -102,7 +102,8 @@ fn integrate<C: Reduced>(c: &C, y0: f64, f: f64, r_out: &[f64], tol: f64) -> Res
     Ok((ys, end[2]))
 }
 
-/// Output grid: uniform in r/R with `n` intervals, plus extra points near the centre.
+/// Output grid: n + 1 points uniform in r/R from 0 to 1 (the solvers integrate adaptively
+/// between them, so the core needs no extra points).
 pub fn default_grid(n: usize) -> Vec<f64> {
     (0..=n).map(|k| k as f64 / n as f64).collect()
 }

@@ -27,6 +27,13 @@ pub struct OdeFailure {
 
 /// Integrates y' = f(t, y) from `t0` to each of the increasing `stops`, with relative and
 /// absolute tolerance `tol`, calling `out(k, y)` at stop k. `f` may return false to abort.
+///
+/// Dormand–Prince 5(4) with PI step control (Hairer, Nørsett & Wanner, *Solving ODEs I*,
+/// §II.4). Kept in the crate rather than taken from an ODE crate because the shooting needs a
+/// right-hand side that can refuse a step (the log variable leaving its domain: the step is
+/// rejected and shrunk, not an error), exact stops at prescribed r (no interpolation), and a
+/// const-generic state on the stack for millions of calls; about 90 lines, tested against the
+/// harmonic oscillator to the tolerance.
 pub fn dopri5<const N: usize>(
     mut f: impl FnMut(f64, &[f64; N], &mut [f64; N]) -> bool,
     t0: f64,
@@ -122,6 +129,8 @@ fn s_at_point_undefined<const N: usize>(
 
 /// Root of a continuous function bracketed by `lo`, `hi` (f(lo)·f(hi) ≤ 0), by bisection
 /// safeguarded secant (Illinois variant of regula falsi), to |hi − lo| ≤ xtol or |f| ≤ ftol.
+/// (About 40 lines, kept in the crate: the Illinois halving keeps the bracket from stalling on
+/// the steep, one-sided mismatch of the shooting, and the caller controls both tolerances.)
 pub fn bracketed_root(mut f: impl FnMut(f64) -> f64, mut lo: f64, mut hi: f64, xtol: f64, ftol: f64) -> Option<f64> {
     let mut flo = f(lo);
     let mut fhi = f(hi);
@@ -167,6 +176,8 @@ pub fn bracketed_root(mut f: impl FnMut(f64) -> f64, mut lo: f64, mut hi: f64, x
 
 /// Solves a tridiagonal system (sub `a`, diagonal `b`, super `c`, right side `d`, all of
 /// length n; a[0] and c[n−1] unused) by the Thomas algorithm. Returns None if a pivot vanishes.
+/// (O(n) and a dozen lines; a dense or banded solver from nalgebra would be O(n²) storage for
+/// the 10⁵-node grids of the finite-difference checks.)
 pub fn tridiagonal(a: &[f64], b: &[f64], c: &[f64], d: &[f64]) -> Option<Vec<f64>> {
     let n = b.len();
     let mut cp = vec![0.0; n];

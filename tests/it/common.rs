@@ -33,8 +33,7 @@ pub fn batch_mean(series: &[f64], b: usize) -> (f64, f64) {
     let len = series.len() / b * b;
     let means: Vec<f64> = series[..len].chunks(len / b).map(|c| c.iter().sum::<f64>() / c.len() as f64).collect();
     let m = means.iter().sum::<f64>() / b as f64;
-    let var = means.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (b as f64 - 1.0);
-    (m, (var / b as f64).sqrt())
+    (m, granclust::observe::stats::standard_error_of_mean(&means))
 }
 
 /// Kolmogorov–Smirnov statistic of `xs` against Normal(0, s²).
@@ -49,54 +48,18 @@ pub fn ks_normal(xs: &mut [f64], s: f64) -> f64 {
     d
 }
 
-/// A trajectory gathered in memory, in the shape the analysis takes.
-pub struct Trajectory {
-    pub frame_times: Vec<f64>,
-    pub frames: Vec<granclust::observe::Frame>,
-    pub series_times: Vec<f64>,
-    pub com: Vec<[f64; 2]>,
-    pub ke: Vec<f64>,
-}
+pub use granclust::run::memory::Trajectory;
 
 /// Runs a scene: the series every `series_dt` from t = 0, snapshots every `snap_dt` after
-/// `warmup`, until `warmup + production`.
+/// `warmup`, until `warmup + production` (the library's in-memory recorder).
 pub fn simulate(s: &Scene, warmup: f64, production: f64, snap_dt: f64, series_dt: f64) -> Trajectory {
-    let mut e = engine(s);
-    let mut tr = Trajectory { frame_times: vec![], frames: vec![], series_times: vec![], com: vec![], ke: vec![] };
-    let ratio = (snap_dt / series_dt).round() as usize;
-    let total = ((warmup + production) / series_dt).round() as usize;
-    for k in 0..=total {
-        let t = k as f64 * series_dt;
-        e.advance_to(t).unwrap_or_else(|err| panic!("advance: {err}"));
-        let (x, v) = e.state();
-        let n = x.len() as f64;
-        tr.series_times.push(t);
-        tr.com.push(x.iter().fold([0.0, 0.0], |a, p| [a[0] + p[0] / n, a[1] + p[1] / n]));
-        tr.ke.push(e.kinetic_energy());
-        if t >= warmup && k % ratio == 0 {
-            tr.frame_times.push(t);
-            tr.frames.push((x, v));
-        }
-    }
-    tr
+    granclust::run::memory::record(engine(s), warmup, production, snap_dt, series_dt)
+        .unwrap_or_else(|e| panic!("simulate: {e}"))
 }
 
 /// Runs the analysis on a trajectory.
 pub fn analyse(tr: &Trajectory, radius: f64, warmup: f64, bins: usize) -> granclust::observe::analysis::Analysis {
-    granclust::observe::analysis::analyse(&granclust::observe::analysis::Input {
-        radius,
-        diameter: 1.0,
-        mass: 1.0,
-        t0: 1.0,
-        warmup,
-        frame_times: &tr.frame_times,
-        frames: &tr.frames,
-        series_times: &tr.series_times,
-        series_com: &tr.com,
-        series_ke: &tr.ke,
-        profile_bins: bins,
-    })
-    .unwrap_or_else(|e| panic!("analysis: {e}"))
+    tr.analyse(radius, warmup, bins).unwrap_or_else(|e| panic!("analysis: {e}"))
 }
 
 /// The granclust binary built for these tests. It starts in the OS temporary directory, so a

@@ -5,6 +5,10 @@ use crate::common::{bin, tmp};
 use granclust::lammps::{checks, deck, runner};
 use std::path::PathBuf;
 
+fn golden(name: &str) -> PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden").join(name)
+}
+
 fn lmp() -> Option<PathBuf> {
     match runner::find(None) {
         Ok(p) => Some(p),
@@ -146,21 +150,28 @@ fn missing_or_failing_lammps_is_reported() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
-/// CI regression: the small-N cross-check with real LAMMPS agrees on every quantity and bin.
+/// CI regression: the small-N cross-check with real LAMMPS agrees on every quantity and bin
+/// (through the library; the binary's part, arguments and exit codes, is tested below).
 #[test]
 fn small_cross_check_agrees() {
-    let Some(_) = lmp() else { return };
+    use granclust::compare::crosscheck::{CrossCheckOptions, cross_check};
+    let Some(lmp) = lmp() else { return };
     let dir = tmp("crosscheck");
-    let scene = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden/crosscheck_small.toml");
-    let o = std::process::Command::new(env!("CARGO_BIN_EXE_granclust"))
-        .arg("cross-check")
-        .arg(&scene)
-        .arg("--out")
-        .arg(&dir)
-        .output()
-        .unwrap();
-    let out = String::from_utf8_lossy(&o.stdout);
-    assert_eq!(o.status.code(), Some(0), "{out}\n{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(golden("crosscheck_small.toml")).unwrap();
+    let scene = granclust::scene::Scene::parse(&text, &[]).unwrap();
+    let opts = CrossCheckOptions {
+        out: dir.to_path_buf(),
+        lmp: Some(lmp),
+        time_limit: None,
+        z: 3.0,
+        force: false,
+        progress: false,
+    };
+    let r = cross_check(&scene, &opts).unwrap();
+    assert!(r.agree, "{r:?}");
+    assert_eq!(r.verdicts.len(), 5);
+    assert_eq!(r.profile_bins, 50);
+    // What the files say is what the report says.
     let j: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("crosscheck.json")).unwrap()).unwrap();
     assert_eq!(j["agree"], true);
@@ -168,7 +179,6 @@ fn small_cross_check_agrees() {
     for f in ["crosscheck.md", "crosscheck.csv", "crosscheck_profile.png"] {
         assert!(dir.join(f).exists(), "{f}");
     }
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 /// Without LAMMPS on PATH (and no --lmp) the cross-check says so and compares engine and
@@ -215,25 +225,38 @@ fn cross_check_without_lammps_skips_it() {
 /// moves n_max or σ by more than 4 of their error bars fails here.
 #[test]
 fn native_engine_matches_stored_reference_values() {
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden");
     let r: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(root.join("native_reference.json")).unwrap()).unwrap();
+        serde_json::from_str(&std::fs::read_to_string(golden("native_reference.json")).unwrap()).unwrap();
     let dir = tmp("reference");
-    let o = std::process::Command::new(env!("CARGO_BIN_EXE_granclust"))
-        .arg("run")
-        .arg(root.join("crosscheck_small.toml"))
-        .arg("--out")
-        .arg(&dir)
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let s: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    let text = std::fs::read_to_string(golden("crosscheck_small.toml")).unwrap();
+    let scene = granclust::scene::Scene::parse(&text, &[]).unwrap();
+    let s = granclust::run::run_scene(&scene, &granclust::run::RunOptions::new(&*dir)).unwrap().summary;
     let k = r["tolerance_in_errors"].as_f64().unwrap();
-    for q in ["n_max_over_nc", "sigma_over_R"] {
-        let (want, err, got) =
-            (r[q].as_f64().unwrap(), r[&format!("{q}_error")].as_f64().unwrap(), s[q].as_f64().unwrap());
+    for (q, got) in [("n_max_over_nc", s.n_max_over_nc.unwrap()), ("sigma_over_R", s.sigma_over_r.unwrap())] {
+        let (want, err) = (r[q].as_f64().unwrap(), r[&format!("{q}_error")].as_f64().unwrap());
         assert!((got - want).abs() <= k * err, "{q}: {got} vs reference {want} ± {err}");
     }
-    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A LAMMPS that writes more to stderr than a pipe holds (1 MB) is drained while it runs: it
+/// ends and its error line is reported, instead of blocking on a full pipe until the time limit.
+#[test]
+fn a_chatty_lammps_does_not_block_on_its_stderr() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = crate::common::tmp_dir("chatty-lmp");
+    let fake = dir.join("lmp");
+    std::fs::write(
+        &fake,
+        "#!/bin/sh\nhead -c 1048576 /dev/zero | tr '\\0' 'x' >&2\necho >&2\necho 'ERROR: fake lammps ran out of luck' >&2\nexit 1\n",
+    )
+    .unwrap();
+    std::fs::set_permissions(&fake, std::fs::Permissions::from_mode(0o755)).unwrap();
+    std::fs::write(dir.join("in.granclust"), "units lj\n").unwrap();
+    let err = runner::run(&fake, &dir, None, Some(60.0), |_| {}).unwrap_err();
+    match err {
+        runner::RunError::Failed { last_error, .. } => {
+            assert_eq!(last_error, "ERROR: fake lammps ran out of luck")
+        }
+        other => panic!("expected the fake's failure, got {other}"),
+    }
 }

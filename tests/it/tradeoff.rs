@@ -1,8 +1,9 @@
-//! `granclust tradeoff --quick` through the real binary: the native studies always, the
-//! LAMMPS ones against real `lmp` (required under scripts/test.sh).
+//! The trade-off study (`--quick`) through the library: the native studies always, the LAMMPS
+//! ones against real `lmp` (required under scripts/test.sh); the binary's refusals at the end.
 
 use crate::common::{bin, tmp};
 use approx::assert_relative_eq;
+use granclust::study::tradeoff::{Study, TradeoffOptions, tradeoff};
 use std::collections::HashMap;
 use std::path::Path;
 
@@ -18,12 +19,28 @@ fn summary(dir: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
 }
 
+/// The quick study of `only` into `out`.
+fn quick(out: &Path, only: &[Study], lmp: Option<std::path::PathBuf>) -> Vec<granclust::study::tradeoff::Entry> {
+    let opts = TradeoffOptions {
+        scene: granclust::study::tradeoff::default_scene(),
+        out: out.to_path_buf(),
+        quick: true,
+        only: only.to_vec(),
+        methods_n: None,
+        lmp,
+        jobs: 2,
+        force: false,
+        progress: false,
+    };
+    tradeoff(&opts).unwrap_or_else(|e| panic!("tradeoff: {e}"))
+}
+
 #[test]
 fn native_studies_tc_and_production() {
     let out = tmp("tradeoff-native");
-    let o = bin().args(["tradeoff", "--quick", "--only", "tc,production", "--out"]).arg(&out).output().unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let entries = quick(&out, &[Study::Tc, Study::Production], None);
     let rows = table(&out.join("tradeoff.csv"));
+    assert_eq!(rows.len(), entries.len(), "one CSV row per measured configuration");
     let md = std::fs::read_to_string(out.join("tradeoff.md")).unwrap();
     assert!(md.contains("## Native engine: the TC threshold") && md.contains("## Native engine: production time"));
     // TC: the elastic fraction is the runs' own count over their collisions; zero without TC.
@@ -75,8 +92,8 @@ fn lammps_studies_quick() {
         return;
     }
     let out = tmp("tradeoff-lammps");
-    let o = bin().args(["tradeoff", "--quick", "--only", "lammps,methods", "--out"]).arg(&out).output().unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let lmp = granclust::lammps::runner::find(None).unwrap();
+    quick(&out, &[Study::Lammps, Study::Methods], Some(lmp));
     let rows = table(&out.join("tradeoff.csv"));
     let grid: Vec<_> = rows.iter().filter(|r| r["study"] == "lammps").collect();
     assert_eq!(grid.len(), 4);

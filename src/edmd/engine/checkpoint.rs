@@ -4,31 +4,42 @@
 //! queue is rebuilt from the event times: each tree node is a pure function of its leaves
 //! (ties go to the lower index), so the rebuilt tree equals the saved one.
 
-use super::{Engine, Event, EventQueue, Kind, Particle};
-use crate::edmd::cells::NONE;
+use super::{Engine, Event, EventQueue, Particle, Target};
+use crate::edmd::cells::{Dir, NONE};
 use crate::edmd::collide::TcModel;
 use crate::error::EngineError;
 use crate::io::bytes::{ByteReader, ByteWriter, ShortRead};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
+/// An event as (time, kind code, partner or direction code, partner's counter).
 fn put_event(w: &mut ByteWriter, e: &Event) {
+    let (kind, other, count) = match e.target {
+        Target::Never => (0, 0, 0),
+        Target::Pair { partner, partner_count } => (1, partner, partner_count),
+        Target::Wall => (2, 0, 0),
+        Target::Cross(d) => (3, d.code(), 0),
+    };
     w.f64(e.time);
-    w.u8(e.kind as u8);
-    w.u32(e.other);
-    w.u32(e.other_count);
+    w.u8(kind);
+    w.u32(other);
+    w.u32(count);
 }
 
 fn get_event(r: &mut ByteReader, what: &str) -> Result<Event, ShortRead> {
     let time = r.f64(what)?;
-    let kind = match r.u8(what)? {
-        0 => Kind::Never,
-        1 => Kind::Pair,
-        2 => Kind::Wall,
-        3 => Kind::Cross,
+    let kind = r.u8(what)?;
+    let (other, count) = (r.u32(what)?, r.u32(what)?);
+    let target = match kind {
+        0 => Target::Never,
+        1 => Target::Pair { partner: other, partner_count: count },
+        2 => Target::Wall,
+        3 => Target::Cross(
+            Dir::from_code(other).ok_or_else(|| ShortRead(format!("{what}: unknown crossing direction {other}")))?,
+        ),
         k => return Err(ShortRead(format!("{what}: unknown event kind {k}"))),
     };
-    Ok(Event { time, kind, other: r.u32(what)?, other_count: r.u32(what)? })
+    Ok(Event { time, target })
 }
 
 impl<Q: EventQueue> Engine<Q> {
@@ -130,6 +141,11 @@ impl<Q: EventQueue> Engine<Q> {
         }
         for _ in 0..n {
             best.push(get_event(r, "candidate events").map_err(bad)?);
+        }
+        let partner_out_of_range =
+            |e: &Event| matches!(e.target, Target::Pair { partner, .. } if partner as usize >= n);
+        if ev.iter().chain(&best).any(partner_out_of_range) {
+            return Err(EngineError::Checkpoint(format!("an event names a partner beyond the {n} disks")));
         }
         let heads = r.len("cell heads", 4).map_err(bad)?;
         if heads != self.grid.head.len() {

@@ -17,6 +17,13 @@ type PerNc = (String, Vec<f64>, Vec<f64>, Vec<f64>);
 /// tradeoff_lammps.png (cost and profile χ² against kn), tradeoff_methods.png (cost against N),
 /// tradeoff_production.png (relative error against production time).
 pub(super) fn figures(out: &Path, es: &[Entry]) -> Result<()> {
+    lammps_figure(out, es)?;
+    methods_figure(out, es)?;
+    production_figure(out, es)
+}
+
+/// tradeoff_lammps: LAMMPS cost and profile χ² against kn, one series per n_c.
+fn lammps_figure(out: &Path, es: &[Entry]) -> Result<()> {
     let colors = [BLUE, RED, GREEN];
     let lam: Vec<&Entry> = es.iter().filter(|e| e.study == "lammps").collect();
     if !lam.is_empty() {
@@ -77,6 +84,11 @@ pub(super) fn figures(out: &Path, es: &[Entry]) -> Result<()> {
         ];
         both(out, "tradeoff_lammps", (1300, 520), &Panels { panels: figs })?;
     }
+    Ok(())
+}
+
+/// tradeoff_methods: the cost of both methods against N.
+fn methods_figure(out: &Path, es: &[Entry]) -> Result<()> {
     let met: Vec<&Entry> = es.iter().filter(|e| e.study == "methods").collect();
     if !met.is_empty() {
         let pick = |l: &str| -> (Vec<f64>, Vec<f64>) {
@@ -120,6 +132,11 @@ pub(super) fn figures(out: &Path, es: &[Entry]) -> Result<()> {
             },
         )?;
     }
+    Ok(())
+}
+
+/// tradeoff_production: relative errors against the production time.
+fn production_figure(out: &Path, es: &[Entry]) -> Result<()> {
     let pro: Vec<&Entry> = es.iter().filter(|e| e.study == "production").collect();
     if !pro.is_empty() {
         let x: Vec<f64> = pro.iter().map(|e| e.production.unwrap_or(f64::NAN).log10()).collect();

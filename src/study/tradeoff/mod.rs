@@ -331,9 +331,8 @@ impl Ctx {
     }
 }
 
-/// Runs the chosen studies; writes `tradeoff.md`, `tradeoff.csv` and the figures into
-/// `a.out`, and returns the measured configurations.
-pub fn tradeoff(a: &TradeoffOptions) -> Result<Vec<Entry>> {
+/// Refuses options the studies cannot run with, before any work.
+fn check(a: &TradeoffOptions) -> Result<()> {
     if !(1..=256).contains(&a.jobs) {
         crate::fail!("--jobs = {}: allowed: 1 to 256", a.jobs);
     }
@@ -354,6 +353,13 @@ pub fn tradeoff(a: &TradeoffOptions) -> Result<Vec<Entry>> {
             "scene key `container.kind` = \"periodic\": the trade-off study compares radial profiles in the circle"
         );
     }
+    Ok(())
+}
+
+/// Runs the chosen studies; writes `tradeoff.md`, `tradeoff.csv` and the figures into
+/// `a.out`, and returns the measured configurations.
+pub fn tradeoff(a: &TradeoffOptions) -> Result<Vec<Entry>> {
+    check(a)?;
     let methods_n = match &a.methods_n {
         Some(v) => v.clone(),
         None if a.quick => vec![100, 300],
