@@ -188,7 +188,7 @@ fn run_ends_with_an_analysis_and_analyze_refuses_what_is_not_a_run() {
             f[3] * nc * std::f64::consts::PI * ((f[1] * 25.0).powi(2) - (f[0] * 25.0).powi(2))
         })
         .sum();
-    assert!((total - 200.0).abs() < 1e-6, "profile integrates to {total}");
+    assert!(approx::abs_diff_eq!(total, 200.0, epsilon = 1e-6), "profile integrates to {total}");
     // analysis.md: units given, errors that were not estimated shown as "—", never NaN.
     let md = std::fs::read_to_string(out.join("analysis.md")).unwrap();
     assert!(md.contains("| quantity | value | error | unit | note |") && md.contains("| — |"), "{md}");

@@ -1,6 +1,7 @@
 //! `granclust theory` through the binary: outputs and refusals.
 
 use crate::common::{bin, tmp};
+use approx::assert_relative_eq;
 
 #[test]
 fn theory_writes_profiles_and_refuses_bad_input() {
@@ -11,7 +12,7 @@ fn theory_writes_profiles_and_refuses_bad_input() {
         serde_json::from_str(&std::fs::read_to_string(out.join("theory.json")).unwrap()).unwrap();
     // Default scene: Λ = (32/(3·2.26)) 100² (1 − 0.888²), f = (√3/2π) 2761 / 100².
     let lam = 32.0 / 6.78 * 1e4 * (1.0 - 0.888f64 * 0.888);
-    assert!((j["lambda"].as_f64().unwrap() / lam - 1.0).abs() < 1e-12);
+    assert_relative_eq!(j["lambda"].as_f64().unwrap(), lam, max_relative = 1e-12);
     assert!((j["f"].as_f64().unwrap() - 3f64.sqrt() / (2.0 * std::f64::consts::PI) * 0.2761).abs() < 1e-12);
     for cr in ["grossman", "enskog"] {
         assert!(j[cr]["normalization_residual"].as_f64().unwrap() <= 1e-10);

@@ -2,6 +2,7 @@
 //! reference queue (issue 2's test list).
 
 use crate::common::{batch_mean, engine, engine_with, ks_normal, sample, scene};
+use approx::assert_relative_eq;
 use granclust::edmd::{Executed, ReferenceQueue, TournamentTree};
 use granclust::error::EngineError;
 
@@ -40,7 +41,7 @@ fn elastic_periodic_dense_conserves_energy_and_momentum() {
         let r = e.check();
         assert!(r.ok(1e-9), "{r:?}");
     }
-    assert!((e.kinetic_energy() / ke0 - 1.0).abs() < 1e-9);
+    assert_relative_eq!(e.kinetic_energy(), ke0, max_relative = 1e-9);
     let (_, v) = e.state();
     let p: [f64; 2] = v.iter().fold([0.0, 0.0], |a, u| [a[0] + u[0], a[1] + u[1]]);
     // Initial momentum is removed exactly up to round-off of N Maxwellian draws.
@@ -136,7 +137,7 @@ fn elastic_disks_with_thermal_wall_equilibrate_at_t0() {
         vx.extend(v.iter().map(|u| u[0]));
     });
     let (t, terr) = batch_mean(&temps, 20);
-    assert!((t - 1.0).abs() < 0.02, "T = {t} ± {terr}");
+    assert!(approx::abs_diff_eq!(t, 1.0, epsilon = 0.02), "T = {t} ± {terr}");
     let mut chi2 = 0.0;
     for c in &counts {
         let (m, err) = batch_mean(c, 20);

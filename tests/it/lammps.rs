@@ -52,7 +52,7 @@ fn two_disk_collision_gives_the_target_restitution() {
         let dir = tmp(&format!("two-disk-{eps}"));
         let got = checks::two_disk_restitution(&lmp, &dir, 1e5, eps, nc).unwrap();
         eprintln!("eps {eps}, t_c/{nc}: LAMMPS gives {got}");
-        assert!((got / eps - 1.0).abs() < 0.005, "eps {eps}: LAMMPS gives {got}");
+        assert!(approx::relative_eq!(got, eps, max_relative = 0.005), "eps {eps}: LAMMPS gives {got}");
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }
@@ -64,7 +64,7 @@ fn one_disk_bounces_off_the_wall() {
     let Some(lmp) = lmp() else { return };
     let dir = tmp("wall");
     let (speed, excess) = checks::wall_bounce(&lmp, &dir, 1e5, 5.0).unwrap();
-    assert!((speed - 1.0).abs() < 1e-3, "speed after the bounce {speed}");
+    assert!(approx::abs_diff_eq!(speed, 1.0, epsilon = 1e-3), "speed after the bounce {speed}");
     assert!(excess > 0.0 && excess < 0.005, "centre beyond R - d/2 by {excess}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
@@ -120,7 +120,7 @@ fn thermal_wall_holds_t0(mode: &str) {
         })
         .collect();
     let t = ke.iter().sum::<f64>() / ke.len() as f64 / 60.0;
-    assert!((t - 1.0).abs() < 0.03, "{mode} wall holds T = {t}");
+    assert!(approx::abs_diff_eq!(t, 1.0, epsilon = 0.03), "{mode} wall holds T = {t}");
     let s: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
     assert_eq!(s["engine"], "lammps");

@@ -2,6 +2,8 @@
 //! over repeated seeds (issue 3).
 
 use crate::common::{analyse, scene, simulate};
+use approx::assert_abs_diff_eq;
+use approx::assert_relative_eq;
 
 /// ε = 1 with a thermal wall is equilibrium at T0 in a dilute gas: flat profile at
 /// n = N/(π R_w²), T(r) = T0, and a centre of mass close to the mean of N independent uniform
@@ -37,7 +39,7 @@ fn elastic_thermal_wall_gives_flat_profile_t0_and_independent_particle_sigma() {
     }
     // χ² with 7 degrees of freedom: P(χ² > 24.3) = 0.001.
     assert!(chi2 < 24.3, "profile not flat: chi2 = {chi2}");
-    assert!((an.mean_temperature_over_t0 - 1.0).abs() < 0.02);
+    assert_abs_diff_eq!(an.mean_temperature_over_t0, 1.0, epsilon = 0.02);
     let s2 = an.com.sigma2_over_r2;
     let independent = rw * rw / (2.0 * n as f64) / (r * r);
     let phi = n as f64 / (4.0 * rw * rw);
@@ -47,7 +49,7 @@ fn elastic_thermal_wall_gives_flat_profile_t0_and_independent_particle_sigma() {
     let corrected = independent * s0;
     eprintln!("sigma^2/R^2 = {} ± {}; independent {independent}, with S(0) = {s0:.4}: {corrected}", s2.value, s2.error);
     assert!((s2.value - corrected).abs() < 3.0 * s2.error, "sigma^2/R^2 = {} ± {} vs {corrected}", s2.value, s2.error);
-    assert!((s2.value / independent - 1.0).abs() < 0.1);
+    assert_relative_eq!(s2.value, independent, max_relative = 0.1);
     assert!(s2.error / independent < 0.05, "the test must resolve sigma^2 to 5 %");
     assert!(an.com.gaussian, "the mean of 100 uniform points is Gaussian to good accuracy");
 }

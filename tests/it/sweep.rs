@@ -3,6 +3,7 @@
 //! sets GRANCLUST_REQUIRE_SLURM=1, so that a missing cluster fails rather than skips there).
 
 use crate::common::{bin, tmp};
+use approx::assert_abs_diff_eq;
 use std::path::Path;
 use std::process::{Command, Output};
 
@@ -84,9 +85,9 @@ fn local_sweep_collects_resumes_and_restarts_killed_runs() {
         let mean = (vals[0].0 + vals[1].0) / 2.0;
         let spread = (vals[0].0 - vals[1].0).abs() / 2.0; // sd/√2 for two values
         let prop = (vals[0].1.powi(2) + vals[1].1.powi(2)).sqrt() / 2.0;
-        assert!((f(a, "sigma_over_R") - mean).abs() < 1e-14);
-        assert!((f(a, "sigma_over_R_spread_error") - spread).abs() < 1e-14);
-        assert!((f(a, "sigma_over_R_error") - prop).abs() < 1e-14);
+        assert_abs_diff_eq!(f(a, "sigma_over_R"), mean, epsilon = 1e-14);
+        assert_abs_diff_eq!(f(a, "sigma_over_R_spread_error"), spread, epsilon = 1e-14);
+        assert_abs_diff_eq!(f(a, "sigma_over_R_error"), prop, epsilon = 1e-14);
         assert_eq!(a["completed"], "2");
     }
     let before = physics(&out.join("sweep.csv"));
@@ -231,7 +232,7 @@ fn figures_from_a_sweep() {
     assert_eq!(r340.len(), p1.len());
     for (k, r) in r340.iter().enumerate() {
         let want = 0.5 * (f(&p1[k], "n_over_nc_com") + f(&p2[k], "n_over_nc_com"));
-        assert!((f(r, "n_over_nc_com") - want).abs() < 1e-12);
+        assert_abs_diff_eq!(f(r, "n_over_nc_com"), want, epsilon = 1e-12);
     }
     // The theory columns against `granclust theory` (which builds Λ from ε and R on its own).
     let th = tmp("sweep-figures-theory");
@@ -248,7 +249,7 @@ fn figures_from_a_sweep() {
     let at340 = fig3.iter().find(|r| r["n"] == "340").unwrap();
     for (col, rel) in [("n_max_over_nc_grossman", "grossman"), ("n_max_over_nc_enskog", "enskog")] {
         let want = tj[rel]["n_max_over_nc"].as_f64().unwrap();
-        assert!((f(at340, col) - want).abs() < 1e-9, "{col}: {} vs {want}", f(at340, col));
+        assert!(approx::abs_diff_eq!(f(at340, col), want, epsilon = 1e-9), "{col}: {} vs {want}", f(at340, col));
     }
     // Fig. 3 and h/k against sweep_by_n.csv.
     let agg = table(&out.join("sweep_by_n.csv"));
@@ -264,8 +265,8 @@ fn figures_from_a_sweep() {
     // (granclust stability, 240-point scan): 0.019 and 0.775.
     let km = table(&figs.join("fig2b_kmax.csv"));
     assert_eq!(km.len(), 2);
-    assert!((f(&km[0], "k_max") - 0.019).abs() < 2e-3, "{:?}", km[0]);
-    assert!((f(&km[1], "k_max") - 0.775).abs() < 2e-3, "{:?}", km[1]);
+    assert!(approx::abs_diff_eq!(f(&km[0], "k_max"), 0.019, epsilon = 2e-3), "{:?}", km[0]);
+    assert!(approx::abs_diff_eq!(f(&km[1], "k_max"), 0.775, epsilon = 2e-3), "{:?}", km[1]);
     // No sweep, no figures.
     let o = bin().arg("figures").arg(&th).output().unwrap();
     assert_eq!(o.status.code(), Some(2));
@@ -297,7 +298,7 @@ fn sweep_runs_lammps_beside_the_engine() {
         assert_eq!(r["status"], "completed", "{r:?}");
         let s: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(out.join(&r["dir"]).join("summary.json")).unwrap()).unwrap();
-        assert!((f(r, "simulated_time") - 250.0).abs() < 0.01, "{r:?}");
+        assert!(approx::abs_diff_eq!(f(r, "simulated_time"), 250.0, epsilon = 0.01), "{r:?}");
         assert!(f(r, "sigma_over_R") > 0.0 && f(r, "n_max_over_nc") > 0.0);
         if r["engine"] == "lammps" {
             assert_eq!(s["engine"], "lammps");

@@ -100,7 +100,10 @@ fn lammps_studies_quick() {
     for r in &grid {
         let (kn, nc) = (f(r, "kn"), f(r, "steps_per_contact"));
         // The γ_n mapping gives the target ε within 0.5 % at n_c ≥ 25 (docs/physics.md §5).
-        assert!((f(r, "restitution_achieved") / f(r, "restitution_target") - 1.0).abs() < 5e-3, "{r:?}");
+        assert!(
+            approx::relative_eq!(f(r, "restitution_achieved"), f(r, "restitution_target"), max_relative = 5e-3),
+            "{r:?}"
+        );
         // The largest overlap LAMMPS saw exceeds the rms estimate for a thermal head-on pair.
         assert!(f(r, "max_overlap_over_d") > f(r, "typical_overlap_over_d"), "{r:?}");
         // Stiff disks at the default mapping agree with the engine's profile.
