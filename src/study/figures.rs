@@ -774,7 +774,8 @@ fn fig2b(cx: &mut Ctx, points: usize, kmax_points: usize) -> Result<()> {
     }
     let fmax = c1.0.iter().chain(&c2.0).cloned().fold(0.0, f64::max) * 1.05;
     let fmin = c1.0.iter().chain(&c2.0).cloned().fold(f64::INFINITY, f64::min) * 0.95;
-    let kmax_y = c1.1.iter().chain(&c2.1).cloned().filter(|k| k.is_finite()).fold(0.0, f64::max) * 1.4;
+    // Head room above the curves for the inset (top right), so it never covers them.
+    let kmax_y = c1.1.iter().chain(&c2.1).cloned().filter(|k| k.is_finite()).fold(0.0, f64::max) * 2.3;
     let main = XyFigure {
         axes: Axes {
             title: "Marginal stability of the symmetric state",
@@ -807,7 +808,7 @@ fn fig2b(cx: &mut Ctx, points: usize, kmax_points: usize) -> Result<()> {
         log_x: false,
         legend: Legend::Hidden,
     };
-    both(&cx.out, "fig2b_marginal", (900, 650), &InsetFigure { main, inset, at: (0.58, 0.1, 0.4, 0.42) })?;
+    both(&cx.out, "fig2b_marginal", (900, 650), &InsetFigure { main, inset, at: (0.58, 0.09, 0.4, 0.38) })?;
     table::write(&cx.out.join("fig2b_marginal.csv"), &csv)?;
     table::write(&cx.out.join("fig2b_kmax.csv"), &kcsv)?;
     cx.entry(
