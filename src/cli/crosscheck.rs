@@ -3,6 +3,7 @@
 
 use super::{EXIT_OK, SceneArgs, load_scene};
 use anyhow::Result;
+use granclust::compare::Outcome;
 use granclust::compare::crosscheck::{BIN_Z_MARGIN, CrossCheckOptions, cross_check};
 use std::path::PathBuf;
 
@@ -30,6 +31,13 @@ pub struct CrossArgs {
     /// Replace an earlier cross-check.
     #[arg(long)]
     force: bool,
+    /// Seeds per engine: 1 judges each run by its own error bars; K ≥ 4 judges by the spread
+    /// over K seeds (run.seed, run.seed + 1, …).
+    #[arg(long, default_value_t = 1)]
+    seeds: usize,
+    /// Runs at once with --seeds (default: the number of cores).
+    #[arg(long)]
+    jobs: Option<usize>,
 }
 
 pub fn run(a: CrossArgs) -> Result<u8> {
@@ -44,7 +52,17 @@ pub fn run(a: CrossArgs) -> Result<u8> {
             None
         }
     };
-    let opts = CrossCheckOptions { out: a.out, lmp, time_limit: a.time_limit, z: a.z, force: a.force, progress: true };
+    let jobs = a.jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let opts = CrossCheckOptions {
+        out: a.out,
+        lmp,
+        time_limit: a.time_limit,
+        z: a.z,
+        force: a.force,
+        progress: true,
+        seeds: a.seeds,
+        jobs,
+    };
     let r = cross_check(&scene, &opts)?;
     if !r.lammps {
         println!("LAMMPS not found: skipped (engine and theory compared only; see crosscheck.md)");
@@ -58,12 +76,24 @@ pub fn run(a: CrossArgs) -> Result<u8> {
             v.a.error,
             v.b.value,
             v.b.error,
-            if v.agree { "agree" } else { "DISAGREE" }
+            match v.outcome {
+                Outcome::Agree => "agree",
+                Outcome::Disagree => "DISAGREE",
+                Outcome::Inconclusive => "inconclusive (an error bar is unreliable at this run length)",
+            }
         );
     }
     println!(
-        "profile: {} of {} bins disagree (z + {BIN_Z_MARGIN} per bin)",
-        r.profile_bins_disagreeing, r.profile_bins
+        "profile: {} of {} bins disagree, {} inconclusive (z + {BIN_Z_MARGIN} per bin)",
+        r.profile_bins_disagreeing, r.profile_bins, r.profile_bins_inconclusive
     );
+    if r.outcome == Outcome::Inconclusive {
+        match r.production_needed {
+            Some(t) => {
+                println!("inconclusive: run at least {t:.0} time units of production (run.production), or --seeds K")
+            }
+            None => println!("inconclusive: run longer, or --seeds K"),
+        }
+    }
     Ok(if r.agree { EXIT_OK } else { EXIT_DISAGREE })
 }

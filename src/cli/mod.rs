@@ -2,6 +2,7 @@
 
 mod analyze;
 mod bench;
+mod coverage;
 mod crosscheck;
 mod figures;
 mod lammps_cmd;
@@ -72,6 +73,8 @@ enum Cmd {
     Figures(figures::FiguresArgs),
     /// Speed against accuracy: LAMMPS kn and dt, thermal-wall stand-ins, TC, run length, EDMD against DEM.
     Tradeoff(tradeoff::TradeoffArgs),
+    /// Coverage of the error bars: K seeds of one scene, every estimate's spread against its reported error.
+    Coverage(coverage::CoverageArgs),
     /// Measure engine speed (collisions per second, simulated time per wall second).
     Bench(bench::BenchArgs),
 }
@@ -131,6 +134,7 @@ fn dispatch(cli: Cli) -> Result<u8> {
         Cmd::Sweep(a) => sweep::run(*a),
         Cmd::Figures(a) => figures::run(a),
         Cmd::Tradeoff(a) => tradeoff::run(a),
+        Cmd::Coverage(a) => coverage::run(a),
     }
 }
 

@@ -2,14 +2,13 @@
 //! on one scene, with verdicts under the declared model errors; `crosscheck.md`,
 //! `crosscheck.csv`, `crosscheck.json`, `crosscheck_profile.png`.
 
-use super::{Measured, Verdict, compare, model};
+use super::{Measured, Outcome, Verdict, compare, model};
 use crate::error::{Result, ResultExt};
 use crate::io::{atomic, table};
 use crate::lammps::run::{LammpsRunOptions, run_lammps};
 use crate::observe::analysis::Analysis;
-use crate::observe::stats::block_estimate;
 use crate::run::{DEFAULT_PROFILE_BINS, RunOptions, Summary, analyze_dir, run_scene};
-use crate::scene::{Container, Scene, Wall};
+use crate::scene::{Container, Scene};
 use crate::theory::constitutive::Grossman;
 use crate::theory::hydrostatic;
 use serde::{Deserialize, Serialize};
@@ -35,6 +34,11 @@ pub struct CrossCheckOptions {
     pub force: bool,
     /// Show the native run's and LAMMPS's progress.
     pub progress: bool,
+    /// Seeds per engine: 1 judges by each run's own error bars; K ≥ 4 by the spread over the K
+    /// seeds (sd/√K), the most robust bar there is.
+    pub seeds: usize,
+    /// Runs at once when seeds > 1.
+    pub jobs: usize,
 }
 
 /// The cross-check's result (also `crosscheck.json`).
@@ -56,8 +60,23 @@ pub struct CrossCheckReport {
     pub native_wall_seconds_per_time_unit: f64,
     /// Cost of the LAMMPS run.
     pub lammps_wall_seconds_per_time_unit: Option<f64>,
-    /// No quantity and no bin disagrees.
+    /// No quantity and no bin disagrees (inconclusive ones included).
     pub agree: bool,
+    /// `agree`, `disagree`, or `inconclusive` (nothing disagrees, but some bar is unreliable).
+    pub outcome: Outcome,
+    /// Radial bins whose bars are unreliable on either side.
+    #[serde(default)]
+    pub profile_bins_inconclusive: usize,
+    /// Seeds per engine.
+    #[serde(default = "one")]
+    pub seeds: usize,
+    /// When inconclusive: the production time that would make every bar reliable, if known.
+    #[serde(default)]
+    pub production_needed: Option<f64>,
+}
+
+fn one() -> usize {
+    1
 }
 
 /// One row of `crosscheck.csv`.
@@ -86,31 +105,85 @@ pub struct ProfileComparisonRow {
     pub agree: String,
 }
 
-/// Mean T/T0, energy input rate (with block errors) and wall seconds per time unit of a run.
-struct RunFacts {
-    temperature: Measured,
-    energy_rate: Measured,
+/// The scalars compared, each with its model error (relative, absolute).
+const SCALARS: [(&str, (f64, f64)); 5] = [
+    ("n_max_over_nc", model::N_MAX),
+    ("sigma_over_R", model::SIGMA),
+    ("relaxation_time", model::RELAXATION),
+    ("mean_temperature_over_T0", model::TEMPERATURE),
+    ("energy_input_rate", model::ENERGY_RATE),
+];
+
+/// One engine's side of the comparison: the scalars and the profile's bins (box frame), each
+/// with the run's own error bar (one seed) or the spread over the seeds (sd/√K, K ≥ 4).
+struct Side {
+    scalars: std::collections::BTreeMap<String, Measured>,
+    bins: Vec<Measured>,
+    /// The first seed's analysis (for the report's prose and the figure's points).
+    first: Analysis,
     wall_per_time: f64,
 }
 
-fn facts(dir: &Path, an: &Analysis, n: usize, t0: f64) -> Result<RunFacts> {
-    let s = crate::run::series::read(&dir.join(crate::run::series::FILE))?;
-    let from = s.times.partition_point(|&t| t < an.steady_state.analysed_from);
-    let t = &s.times[from..];
-    let ke: Vec<f64> = s.kinetic_energy[from..].iter().map(|k| k / n as f64 / t0).collect();
-    let inj = &s.energy_injected[from..];
-    if t.len() < 20 {
-        crate::fail!("{}: too few time-series rows after the transient to compare", dir.display());
-    }
-    let rates: Vec<f64> = inj.windows(2).zip(t.windows(2)).map(|(e, s)| (e[1] - e[0]) / (s[1] - s[0])).collect();
-    let tb = block_estimate(&ke);
-    let rb = block_estimate(&rates);
-    let summary = Summary::read(dir)?;
-    Ok(RunFacts {
-        temperature: Measured { value: tb.value, error: tb.error },
-        energy_rate: Measured { value: rb.value, error: rb.error },
-        wall_per_time: summary.wall_seconds_per_time_unit.unwrap_or(f64::NAN),
-    })
+/// Mean and spread error of values over seeds; reliable only with at least 4 seeds.
+fn over_seeds(v: &[f64]) -> Measured {
+    let k = v.len();
+    let m = crate::observe::stats::mean(v);
+    let e = crate::observe::stats::standard_error_of_mean(v);
+    Measured { value: m, error: e, reliable: k >= 4 && m.is_finite() && e.is_finite(), production_needed: None }
+}
+
+fn side(runs: Vec<(Analysis, Summary)>) -> Side {
+    let wall_per_time = runs[0].1.wall_seconds_per_time_unit.unwrap_or(f64::NAN);
+    let scalar = |an: &Analysis, q: &str| -> Measured {
+        an.estimates.get(q).map_or(
+            Measured { value: f64::NAN, error: f64::NAN, reliable: false, production_needed: None },
+            |r| Measured {
+                value: r.value,
+                error: r.error,
+                reliable: r.reliable,
+                production_needed: r.production_needed,
+            },
+        )
+    };
+    let bin = |an: &Analysis, k: usize| -> Measured {
+        let d = &an.profile[k].density_box;
+        Measured { value: d.value, error: d.error, reliable: d.reliable, production_needed: None }
+    };
+    let nbins = runs[0].0.profile.len();
+    let (scalars, bins) = if runs.len() == 1 {
+        let an = &runs[0].0;
+        (
+            SCALARS.iter().map(|(q, _)| (q.to_string(), scalar(an, q))).collect(),
+            (0..nbins).map(|k| bin(an, k)).collect(),
+        )
+    } else {
+        let values = |f: &dyn Fn(&Analysis) -> f64| runs.iter().map(|(an, _)| f(an)).collect::<Vec<f64>>();
+        (
+            SCALARS.iter().map(|(q, _)| (q.to_string(), over_seeds(&values(&|an| scalar(an, q).value)))).collect(),
+            (0..nbins).map(|k| over_seeds(&values(&|an| an.profile[k].density_box.value))).collect(),
+        )
+    };
+    Side { scalars, bins, first: runs.into_iter().next().expect("one run at least").0, wall_per_time }
+}
+
+/// Runs one engine at every seed into `dir` (`dir` itself for one seed, `dir/seed-S` for more)
+/// and analyses each run.
+fn runs_of(
+    scene: &Scene,
+    dir: &Path,
+    a: &CrossCheckOptions,
+    run: &(dyn Fn(&Scene, &Path) -> Result<()> + Sync),
+) -> Result<Vec<(Analysis, Summary)>> {
+    let seeds: Vec<u64> = (0..a.seeds as u64).map(|k| scene.run.seed + k).collect();
+    let results = crate::pool::pool(a.jobs.max(1), seeds, |seed| -> Result<(Analysis, Summary)> {
+        let mut s = scene.clone();
+        s.run.seed = seed;
+        let d = if a.seeds == 1 { dir.to_path_buf() } else { dir.join(format!("seed-{seed}")) };
+        run(&s, &d)?;
+        let an = analyze_dir(&d, DEFAULT_PROFILE_BINS)?;
+        Ok((an, Summary::read(&d)?))
+    });
+    results.into_iter().collect()
 }
 
 /// Runs the native engine (and LAMMPS when given) on the scene and compares them with each
@@ -121,45 +194,54 @@ pub fn cross_check(scene: &Scene, a: &CrossCheckOptions) -> Result<CrossCheckRep
             "scene key `container.kind` = \"periodic\": the cross-check compares radial profiles in the circle"
         );
     };
-    let t0 = match scene.wall {
-        Some(Wall::Thermal { temperature }) => temperature,
-        _ => scene.particles.temperature,
-    };
     if a.out.join("crosscheck.md").exists() && !a.force {
         crate::fail!("{} already holds a cross-check; choose another --out or pass --force", a.out.display());
     }
+    if a.seeds == 0 || a.seeds == 2 || a.seeds == 3 || a.seeds > 1000 {
+        crate::fail!(
+            "--seeds = {}: allowed: 1 (each run's own error bars) or 4 to 1000 (the spread over seeds)",
+            a.seeds
+        );
+    }
     std::fs::create_dir_all(&a.out).with_context(|| format!("cannot create output directory {}", a.out.display()))?;
-    let ndir = a.out.join("native");
-    let mut opts = RunOptions::quiet(ndir.clone(), None, None);
-    opts.progress = a.progress;
-    run_scene(scene, &opts)?;
-    let nan = analyze_dir(&ndir, DEFAULT_PROFILE_BINS)?;
-    let nfacts = facts(&ndir, &nan, scene.particles.n, t0)?;
-    let ldir = a.out.join("lammps");
-    let lammps: Option<(Analysis, RunFacts)> = match &a.lmp {
+    let native_run = |s: &Scene, d: &Path| -> Result<()> {
+        let mut opts = RunOptions::quiet(d.to_path_buf(), None, None);
+        opts.progress = a.progress && a.seeds == 1;
+        run_scene(s, &opts).map(|_| ())
+    };
+    let native = side(runs_of(scene, &a.out.join("native"), a, &native_run)?);
+    let lammps: Option<Side> = match &a.lmp {
         None => None,
         Some(lmp) => {
-            let mut lo = LammpsRunOptions::quiet(ldir.clone(), lmp.clone());
-            lo.time_limit = a.time_limit;
-            lo.progress = a.progress;
-            run_lammps(scene, &lo)?;
-            let lan = analyze_dir(&ldir, DEFAULT_PROFILE_BINS)?;
-            let lf = facts(&ldir, &lan, scene.particles.n, t0)?;
-            Some((lan, lf))
+            let lammps_run = |s: &Scene, d: &Path| -> Result<()> {
+                let mut lo = LammpsRunOptions::quiet(d.to_path_buf(), lmp.clone());
+                lo.time_limit = a.time_limit;
+                lo.progress = a.progress && a.seeds == 1;
+                run_lammps(s, &lo).map(|_| ())
+            };
+            Some(side(runs_of(scene, &a.out.join("lammps"), a, &lammps_run)?))
         }
     };
+    let nan = &native.first;
     // Theory on the bin centres.
     let f = crate::theory::mean_density_over_close_packing(scene.particles.n, radius, scene.particles.diameter);
     let g = Grossman::from_system(radius / scene.particles.diameter, scene.collisions.restitution);
     let mids: Vec<f64> = nan.profile.iter().map(|b| 0.5 * (b.r_lo + b.r_hi)).collect();
     let theory = hydrostatic::shoot(&g, f, &mids)?;
-    let (rows, bins_bad) = compare_profiles(&nan, lammps.as_ref().map(|l| &l.0), &mids, &theory.density, a.z);
+    let (rows, bins_bad, bins_inconclusive) = compare_profiles(&native, lammps.as_ref(), &mids, &theory.density, a.z);
     let verdicts = match &lammps {
-        Some((lan, lf)) => scalar_verdicts(&nan, &nfacts, lan, lf, a.z),
+        Some(l) => scalar_verdicts(&native, l, a.z),
         None => vec![],
     };
     table::write(&a.out.join("crosscheck.csv"), &rows)?;
-    let disagree = verdicts.iter().any(|v| !v.agree) || bins_bad > 0;
+    let disagree = verdicts.iter().any(|v| v.outcome == Outcome::Disagree) || bins_bad > 0;
+    let inconclusive = verdicts.iter().any(|v| v.outcome == Outcome::Inconclusive) || bins_inconclusive > 0;
+    let production_needed = verdicts
+        .iter()
+        .filter(|v| v.outcome == Outcome::Inconclusive)
+        .flat_map(|v| [v.a.production_needed, v.b.production_needed])
+        .flatten()
+        .fold(None, |m: Option<f64>, t| Some(m.map_or(t, |m| m.max(t))));
     let report = CrossCheckReport {
         lammps: lammps.is_some(),
         verdicts,
@@ -167,33 +249,38 @@ pub fn cross_check(scene: &Scene, a: &CrossCheckOptions) -> Result<CrossCheckRep
         profile_bins: nan.profile.len(),
         z: a.z,
         theory_grossman_n_max_over_nc: theory.n_max_over_nc,
-        native_wall_seconds_per_time_unit: nfacts.wall_per_time,
-        lammps_wall_seconds_per_time_unit: lammps.as_ref().map(|(_, f)| f.wall_per_time),
+        native_wall_seconds_per_time_unit: native.wall_per_time,
+        lammps_wall_seconds_per_time_unit: lammps.as_ref().map(|l| l.wall_per_time),
         agree: !disagree,
+        outcome: if disagree {
+            Outcome::Disagree
+        } else if inconclusive {
+            Outcome::Inconclusive
+        } else {
+            Outcome::Agree
+        },
+        profile_bins_inconclusive: bins_inconclusive,
+        seeds: a.seeds,
+        production_needed,
     };
     atomic::write(&a.out.join("crosscheck.json"), serde_json::to_string_pretty(&report)?.as_bytes())?;
-    atomic::write(
-        &a.out.join("crosscheck.md"),
-        markdown(scene, &report.verdicts, bins_bad, &nan, &theory, &nfacts, lammps.as_ref(), a.z).as_bytes(),
-    )?;
-    plot(&a.out, &mids, &nan, lammps.as_ref().map(|(l, _)| l), &theory.density)?;
+    atomic::write(&a.out.join("crosscheck.md"), markdown(scene, &report, nan, &theory, lammps.is_some()).as_bytes())?;
+    plot(&a.out, &mids, nan, lammps.as_ref().map(|l| &l.first), &theory.density)?;
     Ok(report)
 }
 
 /// The profiles bin by bin (box frame): one row of `crosscheck.csv` each, and how many bins
-/// disagree (at z + [`BIN_Z_MARGIN`]).
+/// disagree (at z + [`BIN_Z_MARGIN`]) and how many are inconclusive.
 fn compare_profiles(
-    nan: &Analysis,
-    lan: Option<&Analysis>,
+    native: &Side,
+    lammps: Option<&Side>,
     mids: &[f64],
     theory: &[f64],
     z: f64,
-) -> (Vec<ProfileComparisonRow>, usize) {
-    let m = |v: f64, e: f64| Measured { value: v, error: e };
-    let mut bins_bad = 0;
+) -> (Vec<ProfileComparisonRow>, usize, usize) {
+    let (mut bad, mut unsure) = (0, 0);
     let mut rows = vec![];
-    for (k, b) in nan.profile.iter().enumerate() {
-        let nat = m(b.density_box.value, b.density_box.error);
+    for (k, nat) in native.bins.iter().enumerate() {
         let mut row = ProfileComparisonRow {
             r_mid_over_r: mids[k],
             n_over_nc_native: nat.value,
@@ -202,94 +289,108 @@ fn compare_profiles(
             agree: "no_lammps".into(),
             ..Default::default()
         };
-        if let Some(lan) = lan {
-            let l = &lan.profile[k].density_box;
-            let v = compare("bin", nat, m(l.value, l.error), z + BIN_Z_MARGIN, model::DENSITY.0, model::DENSITY.1);
-            if !v.agree {
-                bins_bad += 1;
+        if let Some(l) = lammps {
+            let lb = l.bins[k];
+            let v = compare("bin", *nat, lb, z + BIN_Z_MARGIN, model::DENSITY.0, model::DENSITY.1);
+            match v.outcome {
+                Outcome::Disagree => bad += 1,
+                Outcome::Inconclusive => unsure += 1,
+                Outcome::Agree => {}
             }
-            row.n_over_nc_lammps = Some(l.value);
-            row.n_over_nc_lammps_error = Some(l.error);
+            row.n_over_nc_lammps = Some(lb.value);
+            row.n_over_nc_lammps_error = Some(lb.error);
             row.native_minus_lammps = Some(v.difference);
             row.combined_error = Some(v.combined_error);
             row.model_error = Some(v.model_error);
-            row.agree = v.agree.to_string();
+            row.agree = match v.outcome {
+                Outcome::Agree => "true",
+                Outcome::Disagree => "false",
+                Outcome::Inconclusive => "inconclusive",
+            }
+            .into();
         }
         rows.push(row);
     }
-    (rows, bins_bad)
+    (rows, bad, unsure)
 }
 
 /// The scalar verdicts: n_max, σ, h/k, mean T and the energy input rate.
-fn scalar_verdicts(nan: &Analysis, nfacts: &RunFacts, lan: &Analysis, lf: &RunFacts, z: f64) -> Vec<Verdict> {
-    let m = |v: f64, e: f64| Measured { value: v, error: e };
-    let pairs = [
-        (
-            "n_max_over_nc",
-            m(nan.n_max_over_nc, nan.n_max_over_nc_error),
-            m(lan.n_max_over_nc, lan.n_max_over_nc_error),
-            model::N_MAX,
-        ),
-        (
-            "sigma_over_R",
-            m(nan.com.sigma_over_r, nan.com.sigma_over_r_error),
-            m(lan.com.sigma_over_r, lan.com.sigma_over_r_error),
-            model::SIGMA,
-        ),
-        (
-            "relaxation_time",
-            m(nan.com.relaxation_time, nan.com.relaxation_time_error),
-            m(lan.com.relaxation_time, lan.com.relaxation_time_error),
-            model::RELAXATION,
-        ),
-        ("mean_temperature_over_T0", nfacts.temperature, lf.temperature, model::TEMPERATURE),
-        ("energy_input_rate", nfacts.energy_rate, lf.energy_rate, model::ENERGY_RATE),
-    ];
-    pairs.into_iter().map(|(q, x, y, (rel, abs))| compare(q, x, y, z, rel, abs)).collect()
+fn scalar_verdicts(native: &Side, lammps: &Side, z: f64) -> Vec<Verdict> {
+    SCALARS.iter().map(|(q, (rel, abs))| compare(q, native.scalars[*q], lammps.scalars[*q], z, *rel, *abs)).collect()
 }
 
-#[allow(clippy::too_many_arguments)]
 fn markdown(
     scene: &Scene,
-    verdicts: &[Verdict],
-    bins_bad: usize,
+    r: &CrossCheckReport,
     nan: &Analysis,
     theory: &hydrostatic::Profile,
-    nf: &RunFacts,
-    lammps: Option<&(Analysis, RunFacts)>,
-    z: f64,
+    lammps: bool,
 ) -> String {
     let mut m = format!(
-        "# Cross-check: native engine, LAMMPS, hydrostatic theory\n\nScene: N = {}, restitution {}, seed {}, production {} time units.\n\n",
-        scene.particles.n, scene.collisions.restitution, scene.run.seed, scene.run.production
+        "# Cross-check: native engine, LAMMPS, hydrostatic theory\n\nScene: N = {}, restitution {}, seed {}, production {} time units; {}.\n\n",
+        scene.particles.n,
+        scene.collisions.restitution,
+        scene.run.seed,
+        scene.run.production,
+        if r.seeds == 1 {
+            "one seed per engine, each judged by its own error bars".to_string()
+        } else {
+            format!("{} seeds per engine (run.seed and up), judged by the spread over them (sd/√K)", r.seeds)
+        }
     );
-    match lammps {
-        None => m.push_str("**LAMMPS not found: skipped.** Only the engine and the theory are compared.\n\n"),
-        Some((_, lf)) => {
-            m.push_str("| quantity | native | LAMMPS | difference | z·combined error + model error | verdict |\n| --- | --- | --- | --- | --- | --- |\n");
-            for v in verdicts {
-                let _ = writeln!(
-                    m,
-                    "| {} | {:.5} ± {:.5} | {:.5} ± {:.5} | {:+.5} | {:.5} | {} |",
-                    v.quantity,
-                    v.a.value,
-                    v.a.error,
-                    v.b.value,
-                    v.b.error,
-                    v.difference,
-                    v.z * v.combined_error + v.model_error,
-                    if v.agree { "agree" } else { "**disagree**" }
-                );
+    if !lammps {
+        m.push_str("**LAMMPS not found: skipped.** Only the engine and the theory are compared.\n\n");
+    } else {
+        let _ = writeln!(
+            m,
+            "**Outcome: {}.**{}\n\n\
+             | quantity | native | LAMMPS | difference | z·combined error | model error | verdict |\n| --- | --- | --- | --- | --- | --- | --- |",
+            match r.outcome {
+                Outcome::Agree => "agree",
+                Outcome::Disagree => "disagree",
+                Outcome::Inconclusive => "inconclusive",
+            },
+            match (r.outcome, r.production_needed) {
+                (Outcome::Inconclusive, Some(t)) => format!(
+                    " Some error bars are unreliable at this run length (see docs/coverage.md): run at least {t:.0} time units of production, or use --seeds K."
+                ),
+                (Outcome::Inconclusive, None) =>
+                    " Some error bars are unreliable at this run length: run longer, or use --seeds K.".into(),
+                _ => String::new(),
             }
+        );
+        for v in &r.verdicts {
+            let flag = |x: &Measured| if x.reliable { "" } else { " (unreliable)" };
             let _ = writeln!(
                 m,
-                "\nProfile: {bins_bad} of {} radial bins disagree (z = {}, model error 3 % + 0.002; bins use z + {BIN_Z_MARGIN}: among 50 bins of runs that agree, one beyond z = 3 turns up 13 % of the time, one beyond 3.5 only 2 %).\n\nCost: native {:.3e} s, LAMMPS {:.3e} s of wall clock per simulated time unit.\n",
-                nan.profile.len(),
-                z + BIN_Z_MARGIN,
-                nf.wall_per_time,
-                lf.wall_per_time
+                "| {} | {:.5} ± {:.5}{} | {:.5} ± {:.5}{} | {:+.5} | {:.5} | {:.5} | {} |",
+                v.quantity,
+                v.a.value,
+                v.a.error,
+                flag(&v.a),
+                v.b.value,
+                v.b.error,
+                flag(&v.b),
+                v.difference,
+                v.z * v.combined_error,
+                v.model_error,
+                match v.outcome {
+                    Outcome::Agree => "agree",
+                    Outcome::Disagree => "**disagree**",
+                    Outcome::Inconclusive => "inconclusive",
+                }
             );
         }
+        let _ = writeln!(
+            m,
+            "\nProfile: {} of {} radial bins disagree, {} inconclusive (z = {}, model error 3 % + 0.002; bins use z + {BIN_Z_MARGIN}: among 50 bins of runs that agree, one beyond z = 3 turns up 13 % of the time, one beyond 3.5 only 2 %).\n\nCost: native {:.3e} s, LAMMPS {:.3e} s of wall clock per simulated time unit.\n",
+            r.profile_bins_disagreeing,
+            r.profile_bins,
+            r.profile_bins_inconclusive,
+            r.z + BIN_Z_MARGIN,
+            r.native_wall_seconds_per_time_unit,
+            r.lammps_wall_seconds_per_time_unit.unwrap_or(f64::NAN)
+        );
     }
     let _ = writeln!(
         m,
@@ -300,7 +401,7 @@ fn markdown(
         nan.n_max_over_nc_com_frame,
         nan.n_max_over_nc_com_frame_error
     );
-    m.push_str("Declared model errors of the soft-disk stand-in (relative): density per bin 3 % + 0.002, n_max 3 %, σ 10 %, h/k 25 %, mean T 10 %, energy input rate 20 % (the Langevin layer is not a hard thermal wall: hotter boundary layer, ~10 % more injected energy).\n");
+    m.push_str("Declared model errors of the soft-disk stand-in (relative), a column of their own beside the statistical error: density per bin 3 % + 0.002, n_max 3 %, σ 10 %, h/k 25 %, mean T 10 %, energy input rate 20 % (the Langevin layer is not a hard thermal wall: hotter boundary layer, ~10 % more injected energy).\n");
     m
 }
 

@@ -4,7 +4,7 @@
 
 use super::com::{self, ComStats};
 use super::profile::{self, Bin};
-use super::stats::mser5;
+use super::stats::{block_estimate_min, mser5};
 use crate::error::AnalysisError;
 
 /// What the analysis is given.
@@ -29,6 +29,8 @@ pub struct Input<'a> {
     pub series_com: &'a [[f64; 2]],
     /// Kinetic energy at those times.
     pub series_ke: &'a [f64],
+    /// Cumulative energy injected by the wall (or thermostat) at those times (empty: unknown).
+    pub series_injected: &'a [f64],
     /// Radial bins of the profile.
     pub profile_bins: usize,
 }
@@ -75,7 +77,7 @@ pub struct Analysis {
     /// Where the box-frame profile falls to half its peak, r/R (null if it never does).
     #[serde(rename = "cluster_radius_over_R")]
     pub cluster_radius_over_r: Option<f64>,
-    /// Mean temperature of all disks over T0.
+    /// Mean temperature of all disks over T0 (from the kinetic energy of the time series).
     #[serde(rename = "mean_temperature_over_T0")]
     #[serde(deserialize_with = "crate::io::json::nan_if_null")]
     pub mean_temperature_over_t0: f64,
@@ -83,13 +85,51 @@ pub struct Analysis {
     #[serde(rename = "core_temperature_over_T0")]
     #[serde(deserialize_with = "crate::io::json::nan_if_null")]
     pub core_temperature_over_t0: f64,
+    /// Its block error.
+    #[serde(
+        rename = "mean_temperature_over_T0_error",
+        default = "nan",
+        deserialize_with = "crate::io::json::nan_if_null"
+    )]
+    pub mean_temperature_over_t0_error: f64,
+    /// Mean power the wall (or thermostat) injects, in T0 per time unit (NaN when unknown).
+    #[serde(default = "nan", deserialize_with = "crate::io::json::nan_if_null")]
+    pub energy_input_rate: f64,
+    /// Its block error.
+    #[serde(default = "nan", deserialize_with = "crate::io::json::nan_if_null")]
+    pub energy_input_rate_error: f64,
     /// Centre-of-mass statistics.
     pub com: ComStats,
     /// The profile.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub profile: Vec<Bin>,
+    /// Every reported estimate with its error bar and whether the bar can be trusted at this
+    /// run length (see [`Reported`]).
+    #[serde(default)]
+    pub estimates: std::collections::BTreeMap<String, Reported>,
     /// Plain-language warnings (run too short, warm-up too short, unreliable errors).
     pub warnings: Vec<String>,
+}
+
+fn nan() -> f64 {
+    f64::NAN
+}
+
+/// A reported estimate: value, standard error, and whether that error is trustworthy at this
+/// run length (its coverage over seeds was measured in 0.8–1.25 for runs like this one; see
+/// docs/coverage.md), with the production time that would make it so when it is not.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Reported {
+    /// The estimate.
+    #[serde(deserialize_with = "crate::io::json::nan_if_null")]
+    pub value: f64,
+    /// Its standard error.
+    #[serde(deserialize_with = "crate::io::json::nan_if_null")]
+    pub error: f64,
+    /// Whether the error bar can be trusted.
+    pub reliable: bool,
+    /// When not: the production time (in d·√(m/T0)) that would make it reliable, if known.
+    pub production_needed: Option<f64>,
 }
 
 /// Analyses a trajectory.
@@ -134,9 +174,15 @@ pub fn analyse(inp: &Input) -> Result<Analysis, AnalysisError> {
     let prof = profile::radial_profile(&frames, inp.radius, inp.diameter, inp.mass, inp.t0, inp.profile_bins);
     let (_, peak) = profile::peak(&prof, false);
     let (_, peak_com) = profile::peak(&prof, true);
-    let ke_all: f64 =
-        frames.iter().map(|(_, v)| v.iter().map(|u| 0.5 * inp.mass * (u[0] * u[0] + u[1] * u[1])).sum::<f64>()).sum();
-    let n_all: usize = frames.iter().map(|(x, _)| x.len()).sum();
+    let disks = frames[0].0.len().max(1) as f64;
+    // Blocks at least the relaxation time of the wandering, the slowest mode of the cluster.
+    let slow = if com.relaxation_time.is_finite() { (com.relaxation_time / dt).ceil() as usize } else { 1 };
+    let temperature: Vec<f64> = inp.series_ke[s0..].iter().map(|k| k / disks / inp.t0).collect();
+    let mean_t = block_estimate_min(&temperature, slow);
+    let input_rate = (inp.series_injected.len() == inp.series_times.len()).then(|| {
+        let inj = &inp.series_injected[s0..];
+        block_estimate_min(&inj.windows(2).map(|e| (e[1] - e[0]) / dt / inp.t0).collect::<Vec<f64>>(), slow)
+    });
     let core_t = prof.iter().find(|b| b.temperature.is_finite()).map_or(f64::NAN, |b| b.temperature);
 
     if com.independent_samples < 20.0 {
@@ -169,10 +215,72 @@ pub fn analyse(inp: &Input) -> Result<Analysis, AnalysisError> {
         n_max_over_nc_com_frame: peak_com.value,
         n_max_over_nc_com_frame_error: peak_com.error,
         cluster_radius_over_r: profile::half_density_radius(&prof),
-        mean_temperature_over_t0: ke_all / n_all.max(1) as f64 / inp.t0,
+        mean_temperature_over_t0: mean_t.value,
+        mean_temperature_over_t0_error: mean_t.error,
+        energy_input_rate: input_rate.map_or(f64::NAN, |e| e.value),
+        energy_input_rate_error: input_rate.map_or(f64::NAN, |e| e.error),
         core_temperature_over_t0: core_t,
+        estimates: estimates(&com, &peak, &peak_com, &mean_t, input_rate.as_ref(), (com_series.len() - 1) as f64 * dt),
         com,
         profile: prof,
         warnings,
     })
+}
+
+/// Production a relaxation time needs, in units of itself, for its error bar to be trusted.
+pub const RELAXATION_MIN_T_OVER_TAU: f64 = 30.0;
+/// Production σ, its slope fit and the kurtosis need, in relaxation times h/k.
+pub const SIGMA_MIN_T_OVER_TAU: f64 = 40.0;
+/// Production n_max needs, in relaxation times h/k.
+pub const N_MAX_MIN_T_OVER_TAU: f64 = 20.0;
+
+/// The table of reported estimates with their reliability at this production time `t`: each
+/// needs its block criteria (8 blocks of 10 correlation times of its own series) and, for
+/// what the cluster's wandering moves, `t` of at least a multiple of the relaxation time h/k
+/// (the constants above, from the coverage study in docs/coverage.md).
+fn estimates(
+    com: &ComStats,
+    peak: &super::stats::Estimate,
+    peak_com: &super::stats::Estimate,
+    mean_t: &super::stats::Estimate,
+    input_rate: Option<&super::stats::Estimate>,
+    t: f64,
+) -> std::collections::BTreeMap<String, Reported> {
+    let tau = com.relaxation_time;
+    let needs = |k: f64| if tau.is_finite() { Some(k * tau) } else { None };
+    let long_enough = |k: f64| tau.is_finite() && t >= k * tau;
+    let entry = |value: f64, error: f64, ok: bool, k: Option<f64>| Reported {
+        value,
+        error,
+        reliable: ok && value.is_finite() && error.is_finite(),
+        production_needed: if ok { None } else { k.and_then(needs) },
+    };
+    let mut m = std::collections::BTreeMap::new();
+    let k_rel = RELAXATION_MIN_T_OVER_TAU;
+    for (name, v, e) in [
+        ("relaxation_time", com.relaxation_time, com.relaxation_time_error),
+        ("relaxation_time_fit", com.relaxation_time_fit, com.relaxation_time_fit_error),
+        ("relaxation_time_integrated", com.relaxation_time_integrated, com.relaxation_time_integrated_error),
+    ] {
+        m.insert(name.to_string(), entry(v, e, long_enough(k_rel), Some(k_rel)));
+    }
+    let k_s = SIGMA_MIN_T_OVER_TAU;
+    let sigma_ok = com.sigma2_over_r2.reliable && long_enough(k_s);
+    m.insert("sigma_over_R".into(), entry(com.sigma_over_r, com.sigma_over_r_error, sigma_ok, Some(k_s)));
+    m.insert(
+        "sigma_over_R_from_slope".into(),
+        entry(com.sigma_over_r_from_slope, com.sigma_over_r_from_slope_error, sigma_ok, Some(k_s)),
+    );
+    m.insert("kurtosis".into(), entry(com.kurtosis, com.kurtosis_error, sigma_ok, Some(k_s)));
+    let k_n = N_MAX_MIN_T_OVER_TAU;
+    m.insert("n_max_over_nc".into(), entry(peak.value, peak.error, peak.reliable && long_enough(k_n), Some(k_n)));
+    m.insert(
+        "n_max_over_nc_com".into(),
+        entry(peak_com.value, peak_com.error, peak_com.reliable && long_enough(k_n), Some(k_n)),
+    );
+    m.insert("mean_temperature_over_T0".into(), entry(mean_t.value, mean_t.error, mean_t.reliable, None));
+    if let Some(r) = input_rate {
+        m.insert("energy_input_rate".into(), entry(r.value, r.error, r.reliable, None));
+    }
+    m
 }

@@ -2,7 +2,11 @@
 //! and the Langevin relaxation time h/k from the autocorrelation ⟨r_m(t)·r_m(0)⟩
 //! (docs/physics.md §2).
 
-use super::stats::{Estimate, block_estimate, integrated_time, mean, sokal_window, standard_error_of_mean};
+use super::stats::{Estimate, block_estimate, integrated_time, mean, sokal_window};
+
+fn nan() -> f64 {
+    f64::NAN
+}
 
 /// One bin of the radial PDF P(r_m), normalised so that 2π ∫ P r dr = 1.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -73,7 +77,7 @@ pub struct ComStats {
     /// is h/k; unlike the integrated time it stays meaningful when ρ is not exponential.
     #[serde(deserialize_with = "crate::io::json::nan_if_null")]
     pub relaxation_time: f64,
-    /// Its standard error, from the spread of the e-folding time over 8 blocks of the series.
+    /// Its standard error: Bartlett's variance of ρ̂ at the crossing over the slope of ρ there.
     #[serde(deserialize_with = "crate::io::json::nan_if_null")]
     pub relaxation_time_error: f64,
     /// Integrated autocorrelation time ½Δt + Σ ρ_k Δt with Sokal's window (equal to h/k for
@@ -87,6 +91,9 @@ pub struct ComStats {
     /// the exponential form.
     #[serde(deserialize_with = "crate::io::json::nan_if_null")]
     pub relaxation_time_fit: f64,
+    /// Its error (Bartlett's covariance of the fitted ρ̂, delta method).
+    #[serde(default = "nan", deserialize_with = "crate::io::json::nan_if_null")]
+    pub relaxation_time_fit_error: f64,
     /// Smallest value of ρ over the lags computed (an exponential never goes below 0).
     #[serde(deserialize_with = "crate::io::json::nan_if_null")]
     pub acf_minimum: f64,
@@ -129,7 +136,10 @@ pub fn analyse(com: &[[f64; 2]], dt: f64, radius: f64, pdf_bins: usize) -> ComSt
     let ks_p_y = ks_pvalue(ks_statistic(&ys, sy), neff);
 
     let pdf = radial_pdf(&r2, pdf_bins, sigma2.tau_int);
-    let (s_fit, s_fit_err) = slope_sigma(&pdf);
+    let (s_fit, _) = slope_sigma(&pdf);
+    // The fit's own least-squares error treats the samples as independent (it covered 2.75
+    // times too little over seeds): a delete-one-block jackknife carries the correlation.
+    let s_fit_err = jackknife(&r2, |rest| slope_sigma(&radial_pdf(rest, pdf_bins, 1.0)).0);
     let production = n as f64 * dt;
     ComStats {
         samples: n,
@@ -150,6 +160,7 @@ pub fn analyse(com: &[[f64; 2]], dt: f64, radius: f64, pdf_bins: usize) -> ComSt
         relaxation_time_integrated: rel.tau * dt,
         relaxation_time_integrated_error: rel.tau_error * dt,
         relaxation_time_fit: rel.fit_time,
+        relaxation_time_fit_error: rel.fit_time_error,
         acf_minimum: rel.acf_minimum,
         acf_minimum_lag: rel.acf_minimum_lag as f64 * dt,
         independent_samples: production / (2.0 * tau_samples * dt),
@@ -159,21 +170,46 @@ pub fn analyse(com: &[[f64; 2]], dt: f64, radius: f64, pdf_bins: usize) -> ComSt
     }
 }
 
-/// The 2D kurtosis ⟨r⁴⟩/⟨r²⟩² of r² = (r_m/R)² samples, its error from 8 blocks (the same
-/// blocks for numerator and denominator), and (kurtosis − 2)/error.
+/// The 2D kurtosis ⟨r⁴⟩/⟨r²⟩² of r² = (r_m/R)² samples, its error by a delete-one-block
+/// jackknife (a ratio of means: per-block ratios are biased and heavy-tailed, and their spread
+/// covered 1.4 times too little over seeds), and (kurtosis − 2)/error.
 fn kurtosis(r2: &[f64]) -> (f64, f64, f64) {
-    let n = r2.len();
-    let r4: Vec<f64> = r2.iter().map(|v| v * v).collect();
-    let kurt = mean(&r4) / mean(r2).powi(2);
-    let b = 8;
-    let len = n / b;
-    let kb: Vec<f64> = (0..b)
-        .filter(|_| len > 1)
-        .map(|i| mean(&r4[i * len..(i + 1) * len]) / mean(&r2[i * len..(i + 1) * len]).powi(2))
-        .collect();
-    let kurt_err = standard_error_of_mean(&kb);
+    let kurt_of = |x: &[f64]| mean(&x.iter().map(|v| v * v).collect::<Vec<f64>>()) / mean(x).powi(2);
+    let kurt = kurt_of(r2);
+    let kurt_err = jackknife(r2, kurt_of);
     (kurt, kurt_err, (kurt - 2.0) / kurt_err)
 }
+
+/// Blocks of the delete-one-block jackknife.
+const JACKKNIFE_BLOCKS: usize = 8;
+
+/// Delete-one-block jackknife standard error of a statistic of a correlated series
+/// (Quenouille–Tukey; contiguous blocks, so correlation within a block is kept):
+/// √((B − 1)/B Σ_b (θ_{−b} − θ̄)²) with θ_{−b} the statistic without block b. ∞ when the
+/// series is too short for blocks.
+fn jackknife(x: &[f64], stat: impl Fn(&[f64]) -> f64) -> f64 {
+    let b = JACKKNIFE_BLOCKS;
+    let len = x.len() / b;
+    if len < 2 {
+        return f64::INFINITY;
+    }
+    let thetas: Vec<f64> = (0..b)
+        .map(|j| {
+            let rest: Vec<f64> = x[..j * len].iter().chain(&x[(j + 1) * len..b * len]).copied().collect();
+            stat(&rest)
+        })
+        .filter(|t| t.is_finite())
+        .collect();
+    if thetas.len() < b {
+        return f64::INFINITY;
+    }
+    let m = mean(&thetas);
+    ((b - 1) as f64 / b as f64 * thetas.iter().map(|t| (t - m).powi(2)).sum::<f64>()).sqrt()
+}
+
+/// The c of the finite-length correction 1 + cτ/T of the e-folding and fitted times' error
+/// bars, calibrated on OU series (see `relaxation`).
+pub const FINITE_LENGTH_FACTOR: f64 = 5.0;
 
 /// What the autocorrelation of r_m gives.
 struct Relaxation {
@@ -182,9 +218,10 @@ struct Relaxation {
     /// Integrated time in samples (Sokal window) and its error.
     tau: f64,
     tau_error: f64,
-    /// Fit of ln ρ, in time units.
+    /// Fit of ln ρ, in time units, and its error.
     fit_time: f64,
-    /// e-folding time in time units and its error from 8 blocks.
+    fit_time_error: f64,
+    /// e-folding time in time units and its error.
     efold_time: f64,
     efold_time_error: f64,
     /// Smallest ρ and its lag (samples).
@@ -192,32 +229,64 @@ struct Relaxation {
     acf_minimum_lag: usize,
 }
 
-/// Autocorrelation of the vector r_m (mean removed per component) and the times it gives.
+/// Autocorrelation of the vector r_m about the box centre, its true mean by symmetry (removing
+/// the sample mean instead biases ρ low by about 2τ/T, which shortened the e-folding time of
+/// a run 10τ long by about a third), and the relaxation times it gives, with errors from
+/// Bartlett's covariance of the sample ACF propagated to each estimator (delta method). The
+/// x and y components are independent by isotropy: 2n samples.
 fn relaxation(xs: &[f64], ys: &[f64], dt: f64) -> Relaxation {
     let n = xs.len();
     let (tx, _, wx) = integrated_time(xs);
     let (ty, _, wy) = integrated_time(ys);
     let max_lag = (((tx + ty) * 0.5 * 5.0).ceil() as usize).max(wx.max(wy)).min(n.saturating_sub(2)).max(1);
+    // Lags up to 5 τ_int: where ρ has not fallen to 1/e by then (a few per cent of runs only
+    // 10 τ long), the e-folding time is reported as not measured (NaN, unreliable) rather than
+    // read off a late, noise-driven crossing.
     let acf = vector_acf(xs, ys, max_lag);
+    let samples = (2 * n) as f64;
     let (tau, w) = sokal_window(acf.iter().skip(1).copied());
-    // Two components: twice the samples of one.
-    let tau_error = tau * (2.0 * (2 * w + 1) as f64 / (2 * n) as f64).sqrt();
-    let fit_time = exp_fit(&acf, dt);
-    let efold_time = efold(&acf).map_or(f64::NAN, |k| k * dt);
-    // Spread of the e-folding time over 8 blocks (each block's own ACF).
-    let nb = 8;
-    let bl = n / nb;
-    let te_blocks: Vec<f64> = (0..nb)
-        .filter(|_| bl > 10)
-        .filter_map(|b| {
-            let s = b * bl..(b + 1) * bl;
-            let a = vector_acf(&xs[s.clone()], &ys[s], (bl / 2).min(acf.len() * 2));
-            efold(&a).map(|k| k * dt)
-        })
-        .collect();
-    let efold_time_error = standard_error_of_mean(&te_blocks);
+    // τ = 1/2 + Σ_{k ≤ W} ρ_k: its variance is the sum of Bartlett's covariances over the
+    // window (lags in ≤ 24 groups, as for the fit).
+    // (Bartlett's sum holds the window W fixed; W itself moves with the noise, which this
+    // misses when a jump of W crosses a negative lobe of ρ: the coverage of the integrated time
+    // is the least certain of the three, see docs/coverage.md.)
+    let tau_error = sum_error(&acf, &(1..=w.max(1)).map(|k| (k, 1.0)).collect::<Vec<_>>(), samples);
+    let (fit_time, fit_time_error) = exp_fit(&acf, dt, samples);
+    let (efold_time, efold_time_error) = match efold(&acf) {
+        Some(k) => (k * dt, efold_error(&acf, k, samples) * dt),
+        None => (f64::NAN, f64::NAN),
+    };
+    // Bartlett's formula is asymptotic: on OU series of known τ its delta-method bars for the
+    // e-folding and fitted times cover 1.44/1.52 times too little at T/τ = 10, 1.21/1.29 at 30
+    // and 1.00/1.01 at 100 (400 replicas each; docs/coverage.md). The finite-length factor
+    // 1 + 5τ/T brings both within 0.8–1.25 at every length (tested below). The integrated
+    // time's Bartlett bar covers 1.11, 1.05, 1.21 uncorrected and is left as it is.
+    let finite = |t: f64| 1.0 + FINITE_LENGTH_FACTOR * t / (n as f64 * dt);
+    let efold_time_error = efold_time_error * finite(efold_time);
+    let fit_time_error = fit_time_error * finite(fit_time);
     let (kmin, rmin) = acf.iter().enumerate().fold((0, 1.0), |a, (k, &r)| if r < a.1 { (k, r) } else { a });
-    Relaxation { acf, tau, tau_error, fit_time, efold_time, efold_time_error, acf_minimum: rmin, acf_minimum_lag: kmin }
+    Relaxation {
+        acf,
+        tau,
+        tau_error,
+        fit_time,
+        fit_time_error,
+        efold_time,
+        efold_time_error,
+        acf_minimum: rmin,
+        acf_minimum_lag: kmin,
+    }
+}
+
+/// Error (in samples) of the e-folding lag k_e where ρ̂ crosses 1/e: δk = δρ̂(k_e)/|ρ'(k_e)|,
+/// with var ρ̂ from Bartlett's formula and the slope from a central difference over ±k_e/10.
+fn efold_error(acf: &[f64], ke: f64, samples: f64) -> f64 {
+    let k = (ke.round() as usize).clamp(1, acf.len() - 1);
+    let h = ((ke / 10.0).round() as usize).clamp(1, k);
+    let hi = (k + h).min(acf.len() - 1);
+    let slope = (acf[hi] - acf[k - h]) / (hi - (k - h)) as f64;
+    let var = super::stats::bartlett_cov(acf, k, k) / samples;
+    if slope < 0.0 { var.max(0.0).sqrt() / -slope } else { f64::INFINITY }
 }
 
 /// The radial PDF of r_m/R up to the largest sample, normalised by 2π∫P r dr = 1; Poisson
@@ -258,30 +327,63 @@ fn efold(acf: &[f64]) -> Option<f64> {
 /// ρ(k) = Σ_c C_c(k) / Σ_c C_c(0) over the two components.
 fn vector_acf(xs: &[f64], ys: &[f64], max_lag: usize) -> Vec<f64> {
     let n = xs.len();
-    let (mx, my) = (mean(xs), mean(ys));
-    let dx: Vec<f64> = xs.iter().map(|v| v - mx).collect();
-    let dy: Vec<f64> = ys.iter().map(|v| v - my).collect();
     let c = |k: usize| {
-        let s: f64 = dx[..n - k].iter().zip(&dx[k..]).map(|(a, b)| a * b).sum::<f64>()
-            + dy[..n - k].iter().zip(&dy[k..]).map(|(a, b)| a * b).sum::<f64>();
+        let s: f64 = xs[..n - k].iter().zip(&xs[k..]).map(|(a, b)| a * b).sum::<f64>()
+            + ys[..n - k].iter().zip(&ys[k..]).map(|(a, b)| a * b).sum::<f64>();
         s / (n - k) as f64
     };
     let c0 = c(0);
     (0..=max_lag.min(n.saturating_sub(1))).map(|k| if c0 > 0.0 { c(k) / c0 } else { 0.0 }).collect()
 }
 
-/// Least-squares slope of ln ρ through the origin over lags with ρ > e^{-2}: τ = −1/slope.
-fn exp_fit(acf: &[f64], dt: f64) -> f64 {
+/// Weighted least-squares slope of ln ρ through the origin over the lags before ρ first
+/// falls to 1/e: τ = −1/slope. The weights ρ² are the inverse variances of ln ρ̂ when the
+/// noise of ρ̂ is about the same at every lag (Bartlett), so the noisy tail does not dominate.
+/// Its error comes from Bartlett's covariance of those ρ̂ (the lags summed in ≤ 24 groups, each
+/// represented by its middle lag), by the delta method.
+fn exp_fit(acf: &[f64], dt: f64, samples: f64) -> (f64, f64) {
+    let cut = (-1f64).exp();
+    let last = acf.iter().skip(1).position(|&r| r <= cut).map_or(acf.len() - 1, |p| p);
+    let lags: Vec<usize> = (1..=last).collect();
     let (mut sxy, mut sxx) = (0.0, 0.0);
-    for (k, &r) in acf.iter().enumerate().skip(1) {
-        if r <= (-2f64).exp() {
-            break;
-        }
-        let t = k as f64 * dt;
-        sxy += t * r.ln();
-        sxx += t * t;
+    for &k in &lags {
+        let (t, w) = (k as f64 * dt, acf[k] * acf[k]);
+        sxy += w * t * acf[k].ln();
+        sxx += w * t * t;
     }
-    if sxx > 0.0 && sxy < 0.0 { -sxx / sxy } else { f64::NAN }
+    if !(sxx > 0.0 && sxy < 0.0) {
+        return (f64::NAN, f64::NAN);
+    }
+    let tau = -sxx / sxy;
+    // τ = −D/S with D = Σ ρ² t², S = Σ ρ² t ln ρ: the full delta method, weights included,
+    // ∂τ/∂ρ_k = [D t_k ρ_k (2 ln ρ_k + 1) − 2 ρ_k t_k² S] / S² (for an exact exponential this
+    // reduces to τ² ρ_k t_k / D; for the flat-topped ACF of the cluster the weights' own
+    // dependence on ρ matters).
+    let (d, s) = (sxx, sxy);
+    let weights: Vec<(usize, f64)> = lags
+        .iter()
+        .map(|&k| {
+            let (t, r) = (k as f64 * dt, acf[k]);
+            (k, (d * t * r * (2.0 * r.ln() + 1.0) - 2.0 * r * t * t * s) / (s * s))
+        })
+        .collect();
+    (tau, sum_error(acf, &weights, samples))
+}
+
+/// The standard error of a linear combination Σ c_k ρ̂_k of sample autocorrelations, from
+/// Bartlett's covariances; the lags are summed in at most 24 groups, each represented by its
+/// middle lag (exact when the covariance varies slowly across a group).
+fn sum_error(acf: &[f64], weights: &[(usize, f64)], samples: f64) -> f64 {
+    let stride = weights.len().div_ceil(24).max(1);
+    let groups: Vec<(usize, f64)> =
+        weights.chunks(stride).map(|g| (g[g.len() / 2].0, g.iter().map(|w| w.1).sum::<f64>())).collect();
+    let mut var = 0.0;
+    for &(a, wa) in &groups {
+        for &(b, wb) in &groups {
+            var += wa * wb * super::stats::bartlett_cov(acf, a, b);
+        }
+    }
+    (var / samples).max(0.0).sqrt()
 }
 
 /// σ/R from the weighted fit ln P = a − u/σ², u = (r_m/R)², over bins with ≥ 10 samples
@@ -347,7 +449,7 @@ pub fn normal_cdf(z: f64) -> f64 {
 /// (Numerical Recipes §14.3): Q(λ) = 2 Σ (−1)^{j−1} exp(−2 j² λ²). Hand-written because the
 /// sample size must be the effective number of independent samples (a correlated series),
 /// which the KS implementations in crates do not take.
-fn ks_pvalue(d: f64, n: f64) -> f64 {
+pub fn ks_pvalue(d: f64, n: f64) -> f64 {
     let sn = n.sqrt();
     let lambda = (sn + 0.12 + 0.11 / sn) * d;
     if lambda < 0.2 {
@@ -439,6 +541,50 @@ mod tests {
             );
             assert!((s.relaxation_time_fit / tau - 1.0).abs() < 0.1, "fit {}", s.relaxation_time_fit);
             assert!(s.relaxation_time_error / tau < 0.1);
+        }
+    }
+
+    /// The relaxation-time estimators on 2D OU series of known τ = 20 at T/τ = 10, 30, 100
+    /// (400 replicas each): their bias, and the coverage of their error bars (the spread over
+    /// replicas over the mean reported error) within 0.8–1.25 where the runs call the bars
+    /// reliable (T ≥ 30 τ; shorter runs may err on the safe side). With 400 replicas the
+    /// coverage's own sampling error is about 4 %.
+    #[test]
+    fn relaxation_times_have_small_bias_and_error_bars_that_cover() {
+        let tau = 20.0;
+        for (ratio, max_bias) in [(10.0, 0.15), (30.0, 0.08), (100.0, 0.05)] {
+            let n = (ratio * tau) as usize;
+            let mut est: [Vec<f64>; 3] = [vec![], vec![], vec![]];
+            let mut err: [Vec<f64>; 3] = [vec![], vec![], vec![]];
+            for r in 0..400 {
+                let s = analyse(&ou(tau, 1.0, 1.0, n, 1000 + r), 1.0, 10.0, 20);
+                for (k, (v, e)) in [
+                    (s.relaxation_time, s.relaxation_time_error),
+                    (s.relaxation_time_fit, s.relaxation_time_fit_error),
+                    (s.relaxation_time_integrated, s.relaxation_time_integrated_error),
+                ]
+                .into_iter()
+                .enumerate()
+                {
+                    if v.is_finite() && e.is_finite() {
+                        est[k].push(v);
+                        err[k].push(e);
+                    }
+                }
+            }
+            for (k, name) in ["e-folding", "fit", "integrated"].into_iter().enumerate() {
+                let (v, e) = (&est[k], &err[k]);
+                // At T/τ = 10 a few per cent of runs see no 1/e crossing within 5 τ_int.
+                assert!(v.len() >= 370, "{name} at T/tau = {ratio}: only {} finite", v.len());
+                let m = mean(v);
+                let sd = (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (v.len() - 1) as f64).sqrt();
+                let (bias, coverage) = (m / tau - 1.0, sd / mean(e));
+                println!("T/tau = {ratio}: {name}: bias {:+.1} %, coverage {coverage:.2}", 100.0 * bias);
+                assert!(bias.abs() < max_bias, "{name} at T/tau = {ratio}: bias {bias:+.3}");
+                // Below the production a reliable bar needs (30 h/k), bars may be conservative.
+                let lowest = if ratio < super::super::analysis::RELAXATION_MIN_T_OVER_TAU { 0.5 } else { 0.8 };
+                assert!((lowest..=1.25).contains(&coverage), "{name} at T/tau = {ratio}: coverage {coverage:.2}");
+            }
         }
     }
 }

@@ -54,6 +54,32 @@ pub fn sokal_window(rho: impl IntoIterator<Item = f64>) -> (f64, usize) {
     (tau.max(0.5), w)
 }
 
+/// n times Bartlett's large-sample covariance of two sample autocorrelations ρ̂_k, ρ̂_l of a
+/// stationary linear process with autocorrelation `rho` (ρ_0 = 1, ρ beyond the slice taken
+/// as 0): M. S. Bartlett, J. R. Stat. Soc. Suppl. 8, 27 (1946); Box, Jenkins & Reinsel, *Time
+/// Series Analysis* (1994), Eq. (2.1.13):
+///
+///   n cov(ρ̂_k, ρ̂_l) ≈ Σ_v [ρ_{v+k}ρ_{v+l} + ρ_{v−k}ρ_{v+l} + 2ρ_kρ_lρ_v² − 2ρ_kρ_vρ_{v+l} − 2ρ_lρ_vρ_{v+k}].
+///
+/// Model-free: it takes the measured shape of ρ (flat start, negative lobes) as it is.
+pub fn bartlett_cov(rho: &[f64], k: usize, l: usize) -> f64 {
+    let r = |v: isize| -> f64 {
+        let a = v.unsigned_abs();
+        if a < rho.len() { rho[a] } else { 0.0 }
+    };
+    let (k, l) = (k as isize, l as isize);
+    let (rk, rl) = (r(k), r(l));
+    let vmax = rho.len() as isize - 1;
+    (-vmax..=vmax)
+        .map(|v| {
+            let rv = r(v);
+            r(v + k) * r(v + l) + r(v - k) * r(v + l) + 2.0 * rk * rl * rv * rv
+                - 2.0 * rk * rv * r(v + l)
+                - 2.0 * rl * rv * r(v + k)
+        })
+        .sum()
+}
+
 /// Integrated autocorrelation time in samples, τ = 1/2 + Σ_{k=1}^{W} ρ_k, with Sokal's
 /// automatic window (the smallest W ≥ c·τ(W), c = 6; Madras & Sokal, J. Stat. Phys. 50, 109
 /// (1988)), and its standard error √(2(2W+1)/n)·τ. Returns (τ, error, W).
@@ -101,9 +127,17 @@ pub struct Estimate {
 /// time) and at most n/8 long, so that block means are nearly independent; the standard error
 /// is the standard deviation of the block means over √(number of blocks).
 pub fn block_estimate(x: &[f64]) -> Estimate {
+    block_estimate_min(x, 1)
+}
+
+/// [`block_estimate`] with blocks of at least `min_block` samples: for a series whose own
+/// autocorrelation hides a slower mode (the increments of a cumulative sum are anti-correlated
+/// at short lags, so their τ_int says "short blocks" while the injected power still follows
+/// the cluster's slow wandering).
+pub fn block_estimate_min(x: &[f64], min_block: usize) -> Estimate {
     let n = x.len();
     let (tau, _, _) = integrated_time(x);
-    let want = (10.0 * tau).ceil() as usize;
+    let want = ((10.0 * tau).ceil() as usize).max(min_block);
     let block = want.clamp(1, (n / 8).max(1));
     let blocks = (n / block).max(1);
     let means: Vec<f64> = (0..blocks).map(|b| mean(&x[b * block..(b + 1) * block])).collect();
@@ -198,6 +232,18 @@ mod tests {
         let x = ar1(0.9, 20_000, 3);
         let naive = (variance(&x) / x.len() as f64).sqrt();
         assert!(block_estimate(&x).error > 3.0 * naive);
+    }
+
+    /// For white noise Bartlett gives var ρ̂_k = 1/n for k ≥ 1 and no covariance between
+    /// lags; for AR(1) with φ it gives the known var ρ̂_1 = (1 − φ²)/n.
+    #[test]
+    fn bartlett_matches_the_closed_forms() {
+        let white = [1.0, 0.0, 0.0, 0.0, 0.0];
+        assert!((bartlett_cov(&white, 2, 2) - 1.0).abs() < 1e-15);
+        assert!(bartlett_cov(&white, 1, 3).abs() < 1e-15);
+        let phi: f64 = 0.6;
+        let ar: Vec<f64> = (0..200).map(|k| phi.powi(k)).collect();
+        assert!((bartlett_cov(&ar, 1, 1) - (1.0 - phi * phi)).abs() < 1e-12);
     }
 
     #[test]

@@ -155,19 +155,34 @@ fn cell(v: f64, digits: usize) -> String {
     if v.is_finite() { format!("{v:.digits$}") } else { "—".into() }
 }
 
+/// The reliability cell of `analysis.md`: "yes", or "no" with the production that would do.
+fn reliability(an: &Analysis, key: &str) -> String {
+    match an.estimates.get(key) {
+        None => "—".into(),
+        Some(r) if r.reliable => "yes".into(),
+        Some(r) => match r.production_needed {
+            Some(t) => format!("no: run ≥ {t:.0}"),
+            None => "no".into(),
+        },
+    }
+}
+
 /// `analysis.md`: the table a person reads.
 pub fn markdown(an: &Analysis) -> String {
     let c = &an.com;
     let s = &an.steady_state;
     let mut m = String::from(
         "# Steady-state analysis\n\nUnits: lengths in d and R, times in d·√(m/T0), temperatures in T0; \
-         n_c = 2/(√3 d²) is the density of hexagonal close packing.\n\n\
-         | quantity | value | error | unit | note |\n| --- | --- | --- | --- | --- |\n",
+         n_c = 2/(√3 d²) is the density of hexagonal close packing. \"Reliable\": the error bar covers \
+         (its coverage over independent seeds is within 0.8–1.25 for runs this long relative to h/k; \
+         docs/coverage.md); otherwise the production time that would make it so.\n\n\
+         | quantity | value | error | unit | reliable | note |\n| --- | --- | --- | --- | --- | --- |\n",
     );
     let time = "d·√(m/T0)";
-    let rows: Vec<(&str, f64, f64, &str, String)> = vec![
+    let rows: Vec<(&str, &str, f64, f64, &str, String)> = vec![
         (
             "n_max / n_c (box frame)",
+            "n_max_over_nc",
             an.n_max_over_nc,
             an.n_max_over_nc_error,
             "1",
@@ -175,6 +190,7 @@ pub fn markdown(an: &Analysis) -> String {
         ),
         (
             "n_max / n_c (centre-of-mass frame)",
+            "n_max_over_nc_com",
             an.n_max_over_nc_com_frame,
             an.n_max_over_nc_com_frame_error,
             "1",
@@ -182,26 +198,44 @@ pub fn markdown(an: &Analysis) -> String {
         ),
         (
             "cluster radius / R",
+            "",
             an.cluster_radius_over_r.unwrap_or(f64::NAN),
             f64::NAN,
             "1",
             "where n falls to n_max/2".into(),
         ),
-        ("mean T / T0", an.mean_temperature_over_t0, f64::NAN, "1", "all disks".into()),
-        ("core T / T0", an.core_temperature_over_t0, f64::NAN, "1", "innermost bin".into()),
-        ("σ / R", c.sigma_over_r, c.sigma_over_r_error, "1", "√⟨r_m²⟩, block error".into()),
+        (
+            "mean T / T0",
+            "mean_temperature_over_T0",
+            an.mean_temperature_over_t0,
+            an.mean_temperature_over_t0_error,
+            "1",
+            "all disks".into(),
+        ),
+        ("core T / T0", "", an.core_temperature_over_t0, f64::NAN, "1", "innermost bin".into()),
+        (
+            "energy input rate",
+            "energy_input_rate",
+            an.energy_input_rate,
+            an.energy_input_rate_error,
+            "T0 per time unit",
+            "by the wall".into(),
+        ),
+        ("σ / R", "sigma_over_R", c.sigma_over_r, c.sigma_over_r_error, "1", "√⟨r_m²⟩, block error".into()),
         (
             "σ / R from ln P slope",
+            "sigma_over_R_from_slope",
             c.sigma_over_r_from_slope,
             c.sigma_over_r_from_slope_error,
             "1",
             "Gaussian fit".into(),
         ),
-        ("kurtosis ⟨r⁴⟩/⟨r²⟩²", c.kurtosis, c.kurtosis_error, "1", "Gaussian: 2".into()),
-        ("KS p-value, x", c.ks_p_x, f64::NAN, "1", "vs Normal, effective n".into()),
-        ("KS p-value, y", c.ks_p_y, f64::NAN, "1", String::new()),
+        ("kurtosis ⟨r⁴⟩/⟨r²⟩²", "kurtosis", c.kurtosis, c.kurtosis_error, "1", "Gaussian: 2".into()),
+        ("KS p-value, x", "", c.ks_p_x, f64::NAN, "1", "vs Normal, effective n".into()),
+        ("KS p-value, y", "", c.ks_p_y, f64::NAN, "1", String::new()),
         (
             "relaxation time h/k",
+            "relaxation_time",
             c.relaxation_time,
             c.relaxation_time_error,
             time,
@@ -209,23 +243,33 @@ pub fn markdown(an: &Analysis) -> String {
         ),
         (
             "h/k, integrated ACF",
+            "relaxation_time_integrated",
             c.relaxation_time_integrated,
             c.relaxation_time_integrated_error,
             time,
             "Sokal window".into(),
         ),
-        ("h/k, exponential fit", c.relaxation_time_fit, f64::NAN, time, "fit of ln ACF where ACF > e⁻²".into()),
+        (
+            "h/k, exponential fit",
+            "relaxation_time_fit",
+            c.relaxation_time_fit,
+            c.relaxation_time_fit_error,
+            time,
+            "weighted fit of ln ACF where ACF > 1/e".into(),
+        ),
         (
             "ACF minimum",
+            "",
             c.acf_minimum,
             f64::NAN,
             "1",
             format!("at t = {:.1}; an exponential stays ≥ 0", c.acf_minimum_lag),
         ),
-        ("independent samples", c.independent_samples, f64::NAN, "1", "production / (2 h/k)".into()),
+        ("independent samples", "", c.independent_samples, f64::NAN, "1", "production / (2 h/k)".into()),
     ];
-    for (q, v, e, unit, note) in rows {
-        let _ = writeln!(m, "| {q} | {} | {} | {unit} | {note} |", cell(v, 6), cell(e, 6));
+    for (q, key, v, e, unit, note) in rows {
+        let rel = if key.is_empty() { "—".to_string() } else { reliability(an, key) };
+        let _ = writeln!(m, "| {q} | {} | {} | {unit} | {rel} | {note} |", cell(v, 6), cell(e, 6));
     }
     let _ = writeln!(
         m,

@@ -116,6 +116,7 @@ impl RunDir {
             series_times: &self.series.times[..ns],
             series_com: &self.series.com[..ns],
             series_ke: &self.series.kinetic_energy[..ns],
+            series_injected: &self.series.energy_injected[..ns],
             profile_bins: bins,
         }
     }

@@ -23,6 +23,8 @@ pub struct Trajectory {
     pub com: Vec<[f64; 2]>,
     /// Kinetic energy at the series times.
     pub kinetic_energy: Vec<f64>,
+    /// Cumulative energy injected by the wall at the series times.
+    pub energy_injected: Vec<f64>,
 }
 
 impl Trajectory {
@@ -39,6 +41,7 @@ impl Trajectory {
             series_times: &self.series_times,
             series_com: &self.com,
             series_ke: &self.kinetic_energy,
+            series_injected: &self.energy_injected,
             profile_bins: bins,
         })?)
     }
@@ -63,6 +66,7 @@ impl Observer for SeriesRecorder {
         t.series_times.push(row.time);
         t.com.push([row.com_x, row.com_y]);
         t.kinetic_energy.push(row.kinetic_energy);
+        t.energy_injected.push(row.energy_injected);
         self.next += 1;
         Ok(Control::Continue)
     }

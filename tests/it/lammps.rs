@@ -166,9 +166,14 @@ fn small_cross_check_agrees() {
         z: 3.0,
         force: false,
         progress: false,
+        seeds: 1,
+        jobs: 1,
     };
     let r = cross_check(&scene, &opts).unwrap();
     assert!(r.agree, "{r:?}");
+    // The small scene runs long against its relaxation time: every bar is trusted, so the
+    // engines agree outright rather than inconclusively.
+    assert_eq!(r.outcome, granclust::compare::Outcome::Agree, "{r:?}");
     assert_eq!(r.verdicts.len(), 5);
     assert_eq!(r.profile_bins, 50);
     // What the files say is what the report says.
@@ -259,4 +264,38 @@ fn a_chatty_lammps_does_not_block_on_its_stderr() {
         }
         other => panic!("expected the fake's failure, got {other}"),
     }
+}
+
+/// A cross-check too short for the relaxation time's error bar is inconclusive on it, not a
+/// false disagreement: it exits 0 and says how long to run.
+#[test]
+fn a_short_cross_check_is_inconclusive_not_a_false_disagreement() {
+    use granclust::compare::Outcome;
+    use granclust::compare::crosscheck::{CrossCheckOptions, cross_check};
+    let Some(lmp) = lmp() else { return };
+    let dir = tmp("crosscheck-short");
+    let text = std::fs::read_to_string(golden("crosscheck_small.toml")).unwrap();
+    let mut scene = granclust::scene::Scene::parse(&text, &[]).unwrap();
+    scene.run.warmup = 100.0;
+    scene.run.production = 150.0;
+    let scene = scene.validated().unwrap();
+    let opts = CrossCheckOptions {
+        out: dir.to_path_buf(),
+        lmp: Some(lmp),
+        time_limit: None,
+        z: 3.0,
+        force: false,
+        progress: false,
+        seeds: 1,
+        jobs: 1,
+    };
+    let r = cross_check(&scene, &opts).unwrap();
+    let h = r.verdicts.iter().find(|v| v.quantity == "relaxation_time").unwrap();
+    assert_eq!(h.outcome, Outcome::Inconclusive, "{h:?}");
+    assert!(!h.a.reliable || !h.b.reliable);
+    assert_ne!(r.outcome, Outcome::Agree);
+    let need = r.production_needed.expect("it says how long to run");
+    assert!(need > scene.run.production, "{need}");
+    let md = std::fs::read_to_string(dir.join("crosscheck.md")).unwrap();
+    assert!(md.contains("inconclusive") && md.contains("run at least"), "{md}");
 }

@@ -4,6 +4,7 @@ mod checkpoint;
 mod cli_run;
 mod cli_theory;
 mod common;
+mod coverage;
 mod engine_physics;
 mod examples;
 mod extremes;
