@@ -171,7 +171,14 @@ pub fn analyse(inp: &Input) -> Result<Analysis, AnalysisError> {
             frames.len()
         )));
     }
-    let prof = profile::radial_profile(&frames, inp.radius, inp.diameter, inp.mass, inp.t0, inp.profile_bins);
+    let mut prof = profile::radial_profile(&frames, inp.radius, inp.diameter, inp.mass, inp.t0, inp.profile_bins);
+    // The bins' bars also need the production n_max needs (the same wandering moves them).
+    let t_analysed = (com_series.len() - 1) as f64 * dt;
+    let bins_long_enough = com.relaxation_time.is_finite() && t_analysed >= N_MAX_MIN_T_OVER_TAU * com.relaxation_time;
+    for b in &mut prof {
+        b.density_box.reliable &= bins_long_enough;
+        b.density_com.reliable &= bins_long_enough;
+    }
     let (_, peak) = profile::peak(&prof, false);
     let (_, peak_com) = profile::peak(&prof, true);
     let disks = frames[0].0.len().max(1) as f64;
@@ -197,9 +204,6 @@ pub fn analyse(inp: &Input) -> Result<Analysis, AnalysisError> {
     if !com.sigma2_over_r2.reliable {
         warnings.push("the error bar of sigma^2 rests on fewer than 8 blocks of 10 correlation times".into());
     }
-    if !peak.reliable {
-        warnings.push("the error bar of n_max rests on fewer than 8 blocks of 10 correlation times".into());
-    }
     Ok(Analysis {
         steady_state: SteadyState {
             warmup: inp.warmup,
@@ -220,7 +224,18 @@ pub fn analyse(inp: &Input) -> Result<Analysis, AnalysisError> {
         energy_input_rate: input_rate.map_or(f64::NAN, |e| e.value),
         energy_input_rate_error: input_rate.map_or(f64::NAN, |e| e.error),
         core_temperature_over_t0: core_t,
-        estimates: estimates(&com, &peak, &peak_com, &mean_t, input_rate.as_ref(), (com_series.len() - 1) as f64 * dt),
+        estimates: {
+            let e = estimates(&com, &peak, &peak_com, &mean_t, input_rate.as_ref(), t_analysed);
+            for key in ["n_max_over_nc", "sigma_over_R", "relaxation_time"] {
+                if let Some(r) = e.get(key).filter(|r| !r.reliable) {
+                    warnings.push(match r.production_needed {
+                        Some(t) => format!("{key}: error bar not reliable at this run length; run at least {t:.0} time units of production"),
+                        None => format!("{key}: error bar not reliable (too few blocks or no relaxation time measured)"),
+                    });
+                }
+            }
+            e
+        },
         com,
         profile: prof,
         warnings,
@@ -229,10 +244,14 @@ pub fn analyse(inp: &Input) -> Result<Analysis, AnalysisError> {
 
 /// Production a relaxation time needs, in units of itself, for its error bar to be trusted.
 pub const RELAXATION_MIN_T_OVER_TAU: f64 = 30.0;
-/// Production σ, its slope fit and the kurtosis need, in relaxation times h/k.
-pub const SIGMA_MIN_T_OVER_TAU: f64 = 40.0;
-/// Production n_max needs, in relaxation times h/k.
-pub const N_MAX_MIN_T_OVER_TAU: f64 = 20.0;
+/// Production σ and its slope fit need, in relaxation times h/k (at N = 2761 near close
+/// packing their bars covered 1.3–1.4 at 50 h/k and 1.1–1.2 at 95: a slower structural mode
+/// of the core than the wandering; docs/coverage.md).
+pub const SIGMA_MIN_T_OVER_TAU: f64 = 80.0;
+/// Production the kurtosis needs, in relaxation times h/k (1.3–1.5 at N = 2761 up to 95 h/k).
+pub const KURTOSIS_MIN_T_OVER_TAU: f64 = 150.0;
+/// Production n_max and the profile's bins need, in relaxation times h/k.
+pub const N_MAX_MIN_T_OVER_TAU: f64 = 80.0;
 
 /// The table of reported estimates with their reliability at this production time `t`: each
 /// needs its block criteria (8 blocks of 10 correlation times of its own series) and, for
@@ -259,11 +278,13 @@ fn estimates(
     let k_rel = RELAXATION_MIN_T_OVER_TAU;
     for (name, v, e) in [
         ("relaxation_time", com.relaxation_time, com.relaxation_time_error),
-        ("relaxation_time_fit", com.relaxation_time_fit, com.relaxation_time_fit_error),
         ("relaxation_time_integrated", com.relaxation_time_integrated, com.relaxation_time_integrated_error),
     ] {
         m.insert(name.to_string(), entry(v, e, long_enough(k_rel), Some(k_rel)));
     }
+    // The fit's bar is conservative on the cluster's flat-topped, non-exponential ACF (it
+    // covered 0.5–0.85 over seeds): a check of the exponential form, never called reliable.
+    m.insert("relaxation_time_fit".into(), entry(com.relaxation_time_fit, com.relaxation_time_fit_error, false, None));
     let k_s = SIGMA_MIN_T_OVER_TAU;
     let sigma_ok = com.sigma2_over_r2.reliable && long_enough(k_s);
     m.insert("sigma_over_R".into(), entry(com.sigma_over_r, com.sigma_over_r_error, sigma_ok, Some(k_s)));
@@ -271,7 +292,9 @@ fn estimates(
         "sigma_over_R_from_slope".into(),
         entry(com.sigma_over_r_from_slope, com.sigma_over_r_from_slope_error, sigma_ok, Some(k_s)),
     );
-    m.insert("kurtosis".into(), entry(com.kurtosis, com.kurtosis_error, sigma_ok, Some(k_s)));
+    let k_k = KURTOSIS_MIN_T_OVER_TAU;
+    let kurtosis_ok = com.sigma2_over_r2.reliable && long_enough(k_k);
+    m.insert("kurtosis".into(), entry(com.kurtosis, com.kurtosis_error, kurtosis_ok, Some(k_k)));
     let k_n = N_MAX_MIN_T_OVER_TAU;
     m.insert("n_max_over_nc".into(), entry(peak.value, peak.error, peak.reliable && long_enough(k_n), Some(k_n)));
     m.insert(

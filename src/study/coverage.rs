@@ -31,7 +31,7 @@ pub struct CoverageOptions {
     pub out: PathBuf,
     /// Runs at once.
     pub jobs: usize,
-    /// Replace an earlier study in `out`.
+    /// Replace an earlier study in `out` (its finished runs of the same scene are reused).
     pub force: bool,
     /// Progress lines on stderr.
     pub progress: bool,
@@ -181,7 +181,13 @@ pub fn coverage(a: &CoverageOptions) -> Result<Vec<CoverageRow>> {
         let mut s = a.scene.clone();
         s.run.seed = seed;
         let dir = a.out.join("runs").join(format!("seed-{seed}"));
-        run_scene(&s, &RunOptions::quiet(dir.clone(), None, None))?;
+        // A finished run of the same scene and seed (an earlier study in `out`) is reused and
+        // only analysed again; delete `runs/` to simulate afresh.
+        let reusable = crate::run::Summary::read(&dir)
+            .is_ok_and(|old| old.status == crate::run::Status::Completed && old.scene == s);
+        if !reusable {
+            run_scene(&s, &RunOptions::quiet(dir.clone(), None, None))?;
+        }
         let an = analyze_dir(&dir, DEFAULT_PROFILE_BINS).with_context(|| format!("seed {seed}"))?;
         let k = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
         pb.set(k as f64, String::new);

@@ -191,7 +191,9 @@ fn run_ends_with_an_analysis_and_analyze_refuses_what_is_not_a_run() {
     assert!(approx::abs_diff_eq!(total, 200.0, epsilon = 1e-6), "profile integrates to {total}");
     // analysis.md: units given, errors that were not estimated shown as "—", never NaN.
     let md = std::fs::read_to_string(out.join("analysis.md")).unwrap();
-    assert!(md.contains("| quantity | value | error | unit | note |") && md.contains("| — |"), "{md}");
+    assert!(md.contains("| quantity | value | error | unit | reliable | note |") && md.contains("| — |"), "{md}");
+    // A 200-time-unit run cannot trust its sigma: the table says so, with the production it needs.
+    assert!(md.contains("| σ / R |") && md.contains("no: run ≥"), "{md}");
     assert!(!md.contains("NaN") && !md.contains(" ,"), "{md}");
     // The run's own profile figure carries the hydrostatic theory (a thermal wall).
     let svg = std::fs::read_to_string(out.join("profile.svg")).unwrap();

@@ -1,5 +1,5 @@
 //! Error bars that cover, tested: K = 32 independent seeds of a small cluster (N = 300 in
-//! R = 20 d, production about 180 relaxation times) through the library's coverage study.
+//! R = 20 d, production about 280 relaxation times) through the library's coverage study.
 //! The coverage (spread over seeds / mean reported error) of a Gaussian estimate fluctuates by
 //! about 1/√(2(K − 1)) = 0.127 at K = 32, so an honest error bar lies within 1 ± 2.5 × 0.127 =
 //! [0.68, 1.32] with 99 % probability; the bars this replaced (h/k 13 times too small, σ 1.8
@@ -15,7 +15,7 @@ fn error_bars_cover_the_spread_over_seeds() {
     scene.container = Container::Circle { radius: 20.0 };
     scene.particles.n = 300;
     scene.run.warmup = 200.0;
-    scene.run.production = 4000.0;
+    scene.run.production = 6000.0;
     scene.run.snapshot_interval = 5.0;
     let scene = scene.validated().unwrap();
     let out = tmp("coverage");
