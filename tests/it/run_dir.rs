@@ -32,12 +32,14 @@ fn summaries_of_0_1_0_still_load() {
     assert_eq!(l.max_overlap_over_d(), Some(0.001511258099999968));
     assert_eq!(l.lammps.as_ref().unwrap().steps, 142_260);
     assert_eq!(l.collisions, None);
-    // Written by this version and read back: the same record.
+    // Written by this version and read back: the same record (compared as JSON, where the
+    // NaN of an error that 0.1.0 did not estimate is null on both sides).
     let dir = tmp("summary-roundtrip");
     std::fs::create_dir_all(&*dir).unwrap();
     for s in [s, l] {
         s.write(&dir).unwrap();
-        assert_eq!(Summary::read(&dir).unwrap(), s);
+        let back = Summary::read(&dir).unwrap();
+        assert_eq!(serde_json::to_value(&back).unwrap(), serde_json::to_value(&s).unwrap());
     }
 }
 
