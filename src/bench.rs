@@ -52,6 +52,11 @@ pub struct CaseResult {
     pub simulated_time_per_wall_second: f64,
     /// Seconds spent in set-up and warm-up (not timed).
     pub warmup_seconds: f64,
+    /// Bytes the engine holds per disk (particles, events, calendar, cells).
+    pub bytes_per_disk: f64,
+    /// Temperature at the end (kinetic energy per disk, k_B = 1): collision rates of two
+    /// codes compare as rate/√T.
+    pub temperature: f64,
 }
 
 fn periodic_scene(n: usize, phi: f64, seed: u64) -> Scene {
@@ -67,18 +72,28 @@ fn periodic_scene(n: usize, phi: f64, seed: u64) -> Scene {
 pub fn standard_cases(scale: f64) -> Vec<Case> {
     let c = |x: f64| ((x * scale) as u64).max(1000);
     let seed_scene = Scene::parse(crate::scene::DEFAULT_SCENE, &["particles.n=2761".into()]).expect("valid");
+    let clustered = Scene::parse(crate::scene::DEFAULT_SCENE, &["particles.n=8000".into()]).expect("valid");
+    let periodic = |phi: f64| Case {
+        name: format!("periodic elastic phi={phi} N=1e4"),
+        scene: periodic_scene(10_000, phi, 1),
+        warmup: Span::Collisions(c(2e6)),
+        measure: Span::Collisions(c(2e7)),
+    };
     vec![
-        Case {
-            name: "periodic elastic phi=0.7 N=1e4".into(),
-            scene: periodic_scene(10_000, 0.7, 1),
-            warmup: Span::Collisions(c(2e6)),
-            measure: Span::Collisions(c(2e7)),
-        },
+        periodic(0.5),
+        periodic(0.7),
+        periodic(0.85),
         Case {
             name: "periodic elastic phi=0.7 N=1e5".into(),
             scene: periodic_scene(100_000, 0.7, 1),
             warmup: Span::Collisions(c(1e7)),
             measure: Span::Collisions(c(3e7)),
+        },
+        Case {
+            name: "clustered seed scene N=8000".into(),
+            scene: clustered,
+            warmup: Span::Time(1000.0 * scale.max(0.1)),
+            measure: Span::Collisions(c(2e7)),
         },
         Case {
             name: "seed scene N=2761 steady state".into(),
@@ -87,6 +102,27 @@ pub fn standard_cases(scale: f64) -> Vec<Case> {
             measure: Span::Time(5000.0 * scale.max(0.02)),
         },
     ]
+}
+
+/// Height of the quasi-2D slab handed to a 3D hard-sphere code: every centre at z = 0.5 with
+/// vz = 0, so the spheres collide as disks; 6 d leaves the peer three cell layers in z.
+pub const PEER_SLAB_HEIGHT: f64 = 6.0;
+
+/// The starting positions of a periodic case as a `.sph` configuration (the format of
+/// Smallenburg's EDMD, EPJE 2022: `N`, box `Lx Ly Lz`, then `type x y z radius` per sphere),
+/// for running the same system in that code side by side; None for a circular box.
+pub fn peer_configuration(case: &Case) -> Result<Option<String>, EngineError> {
+    let crate::scene::Container::Periodic { side } = case.scene.container else {
+        return Ok(None);
+    };
+    let e: Engine<TournamentTree> = edmd::build_fresh(&case.scene)?;
+    let (x, _) = e.state();
+    let d = case.scene.particles.diameter;
+    let mut text = format!("{}\n{:.12} {:.12} {:.12}\n", x.len(), side / d, side / d, PEER_SLAB_HEIGHT);
+    for p in &x {
+        text.push_str(&format!("a {:.12} {:.12} 0.5 0.5\n", p[0] / d, p[1] / d));
+    }
+    Ok(Some(text))
 }
 
 fn advance(e: &mut Engine<TournamentTree>, span: Span) -> Result<(), EngineError> {
@@ -129,6 +165,8 @@ pub fn run_case(case: &Case) -> Result<CaseResult, EngineError> {
         events_per_second: events.total() as f64 / wall,
         simulated_time_per_wall_second: sim / wall,
         warmup_seconds,
+        bytes_per_disk: e.memory_bytes() as f64 / e.len().max(1) as f64,
+        temperature: e.kinetic_energy() / e.len().max(1) as f64,
     })
 }
 

@@ -22,6 +22,11 @@ pub struct BenchArgs {
     /// (e.g. 1e9), checking overlaps, the wall and the energy budget every 10⁷ collisions.
     #[arg(long, value_name = "EVENTS")]
     long: Option<f64>,
+    /// Instead of running: write each selected periodic case's starting positions into this
+    /// folder as `<case>.sph` (Smallenburg's EDMD format, quasi-2D), for
+    /// `scripts/bench-compare.sh`.
+    #[arg(long, value_name = "DIR")]
+    peer_config: Option<PathBuf>,
 }
 
 pub fn run(a: BenchArgs) -> Result<u8> {
@@ -61,6 +66,22 @@ pub fn run(a: BenchArgs) -> Result<u8> {
         }
         return Ok(EXIT_OK);
     }
+    if let Some(dir) = a.peer_config {
+        std::fs::create_dir_all(&dir).map_err(|e| anyhow::anyhow!("--peer-config {}: {e}", dir.display()))?;
+        for case in standard_cases(a.scale) {
+            if a.only.as_ref().is_some_and(|o| !case.name.contains(o.as_str())) {
+                continue;
+            }
+            if let Some(text) = granclust::bench::peer_configuration(&case)? {
+                let slug: String =
+                    case.name.chars().map(|c| if c.is_ascii_alphanumeric() || c == '.' { c } else { '_' }).collect();
+                let path = dir.join(format!("{slug}.sph"));
+                atomic::write(&path, text.as_bytes())?;
+                println!("{}\t{}\t{}", case.name, case.scene.particles.n, path.display());
+            }
+        }
+        return Ok(EXIT_OK);
+    }
     let mut results = vec![];
     for case in standard_cases(a.scale) {
         if a.only.as_ref().is_some_and(|o| !case.name.contains(o.as_str())) {
@@ -69,11 +90,12 @@ pub fn run(a: BenchArgs) -> Result<u8> {
         eprintln!("granclust bench: {} ...", case.name);
         let r = run_case(&case)?;
         println!(
-            "{:<36} {:>10.3e} collisions/s {:>10.3e} events/s {:>10.2} time units/s  (collisions {}, wall hits {}, cell crossings {}, stale {})",
+            "{:<36} {:>10.3e} collisions/s {:>10.3e} events/s {:>10.2} time units/s {:>6.0} B/disk  (collisions {}, wall hits {}, cell crossings {}, stale {})",
             r.name,
             r.collisions_per_second,
             r.events_per_second,
             r.simulated_time_per_wall_second,
+            r.bytes_per_disk,
             r.events.pair_collisions,
             r.events.wall_hits,
             r.events.cell_crossings,

@@ -43,6 +43,11 @@ pub struct TcModel {
 }
 
 impl TcModel {
+    /// Bytes of the per-particle times.
+    pub fn memory_bytes(&self) -> usize {
+        self.last.capacity() * std::mem::size_of::<f64>()
+    }
+
     /// The model as a checkpoint saved it: its duration, every particle's last collision
     /// time and the count of collisions made elastic.
     pub fn restored(tc: f64, last: Vec<f64>, elastic_collisions: u64) -> TcModel {

@@ -18,6 +18,7 @@ use super::wall::{WallRule, time_to_wall};
 use crate::error::EngineError;
 use crate::scene::{Container, Scene, Wall};
 use rand_chacha::ChaCha8Rng;
+use std::mem::MaybeUninit;
 
 /// Most cells the grid may have per disk, and in any case: a huge sparse box gets cells wider
 /// than `engine.cell_size` rather than a head array far larger than the particles.
@@ -109,6 +110,73 @@ impl CheckReport {
     /// Whether the state is sound at tolerance `tol` (in units of d).
     pub fn ok(&self, tol: f64) -> bool {
         self.max_overlap <= tol && self.max_wall_excess <= tol && self.misplaced == 0 && self.non_finite == 0
+    }
+}
+
+/// Most candidates held between the two passes of the pair test before pass 2 runs.
+const HITS_CAP: usize = 32;
+
+/// The candidates of one prediction that approach with a real root (pass 1's hits), with
+/// what pass 2 needs to finish their collision times. Slot `n` is always written and `n`
+/// advances only on a hit: the compaction costs no branch.
+/// The slots are left uninitialised (zeroing ~1 kB per prediction cost 7 % of all
+/// instructions): slots below `n` are always written before they are read.
+struct Hits {
+    n: usize,
+    partner: [MaybeUninit<u32>; HITS_CAP + 1],
+    count: [MaybeUninit<u32>; HITS_CAP + 1],
+    b: [MaybeUninit<f64>; HITS_CAP + 1],
+    c: [MaybeUninit<f64>; HITS_CAP + 1],
+    disc: [MaybeUninit<f64>; HITS_CAP + 1],
+}
+
+impl Hits {
+    #[inline]
+    fn new() -> Hits {
+        Hits {
+            n: 0,
+            partner: [MaybeUninit::uninit(); HITS_CAP + 1],
+            count: [MaybeUninit::uninit(); HITS_CAP + 1],
+            b: [MaybeUninit::uninit(); HITS_CAP + 1],
+            c: [MaybeUninit::uninit(); HITS_CAP + 1],
+            disc: [MaybeUninit::uninit(); HITS_CAP + 1],
+        }
+    }
+
+    #[inline]
+    fn push(&mut self, partner: u32, count: u32, b: f64, c: f64, disc: f64, hit: bool) {
+        let n = self.n;
+        // SAFETY: n ≤ HITS_CAP always (the caller empties the buffer when n reaches HITS_CAP),
+        // and the arrays have HITS_CAP + 1 slots.
+        unsafe {
+            self.partner.get_unchecked_mut(n).write(partner);
+            self.count.get_unchecked_mut(n).write(count);
+            self.b.get_unchecked_mut(n).write(b);
+            self.c.get_unchecked_mut(n).write(c);
+            self.disc.get_unchecked_mut(n).write(disc);
+        }
+        self.n = n + hit as usize;
+    }
+
+    /// Pass 2: the collision time of every hit, in scan order, the earliest (first on a tie)
+    /// taken into `best`; empties the buffer. For an approaching pair (b = r·v < 0) with
+    /// b² − v²(r² − d²) ≥ 0 the contact time is the smaller root of |r + v t| = d, written
+    /// c/(−b + √disc) to avoid cancellation (Allen & Tildesley, *Computer Simulation of
+    /// Liquids*, 2nd ed., §3.7.1); a pair found overlapped (c ≤ 0, round-off) collides at once.
+    #[inline]
+    fn best_into(&mut self, now: f64, best: &mut Event) {
+        for k in 0..self.n {
+            // SAFETY: every slot below n was written by `push` since the buffer was emptied.
+            let (b, c, disc) =
+                unsafe { (self.b[k].assume_init(), self.c[k].assume_init(), self.disc[k].assume_init()) };
+            let t = if c <= 0.0 { now } else { now + c / (-b + disc.sqrt()) };
+            if t < best.time {
+                // SAFETY: as above.
+                let (partner, partner_count) = unsafe { (self.partner[k].assume_init(), self.count[k].assume_init()) };
+                *best = Event { time: t, target: Target::Pair { partner, partner_count } };
+            }
+        }
+        self.n = 0;
     }
 }
 
@@ -267,6 +335,17 @@ impl<Q: EventQueue> Engine<Q> {
         self.tc.as_ref().map_or(0, |t| t.elastic_collisions)
     }
 
+    /// Bytes held by the engine's per-disk and per-cell arrays (particles, events, the
+    /// calendar, the cell heads, the TC model's times): what grows with N.
+    pub fn memory_bytes(&self) -> usize {
+        use std::mem::size_of;
+        self.p.capacity() * size_of::<Particle>()
+            + (self.ev.capacity() + self.best.capacity()) * size_of::<Event>()
+            + self.queue.memory_bytes()
+            + self.grid.head.capacity() * size_of::<u32>()
+            + self.tc.as_ref().map_or(0, |t| t.memory_bytes())
+    }
+
     /// Disk mass.
     pub fn mass(&self) -> f64 {
         self.mass
@@ -340,38 +419,30 @@ impl<Q: EventQueue> Engine<Q> {
         (dx, dy)
     }
 
-    /// Absolute time at which disks i (at `xi` now, already shifted to the periodic image
-    /// nearest j's cell, velocity `vi`) and j touch, or ∞.
-    /// Approaching pairs found overlapped (round-off) collide at once; receding ones never.
+    /// Pass 1 of the pair test over one cell: for every disk j in cell `c` (other than i,
+    /// which is at `xi` now, already shifted to the periodic image nearest the cell, with
+    /// velocity `vi`), the discriminant and the approach test without a branch, the hits
+    /// compacted into `hits` without a branch either. Whether a candidate approaches is a coin
+    /// flip the branch predictor cannot learn; the square root and the division are left to
+    /// pass 2 ([`Hits::best_into`]) and paid only by the hits.
     #[inline]
-    fn pair_time_with(&self, xi: [f64; 2], vi: [f64; 2], q: &Particle, now: f64) -> f64 {
-        let dtj = now - q.t;
-        let (dx, dy) = (xi[0] - (q.x[0] + q.v[0] * dtj), xi[1] - (q.x[1] + q.v[1] * dtj));
-        let (dvx, dvy) = (vi[0] - q.v[0], vi[1] - q.v[1]);
-        let b = dx * dvx + dy * dvy;
-        let c = dx * dx + dy * dy - self.d2;
-        let a = dvx * dvx + dvy * dvy;
-        let disc = b * b - a * c;
-        // Branch-free on purpose: whether a candidate approaches is a coin flip the branch
-        // predictor cannot learn, while the square root and division pipeline well.
-        // c/(−b + √disc) is the smaller root without cancellation (b < 0).
-        let t = now + c / (-b + disc.max(0.0).sqrt());
-        let t = if c <= 0.0 { now } else { t };
-        if b < 0.0 && disc >= 0.0 { t } else { f64::INFINITY }
-    }
-
-    #[inline]
-    fn scan_cell(&self, c: usize, i: usize, xi: [f64; 2], vi: [f64; 2], best: &mut Event) {
+    fn scan_cell(&self, c: usize, i: usize, xi: [f64; 2], vi: [f64; 2], hits: &mut Hits, best: &mut Event) {
+        let now = self.now;
         let mut j = self.grid.head[c];
         while j != NONE {
             let ju = j as usize;
             // SAFETY: cell lists only ever hold indices of existing particles (link/unlink).
             let q = unsafe { self.p.get_unchecked(ju) };
-            if ju != i {
-                let t = self.pair_time_with(xi, vi, q, self.now);
-                if t < best.time {
-                    *best = Event { time: t, target: Target::Pair { partner: j, partner_count: q.count } };
-                }
+            let dtj = now - q.t;
+            let (dx, dy) = (xi[0] - (q.x[0] + q.v[0] * dtj), xi[1] - (q.x[1] + q.v[1] * dtj));
+            let (dvx, dvy) = (vi[0] - q.v[0], vi[1] - q.v[1]);
+            let b = dx * dvx + dy * dvy;
+            let cc = dx * dx + dy * dy - self.d2;
+            let a = dvx * dvx + dvy * dvy;
+            let disc = b * b - a * cc;
+            hits.push(j, q.count, b, cc, disc, b < 0.0 && disc >= 0.0 && ju != i);
+            if hits.n == HITS_CAP {
+                hits.best_into(now, best);
             }
             j = q.next;
         }
@@ -385,6 +456,7 @@ impl<Q: EventQueue> Engine<Q> {
         let rows = self.grid.span_shifted(q.cy as usize);
         let m = self.grid.m;
         let mut best = Event::NEVER;
+        let mut hits = Hits::new();
         for &(r, sy) in &rows {
             if r == usize::MAX {
                 continue;
@@ -392,10 +464,11 @@ impl<Q: EventQueue> Engine<Q> {
             for &(c, sx) in &cols {
                 if c != usize::MAX {
                     // The image offset of the whole cell replaces a per-pair minimum image.
-                    self.scan_cell(r * m + c, i, [xi[0] + sx, xi[1] + sy], q.v, &mut best);
+                    self.scan_cell(r * m + c, i, [xi[0] + sx, xi[1] + sy], q.v, &mut hits, &mut best);
                 }
             }
         }
+        hits.best_into(self.now, &mut best);
         self.best[i] = best;
         self.schedule(i);
     }
@@ -583,15 +656,17 @@ impl<Q: EventQueue> Engine<Q> {
             let xi = self.pos_at(i, self.now);
             let vi = self.p[i].v;
             let mut best = b;
+            let mut hits = Hits::new();
             let cols = self.grid.span_shifted(nx);
             let rows = self.grid.span_shifted(ny);
             for (dx, dy) in dir.new_neighbours() {
                 let (c, sx) = cols[(dx + 1) as usize];
                 let (r, sy) = rows[(dy + 1) as usize];
                 if c != usize::MAX && r != usize::MAX {
-                    self.scan_cell(r * m + c, i, [xi[0] + sx, xi[1] + sy], vi, &mut best);
+                    self.scan_cell(r * m + c, i, [xi[0] + sx, xi[1] + sy], vi, &mut hits, &mut best);
                 }
             }
+            hits.best_into(self.now, &mut best);
             self.best[i] = best;
             self.schedule(i);
         } else {
@@ -629,6 +704,39 @@ impl<Q: EventQueue> Engine<Q> {
     /// Positions and velocities of all particles at the current time.
     pub fn state(&self) -> (Vec<[f64; 2]>, Vec<[f64; 2]>) {
         ((0..self.len()).map(|i| self.position(i)).collect(), self.p.iter().map(|q| q.v).collect())
+    }
+
+    /// Brute-force audit of the calendar, O(N²), for tests: the pairs (i, j) that will touch
+    /// on their present free flights (minimum image in a periodic box) earlier than both
+    /// i's and j's scheduled events, beyond a relative
+    /// tolerance `tol` on the time. A correct calendar has none: some event of i or j (a
+    /// collision, a crossing into the cell from which the pair is found, a wall hit) comes
+    /// first. Returns the count and the worst shortfall in time units.
+    pub fn missed_pairs(&self, tol: f64) -> (usize, f64) {
+        let n = self.len();
+        let x: Vec<[f64; 2]> = (0..n).map(|i| self.pos_at(i, self.now)).collect();
+        let (mut missed, mut worst) = (0usize, 0.0f64);
+        for i in 0..n {
+            for j in i + 1..n {
+                let (dx, dy) = self.min_image(x[i][0] - x[j][0], x[i][1] - x[j][1]);
+                let (dvx, dvy) = (self.p[i].v[0] - self.p[j].v[0], self.p[i].v[1] - self.p[j].v[1]);
+                let b = dx * dvx + dy * dvy;
+                let c = dx * dx + dy * dy - self.d2;
+                let disc = b * b - (dvx * dvx + dvy * dvy) * c;
+                if b >= 0.0 || disc < 0.0 {
+                    continue;
+                }
+                // Same root as the engine's prediction (Allen & Tildesley §3.7.1).
+                let t = if c <= 0.0 { self.now } else { self.now + c / (-b + disc.sqrt()) };
+                let first = self.ev[i].time.min(self.ev[j].time);
+                let short = first - t;
+                if short > tol * (1.0 + t.abs()) {
+                    missed += 1;
+                    worst = worst.max(short);
+                }
+            }
+        }
+        (missed, worst)
     }
 
     /// Checks the invariants at the current time: no overlaps, centres inside the circle,

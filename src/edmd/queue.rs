@@ -10,6 +10,8 @@ pub trait EventQueue {
     fn update(&mut self, i: usize, t: f64);
     /// The particle with the earliest time and that time.
     fn min(&self) -> (usize, f64);
+    /// Bytes the queue holds.
+    fn memory_bytes(&self) -> usize;
 }
 
 /// Complete binary tournament tree over the particles (padded to a power of two): each node
@@ -77,6 +79,10 @@ impl EventQueue for TournamentTree {
         let w = self.node[1];
         (w.index as usize, w.time)
     }
+
+    fn memory_bytes(&self) -> usize {
+        self.node.capacity() * std::mem::size_of::<Slot>()
+    }
 }
 
 /// Slow exact reference: a plain array scanned in full on every query.
@@ -102,6 +108,10 @@ impl EventQueue for ReferenceQueue {
             }
         }
         (best, self.times[best])
+    }
+
+    fn memory_bytes(&self) -> usize {
+        self.times.capacity() * std::mem::size_of::<f64>()
     }
 }
 

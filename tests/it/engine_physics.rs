@@ -72,6 +72,32 @@ fn fast_queue_matches_reference_queue_event_for_event() {
     assert!(kinds.iter().all(|&k| k > 100), "every kind exercised: {kinds:?}");
 }
 
+/// The calendar never misses a collision: at 60 moments of a dense inelastic run with a
+/// thermal wall (φ ≈ 0.7, the regime of stale events and cell crossings) and of a dense
+/// periodic one, every pair that will touch on its present free flight does so no earlier
+/// than one of its two disks' scheduled events (brute force over all pairs, independent of
+/// the cells, the partial scans after a crossing and the two-pass pair test).
+#[test]
+fn calendar_misses_no_pair_by_brute_force() {
+    let side = (500.0 * std::f64::consts::PI / 4.0 / 0.8f64).sqrt();
+    let scenes = [
+        "[container]\nradius = 13.0\n[particles]\nn = 450\n[collisions]\nrestitution = 0.9\n[wall]\nkind = \"thermal\"\n[run]\nseed = 3\nproduction = 1.0\n".to_string(),
+        format!(
+            "[container]\nkind = \"periodic\"\nside = {side}\n[particles]\nn = 500\n[collisions]\nrestitution = 1.0\n[run]\nseed = 4\nproduction = 1.0\n"
+        ),
+    ];
+    for text in &scenes {
+        let mut e = engine(&scene(text));
+        for k in 0..30 {
+            e.advance_collisions(3_000 + 17 * k).unwrap();
+            let (missed, worst) = e.missed_pairs(1e-9);
+            assert_eq!(missed, 0, "{missed} pairs missed (worst by {worst:e}) at t = {}", e.now());
+        }
+        let c = e.counts();
+        assert!(c.stale_events > 1000 && c.cell_crossings > 1000, "{c:?}");
+    }
+}
+
 /// Compressibility factor Z = pA/(NT) from the collision virial, pA = KE + Σ r_ij·Δp_i /(2τ)
 /// (2D virial theorem), T = KE/(N−1) with the total momentum fixed at zero.
 fn virial_z(phi: f64, n: usize, warm: u64, measure: u64) -> (f64, f64) {
