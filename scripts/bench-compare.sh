@@ -66,15 +66,15 @@ run_peer() {
     echo "$(calc "$t1 - $t0") $(echo "$out" | grep -o 'Collisions: [0-9]*' | tail -1 | cut -d' ' -f2)"
 }
 
-printf '| case | granclust collisions/s | peer collisions/s | ratio | rate per disk/√T: granclust | peer | difference |\n'
-printf '| --- | --- | --- | --- | --- | --- | --- |\n'
+printf '| case | granclust collisions/s | peer collisions/s | ratio | rate per disk/√T: granclust | peer | difference | same physics (≤ 0.5 %%) |\n'
+printf '| --- | --- | --- | --- | --- | --- | --- | --- |\n'
 while IFS=$'\t' read -r name n cfg; do
     echo "case $name: sizing the peer's run from a granclust run ..." >&2
     "$gc" bench --only "$name" --out "$work/g.json" >/dev/null 2>&1
-    read -r coll tsim temp < <(python3 -c 'import json,sys; r=json.load(open(sys.argv[1]))[0]; print(r["events"]["pair_collisions"], r["simulated_time"], r["temperature"])' "$work/g.json")
+    read -r coll tsim temp warm < <(python3 -c 'import json,sys; r=json.load(open(sys.argv[1]))[0]; print(r["events"]["pair_collisions"], r["simulated_time"], r["temperature"], r["warmup_collisions"])' "$work/g.json")
     per_time=$(calc "$coll / $tsim / sqrt($temp)") # collisions per time unit at kT = 1
     # Whole time units: the peer prints its collision count once per time unit.
-    t_warm=$(calc "int(2000000 / $per_time) + 1")
+    t_warm=$(calc "int($warm / $per_time) + 1") # the same warm-up as granclust's case
     t_full=$(calc "$t_warm + int(1.05 * $coll / $per_time) + 1")
     build_peer "$cfg" "$t_warm" "$work/peer_warm"
     build_peer "$cfg" "$t_full" "$work/peer_full"
@@ -91,6 +91,8 @@ while IFS=$'\t' read -r name n cfg; do
     p=$(cut -d' ' -f1 "$work/p_rates" | median)
     gr=$(cut -d' ' -f2 "$work/g_rates" | median)
     pr=$(cut -d' ' -f2 "$work/p_rates" | median)
-    printf '| %s | %.3e | %.3e | %.2f | %.4f | %.4f | %+.2f %% |\n' "$name" "$g" "$p" "$(calc "$g / $p")" \
-        "$gr" "$pr" "$(calc "100 * ($gr / $pr - 1)")"
+    diff=$(calc "100 * ($gr / $pr - 1)")
+    same=$(awk "BEGIN { print ($diff <= 0.5 && $diff >= -0.5) ? \"yes\" : \"no\" }")
+    printf '| %s | %.3e | %.3e | %.2f | %.4f | %.4f | %+.2f %% | %s |\n' "$name" "$g" "$p" "$(calc "$g / $p")" \
+        "$gr" "$pr" "$diff" "$same"
 done <"$work/cases.tsv"

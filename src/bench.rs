@@ -46,24 +46,29 @@ pub struct CaseResult {
     pub simulated_time: f64,
     /// Pair collisions per wall-clock second.
     pub collisions_per_second: f64,
-    /// Events of all kinds per wall-clock second.
+    /// Events of all kinds (list rebuilds included) per wall-clock second.
     pub events_per_second: f64,
     /// Simulated time per wall-clock second.
     pub simulated_time_per_wall_second: f64,
+    /// Pair collisions of the warm-up (not timed).
+    pub warmup_collisions: u64,
     /// Seconds spent in set-up and warm-up (not timed).
     pub warmup_seconds: f64,
     /// Bytes the engine holds per disk (particles, events, calendar, cells).
     pub bytes_per_disk: f64,
+    /// Neighbour-list rebuilds of the timed stretch (list mode; events too, not in `events`).
+    pub list_rebuilds: u64,
     /// Temperature at the end (kinetic energy per disk, k_B = 1): collision rates of two
     /// codes compare as rate/√T.
     pub temperature: f64,
 }
 
-fn periodic_scene(n: usize, phi: f64, seed: u64) -> Scene {
+fn periodic_scene(n: usize, phi: f64, seed: u64, lists: bool) -> Scene {
     let side = (n as f64 * std::f64::consts::PI / 4.0 / phi).sqrt();
+    let neighbours = if lists { "lists" } else { "cells" };
     let text = format!(
         "[container]\nkind = \"periodic\"\nside = {side}\n[particles]\nn = {n}\nplacement = \"lattice\"\n\
-         [collisions]\nrestitution = 1.0\n[run]\nseed = {seed}\nproduction = 1.0\n"
+         [collisions]\nrestitution = 1.0\n[run]\nseed = {seed}\nproduction = 1.0\n[engine]\nneighbours = \"{neighbours}\"\n"
     );
     Scene::parse(&text, &[]).expect("benchmark scene is valid")
 }
@@ -72,29 +77,39 @@ fn periodic_scene(n: usize, phi: f64, seed: u64) -> Scene {
 pub fn standard_cases(scale: f64) -> Vec<Case> {
     let c = |x: f64| ((x * scale) as u64).max(1000);
     let seed_scene = Scene::parse(crate::scene::DEFAULT_SCENE, &["particles.n=2761".into()]).expect("valid");
-    let clustered = Scene::parse(crate::scene::DEFAULT_SCENE, &["particles.n=8000".into()]).expect("valid");
-    let periodic = |phi: f64| Case {
-        name: format!("periodic elastic phi={phi} N=1e4"),
-        scene: periodic_scene(10_000, phi, 1),
-        warmup: Span::Collisions(c(2e6)),
-        measure: Span::Collisions(c(2e7)),
-    };
-    vec![
-        periodic(0.5),
-        periodic(0.7),
-        periodic(0.85),
+    let clustered = |lists: bool| {
+        let mode = if lists { "lists" } else { "cells" };
         Case {
-            name: "periodic elastic phi=0.7 N=1e5".into(),
-            scene: periodic_scene(100_000, 0.7, 1),
-            warmup: Span::Collisions(c(1e7)),
-            measure: Span::Collisions(c(3e7)),
-        },
-        Case {
-            name: "clustered seed scene N=8000".into(),
-            scene: clustered,
+            name: format!("clustered seed scene N=8000 {mode}"),
+            scene: Scene::parse(
+                crate::scene::DEFAULT_SCENE,
+                &["particles.n=8000".into(), format!("engine.neighbours={mode}")],
+            )
+            .expect("valid"),
             warmup: Span::Time(1000.0 * scale.max(0.1)),
             measure: Span::Collisions(c(2e7)),
-        },
+        }
+    };
+    let periodic = |phi: f64, n: usize, lists: bool| Case {
+        name: format!(
+            "periodic elastic phi={phi} N=1e{} {}",
+            (n as f64).log10().round(),
+            if lists { "lists" } else { "cells" }
+        ),
+        scene: periodic_scene(n, phi, 1, lists),
+        warmup: Span::Collisions(c(if n > 10_000 { 1e7 } else { 2e6 })),
+        measure: Span::Collisions(c(if n > 10_000 { 3e7 } else { 2e7 })),
+    };
+    vec![
+        periodic(0.5, 10_000, false),
+        periodic(0.7, 10_000, false),
+        periodic(0.7, 10_000, true),
+        periodic(0.85, 10_000, false),
+        periodic(0.85, 10_000, true),
+        periodic(0.7, 100_000, false),
+        periodic(0.7, 100_000, true),
+        clustered(false),
+        clustered(true),
         Case {
             name: "seed scene N=2761 steady state".into(),
             scene: seed_scene,
@@ -142,6 +157,7 @@ pub fn run_case(case: &Case) -> Result<CaseResult, EngineError> {
     advance(&mut e, case.warmup)?;
     let warmup_seconds = t0.elapsed().as_secs_f64();
     let before = e.counts();
+    let rebuilds0 = e.list_rebuilds();
     let sim0 = e.now();
     let t1 = Instant::now();
     advance(&mut e, case.measure)?;
@@ -162,10 +178,12 @@ pub fn run_case(case: &Case) -> Result<CaseResult, EngineError> {
         wall_seconds: wall,
         simulated_time: sim,
         collisions_per_second: events.pair_collisions as f64 / wall,
-        events_per_second: events.total() as f64 / wall,
+        events_per_second: (events.total() + e.list_rebuilds() - rebuilds0) as f64 / wall,
         simulated_time_per_wall_second: sim / wall,
+        warmup_collisions: before.pair_collisions,
         warmup_seconds,
         bytes_per_disk: e.memory_bytes() as f64 / e.len().max(1) as f64,
+        list_rebuilds: e.list_rebuilds() - rebuilds0,
         temperature: e.kinetic_energy() / e.len().max(1) as f64,
     })
 }

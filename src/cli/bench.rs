@@ -90,7 +90,7 @@ pub fn run(a: BenchArgs) -> Result<u8> {
         eprintln!("granclust bench: {} ...", case.name);
         let r = run_case(&case)?;
         println!(
-            "{:<36} {:>10.3e} collisions/s {:>10.3e} events/s {:>10.2} time units/s {:>6.0} B/disk  (collisions {}, wall hits {}, cell crossings {}, stale {})",
+            "{:<40} {:>10.3e} collisions/s {:>10.3e} events/s {:>10.2} time units/s {:>6.0} B/disk  (collisions {}, wall hits {}, cell crossings {}, list rebuilds {}, stale {})",
             r.name,
             r.collisions_per_second,
             r.events_per_second,
@@ -99,6 +99,7 @@ pub fn run(a: BenchArgs) -> Result<u8> {
             r.events.pair_collisions,
             r.events.wall_hits,
             r.events.cell_crossings,
+            r.list_rebuilds,
             r.events.stale_events
         );
         results.push(r);

@@ -65,6 +65,9 @@ pub struct EngineConfig {
     pub wall: Option<WallRule>,
     /// Minimum cell width in diameters.
     pub cell_size: f64,
+    /// Verlet neighbour lists with this shell half-width δ (in diameters) instead of cell
+    /// scans, if set (see [`Lists`]).
+    pub neighbour_shell: Option<f64>,
     /// Events per collapse window (0 = automatic).
     pub collapse_window: u64,
     /// Minimum simulated time a window must advance.
@@ -85,6 +88,7 @@ impl EngineConfig {
                 Wall::Elastic => WallRule::Elastic,
             }),
             cell_size: s.engine.cell_size,
+            neighbour_shell: (s.engine.neighbours == crate::scene::Neighbours::Lists).then_some(s.engine.shell),
             collapse_window: s.engine.collapse_window,
             collapse_min_advance: s.engine.collapse_min_advance,
         }
@@ -180,6 +184,75 @@ impl Hits {
     }
 }
 
+/// Most neighbours one disk's list may hold. Build centres stay 0.5 d apart at least (each
+/// disk is within δ ≤ d/4 of its own), so at most ~44 fit within d + 2δ; dense packings
+/// hold ~6–12.
+const LIST_CAP: usize = 48;
+
+/// Verlet neighbour lists (Verlet 1967; for event-driven hard spheres as in Smallenburg,
+/// EPJE 45, 22 (2022), §2): disk i keeps a build centre R_i and stays within δ of it (leaving
+/// the shell |x_i − R_i| = δ is an event that rebuilds its list). Two disks whose centres are
+/// d + 2δ apart or more cannot touch while both stay in their shells, so i's list holds
+/// exactly the disks j with |R_i − R_j| < d + 2δ, kept symmetric. The cell grid then holds
+/// the build centres (cells at least d + 2δ wide) and is only read when a list is rebuilt:
+/// no cell crossings, and a prediction tests ~7 candidates at φ = 0.85 instead of ~10.
+#[derive(Debug, Clone)]
+struct Lists {
+    /// δ, absolute.
+    delta: f64,
+    /// (d + 2δ)².
+    rc2: f64,
+    centre: Vec<[f64; 2]>,
+    len: Vec<u32>,
+    /// `LIST_CAP` slots per disk.
+    nb: Vec<u32>,
+    rebuilds: u64,
+}
+
+impl Lists {
+    fn push(&mut self, i: usize, j: u32, now: f64) -> Result<(), EngineError> {
+        let k = self.len[i] as usize;
+        if k >= LIST_CAP {
+            return Err(EngineError::Invariant {
+                time: now,
+                what: format!("disk {i} has more than {LIST_CAP} neighbours within its list's reach"),
+            });
+        }
+        self.nb[i * LIST_CAP + k] = j;
+        self.len[i] += 1;
+        Ok(())
+    }
+
+    fn remove(&mut self, i: usize, j: u32) {
+        let base = i * LIST_CAP;
+        let n = self.len[i] as usize;
+        if let Some(k) = self.nb[base..base + n].iter().position(|&x| x == j) {
+            self.nb[base + k] = self.nb[base + n - 1];
+            self.len[i] -= 1;
+        }
+    }
+}
+
+/// Minimum image of a separation in a periodic box of side `l` (one fold suffices: every
+/// separation the engine forms is within 1.5 l).
+#[inline]
+fn fold(periodic: Option<f64>, mut dx: f64, mut dy: f64) -> (f64, f64) {
+    if let Some(l) = periodic {
+        let h = 0.5 * l;
+        if dx > h {
+            dx -= l;
+        } else if dx < -h {
+            dx += l;
+        }
+        if dy > h {
+            dy -= l;
+        } else if dy < -h {
+            dy += l;
+        }
+    }
+    (dx, dy)
+}
+
 /// The event-driven engine, generic over its event calendar.
 pub struct Engine<Q: EventQueue = TournamentTree> {
     p: Vec<Particle>,
@@ -187,6 +260,7 @@ pub struct Engine<Q: EventQueue = TournamentTree> {
     best: Vec<Event>,
     queue: Q,
     grid: CellGrid,
+    lists: Option<Lists>,
     diameter: f64,
     d2: f64,
     mass: f64,
@@ -223,9 +297,14 @@ impl<Q: EventQueue> Engine<Q> {
         };
         // Cells at least d (1 + 1e-9) wide: two disks in non-adjacent cells are then farther
         // apart than d even when round-off leaves a centre a hair outside its cell.
-        let cell = cfg.cell_size.max(1.0 + 1e-9) * d;
+        // The scene refuses δ outside (0, 1/4]: LIST_CAP relies on it.
+        let shell = cfg.neighbour_shell.filter(|&s| s > 0.0 && s <= 0.25);
+        let reach = 1.0 + 2.0 * shell.unwrap_or(0.0);
+        let cell = cfg.cell_size.max(reach * (1.0 + 1e-9)) * d;
         let cap = ((MAX_CELLS_PER_DISK * n).max(MAX_CELLS_ANYWAY) as f64).sqrt() as usize;
         let m = ((span / cell).floor() as usize).clamp(1, cap);
+        // A periodic box needs three distinct cells a side for the lists' 3×3 search.
+        let shell = shell.filter(|_| periodic.is_none() || m >= 3);
         let width = span / m as f64;
         let grid = CellGrid::new(m, origin, width, periodic);
         let mut p = Vec::with_capacity(n);
@@ -253,6 +332,14 @@ impl<Q: EventQueue> Engine<Q> {
             best: vec![Event::NEVER; n],
             queue: Q::with_len(n),
             grid,
+            lists: shell.map(|s| Lists {
+                delta: s * d,
+                rc2: (reach * d) * (reach * d),
+                centre: x.to_vec(),
+                len: vec![0; n],
+                nb: vec![NONE; n * LIST_CAP],
+                rebuilds: 0,
+            }),
             diameter: d,
             d2: d * d,
             mass: cfg.mass,
@@ -280,8 +367,15 @@ impl<Q: EventQueue> Engine<Q> {
         if report.max_overlap > 0.0 {
             return Err(EngineError::Placement(format!("initial disks overlap by up to {:.3e} d", report.max_overlap)));
         }
+        if e.lists.is_some() {
+            for i in 0..n {
+                let x = e.p[i].x;
+                e.lists.as_mut().expect("list mode").centre[i] = x;
+            }
+            e.build_all_lists()?;
+        }
         for i in 0..n {
-            e.predict_full(i);
+            e.predict(i);
         }
         Ok(e)
     }
@@ -344,6 +438,9 @@ impl<Q: EventQueue> Engine<Q> {
             + self.queue.memory_bytes()
             + self.grid.head.capacity() * size_of::<u32>()
             + self.tc.as_ref().map_or(0, |t| t.memory_bytes())
+            + self.lists.as_ref().map_or(0, |l| {
+                l.centre.capacity() * size_of::<[f64; 2]>() + (l.len.capacity() + l.nb.capacity()) * size_of::<u32>()
+            })
     }
 
     /// Disk mass.
@@ -354,7 +451,22 @@ impl<Q: EventQueue> Engine<Q> {
     /// Position of particle i at the current time.
     #[inline]
     pub fn position(&self, i: usize) -> [f64; 2] {
-        self.pos_at(i, self.now)
+        let x = self.pos_at(i, self.now);
+        match (self.periodic, &self.lists) {
+            // In list mode a disk is folded back into the box only when its list is rebuilt.
+            (Some(side), Some(_)) => [x[0].rem_euclid(side), x[1].rem_euclid(side)],
+            _ => x,
+        }
+    }
+
+    /// Neighbour-list rebuilds so far (0 without lists).
+    pub fn list_rebuilds(&self) -> u64 {
+        self.lists.as_ref().map_or(0, |l| l.rebuilds)
+    }
+
+    /// Whether the engine runs on Verlet neighbour lists.
+    pub fn uses_lists(&self) -> bool {
+        self.lists.is_some()
     }
 
     /// Velocity of particle i.
@@ -448,6 +560,118 @@ impl<Q: EventQueue> Engine<Q> {
         }
     }
 
+    /// Re-predicts particle i: against its neighbour list, or its whole 3×3 neighbourhood.
+    #[inline]
+    fn predict(&mut self, i: usize) {
+        if self.lists.is_some() { self.predict_list(i) } else { self.predict_full(i) }
+    }
+
+    /// Re-predicts particle i against the disks of its neighbour list (pass 1 and 2 as in
+    /// [`Engine::scan_cell`], the minimum image taken per pair).
+    fn predict_list(&mut self, i: usize) {
+        let now = self.now;
+        let xi = self.pos_at(i, now);
+        let vi = self.p[i].v;
+        let l = self.lists.as_ref().expect("list mode");
+        let base = i * LIST_CAP;
+        let mut best = Event::NEVER;
+        let mut hits = Hits::new();
+        for k in 0..l.len[i] as usize {
+            let j = l.nb[base + k];
+            // SAFETY: lists only ever hold indices of existing particles.
+            let q = unsafe { self.p.get_unchecked(j as usize) };
+            let dtj = now - q.t;
+            let (dx, dy) = fold(self.periodic, xi[0] - (q.x[0] + q.v[0] * dtj), xi[1] - (q.x[1] + q.v[1] * dtj));
+            let (dvx, dvy) = (vi[0] - q.v[0], vi[1] - q.v[1]);
+            let b = dx * dvx + dy * dvy;
+            let cc = dx * dx + dy * dy - self.d2;
+            let a = dvx * dvx + dvy * dvy;
+            let disc = b * b - a * cc;
+            hits.push(j, q.count, b, cc, disc, b < 0.0 && disc >= 0.0);
+            if hits.n == HITS_CAP {
+                hits.best_into(now, &mut best);
+            }
+        }
+        hits.best_into(now, &mut best);
+        self.best[i] = best;
+        self.schedule(i);
+    }
+
+    /// Every disk's list from scratch (the build centres set): each pair found once.
+    fn build_all_lists(&mut self) -> Result<(), EngineError> {
+        let n = self.len();
+        let periodic = self.periodic;
+        let l = self.lists.as_mut().expect("list mode");
+        for i in 0..n {
+            let c = self.grid.coords_to_cell(self.p[i].cx as usize, self.p[i].cy as usize);
+            for dy in -1..=1 {
+                for dx in -1..=1 {
+                    let mut j = self.grid.head[self.grid.neighbour(c, dx, dy)];
+                    while j != NONE {
+                        let ju = j as usize;
+                        if ju > i {
+                            let (rx, ry) =
+                                fold(periodic, l.centre[i][0] - l.centre[ju][0], l.centre[i][1] - l.centre[ju][1]);
+                            if rx * rx + ry * ry < l.rc2 {
+                                l.push(i, j, 0.0)?;
+                                l.push(ju, i as u32, 0.0)?;
+                            }
+                        }
+                        j = self.p[ju].next;
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Disk i left its shell: a new build centre where it is, its cell moved to match, its
+    /// list rebuilt (and the neighbours' kept symmetric), then re-predicted.
+    fn rebuild(&mut self, i: usize) -> Result<(), EngineError> {
+        self.sync(i);
+        if let Some(side) = self.periodic {
+            let x = &mut self.p[i].x;
+            *x = [x[0].rem_euclid(side), x[1].rem_euclid(side)];
+        }
+        let x = self.p[i].x;
+        let old = self.grid.coords_to_cell(self.p[i].cx as usize, self.p[i].cy as usize);
+        let new = self.grid.locate(x);
+        if new != old {
+            self.unlink(i, old);
+            self.link(i, new);
+            let (cx, cy) = self.grid.coords(new);
+            self.p[i].cx = cx as u32;
+            self.p[i].cy = cy as u32;
+        }
+        let periodic = self.periodic;
+        let l = self.lists.as_mut().expect("list mode");
+        for k in 0..l.len[i] as usize {
+            let j = l.nb[i * LIST_CAP + k];
+            l.remove(j as usize, i as u32);
+        }
+        l.len[i] = 0;
+        l.centre[i] = x;
+        for dy in -1..=1 {
+            for dx in -1..=1 {
+                let mut j = self.grid.head[self.grid.neighbour(new, dx, dy)];
+                while j != NONE {
+                    let ju = j as usize;
+                    if ju != i {
+                        let (rx, ry) = fold(periodic, x[0] - l.centre[ju][0], x[1] - l.centre[ju][1]);
+                        if rx * rx + ry * ry < l.rc2 {
+                            l.push(i, j, self.now)?;
+                            l.push(ju, i as u32, self.now)?;
+                        }
+                    }
+                    j = self.p[ju].next;
+                }
+            }
+        }
+        l.rebuilds += 1;
+        self.predict_list(i);
+        Ok(())
+    }
+
     /// Re-predicts particle i against its whole 3×3 neighbourhood.
     fn predict_full(&mut self, i: usize) {
         let xi = self.pos_at(i, self.now);
@@ -485,6 +709,9 @@ impl<Q: EventQueue> Engine<Q> {
     /// Chooses particle i's earliest event among its best pair, its cell crossing and (in a
     /// wall cell) the wall, and files it in the calendar.
     fn schedule(&mut self, i: usize) {
+        if self.lists.is_some() {
+            return self.schedule_list(i);
+        }
         let mut e = self.best[i];
         let q = self.p[i];
         let lo = self.grid.lower(q.cx as usize, q.cy as usize);
@@ -515,6 +742,41 @@ impl<Q: EventQueue> Engine<Q> {
             e = Event { time: tcross, target: Target::Cross(dir) };
         }
         if self.wall.is_some() && self.touches_wall(lo, hi) {
+            let tw = (q.t + time_to_wall(q.x, q.v, self.rw)).max(self.now);
+            if tw < e.time {
+                e = Event { time: tw, target: Target::Wall };
+            }
+        }
+        self.ev[i] = e;
+        self.queue.update(i, e.time);
+    }
+
+    /// List mode: the earliest of i's best pair, its shell exit and (near the wall) the wall.
+    fn schedule_list(&mut self, i: usize) {
+        let mut e = self.best[i];
+        let q = self.p[i];
+        let l = self.lists.as_ref().expect("list mode");
+        let r0 = l.centre[i];
+        let (rx, ry) = (q.x[0] - r0[0], q.x[1] - r0[1]);
+        let a = q.v[0] * q.v[0] + q.v[1] * q.v[1];
+        if a > 0.0 {
+            // |r + v t| = δ, the root ahead; written without cancellation for either sign of b.
+            let b = rx * q.v[0] + ry * q.v[1];
+            let c = rx * rx + ry * ry - l.delta * l.delta;
+            let s = (b * b - a * c).max(0.0).sqrt();
+            let dt = if c >= 0.0 {
+                0.0
+            } else if b > 0.0 {
+                -c / (b + s)
+            } else {
+                (s - b) / a
+            };
+            let ts = (q.t + dt).max(self.now);
+            if ts < e.time {
+                e = Event { time: ts, target: Target::Rebuild };
+            }
+        }
+        if self.wall.is_some() && r0[0].hypot(r0[1]) + l.delta > self.rw * (1.0 - 1e-12) {
             let tw = (q.t + time_to_wall(q.x, q.v, self.rw)).max(self.now);
             if tw < e.time {
                 e = Event { time: tw, target: Target::Wall };
@@ -564,7 +826,7 @@ impl<Q: EventQueue> Engine<Q> {
                 let j = partner as usize;
                 if self.p[j].count != partner_count {
                     self.counts.stale_events += 1;
-                    self.predict_full(i);
+                    self.predict(i);
                     return Ok(Executed::Stale { t, i });
                 }
                 self.collide(i, j)?;
@@ -577,6 +839,10 @@ impl<Q: EventQueue> Engine<Q> {
             Target::Cross(dir) => {
                 self.cross(i, dir)?;
                 Ok(Executed::Cross { t, i })
+            }
+            Target::Rebuild => {
+                self.rebuild(i)?;
+                Ok(Executed::Rebuild { t, i })
             }
             Target::Never => unreachable!("a never-event is filed at +inf and never popped"),
         }
@@ -605,8 +871,8 @@ impl<Q: EventQueue> Engine<Q> {
         self.dissipated += o.dissipated;
         self.virial += o.virial;
         self.counts.pair_collisions += 1;
-        self.predict_full(i);
-        self.predict_full(j);
+        self.predict(i);
+        self.predict(j);
         Ok(())
     }
 
@@ -625,7 +891,7 @@ impl<Q: EventQueue> Engine<Q> {
         self.p[i].v = nv;
         self.p[i].count = self.p[i].count.wrapping_add(1);
         self.counts.wall_hits += 1;
-        self.predict_full(i);
+        self.predict(i);
         Ok(())
     }
 
@@ -649,7 +915,7 @@ impl<Q: EventQueue> Engine<Q> {
         let still_valid = match b.target {
             Target::Never => true,
             Target::Pair { partner, partner_count } => self.p[partner as usize].count == partner_count,
-            Target::Wall | Target::Cross(_) => false,
+            Target::Wall | Target::Cross(_) | Target::Rebuild => false,
         };
         if still_valid {
             // The old neighbourhood's best candidate still stands: scan only the new cells.
@@ -757,7 +1023,19 @@ impl<Q: EventQueue> Engine<Q> {
             }
             let c = self.p[i].cy as usize * self.grid.m + self.p[i].cx as usize;
             let (lo, hi) = self.grid.bounds(c);
-            if xi[0] < lo[0] - tol || xi[0] > hi[0] + tol || xi[1] < lo[1] - tol || xi[1] > hi[1] + tol {
+            // Cells hold positions, or in list mode build centres (each disk within δ of its).
+            let home = match &self.lists {
+                Some(l) => {
+                    let x = self.pos_at(i, self.now);
+                    let (rx, ry) = (x[0] - l.centre[i][0], x[1] - l.centre[i][1]);
+                    if rx.hypot(ry) > l.delta * (1.0 + 1e-9) + tol {
+                        r.misplaced += 1;
+                    }
+                    l.centre[i]
+                }
+                None => xi,
+            };
+            if home[0] < lo[0] - tol || home[0] > hi[0] + tol || home[1] < lo[1] - tol || home[1] > hi[1] + tol {
                 r.misplaced += 1;
             }
             for dy in -1..=1 {

@@ -19,6 +19,8 @@ pub enum Target {
     Wall,
     /// Leaves its cell in this direction.
     Cross(Dir),
+    /// Leaves its neighbour list's shell (list mode).
+    Rebuild,
 }
 
 /// The earliest predicted event of one particle.
@@ -56,6 +58,13 @@ pub enum Executed {
     },
     /// Cell crossing.
     Cross {
+        /// Time.
+        t: f64,
+        /// Particle.
+        i: usize,
+    },
+    /// A neighbour list rebuilt (the disk left its shell).
+    Rebuild {
         /// Time.
         t: f64,
         /// Particle.

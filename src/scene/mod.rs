@@ -154,6 +154,30 @@ pub struct EngineOptions {
     pub collapse_window: u64,
     /// Minimum simulated time a window must advance.
     pub collapse_min_advance: f64,
+    /// How a disk finds its collision candidates: scans of its 3×3 cells, or a Verlet
+    /// neighbour list (measured faster where nearly all collisions happen in a dense phase:
+    /// φ ≥ 0.85, a formed cluster at N ≳ 8000; slower in a gas; docs/performance.md).
+    #[serde(default)]
+    pub neighbours: Neighbours,
+    /// Shell half-width δ of the neighbour lists, in d: a disk rebuilds its list after moving
+    /// δ from where it was last built.
+    #[serde(default = "default_shell")]
+    pub shell: f64,
+}
+
+fn default_shell() -> f64 {
+    0.25
+}
+
+/// `engine.neighbours`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Neighbours {
+    /// Cell scans with cell-crossing events.
+    #[default]
+    Cells,
+    /// Verlet lists with shell-exit events.
+    Lists,
 }
 
 /// Where a scene came from: its TOML text and the `key=value` overrides applied to it (what
@@ -253,6 +277,14 @@ impl Scene {
                 ("check_interval", f(e.check_interval)),
                 ("collapse_window", int(e.collapse_window)),
                 ("collapse_min_advance", f(e.collapse_min_advance)),
+                (
+                    "neighbours",
+                    s(match e.neighbours {
+                        Neighbours::Cells => "cells",
+                        Neighbours::Lists => "lists",
+                    }),
+                ),
+                ("shell", f(e.shell)),
             ]),
         );
         let l = &self.lammps;
@@ -351,7 +383,22 @@ impl Scene {
                 }
             }
             Container::Periodic { side } => {
-                let min = 3.0 * d * self.engine.cell_size * (1.0 + 1e-8);
+                let lists = self.engine.neighbours == Neighbours::Lists;
+                let cell = if lists {
+                    self.engine.cell_size.max(1.0 + 2.0 * self.engine.shell)
+                } else {
+                    self.engine.cell_size
+                };
+                let min = 3.0 * d * cell * (1.0 + 1e-8);
+                if side < min && lists {
+                    return Err(SceneError::BadValue {
+                        key: "container.side".into(),
+                        value: side.to_string(),
+                        allowed: format!(
+                            "with engine.neighbours = \"lists\" must be at least 3 cells of (1 + 2 engine.shell) diameters: >= {min}; or use engine.neighbours = \"cells\""
+                        ),
+                    });
+                }
                 if side < min {
                     return Err(SceneError::BadValue {
                         key: "container.side".into(),
@@ -505,7 +552,11 @@ fn read_run(root: &Table) -> Result<RunControl, SceneError> {
 
 /// `[engine]`: tuning knobs.
 fn read_engine(root: &Table) -> Result<EngineOptions, SceneError> {
-    let e = Section::open(root, "engine", &["cell_size", "check_interval", "collapse_window", "collapse_min_advance"])?;
+    let e = Section::open(
+        root,
+        "engine",
+        &["cell_size", "check_interval", "collapse_window", "collapse_min_advance", "neighbours", "shell"],
+    )?;
     let cell_size = e.positive("cell_size", Some(1.0), false)?;
     if cell_size < 1.0 {
         return Err(e.bad("cell_size", "must be >= 1 (cells narrower than a diameter miss collisions)"));
@@ -515,7 +566,16 @@ fn read_engine(root: &Table) -> Result<EngineOptions, SceneError> {
         check_interval: e.positive("check_interval", Some(0.0), true)?,
         collapse_window: e.u64("collapse_window", Some(0), 0)?,
         collapse_min_advance: e.positive("collapse_min_advance", Some(1e-9), false)?,
+        neighbours: match e.choice("neighbours", &["cells", "lists"], Some("cells"))?.as_str() {
+            "lists" => Neighbours::Lists,
+            _ => Neighbours::Cells,
+        },
+        shell: e.positive("shell", Some(default_shell()), false)?,
     };
+    if engine.shell > 0.25 {
+        // Build centres then stay ≥ d/2 apart, which bounds a list's length (engine::LIST_CAP).
+        return Err(e.bad("shell", "must be in (0, 0.25] diameters"));
+    }
     Ok(engine)
 }
 

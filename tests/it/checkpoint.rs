@@ -26,6 +26,9 @@ fn engine_state_restores_exactly() {
         "[container]\nradius = 15.0\n[particles]\nn = 300\n[collisions]\nrestitution = 0.8\ntc = 1e-3\n[wall]\nkind = \"thermal\"\n[run]\nproduction = 1.0\n",
         // Dense periodic box, elastic.
         "[container]\nkind = \"periodic\"\nside = 20.0\n[particles]\nn = 300\n[collisions]\nrestitution = 1.0\n[run]\nproduction = 1.0\n",
+        // Both again on neighbour lists (build centres and list order are state too).
+        "[container]\nradius = 15.0\n[particles]\nn = 300\n[collisions]\nrestitution = 0.8\ntc = 1e-3\n[wall]\nkind = \"thermal\"\n[run]\nproduction = 1.0\n[engine]\nneighbours = \"lists\"\n",
+        "[container]\nkind = \"periodic\"\nside = 20.0\n[particles]\nn = 300\n[collisions]\nrestitution = 1.0\n[run]\nproduction = 1.0\n[engine]\nneighbours = \"lists\"\n",
     ];
     for text in scenes {
         let s = common::scene(text);

@@ -67,6 +67,7 @@ fn fast_queue_matches_reference_queue_event_for_event() {
             Executed::Wall { .. } => 1,
             Executed::Cross { .. } => 2,
             Executed::Stale { .. } => 3,
+            Executed::Rebuild { .. } => 3,
         }] += 1;
     }
     assert!(kinds.iter().all(|&k| k > 100), "every kind exercised: {kinds:?}");
@@ -100,10 +101,11 @@ fn calendar_misses_no_pair_by_brute_force() {
 
 /// Compressibility factor Z = pA/(NT) from the collision virial, pA = KE + Σ r_ij·Δp_i /(2τ)
 /// (2D virial theorem), T = KE/(N−1) with the total momentum fixed at zero.
-fn virial_z(phi: f64, n: usize, warm: u64, measure: u64) -> (f64, f64) {
+/// `extra` is appended to the scene (e.g. an `[engine]` table).
+pub fn virial_z(phi: f64, n: usize, warm: u64, measure: u64, extra: &str) -> (f64, f64) {
     let side = (n as f64 * std::f64::consts::PI / 4.0 / phi).sqrt();
     let s = scene(&format!(
-        "[container]\nkind = \"periodic\"\nside = {side}\n[particles]\nn = {n}\n[collisions]\nrestitution = 1.0\n[run]\nproduction = 1.0\n"
+        "[container]\nkind = \"periodic\"\nside = {side}\n[particles]\nn = {n}\n[collisions]\nrestitution = 1.0\n[run]\nproduction = 1.0\n{extra}"
     ));
     let mut e = engine(&s);
     e.advance_collisions(warm).unwrap();
@@ -125,7 +127,7 @@ fn virial_z(phi: f64, n: usize, warm: u64, measure: u64) -> (f64, f64) {
 fn periodic_pressure_matches_henderson_equation_of_state() {
     for &(phi, n) in &[(0.2, 1000usize), (0.5, 2000)] {
         let henderson = (1.0 + phi * phi / 8.0) / (1.0f64 - phi).powi(2);
-        let (z, err) = virial_z(phi, n, 200 * n as u64, 1000 * n as u64);
+        let (z, err) = virial_z(phi, n, 200 * n as u64, 1000 * n as u64, "");
         let rel = z / henderson - 1.0;
         eprintln!("phi = {phi}: Z = {z:.4} ± {err:.4}, Henderson {henderson:.4}, rel {rel:+.4}");
         assert!(rel.abs() < 0.015, "phi = {phi}: Z = {z} vs Henderson {henderson}");

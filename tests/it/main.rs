@@ -12,6 +12,7 @@ mod figures;
 mod fuzz_scene;
 mod inputs;
 mod lammps;
+mod neighbour_lists;
 mod observables;
 mod run_dir;
 mod scenes;

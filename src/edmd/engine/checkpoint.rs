@@ -19,6 +19,7 @@ fn put_event(w: &mut ByteWriter, e: &Event) {
         Target::Pair { partner, partner_count } => (1, partner, partner_count),
         Target::Wall => (2, 0, 0),
         Target::Cross(d) => (3, d.code(), 0),
+        Target::Rebuild => (4, 0, 0),
     };
     w.f64(e.time);
     w.u8(kind);
@@ -37,6 +38,7 @@ fn get_event(r: &mut ByteReader, what: &str) -> Result<Event, ShortRead> {
         3 => Target::Cross(
             Dir::from_code(other).ok_or_else(|| ShortRead(format!("{what}: unknown crossing direction {other}")))?,
         ),
+        4 => Target::Rebuild,
         k => return Err(ShortRead(format!("{what}: unknown event kind {k}"))),
     };
     Ok(Event { time, target })
@@ -99,6 +101,20 @@ impl<Q: EventQueue> Engine<Q> {
         let c = self.counts;
         for k in [c.pair_collisions, c.wall_hits, c.cell_crossings, c.stale_events, self.since_mark] {
             w.u64(k);
+        }
+        // List mode only (a trailing section, so cell-mode states are unchanged): the build
+        // centres, the lists in their order, the rebuild count.
+        if let Some(l) = &self.lists {
+            w.u8(1);
+            for (c, &len) in l.centre.iter().zip(&l.len) {
+                w.f64(c[0]);
+                w.f64(c[1]);
+                w.u32(len);
+            }
+            for &j in &l.nb {
+                w.u32(j);
+            }
+            w.u64(l.rebuilds);
         }
     }
 
@@ -177,6 +193,38 @@ impl<Q: EventQueue> Engine<Q> {
         let word = r.u128("RNG position").map_err(bad)?;
         let f: Vec<f64> = (0..5).map(|_| r.f64("sums")).collect::<Result<_, _>>().map_err(bad)?;
         let k: Vec<u64> = (0..5).map(|_| r.u64("counters")).collect::<Result<_, _>>().map_err(bad)?;
+        let lists = match (&self.lists, r.at_end()) {
+            (None, true) => None,
+            (Some(model), false) => {
+                let what = "neighbour lists";
+                if r.u8(what).map_err(bad)? != 1 {
+                    return Err(EngineError::Checkpoint("unknown engine section".into()));
+                }
+                let mut l = model.clone();
+                for i in 0..n {
+                    l.centre[i] = [r.f64(what).map_err(bad)?, r.f64(what).map_err(bad)?];
+                    l.len[i] = r.u32(what).map_err(bad)?;
+                    if l.len[i] as usize > super::LIST_CAP {
+                        return Err(EngineError::Checkpoint(format!("disk {i}: neighbour list too long")));
+                    }
+                }
+                for slot in l.nb.iter_mut() {
+                    *slot = r.u32(what).map_err(bad)?;
+                    if *slot != NONE && *slot as usize >= n {
+                        return Err(EngineError::Checkpoint(
+                            "a neighbour list names a disk that does not exist".into(),
+                        ));
+                    }
+                }
+                l.rebuilds = r.u64(what).map_err(bad)?;
+                Some(l)
+            }
+            _ => {
+                return Err(EngineError::Checkpoint(
+                    "the scene and the checkpoint disagree on neighbour lists (engine.neighbour_shell)".into(),
+                ));
+            }
+        };
 
         let mut rng = ChaCha8Rng::from_seed(seed);
         rng.set_stream(stream);
@@ -184,6 +232,7 @@ impl<Q: EventQueue> Engine<Q> {
         self.p = p;
         self.ev = ev;
         self.best = best;
+        self.lists = lists;
         self.grid.head = head;
         self.tc = tc;
         self.rng = rng;
