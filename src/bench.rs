@@ -130,8 +130,7 @@ pub fn peer_configuration(case: &Case) -> Result<Option<String>, EngineError> {
     let crate::scene::Container::Periodic { side } = case.scene.container else {
         return Ok(None);
     };
-    let e: Engine<TournamentTree> = edmd::build_fresh(&case.scene)?;
-    let (x, _) = e.state();
+    let ((x, _), _) = edmd::starting_state(&case.scene)?;
     let d = case.scene.particles.diameter;
     let mut text = format!("{}\n{:.12} {:.12} {:.12}\n", x.len(), side / d, side / d, PEER_SLAB_HEIGHT);
     for p in &x {

@@ -327,7 +327,6 @@ impl<Q: EventQueue> Engine<Q> {
         }
         let window = if cfg.collapse_window > 0 { cfg.collapse_window } else { (20 * n as u64).max(100_000) };
         let mut e = Engine {
-            p,
             ev: vec![Event::NEVER; n],
             best: vec![Event::NEVER; n],
             queue: Q::with_len(n),
@@ -335,11 +334,12 @@ impl<Q: EventQueue> Engine<Q> {
             lists: shell.map(|s| Lists {
                 delta: s * d,
                 rc2: (reach * d) * (reach * d),
-                centre: x.to_vec(),
+                centre: p.iter().map(|q| q.x).collect(),
                 len: vec![0; n],
                 nb: vec![NONE; n * LIST_CAP],
                 rebuilds: 0,
             }),
+            p,
             diameter: d,
             d2: d * d,
             mass: cfg.mass,
@@ -368,10 +368,6 @@ impl<Q: EventQueue> Engine<Q> {
             return Err(EngineError::Placement(format!("initial disks overlap by up to {:.3e} d", report.max_overlap)));
         }
         if e.lists.is_some() {
-            for i in 0..n {
-                let x = e.p[i].x;
-                e.lists.as_mut().expect("list mode").centre[i] = x;
-            }
             e.build_all_lists()?;
         }
         for i in 0..n {
@@ -514,21 +510,8 @@ impl<Q: EventQueue> Engine<Q> {
     }
 
     #[inline]
-    fn min_image(&self, mut dx: f64, mut dy: f64) -> (f64, f64) {
-        if let Some(l) = self.periodic {
-            let h = 0.5 * l;
-            if dx > h {
-                dx -= l;
-            } else if dx < -h {
-                dx += l;
-            }
-            if dy > h {
-                dy -= l;
-            } else if dy < -h {
-                dy += l;
-            }
-        }
-        (dx, dy)
+    fn min_image(&self, dx: f64, dy: f64) -> (f64, f64) {
+        fold(self.periodic, dx, dy)
     }
 
     /// Pass 1 of the pair test over one cell: for every disk j in cell `c` (other than i,
@@ -582,6 +565,8 @@ impl<Q: EventQueue> Engine<Q> {
             let q = unsafe { self.p.get_unchecked(j as usize) };
             let dtj = now - q.t;
             let (dx, dy) = fold(self.periodic, xi[0] - (q.x[0] + q.v[0] * dtj), xi[1] - (q.x[1] + q.v[1] * dtj));
+            // The same pass 1 as `scan_cell`, written out: a shared helper measured 6.5 % slower
+            // on cells (interleaved A/B at φ = 0.85), its inlining changing the loop's code.
             let (dvx, dvy) = (vi[0] - q.v[0], vi[1] - q.v[1]);
             let b = dx * dvx + dy * dvy;
             let cc = dx * dx + dy * dy - self.d2;
@@ -599,26 +584,36 @@ impl<Q: EventQueue> Engine<Q> {
 
     /// Every disk's list from scratch (the build centres set): each pair found once.
     fn build_all_lists(&mut self) -> Result<(), EngineError> {
-        let n = self.len();
-        let periodic = self.periodic;
+        for i in 0..self.len() {
+            self.link_list(i, true)?;
+        }
+        Ok(())
+    }
+
+    /// Adds to i's list, and i to theirs, every disk in the 3×3 cells about i's cell whose
+    /// build centre is within d + 2δ of i's: all of them, or (`only_higher`, when every list
+    /// is built at once) those of higher index, so that each pair is added once.
+    // Cold (list rebuilds are rare where lists pay): kept out of line, which measured 6 %
+    // faster on cells at φ = 0.85 than letting it inline into the event loop.
+    #[inline(never)]
+    fn link_list(&mut self, i: usize, only_higher: bool) -> Result<(), EngineError> {
+        let (periodic, now) = (self.periodic, self.now);
+        let c = self.grid.coords_to_cell(self.p[i].cx as usize, self.p[i].cy as usize);
         let l = self.lists.as_mut().expect("list mode");
-        for i in 0..n {
-            let c = self.grid.coords_to_cell(self.p[i].cx as usize, self.p[i].cy as usize);
-            for dy in -1..=1 {
-                for dx in -1..=1 {
-                    let mut j = self.grid.head[self.grid.neighbour(c, dx, dy)];
-                    while j != NONE {
-                        let ju = j as usize;
-                        if ju > i {
-                            let (rx, ry) =
-                                fold(periodic, l.centre[i][0] - l.centre[ju][0], l.centre[i][1] - l.centre[ju][1]);
-                            if rx * rx + ry * ry < l.rc2 {
-                                l.push(i, j, 0.0)?;
-                                l.push(ju, i as u32, 0.0)?;
-                            }
+        let ri = l.centre[i];
+        for dy in -1..=1 {
+            for dx in -1..=1 {
+                let mut j = self.grid.head[self.grid.neighbour(c, dx, dy)];
+                while j != NONE {
+                    let ju = j as usize;
+                    if ju > i || (!only_higher && ju != i) {
+                        let (rx, ry) = fold(periodic, ri[0] - l.centre[ju][0], ri[1] - l.centre[ju][1]);
+                        if rx * rx + ry * ry < l.rc2 {
+                            l.push(i, j, now)?;
+                            l.push(ju, i as u32, now)?;
                         }
-                        j = self.p[ju].next;
                     }
+                    j = self.p[ju].next;
                 }
             }
         }
@@ -627,6 +622,7 @@ impl<Q: EventQueue> Engine<Q> {
 
     /// Disk i left its shell: a new build centre where it is, its cell moved to match, its
     /// list rebuilt (and the neighbours' kept symmetric), then re-predicted.
+    #[inline(never)]
     fn rebuild(&mut self, i: usize) -> Result<(), EngineError> {
         self.sync(i);
         if let Some(side) = self.periodic {
@@ -643,7 +639,6 @@ impl<Q: EventQueue> Engine<Q> {
             self.p[i].cx = cx as u32;
             self.p[i].cy = cy as u32;
         }
-        let periodic = self.periodic;
         let l = self.lists.as_mut().expect("list mode");
         for k in 0..l.len[i] as usize {
             let j = l.nb[i * LIST_CAP + k];
@@ -651,23 +646,8 @@ impl<Q: EventQueue> Engine<Q> {
         }
         l.len[i] = 0;
         l.centre[i] = x;
-        for dy in -1..=1 {
-            for dx in -1..=1 {
-                let mut j = self.grid.head[self.grid.neighbour(new, dx, dy)];
-                while j != NONE {
-                    let ju = j as usize;
-                    if ju != i {
-                        let (rx, ry) = fold(periodic, x[0] - l.centre[ju][0], x[1] - l.centre[ju][1]);
-                        if rx * rx + ry * ry < l.rc2 {
-                            l.push(i, j, self.now)?;
-                            l.push(ju, i as u32, self.now)?;
-                        }
-                    }
-                    j = self.p[ju].next;
-                }
-            }
-        }
         l.rebuilds += 1;
+        self.link_list(i, false)?;
         self.predict_list(i);
         Ok(())
     }

@@ -3,17 +3,17 @@
 
 use crate::common::{batch_mean, engine, engine_with, ks_normal, sample, scene};
 use approx::assert_relative_eq;
-use granclust::edmd::{Executed, ReferenceQueue, TournamentTree};
+use granclust::edmd::{Engine, Executed, ReferenceQueue, TournamentTree};
 use granclust::error::EngineError;
 
 /// Elastic disks and an elastic circular wall: kinetic energy is an exact invariant. Over 10⁶
 /// collisions it must hold to 1e-9 relative, with no overlap beyond 1e-9 d at any check.
-#[test]
-fn elastic_circle_conserves_energy_and_never_overlaps() {
-    let s = scene(
+/// `extra` is appended to the scene; the engine is returned for mode-specific checks.
+pub fn elastic_circle_run(extra: &str) -> Engine {
+    let s = scene(&format!(
         "[container]\nradius = 20.0\n[particles]\nn = 600\n[collisions]\nrestitution = 1.0\n\
-         [wall]\nkind = \"elastic\"\n[run]\nproduction = 1.0\n",
-    );
+         [wall]\nkind = \"elastic\"\n[run]\nproduction = 1.0\n{extra}"
+    ));
     let mut e = engine(&s);
     let ke0 = e.kinetic_energy();
     for _ in 0..20 {
@@ -24,6 +24,12 @@ fn elastic_circle_conserves_energy_and_never_overlaps() {
         assert!(rel < 1e-9, "energy drift {rel:e} after {} collisions", e.counts().pair_collisions);
     }
     assert!(e.counts().pair_collisions >= 1_000_000);
+    e
+}
+
+#[test]
+fn elastic_circle_conserves_energy_and_never_overlaps() {
+    let e = elastic_circle_run("");
     assert!(e.counts().wall_hits > 0 && e.counts().cell_crossings > 0);
 }
 
@@ -49,15 +55,16 @@ fn elastic_periodic_dense_conserves_energy_and_momentum() {
 }
 
 /// Fast tournament tree and slow linear-scan reference queue give the identical event
-/// sequence (times bit for bit, kinds and particles) on a small inelastic thermal-wall system.
-#[test]
-fn fast_queue_matches_reference_queue_event_for_event() {
-    let s = scene(
-        "[container]\nradius = 8.0\n[particles]\nn = 80\n[collisions]\nrestitution = 0.8\n[wall]\nkind = \"thermal\"\n[run]\nseed = 5\nproduction = 1.0\n",
-    );
+/// sequence (times bit for bit, kinds and particles) on a small inelastic thermal-wall system
+/// (`extra` appended to the scene). Returns the events by kind: pair, wall, cell crossing,
+/// list rebuild, stale.
+pub fn queues_agree(extra: &str) -> [usize; 5] {
+    let s = scene(&format!(
+        "[container]\nradius = 8.0\n[particles]\nn = 80\n[collisions]\nrestitution = 0.8\n[wall]\nkind = \"thermal\"\n[run]\nseed = 5\nproduction = 1.0\n{extra}"
+    ));
     let mut fast = engine_with::<TournamentTree>(&s);
     let mut slow = engine_with::<ReferenceQueue>(&s);
-    let mut kinds = [0usize; 4];
+    let mut kinds = [0usize; 5];
     for k in 0..100_000 {
         let a = fast.step().unwrap().unwrap();
         let b = slow.step().unwrap().unwrap();
@@ -66,34 +73,57 @@ fn fast_queue_matches_reference_queue_event_for_event() {
             Executed::Pair { .. } => 0,
             Executed::Wall { .. } => 1,
             Executed::Cross { .. } => 2,
-            Executed::Stale { .. } => 3,
             Executed::Rebuild { .. } => 3,
+            Executed::Stale { .. } => 4,
         }] += 1;
     }
-    assert!(kinds.iter().all(|&k| k > 100), "every kind exercised: {kinds:?}");
+    kinds
+}
+
+#[test]
+fn fast_queue_matches_reference_queue_event_for_event() {
+    let [pair, wall, cross, rebuild, stale] = queues_agree("");
+    assert!(
+        [pair, wall, cross, stale].iter().all(|&k| k > 100) && rebuild == 0,
+        "every kind exercised: {:?}",
+        [pair, wall, cross, rebuild, stale]
+    );
 }
 
 /// The calendar never misses a collision: at 60 moments of a dense inelastic run with a
 /// thermal wall (φ ≈ 0.7, the regime of stale events and cell crossings) and of a dense
 /// periodic one, every pair that will touch on its present free flight does so no earlier
 /// than one of its two disks' scheduled events (brute force over all pairs, independent of
-/// the cells, the partial scans after a crossing and the two-pass pair test).
-#[test]
-fn calendar_misses_no_pair_by_brute_force() {
+/// the cells, the partial scans after a crossing and the two-pass pair test), and the
+/// invariants hold. `extra` is appended to both scenes; their engines are returned.
+pub fn audit_calendar(extra: &str) -> Vec<Engine> {
     let side = (500.0 * std::f64::consts::PI / 4.0 / 0.8f64).sqrt();
     let scenes = [
-        "[container]\nradius = 13.0\n[particles]\nn = 450\n[collisions]\nrestitution = 0.9\n[wall]\nkind = \"thermal\"\n[run]\nseed = 3\nproduction = 1.0\n".to_string(),
         format!(
-            "[container]\nkind = \"periodic\"\nside = {side}\n[particles]\nn = 500\n[collisions]\nrestitution = 1.0\n[run]\nseed = 4\nproduction = 1.0\n"
+            "[container]\nradius = 13.0\n[particles]\nn = 450\n[collisions]\nrestitution = 0.9\n[wall]\nkind = \"thermal\"\n[run]\nseed = 3\nproduction = 1.0\n{extra}"
+        ),
+        format!(
+            "[container]\nkind = \"periodic\"\nside = {side}\n[particles]\nn = 500\n[collisions]\nrestitution = 1.0\n[run]\nseed = 4\nproduction = 1.0\n{extra}"
         ),
     ];
+    let mut engines = vec![];
     for text in &scenes {
         let mut e = engine(&scene(text));
         for k in 0..30 {
             e.advance_collisions(3_000 + 17 * k).unwrap();
             let (missed, worst) = e.missed_pairs(1e-9);
             assert_eq!(missed, 0, "{missed} pairs missed (worst by {worst:e}) at t = {}", e.now());
+            let r = e.check();
+            assert!(r.ok(1e-9), "{r:?}");
         }
+        engines.push(e);
+    }
+    engines
+}
+
+#[test]
+fn calendar_misses_no_pair_by_brute_force() {
+    for e in audit_calendar("") {
         let c = e.counts();
         assert!(c.stale_events > 1000 && c.cell_crossings > 1000, "{c:?}");
     }

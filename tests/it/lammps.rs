@@ -20,6 +20,20 @@ fn lmp() -> Option<PathBuf> {
     }
 }
 
+/// Cross-check options for one seed at z = 3 into `out`, with LAMMPS at `lmp`.
+fn one_seed_options(out: &std::path::Path, lmp: PathBuf) -> granclust::compare::crosscheck::CrossCheckOptions {
+    granclust::compare::crosscheck::CrossCheckOptions {
+        out: out.to_path_buf(),
+        lmp: Some(lmp),
+        time_limit: None,
+        z: 3.0,
+        force: false,
+        progress: false,
+        seeds: 1,
+        jobs: 1,
+    }
+}
+
 /// The deck for a fixed scene is stable: any change to the generated text must be deliberate.
 #[test]
 fn deck_matches_the_golden_file() {
@@ -154,21 +168,12 @@ fn missing_or_failing_lammps_is_reported() {
 /// (through the library; the binary's part, arguments and exit codes, is tested below).
 #[test]
 fn small_cross_check_agrees() {
-    use granclust::compare::crosscheck::{CrossCheckOptions, cross_check};
+    use granclust::compare::crosscheck::cross_check;
     let Some(lmp) = lmp() else { return };
     let dir = tmp("crosscheck");
     let text = std::fs::read_to_string(golden("crosscheck_small.toml")).unwrap();
     let scene = granclust::scene::Scene::parse(&text, &[]).unwrap();
-    let opts = CrossCheckOptions {
-        out: dir.to_path_buf(),
-        lmp: Some(lmp),
-        time_limit: None,
-        z: 3.0,
-        force: false,
-        progress: false,
-        seeds: 1,
-        jobs: 1,
-    };
+    let opts = one_seed_options(&dir, lmp);
     let r = cross_check(&scene, &opts).unwrap();
     assert!(r.agree, "{r:?}");
     // The small scene runs long against its relaxation time: every bar is trusted, so the
@@ -271,7 +276,7 @@ fn a_chatty_lammps_does_not_block_on_its_stderr() {
 #[test]
 fn a_short_cross_check_is_inconclusive_not_a_false_disagreement() {
     use granclust::compare::Outcome;
-    use granclust::compare::crosscheck::{CrossCheckOptions, cross_check};
+    use granclust::compare::crosscheck::cross_check;
     let Some(lmp) = lmp() else { return };
     let dir = tmp("crosscheck-short");
     let text = std::fs::read_to_string(golden("crosscheck_small.toml")).unwrap();
@@ -279,16 +284,7 @@ fn a_short_cross_check_is_inconclusive_not_a_false_disagreement() {
     scene.run.warmup = 100.0;
     scene.run.production = 150.0;
     let scene = scene.validated().unwrap();
-    let opts = CrossCheckOptions {
-        out: dir.to_path_buf(),
-        lmp: Some(lmp),
-        time_limit: None,
-        z: 3.0,
-        force: false,
-        progress: false,
-        seeds: 1,
-        jobs: 1,
-    };
+    let opts = one_seed_options(&dir, lmp);
     let r = cross_check(&scene, &opts).unwrap();
     let h = r.verdicts.iter().find(|v| v.quantity == "relaxation_time").unwrap();
     assert_eq!(h.outcome, Outcome::Inconclusive, "{h:?}");

@@ -122,8 +122,11 @@ fn lammps_studies_quick() {
     };
     assert_relative_eq!(steps(1e5, 50.0) / steps(1e3, 50.0), 10.0, max_relative = 1e-12);
     assert_relative_eq!(steps(1e5, 50.0) / steps(1e5, 25.0), 2.0, max_relative = 1e-12);
+    // Every row of the grid, not only those two ratios: steps/(√kn · n_c) is one constant.
+    let unit = steps(1e5, 50.0) / (1e5f64.sqrt() * 50.0);
     for r in &grid {
-        assert!(f(r, "wall_seconds_per_time_unit") > 0.0, "a cost is measured: {r:?}");
+        let per = f(r, "steps_per_time_unit") / (f(r, "kn").sqrt() * f(r, "steps_per_contact"));
+        assert_relative_eq!(per, unit, max_relative = 1e-12);
     }
     // Peak overlap ∝ g √(m_eff/kn): 100x kn, a tenth of the overlap (measured in LAMMPS's series).
     let overlap = |kn: f64| {
