@@ -1,7 +1,7 @@
 //! Performance benchmarks of the engine: collisions per second and simulated time per wall
 //! second, events of every kind counted separately. Measured, never asserted.
 
-use crate::edmd::{self, Engine, EventCounts, TournamentTree};
+use crate::edmd::{self, Calendar, Engine, EventCounts};
 use crate::error::EngineError;
 use crate::scene::Scene;
 use serde::Serialize;
@@ -139,7 +139,7 @@ pub fn peer_configuration(case: &Case) -> Result<Option<String>, EngineError> {
     Ok(Some(text))
 }
 
-fn advance(e: &mut Engine<TournamentTree>, span: Span) -> Result<(), EngineError> {
+fn advance(e: &mut Engine<Calendar>, span: Span) -> Result<(), EngineError> {
     match span {
         Span::Collisions(k) => e.advance_collisions(k),
         Span::Time(t) => {
@@ -152,7 +152,7 @@ fn advance(e: &mut Engine<TournamentTree>, span: Span) -> Result<(), EngineError
 /// Runs one case.
 pub fn run_case(case: &Case) -> Result<CaseResult, EngineError> {
     let t0 = Instant::now();
-    let mut e: Engine<TournamentTree> = edmd::build_fresh(&case.scene)?;
+    let mut e: Engine<Calendar> = edmd::build_fresh(&case.scene)?;
     advance(&mut e, case.warmup)?;
     let warmup_seconds = t0.elapsed().as_secs_f64();
     let before = e.counts();
@@ -191,6 +191,8 @@ pub fn run_case(case: &Case) -> Result<CaseResult, EngineError> {
 /// invariants checked along the way.
 #[derive(Debug, Clone, Serialize)]
 pub struct LongResult {
+    /// What was run: the default scene or a standard case's name.
+    pub scene: String,
     /// Disks.
     pub n: usize,
     /// Events of all kinds executed.
@@ -213,22 +215,31 @@ pub struct LongResult {
     pub max_wall_excess_over_d: f64,
     /// Largest |ΔKE − injected + dissipated| relative to the largest energy involved.
     pub max_energy_budget_residual: f64,
+    /// Pair collisions per wall-clock second over each tenth of the run (by events), first to
+    /// last: the drift of the speed over a long run (disks wandering from their neighbours in
+    /// memory would show as a falling rate at fixed physics).
+    pub collisions_per_second_by_tenth: Vec<f64>,
 }
 
 /// Runs `scene` until at least `events` events, checking overlaps, the wall and the energy
 /// budget about every `chunk` pair collisions; `progress` gets the events done so far.
 pub fn long_run(
+    name: &str,
     scene: &Scene,
     events: u64,
     chunk: u64,
     mut progress: impl FnMut(u64),
 ) -> Result<LongResult, EngineError> {
-    let mut e: Engine<TournamentTree> = edmd::build_fresh(scene)?;
+    let mut e: Engine<Calendar> = edmd::build_fresh(scene)?;
     let ke0 = e.kinetic_energy();
     let (mut checks, mut overlap, mut wall, mut budget) = (0u64, 0.0f64, 0.0f64, 0.0f64);
     let t0 = Instant::now();
+    // (events, pair collisions, seconds) at the end of every chunk, for the tenths.
+    let mut marks: Vec<(u64, u64, f64)> = vec![(0, 0, 0.0)];
     while e.counts().total() < events {
         e.advance_collisions(chunk)?;
+        let c = e.counts();
+        marks.push((c.total(), c.pair_collisions, t0.elapsed().as_secs_f64()));
         let r = e.check();
         checks += 1;
         overlap = overlap.max(r.max_overlap);
@@ -241,7 +252,18 @@ pub fn long_run(
     }
     let wall_seconds = t0.elapsed().as_secs_f64();
     let c = e.counts();
+    let mut tenths = vec![];
+    let mut from = marks[0];
+    for k in 1..=10u64 {
+        let edge = c.total() * k / 10;
+        // The first mark at or past this tenth's edge ends it (chunks are whole).
+        if let Some(&to) = marks.iter().find(|m| m.0 >= edge && m.0 > from.0) {
+            tenths.push((to.1 - from.1) as f64 / (to.2 - from.2).max(1e-9));
+            from = to;
+        }
+    }
     Ok(LongResult {
+        scene: name.to_string(),
         n: e.len(),
         events: c,
         simulated_time: e.now(),
@@ -253,5 +275,6 @@ pub fn long_run(
         max_overlap_over_d: overlap,
         max_wall_excess_over_d: wall,
         max_energy_budget_residual: budget,
+        collisions_per_second_by_tenth: tenths,
     })
 }

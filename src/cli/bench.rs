@@ -18,8 +18,10 @@ pub struct BenchArgs {
     /// Write the results here as JSON.
     #[arg(long)]
     out: Option<PathBuf>,
-    /// Instead of the standard cases: the default scene for at least this many events
-    /// (e.g. 1e9), checking overlaps, the wall and the energy budget every 10⁷ collisions.
+    /// Instead of the standard cases: the default scene (or, with --only, the first standard
+    /// case whose name matches, from its start) for at least this many events (e.g. 1e9),
+    /// checking overlaps, the wall and the energy budget every 10⁷ collisions, and reporting
+    /// the speed over each tenth of the run.
     #[arg(long, value_name = "EVENTS")]
     long: Option<f64>,
     /// Instead of running: write each selected periodic case's starting positions into this
@@ -37,17 +39,28 @@ pub fn run(a: BenchArgs) -> Result<u8> {
         if !(events.is_finite() && (1e3..=1e13).contains(&events)) {
             anyhow::bail!("--long = {events}: allowed: 1e3 to 1e13 events");
         }
-        let scene = granclust::scene::Scene::default_scene();
+        let (name, scene) = match &a.only {
+            None => ("default scene".to_string(), granclust::scene::Scene::default_scene()),
+            Some(o) => {
+                let all = standard_cases(1.0);
+                let names: Vec<String> = all.iter().map(|c| c.name.clone()).collect();
+                let case = all.into_iter().find(|c| c.name.contains(o.as_str())).ok_or_else(|| {
+                    anyhow::anyhow!("--only = {o:?}: no standard case matches; allowed: {}", names.join(", "))
+                })?;
+                (case.name, case.scene)
+            }
+        };
         let target = events as u64;
         let pb = indicatif::ProgressBar::with_draw_target(Some(target), indicatif::ProgressDrawTarget::stderr());
         pb.set_style(
             indicatif::ProgressStyle::with_template("long run {bar:30} {pos}/{len} events (eta {eta})")
                 .expect("static template"),
         );
-        let r = granclust::bench::long_run(&scene, target, 10_000_000, |k| pb.set_position(k.min(target)))?;
+        let r = granclust::bench::long_run(&name, &scene, target, 10_000_000, |k| pb.set_position(k.min(target)))?;
         pb.finish_and_clear();
         println!(
-            "long run, default scene N = {}: {} events ({} collisions) over {:.4e} time units in {:.1} s: {:.3e} events/s, {:.3e} collisions/s, {:.1} time units/s; {} checks: max overlap {:.2e} d, max wall excess {:.2e} d, max energy budget residual {:.2e}",
+            "long run, {} N = {}: {} events ({} collisions) over {:.4e} time units in {:.1} s: {:.3e} events/s, {:.3e} collisions/s, {:.1} time units/s; {} checks: max overlap {:.2e} d, max wall excess {:.2e} d, max energy budget residual {:.2e}; collisions/s by tenth of the run: {}",
+            r.scene,
             r.n,
             r.events.total(),
             r.events.pair_collisions,
@@ -59,7 +72,8 @@ pub fn run(a: BenchArgs) -> Result<u8> {
             r.checks,
             r.max_overlap_over_d,
             r.max_wall_excess_over_d,
-            r.max_energy_budget_residual
+            r.max_energy_budget_residual,
+            r.collisions_per_second_by_tenth.iter().map(|x| format!("{x:.3e}")).collect::<Vec<_>>().join(" ")
         );
         if let Some(p) = a.out {
             atomic::write(&p, serde_json::to_string_pretty(&r)?.as_bytes())?;

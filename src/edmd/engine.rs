@@ -13,7 +13,7 @@ mod checkpoint;
 use super::cells::{CellGrid, Dir, NONE};
 use super::collide::{TcModel, restitution};
 use super::event::{Event, EventCounts, Executed, Target};
-use super::queue::{EventQueue, TournamentTree};
+use super::queue::{Calendar, EventQueue};
 use super::wall::{WallRule, time_to_wall};
 use crate::error::EngineError;
 use crate::scene::{Container, Scene, Wall};
@@ -254,7 +254,7 @@ fn fold(periodic: Option<f64>, mut dx: f64, mut dy: f64) -> (f64, f64) {
 }
 
 /// The event-driven engine, generic over its event calendar.
-pub struct Engine<Q: EventQueue = TournamentTree> {
+pub struct Engine<Q: EventQueue = Calendar> {
     p: Vec<Particle>,
     ev: Vec<Event>,
     best: Vec<Event>,

@@ -11,7 +11,7 @@ pub mod wall;
 
 pub use engine::{CheckReport, Engine, EngineConfig, Particle};
 pub use event::{EventCounts, Executed};
-pub use queue::{EventQueue, ReferenceQueue, TournamentTree};
+pub use queue::{Calendar, EventQueue, QuadTree, ReferenceQueue, TournamentTree};
 
 use crate::error::EngineError;
 use crate::scene::{Container, Placement, Scene};

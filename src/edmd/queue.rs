@@ -1,5 +1,8 @@
-//! The event calendar: one entry (the earliest event time) per particle. A tournament tree
+//! The event calendar: one entry (the earliest event time) per particle. Tournament trees
 //! for speed and a linear-scan reference queue that tests compare it against.
+
+/// The calendar the engine runs on unless told otherwise.
+pub type Calendar = QuadTree;
 
 /// A priority queue holding one time per particle, answering "which particle is next".
 /// Ties are broken towards the lower particle index, so all implementations agree exactly.
@@ -85,6 +88,101 @@ impl EventQueue for TournamentTree {
     }
 }
 
+/// Four siblings of the [`QuadTree`], aligned so that they fill one 64-byte cache line.
+#[derive(Debug, Clone, Copy)]
+#[repr(C, align(64))]
+struct Group([Slot; 4]);
+
+impl Group {
+    const EMPTY: Group = Group([Slot { time: f64::INFINITY, index: 0 }; 4]);
+
+    /// The winner of the four: earliest time, the leftmost (lowest index) on a tie.
+    #[inline]
+    fn winner(&self) -> Slot {
+        let [a, b, c, d] = self.0;
+        TournamentTree::better(TournamentTree::better(a, b), TournamentTree::better(c, d))
+    }
+}
+
+/// Four-way tournament tree: each node holds the winner of its four children, and the four
+/// children of a node share one cache line, so a leaf-to-root replay reads half as many
+/// levels (and lines) as the binary tree. Levels are stored bottom-up, each padded only to a
+/// multiple of four (not the whole tree to a power of four), so memory stays ~4/3·16 bytes
+/// per particle. Same ties as [`TournamentTree`]: both answer identically.
+#[derive(Debug, Clone)]
+pub struct QuadTree {
+    /// First group of each level; level 0 holds the particles.
+    offsets: Vec<usize>,
+    groups: Vec<Group>,
+    root: Slot,
+}
+
+impl QuadTree {
+    #[inline]
+    fn slot_mut(&mut self, level: usize, i: usize) -> &mut Slot {
+        let g = self.offsets[level] + i / 4;
+        &mut self.groups[g].0[i % 4]
+    }
+}
+
+impl EventQueue for QuadTree {
+    fn with_len(n: usize) -> Self {
+        let mut offsets = vec![];
+        let mut len = n.max(1);
+        let mut total = 0;
+        loop {
+            offsets.push(total);
+            let g = len.div_ceil(4);
+            total += g;
+            if g == 1 {
+                break;
+            }
+            len = g;
+        }
+        let mut q = QuadTree { offsets, groups: vec![Group::EMPTY; total], root: Group::EMPTY.0[0] };
+        let top = q.offsets.len() - 1;
+        for i in 0..n.max(1) {
+            q.slot_mut(0, i).index = i as u32;
+        }
+        for level in 0..top {
+            let (start, end) = (q.offsets[level], q.offsets[level + 1]);
+            for g in start..end {
+                let w = q.groups[g].winner();
+                *q.slot_mut(level + 1, g - start) = w;
+            }
+        }
+        q.root = q.groups[q.offsets[top]].winner();
+        q
+    }
+
+    #[inline]
+    fn update(&mut self, i: usize, t: f64) {
+        assert!(i < self.offsets.get(1).map_or(4, |&o| 4 * o), "particle index {i} outside the queue");
+        let top = self.offsets.len() - 1;
+        let mut i = i;
+        self.slot_mut(0, i).time = t;
+        for level in 0..top {
+            let w = self.groups[self.offsets[level] + i / 4].winner();
+            i /= 4;
+            let parent = self.slot_mut(level + 1, i);
+            if *parent == w {
+                return;
+            }
+            *parent = w;
+        }
+        self.root = self.groups[self.offsets[top]].winner();
+    }
+
+    #[inline]
+    fn min(&self) -> (usize, f64) {
+        (self.root.index as usize, self.root.time)
+    }
+
+    fn memory_bytes(&self) -> usize {
+        self.groups.capacity() * std::mem::size_of::<Group>() + self.offsets.capacity() * 8
+    }
+}
+
 /// Slow exact reference: a plain array scanned in full on every query.
 #[derive(Debug, Clone)]
 pub struct ReferenceQueue {
@@ -133,6 +231,24 @@ mod tests {
             a.update(i, t);
             b.update(i, t);
             assert_eq!(a.min(), b.min());
+        }
+    }
+
+    #[test]
+    fn quad_tree_matches_reference_at_every_shape() {
+        // Sizes around the powers of four and their padding, including one particle.
+        for n in [1, 2, 3, 4, 5, 15, 16, 17, 63, 64, 65, 257, 1000] {
+            let mut a = QuadTree::with_len(n);
+            let mut b = ReferenceQueue::with_len(n);
+            assert_eq!(a.min(), b.min(), "n = {n}, empty");
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(n as u64);
+            for _ in 0..5000 {
+                let i = rng.gen_range(0..n);
+                let t = if rng.gen_bool(0.05) { f64::INFINITY } else { rng.gen_range(0..40) as f64 };
+                a.update(i, t);
+                b.update(i, t);
+                assert_eq!(a.min(), b.min(), "n = {n}");
+            }
         }
     }
 }

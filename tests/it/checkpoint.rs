@@ -4,7 +4,7 @@
 
 use crate::common;
 use crate::common::{bin, tmp};
-use granclust::edmd::{self, Engine, TournamentTree};
+use granclust::edmd::{self, Calendar, Engine};
 use std::path::Path;
 use std::process::{Command, Output};
 
@@ -13,7 +13,7 @@ fn stderr(o: &Output) -> String {
 }
 
 /// Bit patterns of positions, velocities and counters.
-fn fingerprint(e: &Engine<TournamentTree>) -> (Vec<u64>, String, u64, u64) {
+fn fingerprint(e: &Engine<Calendar>) -> (Vec<u64>, String, u64, u64) {
     let (x, v) = e.state();
     let bits = x.iter().chain(&v).flat_map(|p| [p[0].to_bits(), p[1].to_bits()]).collect();
     (bits, format!("{:?}", e.counts()), e.energy_injected().to_bits(), e.now().to_bits())
@@ -36,14 +36,14 @@ fn engine_state_restores_exactly() {
         a.advance_to(37.3).unwrap();
         let saved = a.save();
         a.advance_to(90.0).unwrap();
-        let mut b: Engine<TournamentTree> = edmd::build_fresh(&s).unwrap();
+        let mut b: Engine<Calendar> = edmd::build_fresh(&s).unwrap();
         b.restore(&saved).unwrap();
         assert_eq!(b.now(), 37.3);
         b.advance_to(90.0).unwrap();
         assert_eq!(fingerprint(&a), fingerprint(&b), "{text}");
         // A state saved for another N is refused, not misread.
         let other = common::scene(&text.replace("n = 300", "n = 200"));
-        let mut c: Engine<TournamentTree> = edmd::build_fresh(&other).unwrap();
+        let mut c: Engine<Calendar> = edmd::build_fresh(&other).unwrap();
         let e = c.restore(&saved).unwrap_err().to_string();
         assert!(e.contains("holds 300 disks, the scene has 200"), "{e}");
         // Truncated state: an error, whatever the cut.

@@ -1,6 +1,6 @@
 //! Helpers shared by the integration tests: scenes from TOML snippets, engines, sampling.
 
-use granclust::edmd::{self, Engine, EventQueue, TournamentTree};
+use granclust::edmd::{self, Calendar, Engine, EventQueue};
 use granclust::scene::Scene;
 
 /// A scene from TOML text (panics on invalid text: test scenes are fixed).
@@ -9,7 +9,7 @@ pub fn scene(text: &str) -> Scene {
 }
 
 /// A fresh engine with the fast queue.
-pub fn engine(s: &Scene) -> Engine<TournamentTree> {
+pub fn engine(s: &Scene) -> Engine<Calendar> {
     edmd::build_fresh(s).unwrap_or_else(|e| panic!("engine: {e}"))
 }
 
@@ -19,7 +19,7 @@ pub fn engine_with<Q: EventQueue>(s: &Scene) -> Engine<Q> {
 }
 
 /// Samples the engine every `dt` for `k` samples, handing positions and velocities to `f`.
-pub fn sample<F: FnMut(&[[f64; 2]], &[[f64; 2]])>(e: &mut Engine<TournamentTree>, dt: f64, k: usize, mut f: F) {
+pub fn sample<F: FnMut(&[[f64; 2]], &[[f64; 2]])>(e: &mut Engine<Calendar>, dt: f64, k: usize, mut f: F) {
     for _ in 0..k {
         let t = e.now() + dt;
         e.advance_to(t).unwrap_or_else(|err| panic!("advance: {err}"));

@@ -3,7 +3,7 @@
 
 use crate::common::{batch_mean, engine, engine_with, ks_normal, sample, scene};
 use approx::assert_relative_eq;
-use granclust::edmd::{Engine, Executed, ReferenceQueue, TournamentTree};
+use granclust::edmd::{Calendar, Engine, Executed, ReferenceQueue, TournamentTree};
 use granclust::error::EngineError;
 
 /// Elastic disks and an elastic circular wall: kinetic energy is an exact invariant. Over 10⁶
@@ -54,21 +54,23 @@ fn elastic_periodic_dense_conserves_energy_and_momentum() {
     assert!(p[0].abs() < 1e-9 && p[1].abs() < 1e-9, "{p:?}");
 }
 
-/// Fast tournament tree and slow linear-scan reference queue give the identical event
-/// sequence (times bit for bit, kinds and particles) on a small inelastic thermal-wall system
+/// The engine's calendar (the four-way tree), the binary tournament tree and the slow
+/// linear-scan reference queue give the identical event sequence (times bit for bit, kinds and particles) on a small inelastic thermal-wall system
 /// (`extra` appended to the scene). Returns the events by kind: pair, wall, cell crossing,
 /// list rebuild, stale.
 pub fn queues_agree(extra: &str) -> [usize; 5] {
     let s = scene(&format!(
         "[container]\nradius = 8.0\n[particles]\nn = 80\n[collisions]\nrestitution = 0.8\n[wall]\nkind = \"thermal\"\n[run]\nseed = 5\nproduction = 1.0\n{extra}"
     ));
-    let mut fast = engine_with::<TournamentTree>(&s);
+    let mut fast = engine_with::<Calendar>(&s);
+    let mut binary = engine_with::<TournamentTree>(&s);
     let mut slow = engine_with::<ReferenceQueue>(&s);
     let mut kinds = [0usize; 5];
     for k in 0..100_000 {
         let a = fast.step().unwrap().unwrap();
         let b = slow.step().unwrap().unwrap();
         assert_eq!(a, b, "event {k} differs");
+        assert_eq!(binary.step().unwrap().unwrap(), b, "event {k} differs on the binary tree");
         kinds[match a {
             Executed::Pair { .. } => 0,
             Executed::Wall { .. } => 1,

@@ -200,7 +200,7 @@ pub(super) fn methods_study(cx: &Ctx, ns: &[usize]) -> Result<Vec<Entry>> {
     let mut out = vec![];
     for &n in ns {
         let scene = cx.seed(|s| s.particles.n = n)?;
-        let mut e: edmd::Engine<edmd::TournamentTree> = edmd::build_fresh(&scene)?;
+        let mut e: edmd::Engine<edmd::Calendar> = edmd::build_fresh(&scene)?;
         e.advance_to(warm)?;
         let c0 = e.counts().pair_collisions;
         let t = Instant::now();
