@@ -64,11 +64,13 @@ impl SnapshotFigure<'_> {
         let r_px = (0.5 * self.diameter * target / (2.0 * half)).round().max(1.0);
         let px_per_unit = 2.0 * r_px / self.diameter;
         let side = (2.0 * half * px_per_unit).round() + 1.0;
-        let (side, px_per_unit, to_scale) = if side <= MAX_SIDE as f64 {
-            (side as u32, px_per_unit, true)
+        let (half, side, px_per_unit, to_scale) = if side <= MAX_SIDE as f64 {
+            // The window shrinks by under half a pixel so that its side − 1 pixels span it at
+            // exactly px_per_unit (R = 36 at 10 px per unit was 0.05 % off, a pixel at the wall).
+            ((side - 1.0) / (2.0 * px_per_unit), side as u32, px_per_unit, true)
         } else {
             let side = target.round();
-            (side as u32, (side - 1.0) / (2.0 * half), false)
+            (half, side as u32, (side - 1.0) / (2.0 * half), false)
         };
         let inset_px = ((side as f64 * 0.5) as u32).max(120);
         let inset_disk_px = ((0.5 * self.diameter * (inset_px - 1) as f64 / self.inset_side()).round() as i32).max(1);
@@ -127,7 +129,9 @@ impl Figure for SnapshotFigure<'_> {
         let (xr, _) = chart.backend_coord(&(self.radius, 0.0));
         let (_, yr) = chart.backend_coord(&(0.0, self.radius));
         let (sx, sy) = ((xr - x0) as f64 / self.radius, (y0 - yr) as f64 / self.radius);
-        if (sx - l.px_per_unit).abs() > 1.0 / self.radius || (sy - l.px_per_unit).abs() > 1.0 / self.radius {
+        // Backend coordinates are whole pixels: the read-back may be one pixel short over R.
+        let tol = 1.5 / self.radius;
+        if (sx - l.px_per_unit).abs() > tol || (sy - l.px_per_unit).abs() > tol {
             return Err(format!("snapshot scale {sx}×{sy} px per unit, expected {}", l.px_per_unit));
         }
         let wall_px = (self.radius * l.px_per_unit).round() as i32;
@@ -210,5 +214,22 @@ mod tests {
         // R = 1000 d at 800 px: a disk would be 0.4 px wide; drawn 1 px, and said so.
         let l = fig(1000.0, 800).layout();
         assert!(!l.to_scale && l.disk_px == 1 && l.side == 800);
+    }
+
+    /// Every radius from 5 to 120 d (half-d steps) draws at the scale its layout promises:
+    /// the chart's own mapping, read back, is px_per_unit within the one-pixel quantisation.
+    /// R = 36 at 10 px per unit failed before the window was fitted to whole pixels.
+    #[test]
+    fn every_radius_draws_at_its_own_scale() {
+        for k in 10..=240 {
+            let r = 0.5 * k as f64;
+            let f = fig(r, 800);
+            let mut svg = String::new();
+            {
+                let root = SVGBackend::with_string(&mut svg, f.size()).into_drawing_area();
+                f.draw(&root).unwrap_or_else(|e| panic!("R = {r}: {e}"));
+            }
+            assert!(svg.contains("<circle"), "R = {r}");
+        }
     }
 }
