@@ -12,11 +12,14 @@ need_apt=()
 command -v cc >/dev/null || need_apt+=(gcc)
 # LAMMPS (Debian's `lammps`, binary `lmp`) for the harness tests against the real code.
 command -v lmp >/dev/null || need_apt+=(lammps)
+# Open MPI's launcher for the multi-rank tests (the lammps package normally brings it).
+command -v mpirun >/dev/null || need_apt+=(openmpi-bin)
 # Its Python module and numpy, for the exact hard thermal wall (fix python/invoke). LAMMPS
 # embeds the system Python, so ask that one (a pyenv python3 on PATH would not see them).
 sys_py=/usr/bin/python3
 [ -x "$sys_py" ] || sys_py=python3
-"$sys_py" -c "import lammps, numpy" 2>/dev/null || need_apt+=(python3-lammps python3-numpy)
+# mpi4py sums the exact wall's energy over MPI ranks.
+"$sys_py" -c "import lammps, numpy, mpi4py" 2>/dev/null || need_apt+=(python3-lammps python3-numpy python3-mpi4py)
 if [ ${#need_apt[@]} -gt 0 ]; then
     if [ "$(id -u)" = 0 ]; then
         apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${need_apt[@]}"

@@ -48,7 +48,8 @@ pub struct RunArgs {
     /// The LAMMPS binary (default: `lmp` on PATH).
     #[arg(long)]
     lmp: Option<PathBuf>,
-    /// Run through `mpirun -np N`.
+    /// MPI ranks: above 1, LAMMPS runs through `mpirun -np N` (Open MPI; as root and with more
+    /// ranks than cores it is told so: --allow-run-as-root, --oversubscribe).
     #[arg(long)]
     np: Option<u32>,
     /// Stop LAMMPS after this many wall-clock seconds (its partial output is kept).
@@ -60,6 +61,7 @@ pub struct RunArgs {
 }
 
 pub fn run_cmd(a: RunArgs) -> Result<u8> {
+    granclust::lammps::run::check_ranks(a.np)?;
     let scene = load_scene(&a.scene)?;
     let lmp = runner::find(a.lmp.as_deref())?;
     let opts = LammpsRunOptions {
@@ -85,6 +87,17 @@ pub fn run_cmd(a: RunArgs) -> Result<u8> {
         o.max_overlap,
         o.injected
     );
+    if let Some(l) = &o.summary.lammps
+        && let (Some(loop_s), Some(ns)) = (l.loop_seconds, l.core_ns_per_atom_step)
+    {
+        eprintln!(
+            "granclust lammps-run: {} rank(s): run loops {:.1} s, {:.0} ns per atom-step of wall time ({:.0} core-ns)",
+            l.ranks,
+            loop_s,
+            ns / l.ranks as f64,
+            ns
+        );
+    }
     if matches!(scene.container, granclust::scene::Container::Circle { .. }) {
         match analyze_dir(&a.out, DEFAULT_PROFILE_BINS) {
             Ok(an) => eprintln!(

@@ -36,6 +36,11 @@ pub struct SweepArgs {
     /// The LAMMPS binary for --engine lammps|both (default: `lmp` on PATH).
     #[arg(long)]
     lmp: Option<PathBuf>,
+    /// MPI ranks of every LAMMPS run (through `mpirun -np K`); under --executor slurm each
+    /// array task asks for K tasks (`#SBATCH --ntasks=K`). Locally, --jobs defaults to the
+    /// cores divided by K.
+    #[arg(long, value_name = "K")]
+    lmp_np: Option<u32>,
     /// Replace a stored plan of another scene and rerun every run of the new plan.
     #[arg(long)]
     force: bool,
@@ -113,6 +118,7 @@ fn make_plan(a: &SweepArgs) -> Result<Plan> {
         engines,
         out: a.out.clone(),
         lmp,
+        lmp_np: a.lmp_np,
         force: a.force,
     };
     let plan = exec::make_plan(&opts).map_err(|e| match &a.scene.scene {
@@ -160,7 +166,9 @@ fn collect(dir: &Path) -> Result<u8> {
 }
 
 fn local(a: &SweepArgs, plan: Plan) -> Result<u8> {
-    let jobs = a.jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let ranks = plan.lmp_np.unwrap_or(1).max(1) as usize;
+    let jobs = a.jobs.unwrap_or((cores / ranks).max(1));
     let o = exec::run_local(&a.out, &plan, jobs, a.force)?;
     if o.interrupted {
         eprintln!(
@@ -183,6 +191,7 @@ fn slurm(a: &SweepArgs, plan: Plan) -> Result<u8> {
         cpus_per_task: a.cpus_per_task,
         max_parallel: a.jobs,
         extra: a.sbatch_arg.clone(),
+        ntasks: 1,
     };
     let exe = std::env::current_exe().context("cannot locate the granclust binary for the job script")?;
     let exe = std::fs::canonicalize(&exe).unwrap_or(exe);

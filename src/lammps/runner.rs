@@ -15,6 +15,11 @@ pub enum RunError {
     /// The binary the user named is missing or does not run.
     #[error("LAMMPS not found: --lmp {0}: {1}")]
     Explicit(String, String),
+    /// `--np` above 1 without an MPI launcher.
+    #[error(
+        "--np {0}: no `mpirun` on PATH (Debian: openmpi-bin, which the `lammps` package brings); use --np 1 for a serial run"
+    )]
+    NoMpirun(u32),
     /// Could not start it.
     #[error("cannot start {0}: {1}")]
     Spawn(String, std::io::Error),
@@ -67,6 +72,33 @@ pub fn find(explicit: Option<&Path>) -> Result<PathBuf, RunError> {
         .ok_or_else(|| RunError::NotFound("lmp".into()))
 }
 
+/// `mpirun -np N LMP`, Open MPI's launcher (Debian's `lammps` is linked against Open MPI and
+/// brings `openmpi-bin`): allowed to run as root (Open MPI refuses root unless told, through
+/// its documented `OMPI_ALLOW_RUN_AS_ROOT` pair of variables), and `--oversubscribe` when
+/// the ranks outnumber the cores here and no Slurm allocation says how many slots there are.
+/// Inside a Slurm job Open MPI takes its slots from the allocation (`--ntasks`).
+fn mpirun(n: u32, lmp: &Path) -> Result<Command, RunError> {
+    let path = std::env::var_os("PATH").unwrap_or_default();
+    let Some(launcher) = std::env::split_paths(&path).map(|d| d.join("mpirun")).find(|c| c.is_file()) else {
+        return Err(RunError::NoMpirun(n));
+    };
+    let mut c = Command::new(launcher);
+    c.args(["-np", &n.to_string()]);
+    let cores = std::thread::available_parallelism().map_or(1, |c| c.get()) as u32;
+    if n > cores && std::env::var_os("SLURM_JOB_ID").is_none() {
+        c.arg("--oversubscribe");
+    }
+    c.env("OMPI_ALLOW_RUN_AS_ROOT", "1").env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1");
+    // Idle ranks yield the core instead of spinning: on a machine shared with other work a
+    // spinning rank starves the rank it waits for (measured: a 2-rank run beside a second one
+    // on 2 cores ran 10x slower). Costs nothing measurable on dedicated cores.
+    if std::env::var_os("OMPI_MCA_mpi_yield_when_idle").is_none() {
+        c.env("OMPI_MCA_mpi_yield_when_idle", "1");
+    }
+    c.arg(lmp);
+    Ok(c)
+}
+
 /// Seconds LAMMPS spent inside its `run` loops (the sum of the "Loop time of X on ..." lines
 /// of `dir/log.lammps`): the cost of time stepping without start-up, reading and set-up.
 pub fn loop_seconds(dir: &Path) -> Option<f64> {
@@ -102,11 +134,7 @@ pub fn run_input(
     mut progress: impl FnMut(u64),
 ) -> Result<(f64, Vec<String>), RunError> {
     let mut cmd = match np {
-        Some(n) if n > 1 => {
-            let mut c = Command::new("mpirun");
-            c.args(["-np", &n.to_string()]).arg(lmp);
-            c
-        }
+        Some(n) if n > 1 => mpirun(n, lmp)?,
         _ => Command::new(lmp),
     };
     cmd.args(["-in", input, "-log", "log.lammps"]).current_dir(dir).stdout(Stdio::piped()).stderr(Stdio::piped());

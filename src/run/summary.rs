@@ -60,6 +60,17 @@ pub struct LammpsInfo {
     /// Warnings about the deck (soft or coarse contacts).
     #[serde(default)]
     pub warnings: Vec<String>,
+    /// MPI ranks LAMMPS ran on (1: serial; absent in files written before ranks existed).
+    #[serde(default = "one_rank")]
+    pub ranks: u32,
+    /// Nanoseconds of LAMMPS's run loops per atom and time step, times the ranks (the cost
+    /// in core time; divide by the ranks for wall time), when its log gives the loop time.
+    #[serde(default)]
+    pub core_ns_per_atom_step: Option<f64>,
+}
+
+fn one_rank() -> u32 {
+    1
 }
 
 /// Everything `summary.json` holds. Native-only and LAMMPS-only fields are `None` for the

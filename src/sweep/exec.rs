@@ -33,6 +33,8 @@ pub struct SweepOptions {
     pub out: PathBuf,
     /// The LAMMPS binary, when LAMMPS runs are part of the sweep.
     pub lmp: Option<PathBuf>,
+    /// MPI ranks of every LAMMPS run (`--lmp-np`).
+    pub lmp_np: Option<u32>,
     /// Replace a stored plan of another scene and rerun every run.
     pub force: bool,
 }
@@ -66,6 +68,15 @@ pub fn make_plan(o: &SweepOptions) -> Result<Plan> {
     if o.engines.contains(&EngineKind::Lammps) {
         let Some(lmp) = &o.lmp else { crate::fail!("LAMMPS runs need the lmp binary") };
         plan.lmp = Some(std::fs::canonicalize(lmp).unwrap_or_else(|_| lmp.clone()));
+    }
+    if let Some(k) = o.lmp_np {
+        if !(1..=4096).contains(&k) {
+            crate::fail!("--lmp-np = {k}: allowed: 1 to 4096 MPI ranks per LAMMPS run");
+        }
+        if !o.engines.contains(&EngineKind::Lammps) {
+            crate::fail!("--lmp-np = {k}: only LAMMPS runs take ranks; add --engine lammps or both");
+        }
+        plan.lmp_np = Some(k);
     }
     for j in &plan.jobs {
         let s = job_scene(&plan, j).with_context(|| format!("run N = {}, seed {}", j.n, j.seed))?;
@@ -116,6 +127,7 @@ pub fn run_job(dir: &Path, plan: &Plan, j: &Job, report: Option<Report>) -> Resu
             let Some(lmp) = &plan.lmp else { crate::fail!("{}: the plan names no LAMMPS binary", dir.display()) };
             let mut lo = LammpsRunOptions::quiet(out.clone(), lmp.clone());
             lo.report = report;
+            lo.np = plan.lmp_np;
             run_lammps(&scene, &lo)?;
         }
     }
@@ -338,7 +350,11 @@ pub fn submit_slurm(
     }
     std::fs::create_dir_all(dir.join("slurm")).with_context(|| format!("cannot create {}/slurm", dir.display()))?;
     let script_path = dir.join("slurm").join("sweep.sbatch");
-    atomic::write(&script_path, super::sbatch_script(dir, exe, &todo, res).as_bytes())?;
+    let mut res = res.clone();
+    if todo.iter().any(|&i| plan.jobs[i].engine == EngineKind::Lammps) {
+        res.ntasks = res.ntasks.max(plan.lmp_np.unwrap_or(1));
+    }
+    atomic::write(&script_path, super::sbatch_script(dir, exe, &todo, &res).as_bytes())?;
     if no_submit {
         return Ok(SlurmOutcome::Written { script: script_path, tasks: todo.len() });
     }

@@ -173,6 +173,9 @@ pub struct Plan {
     pub overrides: Vec<String>,
     /// The LAMMPS binary, when LAMMPS runs are part of the sweep.
     pub lmp: Option<PathBuf>,
+    /// MPI ranks of every LAMMPS run (`--lmp-np`; absent: serial).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lmp_np: Option<u32>,
     /// The runs.
     pub jobs: Vec<Job>,
 }
@@ -205,6 +208,7 @@ impl Plan {
             scene_origin,
             overrides,
             lmp: None,
+            lmp_np: None,
             jobs,
         }
     }
@@ -255,6 +259,8 @@ impl Plan {
         if new.lmp.is_some() {
             self.lmp.clone_from(&new.lmp);
         }
+        // The ranks change the cost, not the physics: the latest request wins.
+        self.lmp_np = new.lmp_np;
         Ok(self.jobs.len() - before)
     }
 
@@ -303,6 +309,8 @@ pub struct SlurmResources {
     pub max_parallel: Option<usize>,
     /// Extra `#SBATCH` lines, verbatim (e.g. `--account=phys`).
     pub extra: Vec<String>,
+    /// `--ntasks` of each array task: the MPI ranks of a LAMMPS run (0 or 1: one task).
+    pub ntasks: u32,
 }
 
 /// The `sbatch` script of a job array over `indices` of the plan: each task runs
@@ -317,7 +325,9 @@ pub fn sbatch_script(dir: &Path, exe: &Path, indices: &[usize], r: &SlurmResourc
     }
     s.push_str(&format!("#SBATCH --output={}/slurm/%A_%a.out\n", dir.display()));
     s.push_str(&format!("#SBATCH --cpus-per-task={}\n", r.cpus_per_task));
-    s.push_str("#SBATCH --ntasks=1\n");
+    // A LAMMPS run on K ranks asks for K tasks; granclust itself runs once per array task
+    // and starts `mpirun -np K`, which takes its slots from this allocation.
+    s.push_str(&format!("#SBATCH --ntasks={}\n", r.ntasks.max(1)));
     if let Some(p) = &r.partition {
         s.push_str(&format!("#SBATCH --partition={p}\n"));
     }
@@ -419,6 +429,9 @@ mod tests {
         let s = sbatch_script(Path::new("/tmp/my sweep"), Path::new("/usr/bin/granclust"), &[0, 1, 3], &r);
         assert!(s.contains("#SBATCH --array=0-1,3%4\n"));
         assert!(s.contains("#SBATCH --time=01:00:00\n"));
+        assert!(s.contains("#SBATCH --ntasks=1\n"));
+        let s = sbatch_script(Path::new("/s"), Path::new("/g"), &[0], &SlurmResources { ntasks: 4, ..r });
+        assert!(s.contains("#SBATCH --ntasks=4\n") && !s.contains("--ntasks=1"));
         assert!(s.contains("exec /usr/bin/granclust sweep --out '/tmp/my sweep' --task \"$SLURM_ARRAY_TASK_ID\""));
     }
 }

@@ -103,6 +103,7 @@ fn thermal_wall_holds_t0(mode: &str) {
         .arg("lammps-run")
         .arg("--out")
         .arg(&dir)
+        .args(["--set", &format!("lammps.wall={mode}")])
         .args([
             "--set",
             "particles.n=60",

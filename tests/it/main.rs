@@ -12,6 +12,7 @@ mod figures;
 mod fuzz_scene;
 mod inputs;
 mod lammps;
+mod lammps_mpi;
 mod neighbour_lists;
 mod observables;
 mod run_dir;

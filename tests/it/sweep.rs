@@ -310,3 +310,44 @@ fn sweep_runs_lammps_beside_the_engine() {
     }
     assert_eq!(table(&out.join("sweep_by_n.csv")).len(), 2);
 }
+
+/// `--engine lammps --lmp-np 2` on the single-node Slurm: each array task asks for two tasks
+/// (`#SBATCH --ntasks=2`) and runs LAMMPS through `mpirun -np 2` inside its allocation; every
+/// run completes, records two ranks and gives a profile.
+#[test]
+fn slurm_sweep_runs_lammps_on_two_ranks() {
+    if !slurm_up() {
+        return;
+    }
+    if granclust::lammps::runner::find(None).is_err() {
+        assert!(std::env::var_os("GRANCLUST_REQUIRE_LAMMPS").is_none(), "lmp not found");
+        return;
+    }
+    let _one_at_a_time = crate::lammps_mpi::ranks_lock();
+    let out = tmp("sweep-slurm-mpi");
+    let o = bin()
+        .arg("sweep")
+        .arg("--out")
+        .arg(&out)
+        .args(["--n", "40,60", "--engine", "lammps", "--lmp-np", "2", "--executor", "slurm", "--wait"])
+        .args(["--slurm-time", "00:10:00"])
+        .args(["--set", "container.radius=10", "--set", "run.warmup=20", "--set", "run.production=100"])
+        .args(["--set", "run.snapshot_interval=5", "--set", "collisions.restitution=0.95"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let script = std::fs::read_to_string(out.join("slurm/sweep.sbatch")).unwrap();
+    assert!(script.contains("#SBATCH --ntasks=2\n"), "{script}");
+    let plan: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("sweep.json")).unwrap()).unwrap();
+    assert_eq!(plan["lmp_np"], 2);
+    let rows = table(&out.join("sweep.csv"));
+    assert_eq!(rows.len(), 2);
+    for r in &rows {
+        assert_eq!(r["status"], "completed", "{r:?}");
+        let s: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join(&r["dir"]).join("summary.json")).unwrap()).unwrap();
+        assert_eq!(s["lammps"]["ranks"], 2, "{s}");
+        assert!(f(r, "n_max_over_nc") > 0.0);
+    }
+}
