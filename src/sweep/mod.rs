@@ -430,8 +430,8 @@ mod tests {
         assert!(s.contains("#SBATCH --array=0-1,3%4\n"));
         assert!(s.contains("#SBATCH --time=01:00:00\n"));
         assert!(s.contains("#SBATCH --ntasks=1\n"));
-        let s = sbatch_script(Path::new("/s"), Path::new("/g"), &[0], &SlurmResources { ntasks: 4, ..r });
-        assert!(s.contains("#SBATCH --ntasks=4\n") && !s.contains("--ntasks=1"));
+        let k = sbatch_script(Path::new("/s"), Path::new("/g"), &[0], &SlurmResources { ntasks: 4, ..r.clone() });
+        assert!(k.contains("#SBATCH --ntasks=4\n") && !k.contains("--ntasks=1"));
         assert!(s.contains("exec /usr/bin/granclust sweep --out '/tmp/my sweep' --task \"$SLURM_ARRAY_TASK_ID\""));
     }
 }
