@@ -61,7 +61,7 @@ pub struct RunArgs {
 }
 
 pub fn run_cmd(a: RunArgs) -> Result<u8> {
-    granclust::lammps::run::check_ranks(a.np)?;
+    granclust::lammps::run::check_ranks("--np", a.np)?;
     let scene = load_scene(&a.scene)?;
     let lmp = runner::find(a.lmp.as_deref())?;
     let opts = LammpsRunOptions {

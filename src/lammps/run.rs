@@ -59,12 +59,12 @@ pub struct LammpsOutcome {
     pub loop_seconds: Option<f64>,
 }
 
-/// Checks `--np`: 1 to 4096 ranks.
-pub fn check_ranks(np: Option<u32>) -> Result<()> {
+/// Checks a rank count given as `flag` (`--np`, `--lmp-np`): 1 to 4096 ranks.
+pub fn check_ranks(flag: &str, np: Option<u32>) -> Result<()> {
     if let Some(n) = np
         && !(1..=4096).contains(&n)
     {
-        crate::fail!("--np = {n}: allowed: 1 to 4096 MPI ranks");
+        crate::fail!("{flag} = {n}: allowed: 1 to 4096 MPI ranks");
     }
     Ok(())
 }
@@ -89,7 +89,8 @@ pub fn run_lammps(scene: &Scene, a: &LammpsRunOptions) -> Result<LammpsOutcome> 
             dir.display()
         );
     }
-    check_ranks(a.np)?;
+    check_ranks("--np", a.np)?;
+    let ranks = a.np.unwrap_or(1).max(1);
     runner::catch_interrupts();
     let d = write_deck(scene, dir)?;
     let total = d.warmup_steps + d.production_steps;
@@ -121,9 +122,9 @@ pub fn run_lammps(scene: &Scene, a: &LammpsRunOptions) -> Result<LammpsOutcome> 
         thermostat_layer: d.thermostat && !d.exact_wall,
         loop_seconds,
         warnings: d.warnings.clone(),
-        ranks: a.np.unwrap_or(1).max(1),
+        ranks,
         core_ns_per_atom_step: loop_seconds
-            .map(|s| 1e9 * s * a.np.unwrap_or(1).max(1) as f64 / (total.max(1) as f64 * scene.particles.n as f64)),
+            .map(|s| 1e9 * s * ranks as f64 / (total.max(1) as f64 * scene.particles.n as f64)),
     });
     summary.simulated_time = converted.simulated_time;
     summary.snapshots_written = converted.frames;

@@ -65,11 +65,13 @@ pub fn find(explicit: Option<&Path>) -> Result<PathBuf, RunError> {
             Err(e) => Err(RunError::Explicit(name, format!("cannot run it: {e}"))),
         };
     }
+    on_path("lmp").ok_or_else(|| RunError::NotFound("lmp".into()))
+}
+
+/// The first file called `name` in a directory of PATH.
+pub fn on_path(name: &str) -> Option<PathBuf> {
     let path = std::env::var_os("PATH").unwrap_or_default();
-    std::env::split_paths(&path)
-        .map(|d| d.join("lmp"))
-        .find(|c| c.is_file())
-        .ok_or_else(|| RunError::NotFound("lmp".into()))
+    std::env::split_paths(&path).map(|d| d.join(name)).find(|c| c.is_file())
 }
 
 /// `mpirun -np N LMP`, Open MPI's launcher (Debian's `lammps` is linked against Open MPI and
@@ -78,10 +80,7 @@ pub fn find(explicit: Option<&Path>) -> Result<PathBuf, RunError> {
 /// the ranks outnumber the cores here and no Slurm allocation says how many slots there are.
 /// Inside a Slurm job Open MPI takes its slots from the allocation (`--ntasks`).
 fn mpirun(n: u32, lmp: &Path) -> Result<Command, RunError> {
-    let path = std::env::var_os("PATH").unwrap_or_default();
-    let Some(launcher) = std::env::split_paths(&path).map(|d| d.join("mpirun")).find(|c| c.is_file()) else {
-        return Err(RunError::NoMpirun(n));
-    };
+    let launcher = on_path("mpirun").ok_or(RunError::NoMpirun(n))?;
     let mut c = Command::new(launcher);
     c.args(["-np", &n.to_string()]);
     let cores = std::thread::available_parallelism().map_or(1, |c| c.get()) as u32;
@@ -89,9 +88,10 @@ fn mpirun(n: u32, lmp: &Path) -> Result<Command, RunError> {
         c.arg("--oversubscribe");
     }
     c.env("OMPI_ALLOW_RUN_AS_ROOT", "1").env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1");
-    // Idle ranks yield the core instead of spinning: on a machine shared with other work a
-    // spinning rank starves the rank it waits for (measured: a 2-rank run beside a second one
-    // on 2 cores ran 10x slower). Costs nothing measurable on dedicated cores.
+    // Idle ranks yield the core instead of spinning, so that on a machine shared with other
+    // work a spinning rank does not starve the rank it waits for (seen: a 2-rank test beside
+    // another 2-rank test on 2 cores ran about 5x slower than the same run's expected time
+    // alone; the setting's own effect was not measured separately).
     if std::env::var_os("OMPI_MCA_mpi_yield_when_idle").is_none() {
         c.env("OMPI_MCA_mpi_yield_when_idle", "1");
     }

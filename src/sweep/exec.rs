@@ -70,9 +70,7 @@ pub fn make_plan(o: &SweepOptions) -> Result<Plan> {
         plan.lmp = Some(std::fs::canonicalize(lmp).unwrap_or_else(|_| lmp.clone()));
     }
     if let Some(k) = o.lmp_np {
-        if !(1..=4096).contains(&k) {
-            crate::fail!("--lmp-np = {k}: allowed: 1 to 4096 MPI ranks per LAMMPS run");
-        }
+        crate::lammps::run::check_ranks("--lmp-np", Some(k))?;
         if !o.engines.contains(&EngineKind::Lammps) {
             crate::fail!("--lmp-np = {k}: only LAMMPS runs take ranks; add --engine lammps or both");
         }

@@ -10,7 +10,7 @@ use std::path::Path;
 
 /// One multi-rank LAMMPS at a time in this test binary: two 2-rank runs on a 2-core machine
 /// starve each other (the sweep's Slurm test takes it too).
-pub static RANKS: std::sync::Mutex<()> = std::sync::Mutex::new(());
+static RANKS: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
 /// The lock on [`RANKS`], whatever an earlier test that held it did.
 pub fn ranks_lock() -> std::sync::MutexGuard<'static, ()> {
@@ -18,10 +18,9 @@ pub fn ranks_lock() -> std::sync::MutexGuard<'static, ()> {
 }
 
 /// `lmp` and `mpirun` both present, or a skip (a failure under scripts/test.sh).
-fn mpi_lammps() -> bool {
+pub fn mpi_lammps() -> bool {
     let lmp = granclust::lammps::runner::find(None).is_ok();
-    let mpirun =
-        std::env::split_paths(&std::env::var_os("PATH").unwrap_or_default()).any(|d| d.join("mpirun").is_file());
+    let mpirun = granclust::lammps::runner::on_path("mpirun").is_some();
     if lmp && mpirun {
         return true;
     }
@@ -55,6 +54,9 @@ fn lammps_run(dir: &Path, ranks: u32, set: &[&str]) -> (Analysis, serde_json::Va
     assert!(s["lammps"]["core_ns_per_atom_step"].as_f64().unwrap() > 0.0);
     (an, s)
 }
+
+/// A value and its error, read from an analysis.
+type Scalar = fn(&Analysis) -> (f64, f64);
 
 /// χ² per bin of two density profiles (box frame), over the bins where both have an error.
 fn profile_chi2_per_bin(a: &Analysis, b: &Analysis) -> (f64, usize) {
@@ -93,43 +95,22 @@ fn lammps_on_two_ranks_gives_the_physics_of_one() {
     let (d1, d2) = (tmp("mpi-np1"), tmp("mpi-np2"));
     let (a1, s1) = lammps_run(&d1, 1, &set);
     let (a2, s2) = lammps_run(&d2, 2, &set);
-    let m = |v: f64, e: f64| Measured::new(v, e);
-    for v in [
-        compare(
-            "n_max_over_nc",
-            m(a1.n_max_over_nc, a1.n_max_over_nc_error),
-            m(a2.n_max_over_nc, a2.n_max_over_nc_error),
-            3.0,
-            0.0,
-            0.0,
-        ),
-        compare(
-            "mean_temperature_over_t0",
-            m(a1.mean_temperature_over_t0, a1.mean_temperature_over_t0_error),
-            m(a2.mean_temperature_over_t0, a2.mean_temperature_over_t0_error),
-            3.0,
-            0.0,
-            0.0,
-        ),
-    ] {
-        eprintln!(
-            "{}: 1 rank {:.4} ± {:.4}, 2 ranks {:.4} ± {:.4}",
-            v.quantity, v.a.value, v.a.error, v.b.value, v.b.error
-        );
+    // Scalars at z = 3 with no model error (the same model on both). The energy the wall put
+    // in must be the whole wall's on both (summed over the ranks), not one rank's share.
+    let scalars: [(&str, Scalar); 3] = [
+        ("n_max_over_nc", |a| (a.n_max_over_nc, a.n_max_over_nc_error)),
+        ("mean_temperature_over_t0", |a| (a.mean_temperature_over_t0, a.mean_temperature_over_t0_error)),
+        ("energy_input_rate", |a| (a.energy_input_rate, a.energy_input_rate_error)),
+    ];
+    for (q, get) in scalars {
+        let ((v1, e1), (v2, e2)) = (get(&a1), get(&a2));
+        let v = compare(q, Measured::new(v1, e1), Measured::new(v2, e2), 3.0, 0.0, 0.0);
+        eprintln!("{q}: 1 rank {v1:.4} ± {e1:.4}, 2 ranks {v2:.4} ± {e2:.4}");
         assert_eq!(v.outcome, Outcome::Agree, "{v:?}");
     }
     let (chi2, bins) = profile_chi2_per_bin(&a1, &a2);
     eprintln!("profile: chi2/bin = {chi2:.2} over {bins} bins");
     assert!(bins >= 30 && chi2 < 2.0, "chi2/bin = {chi2} over {bins} bins");
-    // The energy the wall put in is the whole wall's on both (summed over the ranks), not one
-    // rank's share: the input rates agree like the temperatures.
-    let rate = |a: &Analysis| m(a.energy_input_rate, a.energy_input_rate_error);
-    let v = compare("energy_input_rate", rate(&a1), rate(&a2), 3.0, 0.0, 0.0);
-    eprintln!(
-        "energy input rate: 1 rank {:.4} ± {:.4}, 2 ranks {:.4} ± {:.4}",
-        v.a.value, v.a.error, v.b.value, v.b.error
-    );
-    assert_eq!(v.outcome, Outcome::Agree, "{v:?}");
     let speedup = s1["lammps"]["loop_seconds"].as_f64().unwrap() / s2["lammps"]["loop_seconds"].as_f64().unwrap();
     eprintln!("speed-up of the run loops on 2 ranks at N = 150: {speedup:.2} (reported, not asserted)");
 }

@@ -316,11 +316,7 @@ fn sweep_runs_lammps_beside_the_engine() {
 /// run completes, records two ranks and gives a profile.
 #[test]
 fn slurm_sweep_runs_lammps_on_two_ranks() {
-    if !slurm_up() {
-        return;
-    }
-    if granclust::lammps::runner::find(None).is_err() {
-        assert!(std::env::var_os("GRANCLUST_REQUIRE_LAMMPS").is_none(), "lmp not found");
+    if !slurm_up() || !crate::lammps_mpi::mpi_lammps() {
         return;
     }
     let _one_at_a_time = crate::lammps_mpi::ranks_lock();
