@@ -171,6 +171,18 @@ pub enum Error {
         /// The run directory.
         dir: String,
     },
+    /// A LAMMPS run stopped by SIGINT/SIGTERM after LAMMPS wrote a restart file.
+    #[error(
+        "LAMMPS interrupted at t = {time}: restart file at t = {restart_time} in {dir}; continue with `granclust lammps-run --resume --out {dir}`"
+    )]
+    LammpsInterrupted {
+        /// Simulated time of the last row written.
+        time: f64,
+        /// Simulated time of the restart file a resume continues from.
+        restart_time: f64,
+        /// The run directory.
+        dir: String,
+    },
     /// A one-line message naming what was wrong.
     #[error("{0}")]
     Message(String),
@@ -195,7 +207,7 @@ impl Error {
 
     /// Whether a signal (or a requested stop) ended the work after a checkpoint.
     pub fn is_interrupted(&self) -> bool {
-        matches!(self.root(), Error::Interrupted { .. })
+        matches!(self.root(), Error::Interrupted { .. } | Error::LammpsInterrupted { .. })
     }
 }
 

@@ -58,13 +58,51 @@ pub struct RunArgs {
     /// Replace the outputs of an earlier run.
     #[arg(long)]
     force: bool,
+    /// Continue the interrupted LAMMPS run in --out from its newest complete restart file
+    /// (the scene is the run's; a SCENE or --set given too must agree with it).
+    #[arg(long)]
+    resume: bool,
+    /// Simulated time units between LAMMPS restart files (default: a twentieth of the run;
+    /// 0: a restart file only when the run is stopped by Ctrl-C, SIGTERM or --time-limit).
+    /// Unlike `granclust run`'s wall-clock seconds: LAMMPS writes restarts at steps.
+    #[arg(long)]
+    checkpoint_interval: Option<f64>,
+}
+
+/// The scene of `lammps-run`: the interrupted run's on `--resume` (a scene or `--set` given
+/// too must agree with it; bare `--set` applies on top of it), else the one named.
+fn run_scene(a: &RunArgs) -> Result<granclust::scene::Scene> {
+    if !a.resume {
+        return load_scene(&a.scene);
+    }
+    let stored = granclust::lammps::segments::SegmentLog::read(&a.out)?.scene;
+    if a.scene.scene.is_none() && a.scene.set.is_empty() {
+        return Ok(stored);
+    }
+    let given = if a.scene.scene.is_some() {
+        load_scene(&a.scene)?
+    } else {
+        granclust::scene::Scene::parse(&stored.to_toml(), &a.scene.set)?
+    };
+    if let Some(k) = granclust::run::checkpoint::first_difference(&stored, &given) {
+        anyhow::bail!(
+            "{}: the interrupted run is of another scene (scene key `{k}`); resume without a scene or --set, or start afresh with --force",
+            a.out.display()
+        );
+    }
+    Ok(stored)
 }
 
 pub fn run_cmd(a: RunArgs) -> Result<u8> {
     granclust::lammps::run::check_ranks("--np", a.np)?;
-    let scene = load_scene(&a.scene)?;
+    if a.resume && a.force {
+        anyhow::bail!("--resume and --force: choose one (--force starts afresh, --resume continues)");
+    }
+    let scene = run_scene(&a)?;
     let lmp = runner::find(a.lmp.as_deref())?;
     let opts = LammpsRunOptions {
+        checkpoint_interval: a.checkpoint_interval,
+        resume: a.resume,
         out: a.out.clone(),
         lmp,
         np: a.np,

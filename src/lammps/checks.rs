@@ -3,7 +3,7 @@
 
 use super::deck::expand;
 use super::params::contact;
-use super::runner::{RunError, run_input};
+use super::runner::{Invocation, RunError, run_input};
 use std::path::Path;
 
 /// The two-disk input (lammps_inputs/in.two_disk).
@@ -33,7 +33,12 @@ fn run_check(
     let io = |e| RunError::Spawn(dir.display().to_string(), e);
     std::fs::create_dir_all(dir).map_err(io)?;
     std::fs::write(dir.join(name), expand(template, vars, &[])).map_err(io)?;
-    let (_, lines) = run_input(lmp, dir, name, None, Some(120.0), |_| {})?;
+    let (_, lines) = run_input(
+        lmp,
+        dir,
+        &Invocation { input: name, log: "log.lammps", np: None, time_limit: Some(120.0), stoppable: false },
+        |_| {},
+    )?;
     result(&lines)
 }
 

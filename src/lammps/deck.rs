@@ -30,6 +30,8 @@ pub struct Deck {
     pub warmup_steps: u64,
     /// Production steps.
     pub production_steps: u64,
+    /// Steps between restart files (0: a restart only when granclust asks the run to stop).
+    pub checkpoint_every: u64,
     /// Whether the deck has a thermostat (layer or exact wall).
     pub thermostat: bool,
     /// Whether the thermal wall is the exact one (fix python/invoke).
@@ -41,6 +43,49 @@ pub struct Deck {
 /// Most time steps a deck may ask for: beyond this a run takes days (LAMMPS does about 10⁷
 /// disk-steps per second on one core).
 pub const MAX_STEPS: u64 = 1_000_000_000;
+
+/// Which part of a run a deck runs: segment 0 starts from the data file, segment k ≥ 1
+/// continues an interrupted run from the restart file LAMMPS wrote at `restart_step`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Segment {
+    /// 0 for a fresh run, then 1, 2, … for each continuation.
+    pub index: u32,
+    /// The restart file's step (0 for a fresh run).
+    pub restart_step: u64,
+    /// Simulated time between restart files: `None` for the default (a twentieth of the run),
+    /// 0 for none but the one written on a stop.
+    pub checkpoint_interval: Option<f64>,
+}
+
+impl Segment {
+    /// A fresh run with the default checkpoints.
+    pub const FRESH: Segment = Segment { index: 0, restart_step: 0, checkpoint_interval: None };
+
+    /// `base.granclust.txt` for segment 0, `base.granclust.K.txt` for segment K: LAMMPS's
+    /// own output files (series, dump) of this segment.
+    pub fn file(&self, base: &str) -> String {
+        match self.index {
+            0 => format!("{base}.granclust.txt"),
+            k => format!("{base}.granclust.{k}.txt"),
+        }
+    }
+
+    /// The input script of this segment (`in.granclust`, then `in.granclust.K`).
+    pub fn input(&self) -> String {
+        match self.index {
+            0 => "in.granclust".into(),
+            k => format!("in.granclust.{k}"),
+        }
+    }
+
+    /// LAMMPS's log of this segment (`log.lammps`, then `log.K.lammps`).
+    pub fn log(&self) -> String {
+        match self.index {
+            0 => "log.lammps".into(),
+            k => format!("log.{k}.lammps"),
+        }
+    }
+}
 
 /// Failure to make a deck.
 #[derive(Debug, thiserror::Error)]
@@ -126,9 +171,10 @@ struct Timing {
     snapshot_every: u64,
     warmup_steps: u64,
     production_steps: u64,
+    checkpoint_every: u64,
 }
 
-fn timing(scene: &Scene, c: &Contact) -> Result<Timing, DeckError> {
+fn timing(scene: &Scene, c: &Contact, seg: &Segment) -> Result<Timing, DeckError> {
     let rc = &scene.run;
     // Integral steps per series row and per snapshot: dt shrinks slightly below t_c/n_c.
     let series_every = (rc.series_interval / c.dt).ceil().max(1.0) as u64;
@@ -146,7 +192,21 @@ fn timing(scene: &Scene, c: &Contact) -> Result<Timing, DeckError> {
             warmup_steps.saturating_add(production_steps)
         )));
     }
-    Ok(Timing { dt, series_every, snapshot_every, warmup_steps, production_steps })
+    // Restart files at whole series rows (a row is written before the restart file of its
+    // step, so the row after it proves the file complete): the interval asked for, or a
+    // twentieth of the run, rounded to rows.
+    let total = warmup_steps + production_steps;
+    let checkpoint_every = match seg.checkpoint_interval {
+        Some(t) if !(t.is_finite() && t >= 0.0) => {
+            return Err(DeckError::Unsupported(format!(
+                "--checkpoint-interval = {t}: allowed: simulated time units ≥ 0 (0 = a restart only on a stop)"
+            )));
+        }
+        Some(0.0) => 0,
+        Some(t) => ((t / dt / series_every as f64).round() as u64).max(1) * series_every,
+        None => (total / 20 / series_every).max(1) * series_every,
+    };
+    Ok(Timing { dt, series_every, snapshot_every, warmup_steps, production_steps, checkpoint_every })
 }
 
 /// Warnings about soft or coarse contacts.
@@ -196,7 +256,14 @@ fn describe(scene: &Scene, exact: bool) -> String {
 }
 
 /// The template's placeholders.
-fn template_vars(scene: &Scene, w: &Walls, c: &Contact, t: &Timing, summary: String) -> Vec<(&'static str, String)> {
+fn template_vars(
+    scene: &Scene,
+    w: &Walls,
+    c: &Contact,
+    t: &Timing,
+    seg: &Segment,
+    summary: String,
+) -> Vec<(&'static str, String)> {
     let (p, rc) = (&scene.particles, &scene.run);
     let (radius, thermal, exact, dt) = (w.radius, w.thermal, w.exact, t.dt);
     let (series_every, snapshot_every, warmup_steps, production_steps) =
@@ -219,7 +286,22 @@ fn template_vars(scene: &Scene, w: &Walls, c: &Contact, t: &Timing, summary: Str
         ("LAYER_INNER", g(radius.unwrap_or(0.0) - scene.lammps.layer_width)),
         ("LAYER_DAMPING", g(scene.lammps.layer_damping)),
         ("T0", g(t_ref)),
-        ("LANGEVIN_SEED", g((rc.seed % 900_000_000 + 1) as f64)),
+        // Each segment draws new noise: the same seed again would replay the noise the
+        // interrupted segment already used, correlating the two.
+        ("LANGEVIN_SEED", ((rc.seed + 7919 * seg.index as u64) % 900_000_000 + 1).to_string()),
+        (
+            "WALL_SEED",
+            match seg.index {
+                0 => format!("{}, rank", rc.seed % 900_000_000 + 1),
+                k => format!("{}, rank, {k}", rc.seed % 900_000_000 + 1),
+            },
+        ),
+        ("SEGMENT", seg.index.to_string()),
+        ("RESTART_STEP", seg.restart_step.to_string()),
+        ("CHECKPOINT_EVERY", t.checkpoint_every.to_string()),
+        ("SERIES_FILE", seg.file("series")),
+        ("DUMP_FILE", seg.file("dump")),
+        ("TOTAL_STEPS", (warmup_steps + production_steps).to_string()),
         ("SERIES_EVERY", series_every.to_string()),
         ("SERIES_INTERVAL", g(rc.series_interval)),
         (
@@ -270,8 +352,13 @@ fn data_file(scene: &Scene, x: &[[f64; 2]], v: &[[f64; 2]], summary: &str) -> St
     data
 }
 
-/// Builds the deck for a scene.
+/// Builds the deck for a scene: a fresh run with the default checkpoints.
 pub fn build(scene: &Scene) -> Result<Deck, DeckError> {
+    build_segment(scene, &Segment::FRESH)
+}
+
+/// Builds the deck of one segment of a run (see [`Segment`]).
+pub fn build_segment(scene: &Scene, seg: &Segment) -> Result<Deck, DeckError> {
     let w = check(scene)?;
     let p = &scene.particles;
     let t_ref = w.thermal.unwrap_or(p.temperature);
@@ -283,7 +370,7 @@ pub fn build(scene: &Scene) -> Result<Deck, DeckError> {
         t_ref,
         scene.lammps.steps_per_contact,
     );
-    let t = timing(scene, &c)?;
+    let t = timing(scene, &c, seg)?;
     let warnings = warnings(scene, &c);
     let (radius, thermal, exact) = (w.radius, w.thermal, w.exact);
     let mut flags = vec![];
@@ -293,8 +380,15 @@ pub fn build(scene: &Scene) -> Result<Deck, DeckError> {
     if thermal.is_some() {
         flags.push(if exact { "exact" } else { "layer" });
     }
+    flags.push(if seg.index == 0 { "fresh" } else { "resume" });
+    if seg.restart_step < t.warmup_steps || seg.index == 0 {
+        flags.push("warmup");
+    }
+    if t.checkpoint_every > 0 {
+        flags.push("checkpoints");
+    }
     let summary = describe(scene, exact);
-    let input = expand(TEMPLATE, &template_vars(scene, &w, &c, &t, summary.clone()), &flags);
+    let input = expand(TEMPLATE, &template_vars(scene, &w, &c, &t, seg, summary.clone()), &flags);
     // The native engine's initial state, or the saved state the scene names (e.g. a native
     // run's final_state.bin, so both codes start from the same steady cluster).
     let ((x, v), _) = edmd::starting_state(scene)?;
@@ -308,6 +402,7 @@ pub fn build(scene: &Scene) -> Result<Deck, DeckError> {
         snapshot_every: t.snapshot_every,
         warmup_steps: t.warmup_steps,
         production_steps: t.production_steps,
+        checkpoint_every: t.checkpoint_every,
         thermostat: thermal.is_some(),
         exact_wall: exact,
         warnings,

@@ -6,3 +6,4 @@ pub mod params;
 pub mod parse;
 pub mod run;
 pub mod runner;
+pub mod segments;

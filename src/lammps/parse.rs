@@ -69,6 +69,8 @@ pub fn read_dump(path: &Path) -> Result<(Vec<DumpFrame>, bool), FormatError> {
 /// injected into the disks), when the deck has a thermostat.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SeriesRow {
+    /// LAMMPS timestep.
+    pub step: u64,
     /// Time.
     pub time: f64,
     /// Centre of mass.
@@ -103,7 +105,11 @@ pub fn read_series(path: &Path) -> Result<Vec<SeriesRow>, FormatError> {
         if f.len() != 6 && f.len() != 7 {
             return Err(corrupt(path, k + 1, "expected 6 or 7 columns"));
         }
+        if !(f[0] >= 0.0 && f[0].fract() == 0.0) {
+            return Err(corrupt(path, k + 1, "the timestep is not a whole number ≥ 0"));
+        }
         rows.push(SeriesRow {
+            step: f[0] as u64,
             time: f[1],
             com: [f[2], f[3]],
             kinetic_energy: f[4],
@@ -141,5 +147,6 @@ mod tests {
         let rows = read_series(&s).unwrap();
         assert_eq!(rows.len(), 2);
         assert_eq!(rows[1].injected, 2.5);
+        assert_eq!(rows[1].step, 100);
     }
 }

@@ -1,8 +1,10 @@
 //! A LAMMPS run of a scene into a run directory: the deck written, `lmp` run, and its output
 //! converted into the native formats (`snapshots.bin`, `timeseries.csv`, `summary.json`) so
-//! that the analysis, sweeps and the cross-check read both engines the same way.
+//! that the analysis, sweeps and the cross-check read both engines the same way. A stopped or
+//! killed run continues from LAMMPS's restart files (`--resume`, see [`super::segments`]).
 
-use super::{deck, parse, runner};
+use super::segments::{self, SegmentLog, SegmentRecord};
+use super::{deck, runner};
 use crate::error::{Result, ResultExt};
 use crate::io::{atomic, snapshot};
 use crate::progress::Progress;
@@ -31,12 +33,27 @@ pub struct LammpsRunOptions {
     pub progress: bool,
     /// Called with the simulated time as LAMMPS advances (a sweep's shared display).
     pub report: Option<Report>,
+    /// Simulated time between restart files (`None`: a twentieth of the run; 0: only on a
+    /// stop).
+    pub checkpoint_interval: Option<f64>,
+    /// Continue the interrupted run in `out` from its newest complete restart file.
+    pub resume: bool,
 }
 
 impl LammpsRunOptions {
     /// A run inside a larger job: into `out`, replacing what is there, serial, silent.
     pub fn quiet(out: PathBuf, lmp: PathBuf) -> LammpsRunOptions {
-        LammpsRunOptions { out, lmp, np: None, time_limit: None, force: true, progress: false, report: None }
+        LammpsRunOptions {
+            out,
+            lmp,
+            np: None,
+            time_limit: None,
+            force: true,
+            progress: false,
+            report: None,
+            checkpoint_interval: None,
+            resume: false,
+        }
     }
 }
 
@@ -71,46 +88,144 @@ pub fn check_ranks(flag: &str, np: Option<u32>) -> Result<()> {
 
 /// Writes the deck (`in.granclust`, `data.granclust`) into `dir`; returns it.
 pub fn write_deck(scene: &Scene, dir: &Path) -> Result<deck::Deck> {
-    let d = deck::build(scene).map_err(|e| crate::err!("{e}"))?;
+    write_segment_deck(scene, dir, &deck::Segment::FRESH)
+}
+
+/// Writes the input script of a segment (and, for segment 0, the data file) into `dir`.
+fn write_segment_deck(scene: &Scene, dir: &Path, seg: &deck::Segment) -> Result<deck::Deck> {
+    let d = deck::build_segment(scene, seg).map_err(|e| crate::err!("{e}"))?;
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    atomic::write(&dir.join("in.granclust"), d.input.as_bytes())?;
-    atomic::write(&dir.join("data.granclust"), d.data.as_bytes())?;
+    atomic::write(&dir.join(seg.input()), d.input.as_bytes())?;
+    if seg.index == 0 {
+        atomic::write(&dir.join("data.granclust"), d.data.as_bytes())?;
+    }
     Ok(d)
 }
 
-/// Writes the deck, runs LAMMPS, converts its output into `snapshots.bin`, `timeseries.csv`
-/// and `summary.json` in `a.out`. On failure the partial output is still converted, then the
-/// error is returned.
-pub fn run_lammps(scene: &Scene, a: &LammpsRunOptions) -> Result<LammpsOutcome> {
+/// Whether `dir` holds an interrupted LAMMPS run that can continue: a segment record, no
+/// summary, and a complete restart file.
+pub fn can_resume(dir: &Path) -> bool {
+    !dir.join(crate::run::summary::FILE).exists()
+        && SegmentLog::read(dir).and_then(|l| l.newest_complete_restart(dir)).is_ok_and(|s| s.is_some())
+}
+
+/// The segment record of this run: a fresh one (after refusing to overwrite a run without
+/// `force`), or the interrupted run's with a new segment that continues from its newest
+/// complete restart file.
+fn segments_for(scene: &Scene, a: &LammpsRunOptions) -> Result<SegmentLog> {
     let dir = &a.out;
-    if dir.join(crate::run::summary::FILE).exists() && !a.force {
+    let finished = dir.join(crate::run::summary::FILE).exists();
+    if a.resume {
+        if finished {
+            crate::fail!("{} holds a finished LAMMPS run (summary.json): nothing to resume", dir.display());
+        }
+        let mut log = SegmentLog::read(dir)?;
+        if let Some(k) = crate::run::checkpoint::first_difference(&log.scene, scene) {
+            crate::fail!(
+                "{}: the interrupted run is of another scene (scene key `{k}`); resume without a scene or --set, or start afresh with --force",
+                dir.display()
+            );
+        }
+        let Some(step) = log.newest_complete_restart(dir)? else {
+            crate::fail!(
+                "{}: no complete LAMMPS restart file (restart.granclust.STEP) to continue from; start afresh with --force",
+                dir.display()
+            );
+        };
+        // Restart files after it are half-written or from a future that is redone.
+        segments::remove_restarts(dir, Some(step));
+        let index = log.segments.last().map_or(0, |s| s.index) + 1;
+        log.segments.push(SegmentRecord { index, restart_step: step, wall_seconds: 0.0 });
+        return Ok(log);
+    }
+    if finished && !a.force {
         crate::fail!(
             "{} already holds a run (summary.json); choose another --out or pass --force to replace it",
             dir.display()
         );
     }
+    if dir.join(segments::FILE).exists() && !finished && !a.force {
+        crate::fail!(
+            "{} holds an interrupted LAMMPS run ({}, no summary.json): continue it with `granclust lammps-run --resume --out {}`, or pass --force to start afresh",
+            dir.display(),
+            segments::FILE,
+            dir.display()
+        );
+    }
+    segments::clear(dir);
+    Ok(SegmentLog::fresh(scene))
+}
+
+/// Writes the deck, runs LAMMPS, converts its output into `snapshots.bin`, `timeseries.csv`
+/// and `summary.json` in `a.out`. On failure the partial output is still converted, then the
+/// error is returned. A run stopped by a signal or the time limit, or killed, writes no
+/// summary when a restart file lets it continue: `--resume` (`a.resume`) does.
+pub fn run_lammps(scene: &Scene, a: &LammpsRunOptions) -> Result<LammpsOutcome> {
+    let dir = &a.out;
     check_ranks("--np", a.np)?;
     let ranks = a.np.unwrap_or(1).max(1);
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let mut log = segments_for(scene, a)?;
     runner::catch_interrupts();
-    let d = write_deck(scene, dir)?;
+    let rec = *log.segments.last().expect("a segment");
+    let seg =
+        deck::Segment { index: rec.index, restart_step: rec.restart_step, checkpoint_interval: a.checkpoint_interval };
+    let d = write_segment_deck(scene, dir, &seg)?;
+    log.write(dir)?;
     let total = d.warmup_steps + d.production_steps;
     let pb = if a.progress { Progress::new("LAMMPS", "steps", total.max(1) as f64) } else { Progress::hidden() };
-    let result = runner::run(&a.lmp, dir, a.np, a.time_limit, |step| {
+    pb.set(rec.restart_step as f64, String::new);
+    let (input, lammps_log) = (seg.input(), seg.log());
+    let inv =
+        runner::Invocation { input: &input, log: &lammps_log, np: a.np, time_limit: a.time_limit, stoppable: true };
+    let started = std::time::Instant::now();
+    let result = runner::run_input(&a.lmp, dir, &inv, |step| {
         let step = step.min(total);
         pb.set(step as f64, String::new);
         if let Some(r) = &a.report {
             r(step as f64 * d.dt);
         }
-    });
+        // At every thermo line and every 2 s: the newest two restart files are enough.
+        segments::prune_restarts(dir, 2);
+    })
+    .map(|(s, _)| s);
     pb.finish();
-    let converted = convert(scene, &d, dir)?;
+    log.segments.last_mut().expect("a segment").wall_seconds = started.elapsed().as_secs_f64();
+    log.write(dir)?;
+    let converted = convert(scene, &d, dir, &log)?;
+    let stopped = matches!(result, Err(runner::RunError::Interrupted { .. } | runner::RunError::TimeLimit { .. }));
+    if stopped && let Some(step) = log.newest_complete_restart(dir)? {
+        segments::prune_restarts(dir, 2);
+        let restart_time = step as f64 * d.dt;
+        match result.expect_err("stopped") {
+            runner::RunError::Interrupted { .. } => {
+                return Err(crate::error::Error::LammpsInterrupted {
+                    time: converted.simulated_time,
+                    restart_time,
+                    dir: dir.display().to_string(),
+                });
+            }
+            e => crate::fail!(
+                "{e}. {} holds the output up to t = {} (restart file at t = {restart_time}); continue it with `granclust lammps-run --resume --out {}`",
+                dir.display(),
+                converted.simulated_time,
+                dir.display()
+            ),
+        }
+    }
     let mut summary = Summary::new(
         EngineKind::Lammps,
         scene,
         if result.is_ok() { Status::Completed } else { Status::Failed },
         result.as_ref().err().map(|e| e.to_string()),
     );
-    let loop_seconds = runner::loop_seconds(dir);
+    // Loop seconds and steps over the segments (steps a continuation redid count too).
+    let loops = log
+        .segments
+        .iter()
+        .filter_map(|s| runner::loop_seconds(dir, &segments::segment_of(s).log()))
+        .reduce(|a, b| (a.0 + b.0, a.1 + b.1));
+    let loop_seconds = loops.map(|l| l.0);
     summary.lammps = Some(LammpsInfo {
         binary: a.lmp.display().to_string(),
         kn: d.contact.kn,
@@ -123,21 +238,24 @@ pub fn run_lammps(scene: &Scene, a: &LammpsRunOptions) -> Result<LammpsOutcome> 
         loop_seconds,
         warnings: d.warnings.clone(),
         ranks,
-        core_ns_per_atom_step: loop_seconds
-            .map(|s| 1e9 * s * ranks as f64 / (total.max(1) as f64 * scene.particles.n as f64)),
+        core_ns_per_atom_step: loops
+            .map(|(s, k)| 1e9 * s * ranks as f64 / (k.max(1) as f64 * scene.particles.n as f64)),
+        segments: log.segments.len() as u32,
     });
     summary.simulated_time = converted.simulated_time;
     summary.snapshots_written = converted.frames;
     summary.snapshots_truncated = converted.truncated;
     summary.energy_injected = converted.injected;
     summary.checks = Some(Checks { max_overlap_over_d: converted.max_overlap, ..Checks::default() });
-    summary.set_wall_clock(result.as_ref().copied().unwrap_or(f64::NAN));
+    summary.set_wall_clock(if result.is_ok() { log.wall_seconds() } else { f64::NAN });
     summary.write(dir)?;
     let wall_seconds = result?;
+    // A finished run needs no restart files (a few MB each at large N).
+    segments::remove_restarts(dir, None);
     Ok(LammpsOutcome {
         summary,
         deck_dt: d.dt,
-        wall_seconds,
+        wall_seconds: if log.segments.len() > 1 { log.wall_seconds() } else { wall_seconds },
         max_overlap: converted.max_overlap,
         injected: converted.injected,
         simulated_time: converted.simulated_time,
@@ -155,11 +273,9 @@ struct Converted {
 }
 
 /// Converts whatever LAMMPS wrote (series and dump) into the native formats.
-fn convert(scene: &Scene, d: &deck::Deck, dir: &Path) -> Result<Converted> {
-    let series_path = dir.join("series.granclust.txt");
-    let rows = if series_path.exists() { parse::read_series(&series_path)? } else { vec![] };
-    let dump_path = dir.join("dump.granclust.txt");
-    let (frames, truncated) = if dump_path.exists() { parse::read_dump(&dump_path)? } else { (vec![], false) };
+fn convert(scene: &Scene, d: &deck::Deck, dir: &Path, log: &SegmentLog) -> Result<Converted> {
+    let rows = log.series(dir)?;
+    let (frames, truncated) = log.frames(dir)?;
     let (periodic, size) = match scene.container {
         Container::Circle { radius } => (false, radius),
         Container::Periodic { side } => (true, side),

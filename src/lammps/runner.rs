@@ -31,12 +31,20 @@ pub enum RunError {
         /// The last `ERROR` line it printed, or its last line.
         last_error: String,
     },
-    /// It ran out of time.
-    #[error("LAMMPS stopped after the time limit of {0} s; its partial output is kept")]
-    TimeLimit(f64),
-    /// The user pressed Ctrl-C.
-    #[error("LAMMPS interrupted (Ctrl-C); its partial output is kept")]
-    Interrupted,
+    /// It ran out of time. With `restart` set, it stopped itself and wrote a restart file.
+    #[error("LAMMPS stopped after the time limit of {limit} s{}", if *.restart { " and wrote a restart file" } else { "; its partial output is kept" })]
+    TimeLimit {
+        /// The limit, in wall-clock seconds.
+        limit: f64,
+        /// Whether LAMMPS wrote a restart file on stopping (exit status 3 of the deck).
+        restart: bool,
+    },
+    /// The user pressed Ctrl-C (or SIGTERM arrived).
+    #[error("LAMMPS interrupted (Ctrl-C or SIGTERM){}", if *.restart { " and wrote a restart file" } else { "; its partial output is kept" })]
+    Interrupted {
+        /// Whether LAMMPS wrote a restart file on stopping.
+        restart: bool,
+    },
 }
 
 /// Catches Ctrl-C (SIGINT/SIGTERM) for the rest of the process, so that a LAMMPS run can be
@@ -99,16 +107,85 @@ fn mpirun(n: u32, lmp: &Path) -> Result<Command, RunError> {
     Ok(c)
 }
 
-/// Seconds LAMMPS spent inside its `run` loops (the sum of the "Loop time of X on ..." lines
-/// of `dir/log.lammps`): the cost of time stepping without start-up, reading and set-up.
-pub fn loop_seconds(dir: &Path) -> Option<f64> {
-    let text = std::fs::read_to_string(dir.join("log.lammps")).ok()?;
-    let times: Vec<f64> = text
+/// The error for a run stopped by `why`.
+fn stopped(why: Stop, restart: bool) -> RunError {
+    match why {
+        Stop::Interrupt => RunError::Interrupted { restart },
+        Stop::TimeLimit(limit) => RunError::TimeLimit { limit, restart },
+    }
+}
+
+/// Puts LAMMPS in its own process group, so that Ctrl-C at a terminal reaches granclust alone
+/// (which then asks the deck to stop and write a restart file) instead of killing LAMMPS
+/// mid-step; and has the kernel send it SIGTERM if granclust dies without cleaning up
+/// (`prctl(PR_SET_PDEATHSIG)`, Linux), so that no orphaned LAMMPS goes on writing into a run
+/// directory.
+fn detach(cmd: &mut Command) {
+    use std::os::unix::process::CommandExt;
+    cmd.process_group(0);
+    #[cfg(target_os = "linux")]
+    // SAFETY: the closure runs in the child between fork and exec and calls only prctl, which
+    // is async-signal-safe.
+    unsafe {
+        cmd.pre_exec(|| {
+            if libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGTERM) != 0 {
+                return Err(std::io::Error::last_os_error());
+            }
+            Ok(())
+        });
+    }
+}
+
+/// Seconds LAMMPS spent inside its `run` loops and the steps they took (the sums of the
+/// "Loop time of X on P procs for K steps" lines of the log `dir/log`): the cost of time
+/// stepping without start-up, reading and set-up.
+pub fn loop_seconds(dir: &Path, log: &str) -> Option<(f64, u64)> {
+    let text = std::fs::read_to_string(dir.join(log)).ok()?;
+    let loops: Vec<(f64, u64)> = text
         .lines()
         .filter_map(|l| l.strip_prefix("Loop time of "))
-        .filter_map(|rest| rest.split_whitespace().next()?.parse::<f64>().ok())
+        .filter_map(|rest| {
+            let w: Vec<&str> = rest.split_whitespace().collect();
+            let seconds = w.first()?.parse::<f64>().ok()?;
+            let steps = w.iter().position(|&x| x == "for").and_then(|i| w.get(i + 1)?.parse::<u64>().ok())?;
+            Some((seconds, steps))
+        })
         .collect();
-    (!times.is_empty()).then(|| times.iter().sum())
+    (!loops.is_empty()).then(|| loops.iter().fold((0.0, 0), |(s, k), &(a, b)| (s + a, k + b)))
+}
+
+/// The file whose existence asks a granclust deck to stop, write a restart file and quit.
+pub const STOP_FILE: &str = "stop.granclust";
+
+/// The exit status of a granclust deck that stopped on [`STOP_FILE`] after writing a restart.
+pub const STOPPED_STATUS: i32 = 3;
+
+/// Seconds a deck gets to reach its next stop check and write its restart file before it is
+/// killed.
+pub const STOP_GRACE_SECONDS: f64 = 120.0;
+
+/// One LAMMPS invocation: the input script and log in the run directory, the ranks, a time
+/// limit, and whether the script stops itself on [`STOP_FILE`] (granclust decks do; other
+/// scripts are killed on a stop).
+#[derive(Debug, Clone, Copy)]
+pub struct Invocation<'a> {
+    /// The input script, relative to the directory.
+    pub input: &'a str,
+    /// The log file, relative to the directory.
+    pub log: &'a str,
+    /// MPI ranks (through `mpirun -np N` above 1).
+    pub np: Option<u32>,
+    /// Wall-clock seconds before the run is stopped.
+    pub time_limit: Option<f64>,
+    /// Whether the script watches [`STOP_FILE`].
+    pub stoppable: bool,
+}
+
+impl Invocation<'_> {
+    /// `in.granclust` logged to `log.lammps`, stoppable.
+    pub fn deck(np: Option<u32>, time_limit: Option<f64>) -> Invocation<'static> {
+        Invocation { input: "in.granclust", log: "log.lammps", np, time_limit, stoppable: true }
+    }
 }
 
 /// Runs `in.granclust` in `dir`, calling `progress(step)` for every thermo line, optionally
@@ -120,25 +197,34 @@ pub fn run(
     time_limit: Option<f64>,
     progress: impl FnMut(u64),
 ) -> Result<f64, RunError> {
-    run_input(lmp, dir, "in.granclust", np, time_limit, progress).map(|(s, _)| s)
+    run_input(lmp, dir, &Invocation::deck(np, time_limit), progress).map(|(s, _)| s)
 }
 
-/// Runs the input script `input` in `dir`; returns the wall-clock seconds and the lines
-/// LAMMPS printed that start with `GRANCLUST_RESULT`.
+/// Why the run loop below is stopping LAMMPS.
+#[derive(Clone, Copy)]
+enum Stop {
+    Interrupt,
+    TimeLimit(f64),
+}
+
+/// Runs one invocation in `dir`; returns the wall-clock seconds and the lines LAMMPS printed
+/// that start with `GRANCLUST_RESULT`. On Ctrl-C, SIGTERM or the time limit a stoppable
+/// script is asked to stop (it writes a restart file and quits within about a series row),
+/// and killed only if it has not quit after [`STOP_GRACE_SECONDS`].
 pub fn run_input(
     lmp: &Path,
     dir: &Path,
-    input: &str,
-    np: Option<u32>,
-    time_limit: Option<f64>,
+    inv: &Invocation,
     mut progress: impl FnMut(u64),
 ) -> Result<(f64, Vec<String>), RunError> {
-    let mut cmd = match np {
+    let mut cmd = match inv.np {
         Some(n) if n > 1 => mpirun(n, lmp)?,
         _ => Command::new(lmp),
     };
-    cmd.args(["-in", input, "-log", "log.lammps"]).current_dir(dir).stdout(Stdio::piped()).stderr(Stdio::piped());
+    let _ = std::fs::remove_file(dir.join(STOP_FILE));
+    cmd.args(["-in", inv.input, "-log", inv.log]).current_dir(dir).stdout(Stdio::piped()).stderr(Stdio::piped());
     cmd.env("OMP_NUM_THREADS", "1");
+    detach(&mut cmd);
     let started = Instant::now();
     let mut child = cmd.spawn().map_err(|e| RunError::Spawn(lmp.display().to_string(), e))?;
     let stdout = child.stdout.take().expect("piped");
@@ -165,10 +251,19 @@ pub fn run_input(
     });
     let mut last_lines: Vec<String> = vec![];
     let mut results: Vec<String> = vec![];
+    let mut stopping: Option<(Stop, Instant)> = None;
+    // `progress` hears of every thermo line and, between them, of the last step every 2 s
+    // (so that its owner can tend the run directory while LAMMPS runs).
+    let (mut last_step, mut last_call) = (0, Instant::now());
     let status = loop {
+        if last_call.elapsed() > Duration::from_secs(2) {
+            progress(last_step);
+            last_call = Instant::now();
+        }
         while let Ok(line) = rx.try_recv() {
             if let Some(step) = line.split_whitespace().next().and_then(|w| w.parse::<u64>().ok()) {
                 progress(step);
+                (last_step, last_call) = (step, Instant::now());
             }
             if line.starts_with("GRANCLUST_RESULT") {
                 results.push(line.clone());
@@ -178,25 +273,46 @@ pub fn run_input(
                 last_lines.remove(0);
             }
         }
-        if crate::interrupt::requested() {
-            let _ = child.kill();
-            let _ = child.wait();
-            let _ = err_reader.join();
-            return Err(RunError::Interrupted);
-        }
         if let Some(s) = child.try_wait().map_err(|e| RunError::Spawn(lmp.display().to_string(), e))? {
             break s;
         }
-        if let Some(limit) = time_limit
-            && started.elapsed().as_secs_f64() > limit
+        if stopping.is_none() {
+            let why = if crate::interrupt::requested() {
+                Some(Stop::Interrupt)
+            } else {
+                inv.time_limit.filter(|&l| started.elapsed().as_secs_f64() > l).map(Stop::TimeLimit)
+            };
+            if let Some(why) = why {
+                // A stoppable deck sees the file at its next series row; anything else is killed.
+                if inv.stoppable && std::fs::write(dir.join(STOP_FILE), b"stop\n").is_ok() {
+                    stopping = Some((why, Instant::now()));
+                } else {
+                    let _ = child.kill();
+                    let _ = child.wait();
+                    let _ = err_reader.join();
+                    return Err(stopped(why, false));
+                }
+            }
+        }
+        if let Some((why, since)) = stopping
+            && since.elapsed().as_secs_f64() > STOP_GRACE_SECONDS
         {
             let _ = child.kill();
             let _ = child.wait();
             let _ = err_reader.join();
-            return Err(RunError::TimeLimit(limit));
+            let _ = std::fs::remove_file(dir.join(STOP_FILE));
+            return Err(stopped(why, false));
         }
         std::thread::sleep(Duration::from_millis(50));
     };
+    if let Some((why, _)) = stopping
+        && !status.success()
+    {
+        let _ = reader.join();
+        let _ = err_reader.join();
+        let _ = std::fs::remove_file(dir.join(STOP_FILE));
+        return Err(stopped(why, status.code() == Some(STOPPED_STATUS)));
+    }
     let _ = reader.join();
     while let Ok(line) = rx.try_recv() {
         if line.starts_with("GRANCLUST_RESULT") {

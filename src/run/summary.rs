@@ -67,8 +67,12 @@ pub struct LammpsInfo {
     /// in core time; divide by the ranks for wall time), when its log gives the loop time.
     #[serde(default)]
     pub core_ns_per_atom_step: Option<f64>,
+    /// Segments the run took: 1, plus one per `lammps-run --resume` after a stop or a kill.
+    #[serde(default = "one_rank")]
+    pub segments: u32,
 }
 
+/// 1 (the default of `ranks` and `segments` in files written before they existed).
 fn one_rank() -> u32 {
     1
 }

@@ -1,5 +1,5 @@
 //! Running a sweep: the plan made from typed options, each job run into its directory (a
-//! killed native run continued from its checkpoint), locally on worker threads with one shared
+//! killed native run continued from its checkpoint, a killed LAMMPS run from its restart file), locally on worker threads with one shared
 //! progress display, as one Slurm array task, or submitted as a Slurm job array; `sweep.csv`
 //! and `sweep_by_n.csv` rewritten as runs finish.
 
@@ -102,11 +102,13 @@ pub fn run_job(dir: &Path, plan: &Plan, j: &Job, report: Option<Report>) -> Resu
     let scene = job_scene(plan, j)?;
     let out = dir.join(&j.dir);
     let mut resume = None;
+    let mut lammps_resume = false;
     if run_state(&out) == RunState::Unfinished {
-        if j.engine == EngineKind::Native {
-            resume = RunCheckpoint::read(&out).ok();
+        match j.engine {
+            EngineKind::Native => resume = RunCheckpoint::read(&out).ok(),
+            EngineKind::Lammps => lammps_resume = crate::lammps::run::can_resume(&out),
         }
-        if resume.is_none() {
+        if resume.is_none() && !lammps_resume {
             std::fs::remove_dir_all(&out).with_context(|| format!("cannot clear unfinished run {}", out.display()))?;
         }
     }
@@ -126,6 +128,8 @@ pub fn run_job(dir: &Path, plan: &Plan, j: &Job, report: Option<Report>) -> Resu
             let mut lo = LammpsRunOptions::quiet(out.clone(), lmp.clone());
             lo.report = report;
             lo.np = plan.lmp_np;
+            lo.resume = lammps_resume;
+            lo.force = !lammps_resume;
             run_lammps(&scene, &lo)?;
         }
     }

@@ -13,6 +13,7 @@ mod fuzz_scene;
 mod inputs;
 mod lammps;
 mod lammps_mpi;
+mod lammps_restart;
 mod neighbour_lists;
 mod observables;
 mod run_dir;

@@ -347,3 +347,43 @@ fn slurm_sweep_runs_lammps_on_two_ranks() {
         assert!(f(r, "n_max_over_nc") > 0.0);
     }
 }
+
+/// A LAMMPS run of a sweep stopped by SIGTERM (the sweep exits 130) continues from its restart
+/// file when the same sweep command runs again: two segments, every row once.
+#[test]
+fn an_interrupted_lammps_run_of_a_sweep_continues_from_its_restart() {
+    if granclust::lammps::runner::find(None).is_err() {
+        assert!(std::env::var_os("GRANCLUST_REQUIRE_LAMMPS").is_none(), "lmp not found");
+        eprintln!("skipped: lmp not found");
+        return;
+    }
+    let out = tmp("sweep-lammps-resume");
+    let cmd = || {
+        let mut c = bin();
+        c.arg("sweep").arg("--out").arg(&out).args(["--n", "40", "--engine", "lammps", "--jobs", "1"]);
+        c.args(["--set", "container.radius=10", "--set", "run.warmup=50", "--set", "run.production=400"]);
+        c.args(["--set", "run.snapshot_interval=5", "--set", "collisions.restitution=0.95"]);
+        c
+    };
+    let mut child = cmd().stdout(std::process::Stdio::null()).stderr(std::process::Stdio::piped()).spawn().unwrap();
+    let series = out.join("runs/lammps-n40-s1/series.granclust.txt");
+    let t0 = std::time::Instant::now();
+    while std::fs::read_to_string(&series).map_or(0, |t| t.lines().count()) < 150 {
+        assert!(child.try_wait().unwrap().is_none(), "the sweep ended before it could be stopped");
+        assert!(t0.elapsed().as_secs() < 600, "no rows in {}", series.display());
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    // SAFETY: kill(2) on the pid of a child this test owns and has not yet reaped.
+    assert_eq!(unsafe { libc::kill(child.id() as i32, libc::SIGTERM) }, 0);
+    let o = child.wait_with_output().unwrap();
+    assert_eq!(o.status.code(), Some(130), "{}", stderr(&o));
+    assert!(!series.with_file_name("summary.json").exists());
+    let o = cmd().output().unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(series.with_file_name("summary.json")).unwrap()).unwrap();
+    assert_eq!(s["status"], "completed");
+    assert_eq!(s["lammps"]["segments"], 2, "continued, not restarted");
+    let times = column(&series.with_file_name("timeseries.csv"), "time");
+    assert_eq!(times, (0..=450).map(f64::from).collect::<Vec<_>>(), "every row once");
+}
