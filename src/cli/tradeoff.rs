@@ -19,12 +19,15 @@ pub struct TradeoffArgs {
     /// A small grid and short runs (about a minute): what the tests run.
     #[arg(long)]
     quick: bool,
-    /// Only these studies (comma-separated): lammps, wall, tc, production, methods.
+    /// Only these studies (comma-separated): lammps, wall, tc, production, methods, dem-cost.
     #[arg(long)]
     only: Option<String>,
     /// N values of the EDMD-against-DEM cost study (default 500,1000,2000,2761,4000 at the seed scene).
     #[arg(long)]
     methods_n: Option<String>,
+    /// N values of the LAMMPS cost study (default 6000,8000,10000,15000,20000,30000 at the seed scene).
+    #[arg(long)]
+    dem_n: Option<String>,
     /// The LAMMPS binary (default: `lmp` on PATH).
     #[arg(long)]
     lmp: Option<PathBuf>,
@@ -49,16 +52,25 @@ pub fn run(a: TradeoffArgs) -> Result<u8> {
         ),
         None => None,
     };
+    let dem_n = match &a.dem_n {
+        Some(s) => Some(
+            granclust::sweep::parse_n_list(s)
+                .map_err(|e| anyhow!("{}", e.to_string().replacen("--n", "--dem-n", 1)))?,
+        ),
+        None => None,
+    };
     let text = match &a.scene.scene {
         Some(p) => std::fs::read_to_string(p).map_err(|e| anyhow!("{}: {e}", p.display()))?,
         None => granclust::scene::TRADEOFF_SCENE.to_string(),
     };
     let scene = Scene::parse(&text, &a.scene.set)?;
-    let needs_lammps = only.iter().any(|s| matches!(s, Study::Lammps | Study::Wall | Study::Methods));
+    let needs_lammps = only.iter().any(|s| matches!(s, Study::Lammps | Study::Wall | Study::Methods | Study::DemCost));
     let lmp = if needs_lammps {
         match granclust::lammps::runner::find(a.lmp.as_deref()) {
             Ok(p) => Some(p),
-            Err(e) => bail!("{e}: the lammps, wall and methods studies need LAMMPS (or pass --only tc,production)"),
+            Err(e) => {
+                bail!("{e}: the lammps, wall, methods and dem-cost studies need LAMMPS (or pass --only tc,production)")
+            }
         }
     } else {
         None
@@ -69,6 +81,7 @@ pub fn run(a: TradeoffArgs) -> Result<u8> {
         quick: a.quick,
         only,
         methods_n,
+        dem_n,
         lmp,
         jobs,
         force: a.force,

@@ -27,6 +27,7 @@ fn quick(out: &Path, only: &[Study], lmp: Option<std::path::PathBuf>) -> Vec<gra
         quick: true,
         only: only.to_vec(),
         methods_n: None,
+        dem_n: None,
         lmp,
         jobs: 2,
         force: false,
@@ -80,7 +81,7 @@ fn native_studies_tc_and_production() {
     assert_eq!(o.status.code(), Some(2));
     assert!(
         String::from_utf8_lossy(&o.stderr)
-            .contains("`speed` is not a study; allowed: lammps, wall, tc, production, methods")
+            .contains("`speed` is not a study; allowed: lammps, wall, tc, production, methods, dem-cost")
     );
 }
 
@@ -93,7 +94,7 @@ fn lammps_studies_quick() {
     }
     let out = tmp("tradeoff-lammps");
     let lmp = granclust::lammps::runner::find(None).unwrap();
-    quick(&out, &[Study::Lammps, Study::Methods], Some(lmp));
+    quick(&out, &[Study::Lammps, Study::Methods, Study::DemCost], Some(lmp));
     let rows = table(&out.join("tradeoff.csv"));
     let grid: Vec<_> = rows.iter().filter(|r| r["study"] == "lammps").collect();
     assert_eq!(grid.len(), 4);
@@ -148,6 +149,19 @@ fn lammps_studies_quick() {
         let dem_work = f(lam, "steps_per_time_unit") * f(lam, "n");
         assert!(dem_work > 10.0 * f(nat, "collisions_per_time_unit"), "{nat:?} {lam:?}");
     }
+    // LAMMPS's cost per atom-step (quick: N = 300 at kn = 1e5, n_c = 25 and 50, one rank):
+    // measured, positive, and consistent with s per time unit = ns per atom-step · N / dt.
+    let dem: Vec<_> = rows.iter().filter(|r| r["study"] == "dem-cost").collect();
+    assert_eq!(dem.len(), 2);
+    for r in &dem {
+        let ns = f(r, "ns_per_atom_step");
+        assert!(ns > 0.0 && f(r, "core_ns_per_atom_step") == ns * f(r, "ranks"), "{r:?}");
+        let per_unit = ns * 1e-9 * f(r, "n") * f(r, "steps_per_time_unit");
+        assert_relative_eq!(per_unit, f(r, "wall_seconds_per_time_unit"), max_relative = 0.02);
+    }
+    assert_relative_eq!(f(dem[1], "steps_per_time_unit") / f(dem[0], "steps_per_time_unit"), 2.0, max_relative = 1e-12);
+    let md = std::fs::read_to_string(out.join("tradeoff.md")).unwrap();
+    assert!(md.contains("## Soft-disk DEM at large N"), "{md}");
     for fig in ["tradeoff_lammps", "tradeoff_methods"] {
         assert!(out.join(format!("{fig}.png")).exists() && out.join(format!("{fig}.svg")).exists(), "{fig}");
     }

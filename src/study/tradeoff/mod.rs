@@ -2,6 +2,7 @@
 //! stand-ins, the native TC threshold, production length against error bars, and
 //! event-driven against soft-disk cost versus N; `tradeoff.md`, `tradeoff.csv` and figures.
 
+mod dem_cost;
 mod figures;
 mod report;
 mod studies;
@@ -12,6 +13,7 @@ use crate::lammps::run::{LammpsOutcome, LammpsRunOptions, run_lammps};
 use crate::observe::analysis::Analysis;
 use crate::run::{DEFAULT_PROFILE_BINS, RunOptions, Summary, analyze_dir, run_scene};
 use crate::scene::{Container, Scene};
+use dem_cost::{dem_cost_md, dem_cost_study};
 use figures::figures;
 use report::{lammps_md, methods_md, production_md, tc_md, wall_md};
 use serde::{Deserialize, Serialize};
@@ -33,11 +35,14 @@ pub enum Study {
     Production,
     /// Event-driven against soft-disk cost versus N.
     Methods,
+    /// LAMMPS's cost per atom-step at large N, on one and two ranks.
+    DemCost,
 }
 
 impl Study {
     /// Every study, in the order they run.
-    pub const ALL: [Study; 5] = [Study::Lammps, Study::Wall, Study::Tc, Study::Production, Study::Methods];
+    pub const ALL: [Study; 6] =
+        [Study::Lammps, Study::Wall, Study::Tc, Study::Production, Study::Methods, Study::DemCost];
 
     /// Its name on the command line.
     pub fn name(self) -> &'static str {
@@ -47,6 +52,7 @@ impl Study {
             Study::Tc => "tc",
             Study::Production => "production",
             Study::Methods => "methods",
+            Study::DemCost => "dem-cost",
         }
     }
 
@@ -78,6 +84,8 @@ pub struct TradeoffOptions {
     pub only: Vec<Study>,
     /// N values of the EDMD-against-DEM study (default 500, 1000, 2000, 2761, 4000).
     pub methods_n: Option<Vec<usize>>,
+    /// N values of the LAMMPS cost study (default 6000, 8000, 10 000, 15 000, 20 000, 30 000).
+    pub dem_n: Option<Vec<usize>>,
     /// The LAMMPS binary (needed by the lammps, wall and methods studies).
     pub lmp: Option<PathBuf>,
     /// Runs at once.
@@ -142,6 +150,12 @@ pub struct Entry {
     pub mean_temperature_over_t0: Option<f64>,
     /// elastic fraction.
     pub elastic_fraction: Option<f64>,
+    /// MPI ranks of a LAMMPS run.
+    pub ranks: Option<u32>,
+    /// LAMMPS wall-clock nanoseconds per atom-step.
+    pub ns_per_atom_step: Option<f64>,
+    /// The same times the ranks (core time).
+    pub core_ns_per_atom_step: Option<f64>,
 }
 
 /// A row of `tradeoff.csv` (empty cells where a study does not measure a column).
@@ -200,6 +214,12 @@ pub struct TradeoffRow {
     pub mean_temperature_over_t0: Option<f64>,
     /// Fraction of collisions the TC model made elastic.
     pub elastic_fraction: Option<f64>,
+    /// MPI ranks of a LAMMPS run.
+    pub ranks: Option<u32>,
+    /// LAMMPS wall-clock nanoseconds per atom-step (run loops only).
+    pub ns_per_atom_step: Option<f64>,
+    /// The same times the ranks (core time).
+    pub core_ns_per_atom_step: Option<f64>,
 }
 
 impl From<&Entry> for TradeoffRow {
@@ -230,6 +250,9 @@ impl From<&Entry> for TradeoffRow {
             sigma_z: e.sigma_z,
             mean_temperature_over_t0: e.mean_temperature_over_t0,
             elastic_fraction: e.elastic_fraction,
+            ranks: e.ranks,
+            ns_per_atom_step: e.ns_per_atom_step,
+            core_ns_per_atom_step: e.core_ns_per_atom_step,
         }
     }
 }
@@ -342,10 +365,11 @@ fn check(a: &TradeoffOptions) -> Result<()> {
             a.out.display()
         );
     }
-    let needs_lammps = a.only.iter().any(|s| matches!(s, Study::Lammps | Study::Wall | Study::Methods));
+    let needs_lammps =
+        a.only.iter().any(|s| matches!(s, Study::Lammps | Study::Wall | Study::Methods | Study::DemCost));
     if needs_lammps && a.lmp.is_none() {
         crate::fail!(
-            "LAMMPS not found: the lammps, wall and methods studies need LAMMPS (or pass --only tc,production)"
+            "LAMMPS not found: the lammps, wall, methods and dem-cost studies need LAMMPS (or pass --only tc,production)"
         );
     }
     if !matches!(a.scene.container, Container::Circle { .. }) {
@@ -364,6 +388,11 @@ pub fn tradeoff(a: &TradeoffOptions) -> Result<Vec<Entry>> {
         Some(v) => v.clone(),
         None if a.quick => vec![100, 300],
         None => vec![500, 1000, 2000, 2761, 4000],
+    };
+    let dem_n = match &a.dem_n {
+        Some(v) => v.clone(),
+        None if a.quick => vec![300],
+        None => vec![6000, 8000, 10_000, 15_000, 20_000, 30_000],
     };
     std::fs::create_dir_all(a.out.join("runs")).with_context(|| format!("cannot create {}", a.out.display()))?;
     let cx = Ctx {
@@ -433,6 +462,12 @@ pub fn tradeoff(a: &TradeoffOptions) -> Result<Vec<Entry>> {
     if want(Study::Methods) {
         let e = methods_study(&cx, &methods_n)?;
         md.push_str(&methods_md(&e));
+        entries.extend(e);
+        step();
+    }
+    if want(Study::DemCost) {
+        let e = dem_cost_study(&cx, &dem_n)?;
+        md.push_str(&dem_cost_md(&e));
         entries.extend(e);
         step();
     }

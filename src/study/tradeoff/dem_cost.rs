@@ -1,0 +1,126 @@
+//! The soft-disk DEM's cost where the event-driven engine slows down: LAMMPS's nanoseconds per
+//! atom-step and seconds per time unit at large N (default 6000 to 30 000 disks in the seed
+//! scene's R = 100), at kn = 10⁴ and 10⁵, n_c = 25 and 50, on one rank and on two.
+
+use super::{Ctx, Entry};
+use crate::error::Result;
+use crate::lammps::run::{LammpsRunOptions, run_lammps};
+use std::fmt::Write;
+
+/// Steps of each timed run (a thirtieth in quick mode): enough for the loop time to dwarf the
+/// set-up; a DEM step costs the same at any state, so no steady state is needed.
+const STEPS: f64 = 3000.0;
+
+/// The grid: (kn, n_c) pairs and rank counts (quick: kn = 10⁵ at both n_c, one rank).
+fn grid(quick: bool, mpirun: bool) -> (Vec<(f64, f64)>, Vec<u32>) {
+    if quick {
+        return (vec![(1e5, 25.0), (1e5, 50.0)], vec![1]);
+    }
+    let ranks = if mpirun { vec![1, 2] } else { vec![1] };
+    (vec![(1e4, 25.0), (1e4, 50.0), (1e5, 25.0), (1e5, 50.0)], ranks)
+}
+
+/// Times LAMMPS at every N of `ns` and every grid point, from the seed scene's own start (the
+/// lattice cluster of the default scene; a native run cannot form a cluster at these N in a
+/// session: issue-tracker table of collisions per time unit).
+pub(super) fn dem_cost_study(cx: &Ctx, ns: &[usize]) -> Result<Vec<Entry>> {
+    let lmp = cx.lmp.clone().ok_or_else(|| crate::err!("the dem-cost study needs LAMMPS"))?;
+    let mpirun = crate::lammps::runner::on_path("mpirun").is_some();
+    let (points, ranks) = grid(cx.quick, mpirun);
+    let steps = if cx.quick { STEPS / 30.0 } else { STEPS };
+    let mut out = vec![];
+    for &n in ns {
+        for &(kn, nc) in &points {
+            // dt from the mapping, then a run of `steps` steps in 10 series rows.
+            let probe = cx.seed(|s| {
+                s.particles.n = n;
+                s.lammps.kn = kn;
+                s.lammps.steps_per_contact = nc;
+            })?;
+            let t = &probe.particles;
+            let dt = crate::lammps::params::contact(kn, probe.collisions.restitution, t.mass, t.diameter, 1.0, nc).dt;
+            let scene = cx.seed(|s| {
+                s.particles.n = n;
+                s.lammps.kn = kn;
+                s.lammps.steps_per_contact = nc;
+                s.run.warmup = 0.0;
+                s.run.production = steps * dt;
+                s.run.series_interval = steps * dt / 10.0;
+                s.run.snapshot_interval = steps * dt;
+                s.run.snapshots = false;
+            })?;
+            for &np in &ranks {
+                let dir = cx.out.join("runs").join(format!("dem-cost-n{n}-kn{kn:e}-nc{nc}-np{np}"));
+                let mut lo = LammpsRunOptions::quiet(dir, lmp.clone());
+                lo.np = Some(np);
+                lo.checkpoint_interval = Some(0.0);
+                let o = run_lammps(&scene, &lo)?;
+                let l = o.summary.lammps.as_ref().expect("a LAMMPS summary");
+                let core_ns = l.core_ns_per_atom_step;
+                let wall_ns = core_ns.map(|c| c / np as f64);
+                let per_unit = o.loop_seconds.map(|s| s / o.simulated_time);
+                cx.say(&format!(
+                    "dem-cost N = {n}, kn = {kn:e}, n_c = {nc}, {np} rank(s): {} ns per atom-step, {} s per time unit",
+                    wall_ns.map_or("?".into(), |v| format!("{v:.0}")),
+                    per_unit.map_or("?".into(), |v| format!("{v:.3e}"))
+                ));
+                out.push(Entry {
+                    study: "dem-cost",
+                    label: format!("kn={kn:e} n_c={nc} np={np}"),
+                    n: Some(n),
+                    kn: Some(kn),
+                    steps_per_contact: Some(nc),
+                    production: Some(o.simulated_time),
+                    steps_per_time_unit: Some(1.0 / o.deck_dt),
+                    wall_seconds_per_time_unit: per_unit,
+                    ranks: Some(np),
+                    ns_per_atom_step: wall_ns,
+                    core_ns_per_atom_step: core_ns,
+                    max_overlap_over_d: Some(o.max_overlap),
+                    ..Default::default()
+                });
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// The section of tradeoff.md.
+pub(super) fn dem_cost_md(es: &[Entry]) -> String {
+    let mut s = String::from(
+        "\n## Soft-disk DEM at large N: LAMMPS's cost per atom-step\n\n\
+         LAMMPS alone, from the seed scene's lattice start (R = 100, its thermal wall as `lammps.wall` says: the \
+         exact wall by default; LAMMPS needs no steady state to be timed: a step costs about the same in any state), \
+         short runs of a fixed number of steps, counting only its run loops \
+         (\"Loop time\" in log.lammps). ns per atom-step is wall-clock time; core-ns multiplies by the ranks; \
+         the efficiency of two ranks is t(1 rank) / (2 t(2 ranks)). s per time unit = ns per atom-step · N / dt.\n\n\
+         | N | kn | n_c | ranks | ns per atom-step | core-ns per atom-step | s per time unit | efficiency |\n\
+         | --- | --- | --- | --- | --- | --- | --- | --- |\n",
+    );
+    let f = |v: Option<f64>, p: usize| v.map_or("–".into(), |v| format!("{v:.p$}"));
+    for e in es.iter().filter(|e| e.study == "dem-cost") {
+        let one = es.iter().find(|o| {
+            o.study == "dem-cost"
+                && o.n == e.n
+                && o.kn == e.kn
+                && o.steps_per_contact == e.steps_per_contact
+                && o.ranks == Some(1)
+        });
+        let eff = match (e.ranks, one.and_then(|o| o.ns_per_atom_step), e.ns_per_atom_step) {
+            (Some(r), Some(t1), Some(tr)) if r > 1 => format!("{:.0} %", 100.0 * t1 / (r as f64 * tr)),
+            _ => "–".into(),
+        };
+        let _ = writeln!(
+            s,
+            "| {} | {:e} | {} | {} | {} | {} | {} | {eff} |",
+            e.n.unwrap_or(0),
+            e.kn.unwrap_or(f64::NAN),
+            e.steps_per_contact.unwrap_or(f64::NAN),
+            e.ranks.unwrap_or(1),
+            f(e.ns_per_atom_step, 0),
+            f(e.core_ns_per_atom_step, 0),
+            e.wall_seconds_per_time_unit.map_or("–".into(), |v| format!("{v:.3e}")),
+        );
+    }
+    s
+}
