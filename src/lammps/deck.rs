@@ -301,6 +301,7 @@ fn template_vars(
         ("CHECKPOINT_EVERY", t.checkpoint_every.to_string()),
         ("SERIES_FILE", seg.file("series")),
         ("DUMP_FILE", seg.file("dump")),
+        ("WALL_FILE", seg.file("wall")),
         ("TOTAL_STEPS", (warmup_steps + production_steps).to_string()),
         ("SERIES_EVERY", series_every.to_string()),
         ("SERIES_INTERVAL", g(rc.series_interval)),

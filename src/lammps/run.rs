@@ -241,6 +241,10 @@ pub fn run_lammps(scene: &Scene, a: &LammpsRunOptions) -> Result<LammpsOutcome> 
         core_ns_per_atom_step: loops
             .map(|(s, k)| 1e9 * s * ranks as f64 / (k.max(1) as f64 * scene.particles.n as f64)),
         segments: log.segments.len() as u32,
+        exact_wall: d
+            .exact_wall
+            .then(|| crate::run::summary::ExactWallStats::read(&dir.join(seg.file("wall"))))
+            .flatten(),
     });
     summary.simulated_time = converted.simulated_time;
     summary.snapshots_written = converted.frames;

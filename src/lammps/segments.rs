@@ -198,6 +198,8 @@ pub fn clear(dir: &Path) {
         if name == FILE
             || segment_file("series.granclust.", ".txt")
             || segment_file("dump.granclust.", ".txt")
+            || segment_file("wall.granclust.", ".txt")
+            || name == "wall.granclust.txt"
             || segment_file("in.granclust.", "")
             || segment_file("log.", ".lammps")
         {

@@ -70,6 +70,52 @@ pub struct LammpsInfo {
     /// Segments the run took: 1, plus one per `lammps-run --resume` after a stop or a kill.
     #[serde(default = "one_rank")]
     pub segments: u32,
+    /// What the exact thermal wall did over the production run (exact wall, last segment).
+    #[serde(default)]
+    pub exact_wall: Option<ExactWallStats>,
+}
+
+/// The exact thermal wall's production statistics, summed over the ranks: how often disks
+/// were re-drawn and with what energy, and how far beyond R − d/2 they got before the Python
+/// fix saw them.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ExactWallStats {
+    /// Simulated time covered.
+    pub time: f64,
+    /// Velocities re-drawn.
+    pub hits: u64,
+    /// Re-draws per time unit.
+    pub hits_per_time_unit: f64,
+    /// Mean kinetic energy of a disk arriving at the wall.
+    pub mean_kinetic_energy_in: f64,
+    /// Mean kinetic energy it leaves with (the flux-weighted Maxwellian's: (3/2) T0 in 2D).
+    pub mean_kinetic_energy_out: f64,
+    /// Mean distance beyond R − d/2 at the re-draw, in d.
+    pub mean_overshoot_over_d: f64,
+    /// Largest such distance, in d.
+    pub max_overshoot_over_d: f64,
+}
+
+impl ExactWallStats {
+    /// Reads the deck's one-line JSON (keys calls, hits, ke_in, ke_out, over_sum, over_max,
+    /// time); `None` when the file is missing or holds no production time.
+    pub fn read(path: &std::path::Path) -> Option<ExactWallStats> {
+        let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).ok()?).ok()?;
+        let f = |k: &str| v.get(k).and_then(|x| x.as_f64());
+        let (time, hits) = (f("time")?, f("hits")?);
+        (time > 0.0).then(|| {
+            let per = |x: f64| if hits > 0.0 { x / hits } else { f64::NAN };
+            ExactWallStats {
+                time,
+                hits: hits as u64,
+                hits_per_time_unit: hits / time,
+                mean_kinetic_energy_in: per(f("ke_in").unwrap_or(f64::NAN)),
+                mean_kinetic_energy_out: per(f("ke_out").unwrap_or(f64::NAN)),
+                mean_overshoot_over_d: per(f("over_sum").unwrap_or(f64::NAN)),
+                max_overshoot_over_d: f("over_max").unwrap_or(f64::NAN),
+            }
+        })
+    }
 }
 
 /// 1 (the default of `ranks` and `segments` in files written before they existed).

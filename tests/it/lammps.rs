@@ -140,7 +140,46 @@ fn thermal_wall_holds_t0(mode: &str) {
         serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
     assert_eq!(s["engine"], "lammps");
     assert!(s["snapshots_written"].as_u64().unwrap() == 26);
+    let w = &s["lammps"]["exact_wall"];
+    if mode == "exact" {
+        exact_wall_statistics(w, t);
+    } else {
+        assert!(w.is_null(), "only the exact wall reports wall statistics: {w}");
+    }
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// The exact wall's own statistics in the elastic gas (N = 60, R = 12, T0 = 1, gas at `t`):
+/// - disks leave with the flux-weighted 2D Maxwellian's mean kinetic energy (3/2) T0, and
+///   arrive, in equilibrium, with (3/2) T (its variance is (3/2) T², so 3σ is
+///   3·1.2247·T/√hits);
+/// - they hit the wall at the effusion rate n_w √(T/(2π m)) · 2π(R − d/2), where n_w = Z n
+///   is the contact density of a hard-disk fluid at a hard wall (contact theorem: p = n_w T)
+///   and Z = (1 + φ²/8)/(1 − φ)² is Henderson's equation of state (Mol. Phys. 30, 971, 1975)
+///   at the centres' mean density n = N/(π(R − d/2)²). Tolerance: 3 Poisson σ plus 5 % for
+///   the finite circle, whose bulk density differs from the mean by its wall layer;
+/// - the Python fix, called every few steps, sees a disk at most ~0.01 d beyond R − d/2 at
+///   three thermal speeds (the deck's choice); 0.02 d bounds six.
+fn exact_wall_statistics(w: &serde_json::Value, t: f64) {
+    let g = |k: &str| w[k].as_f64().unwrap_or_else(|| panic!("exact_wall.{k} in {w}"));
+    let hits = g("hits");
+    assert!(hits > 500.0, "{w}");
+    let sd = 3.0 * 1.5f64.sqrt() / hits.sqrt();
+    assert!((g("mean_kinetic_energy_out") - 1.5).abs() < sd, "out: {w}");
+    assert!((g("mean_kinetic_energy_in") - 1.5 * t).abs() < sd * t, "in at T = {t}: {w}");
+    let (n, r_c) = (60.0, 12.0 - 0.5);
+    let dens = n / (std::f64::consts::PI * r_c * r_c);
+    let phi = dens * std::f64::consts::PI / 4.0;
+    let z = (1.0 + phi * phi / 8.0) / (1.0 - phi).powi(2);
+    let rate = z * dens * (t / (2.0 * std::f64::consts::PI)).sqrt() * 2.0 * std::f64::consts::PI * r_c;
+    let tol = 3.0 / hits.sqrt() + 0.05;
+    eprintln!(
+        "exact wall: {} hits per time unit, effusion predicts {rate:.3} (±{:.1} %)",
+        g("hits_per_time_unit"),
+        100.0 * tol
+    );
+    assert!((g("hits_per_time_unit") / rate - 1.0).abs() < tol, "rate {rate}: {w}");
+    assert!(g("mean_overshoot_over_d") < 0.01 && g("max_overshoot_over_d") < 0.02, "{w}");
 }
 
 /// A missing binary and a failing LAMMPS give clear errors, and the partial output is kept.
