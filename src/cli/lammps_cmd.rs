@@ -69,28 +69,18 @@ pub struct RunArgs {
     checkpoint_interval: Option<f64>,
 }
 
-/// The scene of `lammps-run`: the interrupted run's on `--resume` (a scene or `--set` given
-/// too must agree with it; bare `--set` applies on top of it), else the one named.
+/// The scene of `lammps-run`: on `--resume` the interrupted run's, or the one named with the
+/// SCENE or `--set` given (bare `--set` applies on top of the stored scene); the library then
+/// refuses a scene that differs from the stored one, naming the key.
 fn run_scene(a: &RunArgs) -> Result<granclust::scene::Scene> {
-    if !a.resume {
+    if !a.resume || a.scene.scene.is_some() {
         return load_scene(&a.scene);
     }
     let stored = granclust::lammps::segments::SegmentLog::read(&a.out)?.scene;
-    if a.scene.scene.is_none() && a.scene.set.is_empty() {
+    if a.scene.set.is_empty() {
         return Ok(stored);
     }
-    let given = if a.scene.scene.is_some() {
-        load_scene(&a.scene)?
-    } else {
-        granclust::scene::Scene::parse(&stored.to_toml(), &a.scene.set)?
-    };
-    if let Some(k) = granclust::run::checkpoint::first_difference(&stored, &given) {
-        anyhow::bail!(
-            "{}: the interrupted run is of another scene (scene key `{k}`); resume without a scene or --set, or start afresh with --force",
-            a.out.display()
-        );
-    }
-    Ok(stored)
+    Ok(granclust::scene::Scene::parse(&stored.to_toml(), &a.scene.set)?)
 }
 
 pub fn run_cmd(a: RunArgs) -> Result<u8> {

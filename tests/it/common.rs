@@ -117,3 +117,28 @@ pub fn csv_table(path: &std::path::Path) -> Vec<std::collections::HashMap<String
     let head: Vec<String> = r.headers().unwrap().iter().map(String::from).collect();
     r.records().map(|rec| head.iter().cloned().zip(rec.unwrap().iter().map(String::from)).collect()).collect()
 }
+
+/// Whether `lmp` is on PATH; without it a LAMMPS test skips (and fails under scripts/test.sh,
+/// which sets GRANCLUST_REQUIRE_LAMMPS).
+pub fn have_lammps() -> bool {
+    if granclust::lammps::runner::find(None).is_ok() {
+        return true;
+    }
+    assert!(std::env::var_os("GRANCLUST_REQUIRE_LAMMPS").is_none(), "lmp not found");
+    eprintln!("skipped: lmp not found");
+    false
+}
+
+/// Data rows in a LAMMPS series file (0 while it does not exist).
+pub fn rows_in(path: &std::path::Path) -> usize {
+    std::fs::read_to_string(path).map_or(0, |t| t.lines().filter(|l| !l.starts_with('#')).count())
+}
+
+/// Waits until the LAMMPS series file `path` has `rows` rows while `child` still runs; fails if
+/// the child ends first (a finite run always ends, so the wait is bounded by the run itself).
+pub fn wait_for_rows(child: &mut std::process::Child, path: &std::path::Path, rows: usize) {
+    while rows_in(path) < rows {
+        assert!(child.try_wait().unwrap().is_none(), "the run ended before row {rows} of {}", path.display());
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+}

@@ -3,13 +3,13 @@
 //! frame times, bit-identical rows up to the first restart, the same physics within its
 //! statistics after it; and the refusals around an interrupted run.
 
-use crate::common::{bin, csv_table, tmp};
+use crate::common::{bin, csv_table, rows_in, tmp, wait_for_rows};
 use granclust::compare::{Measured, Outcome, compare};
 use granclust::io::snapshot;
 use rand::Rng;
 use std::path::Path;
 use std::process::{Child, Stdio};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 /// A small inelastic scene with the exact thermal wall: 320 time units in about 40 s (long
 /// enough for the mean temperature to be compared within its error bar).
@@ -35,21 +35,6 @@ fn start(dir: &Path, resume: bool) -> Child {
         }
     }
     c.stdout(Stdio::null()).stderr(Stdio::piped()).spawn().unwrap()
-}
-
-/// Data rows in a LAMMPS series file (0 while it does not exist).
-fn rows_in(path: &Path) -> usize {
-    std::fs::read_to_string(path).map_or(0, |t| t.lines().filter(|l| !l.starts_with('#')).count())
-}
-
-/// Waits until `path` has `rows` rows (the run still going), with a generous limit.
-fn wait_for_rows(child: &mut Child, path: &Path, rows: usize) {
-    let t0 = Instant::now();
-    while rows_in(path) < rows {
-        assert!(child.try_wait().unwrap().is_none(), "the run ended before row {rows} of {}", path.display());
-        assert!(t0.elapsed() < Duration::from_secs(600), "no row {rows} in {} after 600 s", path.display());
-        std::thread::sleep(Duration::from_millis(20));
-    }
 }
 
 fn stderr_of(child: Child) -> (std::process::ExitStatus, String) {

@@ -275,9 +275,7 @@ fn figures_from_a_sweep() {
 
 #[test]
 fn sweep_runs_lammps_beside_the_engine() {
-    if granclust::lammps::runner::find(None).is_err() {
-        assert!(std::env::var_os("GRANCLUST_REQUIRE_LAMMPS").is_none(), "lmp not found");
-        eprintln!("skipped: lmp not found");
+    if !crate::common::have_lammps() {
         return;
     }
     let out = tmp("sweep-both");
@@ -352,9 +350,7 @@ fn slurm_sweep_runs_lammps_on_two_ranks() {
 /// file when the same sweep command runs again: two segments, every row once.
 #[test]
 fn an_interrupted_lammps_run_of_a_sweep_continues_from_its_restart() {
-    if granclust::lammps::runner::find(None).is_err() {
-        assert!(std::env::var_os("GRANCLUST_REQUIRE_LAMMPS").is_none(), "lmp not found");
-        eprintln!("skipped: lmp not found");
+    if !crate::common::have_lammps() {
         return;
     }
     let out = tmp("sweep-lammps-resume");
@@ -367,12 +363,7 @@ fn an_interrupted_lammps_run_of_a_sweep_continues_from_its_restart() {
     };
     let mut child = cmd().stdout(std::process::Stdio::null()).stderr(std::process::Stdio::piped()).spawn().unwrap();
     let series = out.join("runs/lammps-n40-s1/series.granclust.txt");
-    let t0 = std::time::Instant::now();
-    while std::fs::read_to_string(&series).map_or(0, |t| t.lines().count()) < 150 {
-        assert!(child.try_wait().unwrap().is_none(), "the sweep ended before it could be stopped");
-        assert!(t0.elapsed().as_secs() < 600, "no rows in {}", series.display());
-        std::thread::sleep(std::time::Duration::from_millis(20));
-    }
+    crate::common::wait_for_rows(&mut child, &series, 150);
     // SAFETY: kill(2) on the pid of a child this test owns and has not yet reaped.
     assert_eq!(unsafe { libc::kill(child.id() as i32, libc::SIGTERM) }, 0);
     let o = child.wait_with_output().unwrap();

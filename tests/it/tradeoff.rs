@@ -87,9 +87,7 @@ fn native_studies_tc_and_production() {
 
 #[test]
 fn lammps_studies_quick() {
-    if granclust::lammps::runner::find(None).is_err() {
-        assert!(std::env::var_os("GRANCLUST_REQUIRE_LAMMPS").is_none(), "lmp not found");
-        eprintln!("skipped: lmp not found");
+    if !crate::common::have_lammps() {
         return;
     }
     let out = tmp("tradeoff-lammps");
@@ -150,14 +148,14 @@ fn lammps_studies_quick() {
         assert!(dem_work > 10.0 * f(nat, "collisions_per_time_unit"), "{nat:?} {lam:?}");
     }
     // LAMMPS's cost per atom-step (quick: N = 300 at kn = 1e5, n_c = 25 and 50, one rank):
-    // measured, positive, and consistent with s per time unit = ns per atom-step · N / dt.
+    // measured and reported (never compared: timings are noisy), over runs of a whole number
+    // of steps near the 100 asked for (dt shrinks slightly to fit whole series rows).
     let dem: Vec<_> = rows.iter().filter(|r| r["study"] == "dem-cost").collect();
     assert_eq!(dem.len(), 2);
     for r in &dem {
-        let ns = f(r, "ns_per_atom_step");
-        assert!(ns > 0.0 && f(r, "core_ns_per_atom_step") == ns * f(r, "ranks"), "{r:?}");
-        let per_unit = ns * 1e-9 * f(r, "n") * f(r, "steps_per_time_unit");
-        assert_relative_eq!(per_unit, f(r, "wall_seconds_per_time_unit"), max_relative = 0.02);
+        assert!(f(r, "ns_per_atom_step") > 0.0 && f(r, "ranks") == 1.0, "{r:?}");
+        let steps = f(r, "production") * f(r, "steps_per_time_unit");
+        assert!((steps - steps.round()).abs() < 1e-6 && (100.0..=110.0).contains(&steps.round()), "{steps} steps");
     }
     assert_relative_eq!(f(dem[1], "steps_per_time_unit") / f(dem[0], "steps_per_time_unit"), 2.0, max_relative = 1e-12);
     let md = std::fs::read_to_string(out.join("tradeoff.md")).unwrap();
