@@ -36,6 +36,8 @@ pub struct Deck {
     pub thermostat: bool,
     /// Whether the thermal wall is the exact one (fix python/invoke).
     pub exact_wall: bool,
+    /// The thermal wall's temperature T0 (the particles' initial temperature without one).
+    pub wall_temperature: f64,
     /// Plain-language warnings about the mapping's accuracy (soft disks, coarse steps).
     pub warnings: Vec<String>,
 }
@@ -43,6 +45,9 @@ pub struct Deck {
 /// Most time steps a deck may ask for: beyond this a run takes days (LAMMPS does about 10⁷
 /// disk-steps per second on one core).
 pub const MAX_STEPS: u64 = 1_000_000_000;
+
+/// Departing velocities the exact wall samples per rank (`wall_departures.granclust.txt`).
+pub const DEPARTURE_CAP: usize = 200_000;
 
 /// Which part of a run a deck runs: segment 0 starts from the data file, segment k ≥ 1
 /// continues an interrupted run from the restart file LAMMPS wrote at `restart_step`.
@@ -302,6 +307,8 @@ fn template_vars(
         ("SERIES_FILE", seg.file("series")),
         ("DUMP_FILE", seg.file("dump")),
         ("WALL_FILE", seg.file("wall")),
+        ("DEPARTURES_FILE", seg.file("wall_departures")),
+        ("DEPARTURE_CAP", DEPARTURE_CAP.to_string()),
         ("TOTAL_STEPS", (warmup_steps + production_steps).to_string()),
         ("SERIES_EVERY", series_every.to_string()),
         ("SERIES_INTERVAL", g(rc.series_interval)),
@@ -406,6 +413,7 @@ pub fn build_segment(scene: &Scene, seg: &Segment) -> Result<Deck, DeckError> {
         checkpoint_every: t.checkpoint_every,
         thermostat: thermal.is_some(),
         exact_wall: exact,
+        wall_temperature: thermal.unwrap_or(scene.particles.temperature),
         warnings,
     })
 }

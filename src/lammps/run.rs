@@ -244,7 +244,11 @@ pub fn run_lammps(scene: &Scene, a: &LammpsRunOptions) -> Result<LammpsOutcome> 
         exact_wall: d
             .exact_wall
             .then(|| crate::run::summary::ExactWallStats::read(&dir.join(seg.file("wall"))))
-            .flatten(),
+            .flatten()
+            .map(|w| {
+                let deps = crate::run::summary::read_departures(&dir.join(seg.file("wall_departures")));
+                w.with_departures(&deps, d.wall_temperature, scene.particles.mass)
+            }),
     });
     summary.simulated_time = converted.simulated_time;
     summary.snapshots_written = converted.frames;

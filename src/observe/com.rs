@@ -414,14 +414,19 @@ fn slope_sigma(pdf: &[PdfBin]) -> (f64, f64) {
 
 /// KS statistic of samples against Normal(0, s²).
 fn ks_statistic(xs: &[f64], s: f64) -> f64 {
+    ks_statistic_against(xs, |x| normal_cdf(x / s))
+}
+
+/// Kolmogorov–Smirnov statistic D = sup |F_n(x) − F(x)| of samples against a continuous CDF.
+pub fn ks_statistic_against(xs: &[f64], cdf: impl Fn(f64) -> f64) -> f64 {
     let mut v: Vec<f64> = xs.to_vec();
     v.sort_by(f64::total_cmp);
     let n = v.len() as f64;
     v.iter()
         .enumerate()
         .map(|(k, &x)| {
-            let cdf = normal_cdf(x / s);
-            (cdf - k as f64 / n).abs().max(((k + 1) as f64 / n - cdf).abs())
+            let c = cdf(x);
+            (c - k as f64 / n).abs().max(((k + 1) as f64 / n - c).abs())
         })
         .fold(0.0, f64::max)
 }

@@ -94,9 +94,63 @@ pub struct ExactWallStats {
     pub mean_overshoot_over_d: f64,
     /// Largest such distance, in d.
     pub max_overshoot_over_d: f64,
+    /// Re-drawn disks followed until they were back inside R − d/2 (sampled).
+    #[serde(default)]
+    pub departures: u64,
+    /// Their mean kinetic energy there: what the gas receives ((3/2) T0 for a hard thermal
+    /// wall, 2D flux-weighted Maxwellian).
+    #[serde(default = "nan", deserialize_with = "crate::io::json::nan_if_null")]
+    pub mean_kinetic_energy_departing: f64,
+    /// KS p-value of their inward normal speeds against the Rayleigh law
+    /// F(v) = 1 − exp(−m v²/2T0) (the flux-weighted Maxwellian's normal part).
+    #[serde(default = "nan", deserialize_with = "crate::io::json::nan_if_null")]
+    pub departing_normal_ks_p_value: f64,
+    /// KS p-value of their tangential speeds against Normal(0, T0/m).
+    #[serde(default = "nan", deserialize_with = "crate::io::json::nan_if_null")]
+    pub departing_tangential_ks_p_value: f64,
+}
+
+fn nan() -> f64 {
+    f64::NAN
+}
+
+/// Departing (normal, tangential) speeds of the exact wall's sample file, one pair per line.
+pub fn read_departures(path: &std::path::Path) -> Vec<(f64, f64)> {
+    std::fs::read_to_string(path)
+        .map(|t| {
+            t.lines()
+                .filter_map(|l| {
+                    let mut w = l.split_whitespace().map(str::parse::<f64>);
+                    match (w.next(), w.next()) {
+                        (Some(Ok(a)), Some(Ok(b))) => Some((a, b)),
+                        _ => None,
+                    }
+                })
+                .collect()
+        })
+        .unwrap_or_default()
 }
 
 impl ExactWallStats {
+    /// Adds what the departing disks' sample says, for a wall at temperature `t0` and disks of
+    /// mass `m`: their mean kinetic energy and the two KS p-values.
+    pub fn with_departures(mut self, deps: &[(f64, f64)], t0: f64, m: f64) -> ExactWallStats {
+        use crate::observe::com::{ks_pvalue, ks_statistic_against, normal_cdf};
+        self.departures = deps.len() as u64;
+        if deps.is_empty() {
+            return self;
+        }
+        let k = deps.len() as f64;
+        self.mean_kinetic_energy_departing = deps.iter().map(|(a, b)| 0.5 * m * (a * a + b * b)).sum::<f64>() / k;
+        let vn: Vec<f64> = deps.iter().map(|d| d.0).collect();
+        let vt: Vec<f64> = deps.iter().map(|d| d.1).collect();
+        let s = (t0 / m).sqrt();
+        let rayleigh = |v: f64| if v <= 0.0 { 0.0 } else { 1.0 - (-0.5 * (v / s).powi(2)).exp() };
+        self.departing_normal_ks_p_value = ks_pvalue(ks_statistic_against(&vn, rayleigh), k);
+        self.departing_tangential_ks_p_value = ks_pvalue(ks_statistic_against(&vt, |v| normal_cdf(v / s)), k);
+        self
+    }
+
     /// Reads the deck's one-line JSON (keys calls, hits, ke_in, ke_out, over_sum, over_max,
     /// time); `None` when the file is missing or holds no production time.
     pub fn read(path: &std::path::Path) -> Option<ExactWallStats> {
@@ -113,6 +167,10 @@ impl ExactWallStats {
                 mean_kinetic_energy_out: per(f("ke_out").unwrap_or(f64::NAN)),
                 mean_overshoot_over_d: per(f("over_sum").unwrap_or(f64::NAN)),
                 max_overshoot_over_d: f("over_max").unwrap_or(f64::NAN),
+                departures: 0,
+                mean_kinetic_energy_departing: f64::NAN,
+                departing_normal_ks_p_value: f64::NAN,
+                departing_tangential_ks_p_value: f64::NAN,
             }
         })
     }
@@ -344,5 +402,57 @@ impl Summary {
     pub fn write(&self, dir: &Path) -> Result<()> {
         crate::io::atomic::write(&dir.join(FILE), serde_json::to_string_pretty(self)?.as_bytes())?;
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_distr::{Distribution, Normal};
+
+    fn stats() -> ExactWallStats {
+        ExactWallStats {
+            time: 1.0,
+            hits: 0,
+            hits_per_time_unit: 0.0,
+            mean_kinetic_energy_in: f64::NAN,
+            mean_kinetic_energy_out: f64::NAN,
+            mean_overshoot_over_d: f64::NAN,
+            max_overshoot_over_d: f64::NAN,
+            departures: 0,
+            mean_kinetic_energy_departing: f64::NAN,
+            departing_normal_ks_p_value: f64::NAN,
+            departing_tangential_ks_p_value: f64::NAN,
+        }
+    }
+
+    /// Draws from the flux-weighted Maxwellian at T0/m = `s2` by inversion, as the deck does.
+    fn draws(s2: f64, k: usize) -> Vec<(f64, f64)> {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let normal = Normal::new(0.0, s2.sqrt()).unwrap();
+        (0..k).map(|_| ((-2.0 * s2 * (1.0 - rng.r#gen::<f64>()).ln()).sqrt(), normal.sample(&mut rng))).collect()
+    }
+
+    #[test]
+    fn departures_from_the_right_law_pass_and_from_a_hotter_one_fail() {
+        let k = 5000;
+        let ok = stats().with_departures(&draws(1.0, k), 1.0, 1.0);
+        assert_eq!(ok.departures, k as u64);
+        // Mean kinetic energy (3/2) T0 within 4σ (σ² = (3/2) T0² / k).
+        assert!((ok.mean_kinetic_energy_departing - 1.5).abs() < 4.0 * (1.5 / k as f64).sqrt(), "{ok:?}");
+        assert!(ok.departing_normal_ks_p_value > 1e-3 && ok.departing_tangential_ks_p_value > 1e-3, "{ok:?}");
+        // A wall 30 % too hot: the largest CDF differences are 0.096 (Rayleigh) and 0.032
+        // (Normal); with 4k samples the 5 % KS threshold is 1.36/√(4k) = 0.0096: both see it.
+        let hot = stats().with_departures(&draws(1.3, 4 * k), 1.0, 1.0);
+        assert!(hot.departing_normal_ks_p_value < 1e-3 && hot.departing_tangential_ks_p_value < 1e-3, "{hot:?}");
+        // The sample file: one "vn vt" pair per line, anything else skipped.
+        let dir = std::env::temp_dir().join(format!("granclust-departures-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let f = dir.join("d.txt");
+        std::fs::write(&f, "1.5 -0.25\nnot a row\n0.5 2\n").unwrap();
+        assert_eq!(read_departures(&f), vec![(1.5, -0.25), (0.5, 2.0)]);
+        std::fs::remove_dir_all(&dir).unwrap();
+        assert!(read_departures(&dir.join("missing")).is_empty());
     }
 }

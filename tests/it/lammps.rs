@@ -31,6 +31,7 @@ fn one_seed_options(out: &std::path::Path, lmp: PathBuf) -> granclust::compare::
         progress: false,
         seeds: 1,
         jobs: 1,
+        model_errors: None,
     }
 }
 
@@ -159,7 +160,11 @@ fn thermal_wall_holds_t0(mode: &str) {
 ///   at the centres' mean density n = N/(π(R − d/2)²). Tolerance: 3 Poisson σ plus 5 % for
 ///   the finite circle, whose bulk density differs from the mean by its wall layer;
 /// - the Python fix, called every few steps, sees a disk at most ~0.01 d beyond R − d/2 at
-///   three thermal speeds (the deck's choice); 0.02 d bounds six.
+///   three thermal speeds (the deck's choice); 0.02 d bounds six;
+/// - what the gas really receives, each re-drawn disk's velocity once it is back inside
+///   R − d/2: inward normal speed Rayleigh, F(v) = 1 − exp(−v²/2) at T0/m = 1, tangential
+///   Normal(0, 1) (the flux-weighted Maxwellian, KS p > 0.001 each), mean kinetic energy
+///   (3/2) T0 within 3σ (variance (3/2) T0²: ½v_n² is Exp(1), ½v_t² is ½χ²₁).
 fn exact_wall_statistics(w: &serde_json::Value, t: f64) {
     let g = |k: &str| w[k].as_f64().unwrap_or_else(|| panic!("exact_wall.{k} in {w}"));
     let hits = g("hits");
@@ -180,6 +185,17 @@ fn exact_wall_statistics(w: &serde_json::Value, t: f64) {
     );
     assert!((g("hits_per_time_unit") / rate - 1.0).abs() < tol, "rate {rate}: {w}");
     assert!(g("mean_overshoot_over_d") < 0.01 && g("max_overshoot_over_d") < 0.02, "{w}");
+    let deps = g("departures");
+    eprintln!(
+        "exact wall: {deps} departures, mean kinetic energy {:.4} T0, KS p normal {:.3}, tangential {:.3}",
+        g("mean_kinetic_energy_departing"),
+        g("departing_normal_ks_p_value"),
+        g("departing_tangential_ks_p_value")
+    );
+    // Every re-drawn disk is followed on one rank; a few may still be in flight at the end.
+    assert!(deps > 0.95 * hits && deps <= hits, "{w}");
+    assert!((g("mean_kinetic_energy_departing") - 1.5).abs() < 3.0 * 1.5f64.sqrt() / deps.sqrt(), "departing: {w}");
+    assert!(g("departing_normal_ks_p_value") > 1e-3 && g("departing_tangential_ks_p_value") > 1e-3, "{w}");
 }
 
 /// A missing binary and a failing LAMMPS give clear errors, and the partial output is kept.

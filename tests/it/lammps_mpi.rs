@@ -126,7 +126,7 @@ fn exact_wall_on_two_ranks_holds_an_ideal_gas_at_t0() {
     }
     let _one_at_a_time = ranks_lock();
     let dir = tmp("mpi-ideal");
-    let (an, _) = lammps_run(
+    let (an, s) = lammps_run(
         &dir,
         2,
         &[
@@ -149,6 +149,13 @@ fn exact_wall_on_two_ranks_holds_an_ideal_gas_at_t0() {
     // which it must resolve to better than 1.5 %.
     assert!(e < 0.015, "the run must resolve T to 1.5 %: error {e}");
     assert!((t - 1.0).abs() < 3.0 * e, "T/T0 = {t} ± {e}");
+    // What leaves the wall, gathered from both ranks, is the flux-weighted Maxwellian at T0 (KS
+    // of normal and tangential speeds; a disk that crossed to the other rank before it was
+    // back inside is not followed, a few per cent at most).
+    let w = &s["lammps"]["exact_wall"];
+    let g = |k: &str| w[k].as_f64().unwrap_or_else(|| panic!("exact_wall.{k} in {w}"));
+    assert!(g("departures") > 0.9 * g("hits"), "{w}");
+    assert!(g("departing_normal_ks_p_value") > 1e-3 && g("departing_tangential_ks_p_value") > 1e-3, "{w}");
     // Uniform density away from the wall: at this area fraction (0.32) a fluid layers within
     // a few d of any wall, so the flat profile is asked of r < R − 3 d.
     let inner: Vec<_> = an.profile.iter().filter(|b| b.r_hi < 1.0 - 3.0 / 25.0).map(|b| b.density_box).collect();
