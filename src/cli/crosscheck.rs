@@ -38,6 +38,35 @@ pub struct CrossArgs {
     /// Runs at once with --seeds (default: the number of cores).
     #[arg(long)]
     jobs: Option<usize>,
+    /// Derive the model errors from this trade-off table (a tradeoff.csv written by
+    /// `granclust tradeoff --only lammps,wall`) instead of the one shipped (docs/tradeoff.csv).
+    #[arg(long, value_name = "FILE")]
+    model_errors: Option<PathBuf>,
+}
+
+#[derive(clap::Args, Debug)]
+pub struct ModelErrorArgs {
+    #[command(flatten)]
+    scene: SceneArgs,
+    /// The trade-off table to derive them from (default: the one shipped, docs/tradeoff.csv).
+    #[arg(long, value_name = "FILE")]
+    table: Option<PathBuf>,
+    /// Print JSON (as in crosscheck.json's `model_errors`) instead of the markdown table.
+    #[arg(long)]
+    json: bool,
+}
+
+/// `granclust model-errors`: what the cross-check would allow for this scene, without running.
+pub fn model_errors(a: ModelErrorArgs) -> Result<u8> {
+    use granclust::compare::model_error;
+    let scene = load_scene(&a.scene)?;
+    let m = model_error::for_scene(&scene, a.table.as_deref())?;
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&m)?);
+    } else {
+        print!("{}", model_error::markdown(&m));
+    }
+    Ok(EXIT_OK)
 }
 
 pub fn run(a: CrossArgs) -> Result<u8> {
@@ -62,6 +91,7 @@ pub fn run(a: CrossArgs) -> Result<u8> {
         progress: true,
         seeds: a.seeds,
         jobs,
+        model_errors: a.model_errors,
     };
     let r = cross_check(&scene, &opts)?;
     if !r.lammps {

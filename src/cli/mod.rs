@@ -67,6 +67,8 @@ enum Cmd {
     LammpsRun(lammps_cmd::RunArgs),
     /// Native engine, LAMMPS and theory on the same scene, with verdicts (exit 1 on disagreement).
     CrossCheck(crosscheck::CrossArgs),
+    /// The model errors the cross-check would allow for a scene, and the measurements behind them.
+    ModelErrors(crosscheck::ModelErrorArgs),
     /// Runs over N and seeds, in parallel here or as a Slurm job array; sweep.csv.
     Sweep(Box<sweep::SweepArgs>),
     /// The study's figures (and h/k versus N) regenerated from a sweep directory.
@@ -123,6 +125,7 @@ pub fn main() -> u8 {
 fn dispatch(cli: Cli) -> Result<u8> {
     match cli.cmd {
         Cmd::Run(a) => run::run(a),
+        Cmd::ModelErrors(a) => crosscheck::model_errors(a),
         Cmd::Analyze(a) => analyze::run(a),
         Cmd::Scene { cmd } => scene_cmd::run(cmd),
         Cmd::Bench(a) => bench::run(a),

@@ -1,8 +1,10 @@
 //! The cross-check as a library function: the native engine, LAMMPS and the Grossman theory
-//! on one scene, with verdicts under the declared model errors; `crosscheck.md`,
+//! on one scene, with verdicts under model errors derived from the trade-off study's
+//! measurements (`model_error`); `crosscheck.md`,
 //! `crosscheck.csv`, `crosscheck.json`, `crosscheck_profile.png`.
 
-use super::{Measured, Outcome, Verdict, compare, model};
+use super::model_error::{self, ModelErrors};
+use super::{Measured, Outcome, Verdict, compare};
 use crate::error::{Result, ResultExt};
 use crate::io::{atomic, table};
 use crate::lammps::run::{LammpsRunOptions, run_lammps};
@@ -39,6 +41,9 @@ pub struct CrossCheckOptions {
     pub seeds: usize,
     /// Runs at once when seeds > 1.
     pub jobs: usize,
+    /// The trade-off table (`tradeoff.csv`) the model errors are derived from; `None` uses the
+    /// one shipped with granclust (docs/tradeoff.csv).
+    pub model_errors: Option<PathBuf>,
 }
 
 /// The cross-check's result (also `crosscheck.json`).
@@ -73,6 +78,9 @@ pub struct CrossCheckReport {
     /// When inconclusive: the production time that would make every bar reliable, if known.
     #[serde(default)]
     pub production_needed: Option<f64>,
+    /// The model errors allowed, each derived from stored trade-off measurements.
+    #[serde(default)]
+    pub model_errors: Option<ModelErrors>,
 }
 
 fn one() -> usize {
@@ -105,14 +113,20 @@ pub struct ProfileComparisonRow {
     pub agree: String,
 }
 
-/// The scalars compared, each with its model error (relative, absolute).
-const SCALARS: [(&str, (f64, f64)); 5] = [
-    ("n_max_over_nc", model::N_MAX),
-    ("sigma_over_R", model::SIGMA),
-    ("relaxation_time", model::RELAXATION),
-    ("mean_temperature_over_T0", model::TEMPERATURE),
-    ("energy_input_rate", model::ENERGY_RATE),
-];
+/// The scalars compared (each with a model error from [`model_error`]).
+const SCALARS: [&str; 5] =
+    ["n_max_over_nc", "sigma_over_R", "relaxation_time", "mean_temperature_over_T0", "energy_input_rate"];
+
+/// A verdict under a derived relative model error; with none derived the difference cannot be
+/// judged, and the verdict is inconclusive (its model error NaN).
+fn judged(quantity: &str, a: Measured, b: Measured, z: f64, model: Option<f64>) -> Verdict {
+    let mut v = compare(quantity, a, b, z, model.unwrap_or(0.0), 0.0);
+    if model.is_none() {
+        v.model_error = f64::NAN;
+        v.outcome = Outcome::Inconclusive;
+    }
+    v
+}
 
 /// One engine's side of the comparison: the scalars and the profile's bins (box frame), each
 /// with the run's own error bar (one seed) or the spread over the seeds (sd/√K, K ≥ 4).
@@ -152,14 +166,11 @@ fn side(runs: Vec<(Analysis, Summary)>) -> Side {
     let nbins = runs[0].0.profile.len();
     let (scalars, bins) = if runs.len() == 1 {
         let an = &runs[0].0;
-        (
-            SCALARS.iter().map(|(q, _)| (q.to_string(), scalar(an, q))).collect(),
-            (0..nbins).map(|k| bin(an, k)).collect(),
-        )
+        (SCALARS.iter().map(|q| (q.to_string(), scalar(an, q))).collect(), (0..nbins).map(|k| bin(an, k)).collect())
     } else {
         let values = |f: &dyn Fn(&Analysis) -> f64| runs.iter().map(|(an, _)| f(an)).collect::<Vec<f64>>();
         (
-            SCALARS.iter().map(|(q, _)| (q.to_string(), over_seeds(&values(&|an| scalar(an, q).value)))).collect(),
+            SCALARS.iter().map(|q| (q.to_string(), over_seeds(&values(&|an| scalar(an, q).value)))).collect(),
             (0..nbins).map(|k| over_seeds(&values(&|an| an.profile[k].density_box.value))).collect(),
         )
     };
@@ -203,6 +214,8 @@ pub fn cross_check(scene: &Scene, a: &CrossCheckOptions) -> Result<CrossCheckRep
             a.seeds
         );
     }
+    // Derived before any run, so a bad --model-errors table is refused at once.
+    let model = model_error::for_scene(scene, a.model_errors.as_deref())?;
     std::fs::create_dir_all(&a.out).with_context(|| format!("cannot create output directory {}", a.out.display()))?;
     let native_run = |s: &Scene, d: &Path| -> Result<()> {
         let mut opts = RunOptions::quiet(d.to_path_buf(), None, None);
@@ -228,9 +241,10 @@ pub fn cross_check(scene: &Scene, a: &CrossCheckOptions) -> Result<CrossCheckRep
     let g = Grossman::from_system(radius / scene.particles.diameter, scene.collisions.restitution);
     let mids: Vec<f64> = nan.profile.iter().map(|b| 0.5 * (b.r_lo + b.r_hi)).collect();
     let theory = hydrostatic::shoot(&g, f, &mids)?;
-    let (rows, bins_bad, bins_inconclusive) = compare_profiles(&native, lammps.as_ref(), &mids, &theory.density, a.z);
+    let (rows, bins_bad, bins_inconclusive) =
+        compare_profiles(&native, lammps.as_ref(), &mids, &theory.density, a.z, model.relative("density"));
     let verdicts = match &lammps {
-        Some(l) => scalar_verdicts(&native, l, a.z),
+        Some(l) => scalar_verdicts(&native, l, a.z, &model),
         None => vec![],
     };
     table::write(&a.out.join("crosscheck.csv"), &rows)?;
@@ -262,6 +276,7 @@ pub fn cross_check(scene: &Scene, a: &CrossCheckOptions) -> Result<CrossCheckRep
         profile_bins_inconclusive: bins_inconclusive,
         seeds: a.seeds,
         production_needed,
+        model_errors: Some(model),
     };
     atomic::write(&a.out.join("crosscheck.json"), serde_json::to_string_pretty(&report)?.as_bytes())?;
     atomic::write(&a.out.join("crosscheck.md"), markdown(scene, &report, nan, &theory, lammps.is_some()).as_bytes())?;
@@ -277,6 +292,7 @@ fn compare_profiles(
     mids: &[f64],
     theory: &[f64],
     z: f64,
+    model: Option<f64>,
 ) -> (Vec<ProfileComparisonRow>, usize, usize) {
     let (mut bad, mut unsure) = (0, 0);
     let mut rows = vec![];
@@ -291,7 +307,7 @@ fn compare_profiles(
         };
         if let Some(l) = lammps {
             let lb = l.bins[k];
-            let v = compare("bin", *nat, lb, z + BIN_Z_MARGIN, model::DENSITY.0, model::DENSITY.1);
+            let v = judged("bin", *nat, lb, z + BIN_Z_MARGIN, model);
             match v.outcome {
                 Outcome::Disagree => bad += 1,
                 Outcome::Inconclusive => unsure += 1,
@@ -315,8 +331,8 @@ fn compare_profiles(
 }
 
 /// The scalar verdicts: n_max, σ, h/k, mean T and the energy input rate.
-fn scalar_verdicts(native: &Side, lammps: &Side, z: f64) -> Vec<Verdict> {
-    SCALARS.iter().map(|(q, (rel, abs))| compare(q, native.scalars[*q], lammps.scalars[*q], z, *rel, *abs)).collect()
+fn scalar_verdicts(native: &Side, lammps: &Side, z: f64, model: &ModelErrors) -> Vec<Verdict> {
+    SCALARS.iter().map(|q| judged(q, native.scalars[*q], lammps.scalars[*q], z, model.relative(q))).collect()
 }
 
 fn markdown(
@@ -383,11 +399,15 @@ fn markdown(
         }
         let _ = writeln!(
             m,
-            "\nProfile: {} of {} radial bins disagree, {} inconclusive (z = {}, model error 3 % + 0.002; bins use z + {BIN_Z_MARGIN}: among 50 bins of runs that agree, one beyond z = 3 turns up 13 % of the time, one beyond 3.5 only 2 %).\n\nCost: native {:.3e} s, LAMMPS {:.3e} s of wall clock per simulated time unit.\n",
+            "\nProfile: {} of {} radial bins disagree, {} inconclusive (z = {}, model error {}; bins use z + {BIN_Z_MARGIN}: among 50 bins of runs that agree, one beyond z = 3 turns up 13 % of the time, one beyond 3.5 only 2 %).\n\nCost: native {:.3e} s, LAMMPS {:.3e} s of wall clock per simulated time unit.\n",
             r.profile_bins_disagreeing,
             r.profile_bins,
             r.profile_bins_inconclusive,
             r.z + BIN_Z_MARGIN,
+            r.model_errors
+                .as_ref()
+                .and_then(|m| m.relative("density"))
+                .map_or("not derived".into(), |e| format!("{:.2} % of the larger density", 100.0 * e)),
             r.native_wall_seconds_per_time_unit,
             r.lammps_wall_seconds_per_time_unit.unwrap_or(f64::NAN)
         );
@@ -401,7 +421,9 @@ fn markdown(
         nan.n_max_over_nc_com_frame,
         nan.n_max_over_nc_com_frame_error
     );
-    m.push_str("Declared model errors of the soft-disk stand-in (relative), a column of their own beside the statistical error: density per bin 3 % + 0.002, n_max 3 %, σ 10 %, h/k 25 %, mean T 10 %, energy input rate 20 % (the Langevin layer is not a hard thermal wall: hotter boundary layer, ~10 % more injected energy).\n");
+    if let Some(me) = &r.model_errors {
+        m.push_str(&model_error::markdown(me));
+    }
     m
 }
 

@@ -1,9 +1,10 @@
 //! Engine against engine against theory: quantities with errors, differences with combined
-//! statistical errors, and verdicts that allow a declared model error.
+//! statistical errors, and verdicts that allow a model error derived from measurements.
 
 use serde::{Deserialize, Serialize};
 
 pub mod crosscheck;
+pub mod model_error;
 
 /// A measured number with its standard error (0 for exact or theory values), and whether
 /// that error bar can be trusted (see `observe::analysis::Reported`).
@@ -83,24 +84,6 @@ pub fn compare(quantity: &str, a: Measured, b: Measured, z: f64, model_rel: f64,
         Outcome::Disagree
     };
     Verdict { quantity: quantity.into(), a, b, difference, combined_error, model_error, z, agree, outcome }
-}
-
-/// Declared model errors of the soft-disk, thermostat-layer stand-in (relative, absolute):
-/// overlaps of ≲ 0.5 % d shift the packing by about twice that; the Langevin layer is hotter
-/// than a hard thermal wall and injects ~10 % more energy (docs/physics.md §5).
-pub mod model {
-    /// n/n_c per radial bin.
-    pub const DENSITY: (f64, f64) = (0.03, 0.002);
-    /// n_max/n_c.
-    pub const N_MAX: (f64, f64) = (0.03, 0.0);
-    /// σ/R.
-    pub const SIGMA: (f64, f64) = (0.10, 0.0);
-    /// h/k.
-    pub const RELAXATION: (f64, f64) = (0.25, 0.0);
-    /// Mean T/T0.
-    pub const TEMPERATURE: (f64, f64) = (0.10, 0.0);
-    /// Energy input rate.
-    pub const ENERGY_RATE: (f64, f64) = (0.20, 0.0);
 }
 
 #[cfg(test)]

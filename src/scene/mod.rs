@@ -59,6 +59,17 @@ pub struct LammpsOptions {
     pub layer_damping: f64,
 }
 
+impl LammpsOptions {
+    /// The thermal wall as the trade-off's wall study labels it (its `lammps_wall` column):
+    /// `exact`, or `layer w=W damping=G`.
+    pub fn wall_name(&self) -> String {
+        match self.wall {
+            LammpsWall::Exact => "exact".into(),
+            LammpsWall::Layer => format!("layer w={} damping={}", self.layer_width, self.layer_damping),
+        }
+    }
+}
+
 /// The container the disks live in.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]

@@ -163,4 +163,41 @@ fn lammps_studies_quick() {
     for fig in ["tradeoff_lammps", "tradeoff_methods"] {
         assert!(out.join(format!("{fig}.png")).exists() && out.join(format!("{fig}.svg")).exists(), "{fig}");
     }
+    // The native reference the LAMMPS rows are judged against is a row of its own, run
+    // REFERENCE_LENGTH times longer; the grid rows name their wall.
+    let reference: Vec<_> = rows.iter().filter(|r| r["study"] == "reference").collect();
+    assert_eq!(reference.len(), 1);
+    assert_eq!(f(reference[0], "production"), 20.0 * f(grid[0], "production"));
+    for r in &grid {
+        assert_eq!(r["lammps_wall"], "layer w=2 damping=1", "{r:?}");
+        assert!(f(r, "profile_mean_relative_shift_error") > 0.0 && f(r, "mean_temperature_over_T0_error") > 0.0);
+    }
+    // The cross-check's model errors derive from a table like this one: `model-errors --table`
+    // reads it and bounds every quantity at the grid's wall from the line's intercept, with
+    // a stiffness term that is the fitted slope's 2σ bound at the scene's overlap.
+    let o = bin().args(["model-errors", "--json", "--table"]).arg(out.join("tradeoff.csv")).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let m: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(m["table"], out.join("tradeoff.csv").display().to_string());
+    let qs = m["quantities"].as_array().unwrap();
+    assert_eq!(qs.len(), 6, "{m}");
+    for q in qs {
+        let g = |k: &str| q[k].as_f64().unwrap_or_else(|| panic!("{k} in {q}"));
+        assert_eq!(q["stiffness_runs"], 4, "{q}");
+        assert!(q["wall_row"].as_str().unwrap().contains("intercept of the 4 grid runs"), "{q}");
+        assert_relative_eq!(
+            g("stiffness_term"),
+            (g("stiffness_slope_per_overlap").abs() + 2.0 * g("stiffness_slope_error")) * g("typical_overlap_over_d"),
+            max_relative = 1e-12
+        );
+        assert_relative_eq!(g("model_error_relative"), g("stiffness_term") + g("wall_term"), max_relative = 1e-12);
+    }
+    // A table without the reference row is refused in one line naming the file.
+    let bad = out.join("no-reference.csv");
+    let text = std::fs::read_to_string(out.join("tradeoff.csv")).unwrap();
+    std::fs::write(&bad, text.lines().filter(|l| !l.starts_with("reference,")).collect::<Vec<_>>().join("\n")).unwrap();
+    let o = bin().args(["model-errors", "--table"]).arg(&bad).output().unwrap();
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(e.contains("no-reference.csv: no `reference` row") && e.trim().lines().count() == 1, "{e}");
 }

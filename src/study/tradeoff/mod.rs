@@ -96,6 +96,9 @@ pub struct TradeoffOptions {
     pub progress: bool,
 }
 
+/// How many times longer than the LAMMPS runs the native reference runs.
+pub const REFERENCE_LENGTH: f64 = 20.0;
+
 /// The embedded scene of the LAMMPS studies (N = 150, R = 20, ε = 0.95).
 pub fn default_scene() -> Scene {
     Scene::parse(crate::scene::TRADEOFF_SCENE, &[]).expect("the embedded trade-off scene is valid")
@@ -156,6 +159,17 @@ pub struct Entry {
     pub ns_per_atom_step: Option<f64>,
     /// The same times the ranks (core time).
     pub core_ns_per_atom_step: Option<f64>,
+    /// The thermal wall of a LAMMPS run: `exact` or `layer w=… damping=…`.
+    pub lammps_wall: Option<String>,
+    /// Error of the mean T/T0.
+    pub mean_temperature_over_t0_error: Option<f64>,
+    /// Relaxation time of the centre of mass, h/k, and its error.
+    pub relaxation_time: Option<(f64, f64)>,
+    /// Energy the wall injects per time unit, and its error.
+    pub energy_input_rate: Option<(f64, f64)>,
+    /// Weighted mean over the profile's bins of Δn/n_ref (centre-of-mass frame) against the
+    /// reference, and its error: the packing shift the model-error derivation fits.
+    pub profile_mean_relative_shift: Option<(f64, f64)>,
 }
 
 /// A row of `tradeoff.csv` (empty cells where a study does not measure a column).
@@ -220,6 +234,30 @@ pub struct TradeoffRow {
     pub ns_per_atom_step: Option<f64>,
     /// The same times the ranks (core time).
     pub core_ns_per_atom_step: Option<f64>,
+    /// The thermal wall of a LAMMPS run: `exact` or `layer w=… damping=…`.
+    #[serde(default)]
+    pub lammps_wall: Option<String>,
+    /// Error of the mean T/T0.
+    #[serde(rename = "mean_temperature_over_T0_error", default)]
+    pub mean_temperature_over_t0_error: Option<f64>,
+    /// Relaxation time h/k of the centre of mass.
+    #[serde(default)]
+    pub relaxation_time: Option<f64>,
+    /// Its error.
+    #[serde(default)]
+    pub relaxation_time_error: Option<f64>,
+    /// Energy injected by the wall per time unit.
+    #[serde(default)]
+    pub energy_input_rate: Option<f64>,
+    /// Its error.
+    #[serde(default)]
+    pub energy_input_rate_error: Option<f64>,
+    /// Weighted mean over the bins of Δn/n_ref against the reference (centre-of-mass frame).
+    #[serde(default)]
+    pub profile_mean_relative_shift: Option<f64>,
+    /// Its error.
+    #[serde(default)]
+    pub profile_mean_relative_shift_error: Option<f64>,
 }
 
 impl From<&Entry> for TradeoffRow {
@@ -253,6 +291,14 @@ impl From<&Entry> for TradeoffRow {
             ranks: e.ranks,
             ns_per_atom_step: e.ns_per_atom_step,
             core_ns_per_atom_step: e.core_ns_per_atom_step,
+            lammps_wall: e.lammps_wall.clone(),
+            mean_temperature_over_t0_error: e.mean_temperature_over_t0_error,
+            relaxation_time: e.relaxation_time.map(|p| p.0),
+            relaxation_time_error: e.relaxation_time.map(|p| p.1),
+            energy_input_rate: e.energy_input_rate.map(|p| p.0),
+            energy_input_rate_error: e.energy_input_rate.map(|p| p.1),
+            profile_mean_relative_shift: e.profile_mean_relative_shift.map(|p| p.0),
+            profile_mean_relative_shift_error: e.profile_mean_relative_shift.map(|p| p.1),
         }
     }
 }
@@ -273,6 +319,36 @@ fn profile_deviation(a: &Analysis, reference: &Analysis) -> (f64, f64) {
     (chi2 / bins.max(1) as f64, worst)
 }
 
+/// The weighted mean over bins of (n − n_ref)/n_ref about the centre of mass, and its error
+/// (inverse-variance weights, bins where the reference holds n/n_c ≥ 0.02). A soft contact
+/// packs disks a little closer, which shifts every dense bin by about the same fraction.
+fn profile_relative_shift(a: &Analysis, reference: &Analysis) -> (f64, f64) {
+    let (mut sw, mut swy) = (0.0, 0.0);
+    for (x, y) in a.profile.iter().zip(&reference.profile) {
+        let (dx, dy) = (x.density_com, y.density_com);
+        if dy.value < 0.02 {
+            continue;
+        }
+        let var = (dx.error.powi(2) + dy.error.powi(2)) / dy.value.powi(2);
+        if var > 0.0 && var.is_finite() {
+            sw += 1.0 / var;
+            swy += (dx.value / dy.value - 1.0) / var;
+        }
+    }
+    if sw > 0.0 { (swy / sw, sw.sqrt().recip()) } else { (f64::NAN, f64::NAN) }
+}
+
+/// The columns every run reports whatever it is compared with: the scalars the cross-check
+/// judges, each with its error.
+fn measured(e: &mut Entry, an: &Analysis) {
+    e.n_max_over_nc = Some((an.n_max_over_nc_com_frame, an.n_max_over_nc_com_frame_error));
+    e.sigma_over_r = Some((an.com.sigma_over_r, an.com.sigma_over_r_error));
+    e.mean_temperature_over_t0 = Some(an.mean_temperature_over_t0);
+    e.mean_temperature_over_t0_error = Some(an.mean_temperature_over_t0_error);
+    e.relaxation_time = Some((an.com.relaxation_time, an.com.relaxation_time_error));
+    e.energy_input_rate = Some((an.energy_input_rate, an.energy_input_rate_error));
+}
+
 fn z(a: (f64, f64), b: (f64, f64)) -> f64 {
     (a.0 - b.0) / (a.1 * a.1 + b.1 * b.1).sqrt()
 }
@@ -286,11 +362,10 @@ fn accuracy(e: &mut Entry, an: &Analysis, reference: &Analysis) {
     let sr = (reference.com.sigma_over_r, reference.com.sigma_over_r_error);
     e.profile_chi2_per_bin = Some(chi2);
     e.profile_max_abs_deviation = Some(worst);
-    e.n_max_over_nc = Some(nm);
+    e.profile_mean_relative_shift = Some(profile_relative_shift(an, reference));
+    measured(e, an);
     e.n_max_z = Some(z(nm, nr));
-    e.sigma_over_r = Some(sm);
     e.sigma_z = Some(z(sm, sr));
-    e.mean_temperature_over_t0 = Some(an.mean_temperature_over_t0);
 }
 
 struct Ctx {
@@ -430,20 +505,36 @@ pub fn tradeoff(a: &TradeoffOptions) -> Result<Vec<Entry>> {
         pb.set(studies_done, String::new);
     };
     let reference = if want(Study::Lammps) || want(Study::Wall) {
-        cx.say("native reference run on the LAMMPS-study scene");
-        Some(cx.native(&base, "native-reference")?.0)
+        // The native engine is cheap at this N: a reference REFERENCE_LENGTH times longer than
+        // the LAMMPS runs makes its error bars negligible beside theirs, so a difference
+        // measures LAMMPS's model and statistics, not the reference's noise.
+        let mut long = base.clone();
+        long.run.production *= REFERENCE_LENGTH;
+        cx.say(&format!("native reference run on the LAMMPS-study scene ({} time units)", long.run.production));
+        let an = cx.native(&long, "native-reference")?.0;
+        let mut e = Entry {
+            study: "reference",
+            label: "native engine (reference)".into(),
+            n: Some(long.particles.n),
+            production: Some(long.run.production),
+            ..Default::default()
+        };
+        measured(&mut e, &an);
+        entries.push(e.clone());
+        Some((an, e))
     } else {
         None
     };
     if want(Study::Lammps) {
-        let e = lammps_grid(&cx, &base, reference.as_ref().expect("made above"))?;
+        let e = lammps_grid(&cx, &base, &reference.as_ref().expect("made above").0)?;
         md.push_str(&lammps_md(&e, &base));
         entries.extend(e);
         step();
     }
     if want(Study::Wall) {
-        let e = wall_study(&cx, reference.as_ref().expect("made above"))?;
-        md.push_str(&wall_md(&e));
+        let (an, row) = reference.as_ref().expect("made above");
+        let e = wall_study(&cx, an)?;
+        md.push_str(&wall_md(&e, row));
         entries.extend(e);
         step();
     }

@@ -46,25 +46,58 @@ pub(super) fn lammps_md(es: &[Entry], base: &Scene) -> String {
     s
 }
 
-pub(super) fn wall_md(es: &[Entry]) -> String {
+/// A value with its error, or a dash.
+fn pm4(v: Option<f64>, e: Option<f64>) -> String {
+    match (v, e) {
+        (Some(v), Some(e)) if e.is_finite() => format!("{v:.4} ± {e:.4}"),
+        (Some(v), _) => format!("{v:.4}"),
+        _ => "–".into(),
+    }
+}
+
+/// The relative difference (a − r)/r in percent with its error, or a dash.
+fn rel_pct(a: Option<(f64, f64)>, r: Option<(f64, f64)>) -> String {
+    match (a, r) {
+        (Some((a, ea)), Some((r, er))) if r != 0.0 => {
+            let d = a / r - 1.0;
+            let e = (a / r) * ((ea / a).powi(2) + (er / r).powi(2)).sqrt();
+            format!("{:+.2} % ± {:.2} %", 100.0 * d, 100.0 * e)
+        }
+        _ => "–".into(),
+    }
+}
+
+pub(super) fn wall_md(es: &[Entry], reference: &Entry) -> String {
     let mut s = String::from(
         "\n## LAMMPS: the thermal wall\n\nA Langevin-thermostatted annulus of width w inside an elastic wall, against the exact \
-         wall (velocities re-drawn at R − d/2 as in the native engine, `lammps.wall = \"exact\"`).\n\n\
-         | wall | s per time unit | mean T/T0 | profile χ²/bin | max abs Δn/n_c | z(n_max) | z(σ) |\n| --- | --- | --- | --- | --- | --- | --- |\n",
+         wall (velocities re-drawn at R − d/2 as in the native engine, `lammps.wall = \"exact\"`). One seed each; the \
+         native reference ran 20 times longer, so ΔT is dominated by the LAMMPS run's own error.\n\n\
+         | wall | s per time unit | mean T/T0 | ΔT/T (against native) | Δ energy input rate | profile χ²/bin | max abs Δn/n_c | z(n_max) | z(σ) |\n\
+         | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n",
     );
+    let t = |e: &Entry| e.mean_temperature_over_t0.zip(e.mean_temperature_over_t0_error);
     for e in es {
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} |",
             e.label,
             g3(e.wall_seconds_per_time_unit),
-            f4(e.mean_temperature_over_t0),
+            pm4(e.mean_temperature_over_t0, e.mean_temperature_over_t0_error),
+            rel_pct(t(e), t(reference)),
+            rel_pct(e.energy_input_rate, reference.energy_input_rate),
             e.profile_chi2_per_bin.map_or("–".into(), |v| format!("{v:.2}")),
             f4(e.profile_max_abs_deviation),
             z2(e.n_max_z),
             z2(e.sigma_z)
         );
     }
+    let _ = writeln!(
+        s,
+        "| {} ({} time units) | – | {} | – | – | – | – | – | – |",
+        reference.label,
+        reference.production.unwrap_or(f64::NAN),
+        pm4(reference.mean_temperature_over_t0, reference.mean_temperature_over_t0_error)
+    );
     s
 }
 

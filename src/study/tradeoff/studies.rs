@@ -46,6 +46,7 @@ pub(super) fn lammps_grid(cx: &Ctx, base: &Scene, reference: &Analysis) -> Resul
             restitution_achieved: Some(achieved),
             max_overlap_over_d: Some(o.max_overlap),
             typical_overlap_over_d: Some(contact.typical_overlap),
+            lammps_wall: Some(scene.lammps.wall_name()),
             ..Default::default()
         };
         accuracy(&mut e, &an, reference);
@@ -79,6 +80,7 @@ pub(super) fn wall_study(cx: &Ctx, reference: &Analysis) -> Result<Vec<Entry>> {
             s.lammps.layer_damping = damping;
         })?;
         let name = format!("wall-{}", label.replace([' ', '='], "_"));
+        let contact = crate::lammps::deck::build(&scene).map_err(|e| crate::err!("{e}"))?.contact;
         let (an, o) = cx.lammps(&scene, &name)?;
         let mut e = Entry {
             study: "wall",
@@ -88,6 +90,10 @@ pub(super) fn wall_study(cx: &Ctx, reference: &Analysis) -> Result<Vec<Entry>> {
             steps_per_time_unit: Some(1.0 / o.deck_dt),
             wall_seconds_per_time_unit: Some(o.loop_seconds.unwrap_or(o.wall_seconds) / o.simulated_time),
             max_overlap_over_d: Some(o.max_overlap),
+            kn: Some(scene.lammps.kn),
+            steps_per_contact: Some(scene.lammps.steps_per_contact),
+            typical_overlap_over_d: Some(contact.typical_overlap),
+            lammps_wall: Some(scene.lammps.wall_name()),
             ..Default::default()
         };
         accuracy(&mut e, &an, reference);
@@ -99,16 +105,7 @@ pub(super) fn wall_study(cx: &Ctx, reference: &Analysis) -> Result<Vec<Entry>> {
         ));
         Ok(e)
     });
-    let mut v: Vec<Entry> = results.into_iter().collect::<Result<_>>()?;
-    v.push(Entry {
-        study: "wall",
-        label: "native engine (reference)".into(),
-        mean_temperature_over_t0: Some(reference.mean_temperature_over_t0),
-        n_max_over_nc: Some((reference.n_max_over_nc_com_frame, reference.n_max_over_nc_com_frame_error)),
-        sigma_over_r: Some((reference.com.sigma_over_r, reference.com.sigma_over_r_error)),
-        ..Default::default()
-    });
-    Ok(v)
+    results.into_iter().collect()
 }
 
 /// Native TC threshold t_c on the dense seed scene.
