@@ -68,12 +68,13 @@ fn rel_pct(a: Option<(f64, f64)>, r: Option<(f64, f64)>) -> String {
 }
 
 pub(super) fn wall_md(es: &[Entry], reference: &Entry) -> String {
-    let mut s = String::from(
+    let mut s = format!(
         "\n## LAMMPS: the thermal wall\n\nA Langevin-thermostatted annulus of width w inside an elastic wall, against the exact \
          wall (velocities re-drawn at R − d/2 as in the native engine, `lammps.wall = \"exact\"`). One seed each; the \
-         native reference ran 20 times longer, so ΔT is dominated by the LAMMPS run's own error.\n\n\
+         native reference ran {} times longer, so ΔT is dominated by the LAMMPS run's own error.\n\n\
          | wall | s per time unit | mean T/T0 | ΔT/T (against native) | Δ energy input rate | profile χ²/bin | max abs Δn/n_c | z(n_max) | z(σ) |\n\
          | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n",
+        super::REFERENCE_LENGTH
     );
     let t = |e: &Entry| e.mean_temperature_over_t0.zip(e.mean_temperature_over_t0_error);
     for e in es {
