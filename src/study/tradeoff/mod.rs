@@ -356,16 +356,14 @@ fn z(a: (f64, f64), b: (f64, f64)) -> f64 {
 /// Fills the accuracy columns of `e` from a run's analysis against the reference analysis.
 fn accuracy(e: &mut Entry, an: &Analysis, reference: &Analysis) {
     let (chi2, worst) = profile_deviation(an, reference);
-    let nm = (an.n_max_over_nc_com_frame, an.n_max_over_nc_com_frame_error);
-    let nr = (reference.n_max_over_nc_com_frame, reference.n_max_over_nc_com_frame_error);
-    let sm = (an.com.sigma_over_r, an.com.sigma_over_r_error);
-    let sr = (reference.com.sigma_over_r, reference.com.sigma_over_r_error);
     e.profile_chi2_per_bin = Some(chi2);
     e.profile_max_abs_deviation = Some(worst);
     e.profile_mean_relative_shift = Some(profile_relative_shift(an, reference));
     measured(e, an);
-    e.n_max_z = Some(z(nm, nr));
-    e.sigma_z = Some(z(sm, sr));
+    let nr = (reference.n_max_over_nc_com_frame, reference.n_max_over_nc_com_frame_error);
+    let sr = (reference.com.sigma_over_r, reference.com.sigma_over_r_error);
+    e.n_max_z = e.n_max_over_nc.map(|nm| z(nm, nr));
+    e.sigma_z = e.sigma_over_r.map(|sm| z(sm, sr));
 }
 
 struct Ctx {

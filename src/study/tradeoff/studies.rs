@@ -80,7 +80,6 @@ pub(super) fn wall_study(cx: &Ctx, reference: &Analysis) -> Result<Vec<Entry>> {
             s.lammps.layer_damping = damping;
         })?;
         let name = format!("wall-{}", label.replace([' ', '='], "_"));
-        let contact = crate::lammps::deck::build(&scene).map_err(|e| crate::err!("{e}"))?.contact;
         let (an, o) = cx.lammps(&scene, &name)?;
         let mut e = Entry {
             study: "wall",
@@ -92,7 +91,8 @@ pub(super) fn wall_study(cx: &Ctx, reference: &Analysis) -> Result<Vec<Entry>> {
             max_overlap_over_d: Some(o.max_overlap),
             kn: Some(scene.lammps.kn),
             steps_per_contact: Some(scene.lammps.steps_per_contact),
-            typical_overlap_over_d: Some(contact.typical_overlap),
+            // The deck the run used recorded it in summary.json: no second deck to build.
+            typical_overlap_over_d: o.summary.lammps.as_ref().map(|l| l.typical_overlap_over_d),
             lammps_wall: Some(scene.lammps.wall_name()),
             ..Default::default()
         };
