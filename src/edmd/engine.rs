@@ -9,6 +9,9 @@
 //! that a cell crossing scans only the three cells that join the neighbourhood.
 
 mod checkpoint;
+mod precision;
+
+pub use precision::ulp;
 
 use super::cells::{CellGrid, Dir, NONE};
 use super::collide::{TcModel, restitution};
@@ -423,6 +426,11 @@ impl<Q: EventQueue> Engine<Q> {
     /// Collisions made elastic by the TC model (0 when it is off).
     pub fn tc_elastic_collisions(&self) -> u64 {
         self.tc.as_ref().map_or(0, |t| t.elastic_collisions)
+    }
+
+    /// The TC model's duration t_c, when the scene turned it on.
+    pub fn tc_duration(&self) -> Option<f64> {
+        self.tc.as_ref().map(|t| t.duration())
     }
 
     /// Bytes held by the engine's per-disk and per-cell arrays (particles, events, the

@@ -24,6 +24,7 @@ pub mod memory;
 mod native;
 pub mod observer;
 pub mod observers;
+pub mod precision;
 pub mod series;
 pub mod summary;
 

@@ -2,6 +2,7 @@
 //! standard observers, checkpoints, the final state, `summary.json`, and the analysis.
 
 use super::observers::{CheckObserver, CheckpointTrigger, ProgressObserver, SnapshotObserver};
+use super::precision::{PrecisionObserver, predicted_core};
 use super::series::SeriesObserver;
 use super::{Report, Run, RunCheckpoint, Status, Summary, checkpoint};
 use crate::edmd::{self, Engine};
@@ -128,6 +129,7 @@ fn build_run(scene: &Scene, engine: Engine, a: &RunOptions, report: Option<Repor
     if check_every > 0.0 {
         run = run.with(CheckObserver::new(check_every, ke0));
     }
+    run = run.with(PrecisionObserver::new(rc.series_interval, a.out.display().to_string(), predicted_core(scene)));
     if a.progress || report.is_some() {
         run = run.with(ProgressObserver::new(rc.series_interval, total, report));
     }

@@ -245,6 +245,9 @@ pub struct Summary {
     /// Invariant checks (native) or the largest overlap LAMMPS showed.
     #[serde(default)]
     pub checks: Option<Checks>,
+    /// How close the disks came to the resolution of f64 positions (native).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub precision: Option<super::precision::Precision>,
     /// The LAMMPS deck's parameters (LAMMPS).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub lammps: Option<LammpsInfo>,
@@ -319,6 +322,7 @@ impl Summary {
             energy_budget_residual: None,
             tc_elastic_collisions: None,
             checks: None,
+            precision: None,
             lammps: None,
             wall_clock_seconds: None,
             collisions_per_second: None,

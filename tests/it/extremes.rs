@@ -160,3 +160,35 @@ fn lammps_restitution_converges_with_the_time_step() {
         }
     }
 }
+
+/// N = 30 000 in the seed box (83 % of close packing) from the lattice start: before the first
+/// event the run warns that the theory's steady core (1 − n_max/n_c ≈ 4·10⁻¹⁵) is finer than
+/// f64 positions resolve, with the gap in ulps and the remedy; `summary.json` records the
+/// prediction and the gaps measured. The default N = 2761 gets no such warning.
+#[test]
+fn close_packed_core_below_f64_resolution_is_warned_of() {
+    for (n, warned) in [(30_000, true), (2761, false)] {
+        let out = tmp("precision");
+        let o = bin()
+            .args(["run", "--out"])
+            .arg(&out)
+            .args(["--set", &format!("particles.n={n}"), "--set", "run.warmup=0", "--set", "run.production=2"])
+            .args(["--set", "run.snapshots=false"])
+            .output()
+            .expect("granclust runs");
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let err = String::from_utf8_lossy(&o.stderr);
+        let line = err.lines().find(|l| l.contains("predicts a steady core"));
+        assert_eq!(line.is_some(), warned, "N = {n}: {err}");
+        if let Some(l) = line {
+            assert!(l.contains("ulps") && l.contains("collisions.tc") && l.contains("--engine lammps"), "{l}");
+        }
+        let s = granclust::run::Summary::read(&out).expect("summary");
+        let p = s.precision.expect("native runs record their precision");
+        assert!(p.checks >= 1, "the row at t = 0 is always scanned: {p:?}");
+        let predicted = p.predicted_core_gap_ulps.expect("the theory has a core");
+        assert_eq!(predicted < p.warn_below_ulps, warned, "{p:?}");
+        // From the lattice, the gaps are still wide: no run-time warning yet.
+        assert!(p.warning_time.is_none() && p.smallest_first_percentile_gap_ulps > 1e6, "{p:?}");
+    }
+}
