@@ -42,6 +42,13 @@ pub struct CrossArgs {
     /// `granclust tradeoff --only lammps,wall`) instead of the one shipped (docs/tradeoff.csv).
     #[arg(long, value_name = "FILE")]
     model_errors: Option<PathBuf>,
+    /// Compare this finished native run instead of running one (its scene is the scene, so
+    /// SCENE and --set are refused with it).
+    #[arg(long, value_name = "DIR")]
+    native: Option<PathBuf>,
+    /// Compare this finished LAMMPS run instead of running LAMMPS (`lmp` is then not needed).
+    #[arg(long, value_name = "DIR")]
+    lammps: Option<PathBuf>,
 }
 
 #[derive(clap::Args, Debug)]
@@ -70,10 +77,19 @@ pub fn model_errors(a: ModelErrorArgs) -> Result<u8> {
 }
 
 pub fn run(a: CrossArgs) -> Result<u8> {
+    if let Some(d) = &a.native
+        && (a.scene.scene.is_some() || !a.scene.set.is_empty())
+    {
+        anyhow::bail!(
+            "--native {}: the finished run's own scene is compared; drop the SCENE argument and --set",
+            d.display()
+        );
+    }
     let scene = load_scene(&a.scene)?;
     // LAMMPS: an explicit --lmp that is missing or does not run is an error before any work;
     // only a missing `lmp` on PATH (no --lmp) skips the LAMMPS side.
     let lmp = match granclust::lammps::runner::find(a.lmp.as_deref()) {
+        _ if a.lammps.is_some() => None,
         Ok(p) => Some(p),
         Err(e) if a.lmp.is_some() => return Err(e.into()),
         Err(e) => {
@@ -92,6 +108,8 @@ pub fn run(a: CrossArgs) -> Result<u8> {
         seeds: a.seeds,
         jobs,
         model_errors: a.model_errors,
+        native_dir: a.native,
+        lammps_dir: a.lammps,
     };
     let r = cross_check(&scene, &opts)?;
     if !r.lammps {

@@ -44,6 +44,11 @@ pub struct CrossCheckOptions {
     /// The trade-off table (`tradeoff.csv`) the model errors are derived from; `None` uses the
     /// one shipped with granclust (docs/tradeoff.csv).
     pub model_errors: Option<PathBuf>,
+    /// A finished native run to compare instead of running one (its scene is the scene).
+    pub native_dir: Option<PathBuf>,
+    /// A finished LAMMPS run to compare instead of running one (its scene gives the model
+    /// errors: kn and the wall it ran with).
+    pub lammps_dir: Option<PathBuf>,
 }
 
 /// The cross-check's result (also `crosscheck.json`).
@@ -81,6 +86,12 @@ pub struct CrossCheckReport {
     /// The model errors allowed, each derived from stored trade-off measurements.
     #[serde(default)]
     pub model_errors: Option<ModelErrors>,
+    /// The finished native run compared (`--native`), when none was run.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub native_dir: Option<PathBuf>,
+    /// The finished LAMMPS run compared (`--lammps`), when none was run.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lammps_dir: Option<PathBuf>,
 }
 
 fn one() -> usize {
@@ -197,9 +208,50 @@ fn runs_of(
     results.into_iter().collect()
 }
 
-/// Runs the native engine (and LAMMPS when given) on the scene and compares them with each
-/// other and with the theory; writes the comparison files into `a.out`.
+/// A finished run directory as one side of the comparison (analysed afresh).
+fn finished(dir: &Path, flag: &str) -> Result<(Analysis, Summary)> {
+    let summary = Summary::read(dir).with_context(|| format!("{flag} {}: not a finished run", dir.display()))?;
+    let an = analyze_dir(dir, DEFAULT_PROFILE_BINS).with_context(|| format!("{flag} {}", dir.display()))?;
+    Ok((an, summary))
+}
+
+/// Refuses to compare runs of different systems: the same N, R, d, ε and wall.
+fn same_system(native: &Scene, other: &Scene, flag: &str, dir: &Path) -> Result<()> {
+    let keys = [
+        ("particles.n", native.particles.n.to_string(), other.particles.n.to_string()),
+        ("particles.diameter", native.particles.diameter.to_string(), other.particles.diameter.to_string()),
+        ("container", format!("{:?}", native.container), format!("{:?}", other.container)),
+        ("collisions.restitution", native.collisions.restitution.to_string(), other.collisions.restitution.to_string()),
+        ("wall", format!("{:?}", native.wall), format!("{:?}", other.wall)),
+    ];
+    for (key, a, b) in keys {
+        if a != b {
+            crate::fail!(
+                "{flag} {}: its scene has {key} = {b}, the native run's {a}: a cross-check compares runs of one system",
+                dir.display()
+            );
+        }
+    }
+    Ok(())
+}
+
+/// Runs the native engine (and LAMMPS when given) on the scene, or takes finished runs
+/// (`native_dir`, `lammps_dir`), and compares them with each other and with the theory;
+/// writes the comparison files into `a.out`.
 pub fn cross_check(scene: &Scene, a: &CrossCheckOptions) -> Result<CrossCheckReport> {
+    let native_done = a.native_dir.as_deref().map(|d| finished(d, "--native")).transpose()?;
+    let lammps_done = a.lammps_dir.as_deref().map(|d| finished(d, "--lammps")).transpose()?;
+    if (native_done.is_some() || lammps_done.is_some()) && a.seeds != 1 {
+        crate::fail!(
+            "--seeds = {} with --native/--lammps: finished runs are compared one against one (--seeds 1)",
+            a.seeds
+        );
+    }
+    let native_scene = native_done.as_ref().map(|(_, s)| s.scene.clone());
+    let scene = native_scene.as_ref().unwrap_or(scene);
+    if let (Some((_, l)), Some(d)) = (&lammps_done, &a.lammps_dir) {
+        same_system(scene, &l.scene, "--lammps", d)?;
+    }
     let Container::Circle { radius } = scene.container else {
         crate::fail!(
             "scene key `container.kind` = \"periodic\": the cross-check compares radial profiles in the circle"
@@ -214,18 +266,24 @@ pub fn cross_check(scene: &Scene, a: &CrossCheckOptions) -> Result<CrossCheckRep
             a.seeds
         );
     }
-    // Derived before any run, so a bad --model-errors table is refused at once.
-    let model = model_error::for_scene(scene, a.model_errors.as_deref())?;
+    // Derived before any run, so a bad --model-errors table is refused at once; a finished
+    // LAMMPS run's own kn and wall give them.
+    let model_scene = lammps_done.as_ref().map(|(_, s)| s.scene.clone());
+    let model = model_error::for_scene(model_scene.as_ref().unwrap_or(scene), a.model_errors.as_deref())?;
     std::fs::create_dir_all(&a.out).with_context(|| format!("cannot create output directory {}", a.out.display()))?;
     let native_run = |s: &Scene, d: &Path| -> Result<()> {
         let mut opts = RunOptions::quiet(d.to_path_buf(), None, None);
         opts.progress = a.progress && a.seeds == 1;
         run_scene(s, &opts).map(|_| ())
     };
-    let native = side(runs_of(scene, &a.out.join("native"), a, &native_run)?);
-    let lammps: Option<Side> = match &a.lmp {
-        None => None,
-        Some(lmp) => {
+    let native = match native_done {
+        Some(run) => side(vec![run]),
+        None => side(runs_of(scene, &a.out.join("native"), a, &native_run)?),
+    };
+    let lammps: Option<Side> = match (&a.lmp, lammps_done) {
+        (_, Some(run)) => Some(side(vec![run])),
+        (None, None) => None,
+        (Some(lmp), None) => {
             let lammps_run = |s: &Scene, d: &Path| -> Result<()> {
                 let mut lo = LammpsRunOptions::quiet(d.to_path_buf(), lmp.clone());
                 lo.time_limit = a.time_limit;
@@ -277,6 +335,8 @@ pub fn cross_check(scene: &Scene, a: &CrossCheckOptions) -> Result<CrossCheckRep
         seeds: a.seeds,
         production_needed,
         model_errors: Some(model),
+        native_dir: a.native_dir.clone(),
+        lammps_dir: a.lammps_dir.clone(),
     };
     atomic::write(&a.out.join("crosscheck.json"), serde_json::to_string_pretty(&report)?.as_bytes())?;
     atomic::write(&a.out.join("crosscheck.md"), markdown(scene, &report, nan, &theory, lammps.is_some()).as_bytes())?;
@@ -354,6 +414,15 @@ fn markdown(
             format!("{} seeds per engine (run.seed and up), judged by the spread over them (sd/√K)", r.seeds)
         }
     );
+    for (engine, dir) in [("native", &r.native_dir), ("LAMMPS", &r.lammps_dir)] {
+        if let Some(d) = dir {
+            let _ = writeln!(
+                m,
+                "The {engine} side is the finished run in `{}` (not re-run; analysed afresh).\n",
+                d.display()
+            );
+        }
+    }
     if !lammps {
         m.push_str("**LAMMPS not found: skipped.** Only the engine and the theory are compared.\n\n");
     } else {

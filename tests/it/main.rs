@@ -5,6 +5,7 @@ mod cli_run;
 mod cli_theory;
 mod common;
 mod coverage;
+mod crosscheck_finished;
 mod engine_physics;
 mod examples;
 mod extremes;
