@@ -1026,22 +1026,35 @@ impl<Q: EventQueue> Engine<Q> {
             if home[0] < lo[0] - tol || home[0] > hi[0] + tol || home[1] < lo[1] - tol || home[1] > hi[1] + tol {
                 r.misplaced += 1;
             }
+        }
+        let x: Vec<[f64; 2]> = (0..self.len()).map(|i| self.position(i)).collect();
+        self.for_each_near_pair(&x, |_, _, dx, dy| {
+            // A non-finite pair gives NaN, which max ignores (counted above as non-finite).
+            r.max_overlap = r.max_overlap.max((self.diameter - dx.hypot(dy)) / self.diameter);
+        });
+        r
+    }
+
+    /// Calls `f(i, j, dx, dy)` for every pair i < j in the same or adjacent cells (every pair
+    /// that can touch), with (dx, dy) the minimum-image separation x_i − x_j of positions `x`.
+    /// In list mode the cells hold build centres within δ of the disks and are (1 + 2δ) d
+    /// wide, so a touching pair still lies in adjacent cells.
+    fn for_each_near_pair(&self, x: &[[f64; 2]], mut f: impl FnMut(usize, usize, f64, f64)) {
+        for (i, xi) in x.iter().enumerate() {
+            let c = self.p[i].cy as usize * self.grid.m + self.p[i].cx as usize;
             for dy in -1..=1 {
                 for dx in -1..=1 {
                     let mut j = self.grid.head[self.grid.neighbour(c, dx, dy)];
                     while j != NONE {
                         let ju = j as usize;
                         if ju > i {
-                            let xj = self.position(ju);
-                            let (ddx, ddy) = self.min_image(xi[0] - xj[0], xi[1] - xj[1]);
-                            let ov = (self.diameter - ddx.hypot(ddy)) / self.diameter;
-                            r.max_overlap = r.max_overlap.max(ov);
+                            let (rx, ry) = self.min_image(xi[0] - x[ju][0], xi[1] - x[ju][1]);
+                            f(i, ju, rx, ry);
                         }
                         j = self.p[ju].next;
                     }
                 }
             }
         }
-        r
     }
 }

@@ -2,7 +2,6 @@
 //! nearest neighbour in units of the spacing of f64 numbers at its coordinates (ulps).
 
 use super::{Engine, EventQueue};
-use crate::edmd::cells::NONE;
 
 /// Spacing of f64 numbers at |x| (its unit in the last place); the smallest subnormal at 0.
 pub fn ulp(x: f64) -> f64 {
@@ -20,30 +19,15 @@ impl<Q: EventQueue> Engine<Q> {
         let n = self.len();
         let x: Vec<[f64; 2]> = (0..n).map(|i| self.position(i)).collect();
         let mut gap = vec![f64::INFINITY; n];
-        for i in 0..n {
-            // Cells hold positions, or in list mode build centres within δ of them: the
-            // cells are (1 + 2δ) d wide then, so a touching pair still lies in adjacent cells.
-            let c = self.p[i].cy as usize * self.grid.m + self.p[i].cx as usize;
-            for dy in -1..=1 {
-                for dx in -1..=1 {
-                    let mut j = self.grid.head[self.grid.neighbour(c, dx, dy)];
-                    while j != NONE {
-                        let ju = j as usize;
-                        if ju > i {
-                            let (rx, ry) = self.min_image(x[i][0] - x[ju][0], x[i][1] - x[ju][1]);
-                            let r2 = rx * rx + ry * ry;
-                            // |r| − d without cancellation: (r² − d²)/(|r| + d).
-                            let g = ((r2 - self.d2) / (r2.sqrt() + self.diameter)).max(0.0);
-                            let scale = x[i][0].abs().max(x[i][1].abs()).max(x[ju][0].abs()).max(x[ju][1].abs());
-                            let g = g / ulp(scale);
-                            gap[i] = gap[i].min(g);
-                            gap[ju] = gap[ju].min(g);
-                        }
-                        j = self.p[ju].next;
-                    }
-                }
-            }
-        }
+        self.for_each_near_pair(&x, |i, j, rx, ry| {
+            let r2 = rx * rx + ry * ry;
+            // |r| − d without cancellation: (r² − d²)/(|r| + d).
+            let g = ((r2 - self.d2) / (r2.sqrt() + self.diameter)).max(0.0);
+            let scale = x[i][0].abs().max(x[i][1].abs()).max(x[j][0].abs()).max(x[j][1].abs());
+            let g = g / ulp(scale);
+            gap[i] = gap[i].min(g);
+            gap[j] = gap[j].min(g);
+        });
         gap
     }
 }
