@@ -208,6 +208,7 @@ impl Observer for PrecisionObserver {
         let w = p.warning_time.unwrap_or(f64::NAN);
         let words = [
             self.next,
+            self.scanned_at,
             p.checks,
             p.smallest_gap_ulps.to_bits(),
             p.smallest_first_percentile_gap_ulps.to_bits(),
@@ -268,6 +269,19 @@ mod tests {
             let want = gap / ulp(21.0);
             assert!(p.smallest_gap_ulps > 0.2 * want && p.smallest_gap_ulps < 2.0 * want, "gap {gap}: {p:?}");
         }
+    }
+
+    #[test]
+    fn saved_state_restores_exactly() {
+        let e = patch(1e-13, 6);
+        let mut a = PrecisionObserver::new(1.0, "a", None);
+        a.observe(&e).expect("observed");
+        let bytes = a.save().expect("saved");
+        let mut b = PrecisionObserver::new(1.0, "b", None);
+        b.restore(&bytes).expect("restored");
+        assert_eq!((b.next, b.scanned_at), (a.next, a.scanned_at));
+        assert_eq!(b.p, a.p);
+        assert!(b.restore(&bytes[8..]).is_err(), "a short state is refused");
     }
 
     #[test]
