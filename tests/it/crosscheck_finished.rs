@@ -21,6 +21,21 @@ fn analysis(dir: &std::path::Path) -> serde_json::Value {
     s["analysis"].clone()
 }
 
+/// `granclust cross-check ARGS --native NATIVE [--lammps LAMMPS] --out OUT`.
+fn cross_check(
+    args: &[&str],
+    native: &std::path::Path,
+    lammps: Option<&std::path::Path>,
+    out: &std::path::Path,
+) -> std::process::Output {
+    let mut c = bin();
+    c.arg("cross-check").args(args).arg("--native").arg(native);
+    if let Some(l) = lammps {
+        c.arg("--lammps").arg(l);
+    }
+    c.arg("--out").arg(out).output().expect("granclust runs")
+}
+
 #[test]
 fn finished_runs_are_compared_as_they_are() {
     let root = tmp_dir("cc-finished");
@@ -28,15 +43,7 @@ fn finished_runs_are_compared_as_they_are() {
     run(&a, &["run.production=600"]);
     // Another seed stands in for the second engine: the comparison reads directories only.
     run(&b, &["run.production=600", "run.seed=4"]);
-    let o = bin()
-        .args(["cross-check", "--native"])
-        .arg(&a)
-        .arg("--lammps")
-        .arg(&b)
-        .arg("--out")
-        .arg(&out)
-        .output()
-        .unwrap();
+    let o = cross_check(&[], &a, Some(&b), &out);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.code() == Some(0) || o.status.code() == Some(1), "{err}");
     assert!(!out.join("native").exists() && !out.join("lammps").exists(), "nothing is re-run");
@@ -56,25 +63,11 @@ fn finished_runs_are_compared_as_they_are() {
 
     // Another system is refused with the key that differs; --set with --native too.
     run(&c, &["run.production=600", "particles.n=140"]);
-    let o = bin()
-        .args(["cross-check", "--native"])
-        .arg(&a)
-        .arg("--lammps")
-        .arg(&c)
-        .arg("--out")
-        .arg(root.join("cc2"))
-        .output()
-        .unwrap();
+    let o = cross_check(&[], &a, Some(&c), &root.join("cc2"));
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(err.contains("particles.n = 140") && err.contains("150"), "{err}");
-    let o = bin()
-        .args(["cross-check", "--set", "particles.n=100", "--native"])
-        .arg(&a)
-        .arg("--out")
-        .arg(root.join("cc3"))
-        .output()
-        .unwrap();
+    let o = cross_check(&["--set", "particles.n=100"], &a, None, &root.join("cc3"));
     assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(String::from_utf8_lossy(&o.stderr).contains("--set"));
 }
