@@ -43,6 +43,7 @@ pub mod interrupt;
 pub mod io;
 pub mod lammps;
 pub mod observe;
+pub mod plan;
 pub mod plot;
 pub mod pool;
 pub mod progress;

@@ -83,6 +83,21 @@ fn run_scene(a: &RunArgs) -> Result<granclust::scene::Scene> {
     Ok(granclust::scene::Scene::parse(&stored.to_toml(), &a.scene.set)?)
 }
 
+/// `run --engine auto` when the plan picks LAMMPS: `lammps-run` of the same scene into `out`
+/// on `np` ranks, with its default restart interval.
+pub fn run_planned(scene: SceneArgs, out: PathBuf, np: u32, force: bool) -> Result<u8> {
+    run_cmd(RunArgs {
+        scene,
+        out,
+        lmp: None,
+        np: (np > 1).then_some(np),
+        time_limit: None,
+        force,
+        resume: false,
+        checkpoint_interval: None,
+    })
+}
+
 pub fn run_cmd(a: RunArgs) -> Result<u8> {
     granclust::lammps::run::check_ranks("--np", a.np)?;
     if a.resume && a.force {

@@ -6,6 +6,7 @@ mod coverage;
 mod crosscheck;
 mod figures;
 mod lammps_cmd;
+mod plan;
 mod run;
 mod scene_cmd;
 mod stability;
@@ -79,6 +80,8 @@ enum Cmd {
     Coverage(coverage::CoverageArgs),
     /// Measure engine speed (collisions per second, simulated time per wall second).
     Bench(bench::BenchArgs),
+    /// Predict each engine's cost to reach a target at each N, and pick the cheapest (--calibrate: measure).
+    Plan(Box<plan::PlanArgs>),
 }
 
 /// A clap usage error as one line in the `granclust: error: ...` form: clap's first line and
@@ -138,6 +141,7 @@ fn dispatch(cli: Cli) -> Result<u8> {
         Cmd::Figures(a) => figures::run(a),
         Cmd::Tradeoff(a) => tradeoff::run(a),
         Cmd::Coverage(a) => coverage::run(a),
+        Cmd::Plan(a) => plan::run(*a),
     }
 }
 

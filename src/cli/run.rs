@@ -31,6 +31,13 @@ pub struct RunArgs {
     /// Wall-clock seconds between checkpoints (0: only on SIGINT/SIGTERM).
     #[arg(long, default_value_t = DEFAULT_CHECKPOINT_INTERVAL)]
     checkpoint_interval: f64,
+    /// Which engine: native, or auto (the cheapest that runs the scene's production, as
+    /// `granclust plan` predicts it; LAMMPS runs as `lammps-run` would, into --out).
+    #[arg(long, default_value = "native", value_parser = ["native", "auto"])]
+    engine: String,
+    /// With --engine auto: calibration files merged onto the embedded one (`plan --calibrate`).
+    #[arg(long, value_name = "FILE")]
+    calibration: Vec<PathBuf>,
     /// Testing aid: behave as if interrupted at the first time-series row at or after this
     /// simulated time.
     #[arg(long, hide = true)]
@@ -40,6 +47,29 @@ pub struct RunArgs {
 pub fn run(a: RunArgs) -> Result<u8> {
     if !(a.checkpoint_interval.is_finite() && a.checkpoint_interval >= 0.0) {
         bail!("--checkpoint-interval = {}: allowed: seconds ≥ 0 (0 = only on a signal)", a.checkpoint_interval);
+    }
+    if a.engine == "auto" {
+        if a.resume {
+            bail!(
+                "--resume continues a run on its own engine: drop --engine auto (LAMMPS runs resume with `lammps-run --resume`)"
+            );
+        }
+        let scene = load_scene(&a.scene)?;
+        let cores = std::thread::available_parallelism().map_or(1, |n| n.get() as u32);
+        let opts = granclust::plan::PlanOptions {
+            ns: vec![scene.particles.n],
+            target: granclust::plan::Target::Production(scene.run.production),
+            cores,
+            calibration: super::plan::load_calibration(&a.calibration)?,
+        };
+        let plan = granclust::plan::plan(&scene, &opts)?;
+        let e = &plan.entries[0];
+        eprintln!("granclust run: --engine auto: {}", e.reason);
+        if e.chosen == granclust::plan::Candidate::Lammps {
+            return super::lammps_cmd::run_planned(a.scene.clone(), a.out.clone(), e.chosen_ranks, a.force);
+        }
+    } else if !a.calibration.is_empty() {
+        bail!("--calibration chooses the engine: it needs --engine auto");
     }
     let (scene, source, resume) = if a.resume {
         let c = RunCheckpoint::read(&a.out)?;

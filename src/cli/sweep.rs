@@ -27,9 +27,17 @@ pub struct SweepArgs {
     /// Runs at once on this machine (default: the number of cores).
     #[arg(long)]
     jobs: Option<usize>,
-    /// Which simulator: native, lammps or both.
+    /// Which simulators: native, lammps, both, or auto (per N, the cheapest that meets
+    /// --target, as `granclust plan` predicts it; plan.json and plan.md go into --out).
     #[arg(long, default_value = "native")]
     engine: String,
+    /// With --engine auto: what the runs are for, as `granclust plan --target` (default: the
+    /// scene's run.production).
+    #[arg(long)]
+    target: Option<String>,
+    /// With --engine auto: calibration files merged onto the embedded one (`plan --calibrate`).
+    #[arg(long, value_name = "FILE")]
+    calibration: Vec<PathBuf>,
     /// Where the runs go: local (threads here) or slurm (an sbatch job array).
     #[arg(long, default_value = "local")]
     executor: String,
@@ -103,22 +111,30 @@ fn make_plan(a: &SweepArgs) -> Result<Plan> {
     let Some(n_text) = &a.n else {
         bail!("--n is required: the N values of the sweep, e.g. --n 150,315,480 (or --collect DIR)");
     };
-    let engines = sweep::parse_engines(&a.engine)?;
-    let lmp = if engines.contains(&EngineKind::Lammps) {
-        Some(granclust::lammps::runner::find(a.lmp.as_deref())?)
-    } else {
-        None
-    };
     let source = super::read_source(&a.scene)?;
+    let ns = sweep::parse_n_list(n_text)?;
+    if a.engine != "auto" && (a.target.is_some() || !a.calibration.is_empty()) {
+        bail!("--target and --calibration choose the engine: they need --engine auto");
+    }
+    let (engines, engine_per_n, lmp_np) = if a.engine == "auto" {
+        let (per_n, ranks) = auto_engines(a, &source, &ns)?;
+        (vec![], Some(per_n), a.lmp_np.or(ranks))
+    } else {
+        (sweep::parse_engines(&a.engine)?, None, a.lmp_np)
+    };
+    let wants_lammps =
+        engines.contains(&EngineKind::Lammps) || engine_per_n.as_ref().is_some_and(|e| e.contains(&EngineKind::Lammps));
+    let lmp = if wants_lammps { Some(granclust::lammps::runner::find(a.lmp.as_deref())?) } else { None };
     let opts = SweepOptions {
         source,
         origin: a.scene.scene.as_ref().map_or_else(|| "(default)".to_string(), |p| p.display().to_string()),
-        ns: sweep::parse_n_list(n_text)?,
+        ns,
         seeds: a.seeds,
         engines,
+        engine_per_n,
         out: a.out.clone(),
         lmp,
-        lmp_np: a.lmp_np,
+        lmp_np,
         force: a.force,
     };
     let plan = exec::make_plan(&opts).map_err(|e| match &a.scene.scene {
@@ -157,6 +173,50 @@ fn print_summary(dir: &Path, rows: &[sweep::Row]) -> u8 {
         dir.display()
     );
     if bad.is_empty() { EXIT_OK } else { EXIT_INCOMPLETE }
+}
+
+/// `--engine auto`: the planner's engine for each N (and the LAMMPS ranks, when it picks
+/// LAMMPS somewhere), said on stderr with the reason; plan.json and plan.md into --out.
+fn auto_engines(
+    a: &SweepArgs,
+    source: &granclust::scene::SceneSource,
+    ns: &[usize],
+) -> Result<(Vec<EngineKind>, Option<u32>)> {
+    use granclust::plan::{Candidate, PlanOptions, Target};
+    let mut first = source.clone();
+    first.overrides.push(format!("particles.n={}", ns[0]));
+    let scene = super::parse_source(&a.scene, &first)?;
+    let target = match &a.target {
+        Some(t) => Target::parse(t)?,
+        None => Target::Production(scene.run.production),
+    };
+    let cores = a.lmp_np.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get() as u32));
+    let opts =
+        PlanOptions { ns: ns.to_vec(), target, cores, calibration: super::plan::load_calibration(&a.calibration)? };
+    let report = granclust::plan::plan(&scene, &opts)?;
+    let md = granclust::plan::markdown(&report);
+    super::plan::write_plan(&a.out, &report, &md)?;
+    let mut ranks = None;
+    let per_n = report
+        .entries
+        .iter()
+        .map(|e| {
+            eprintln!("granclust sweep: --engine auto: N = {}: {}", e.n, e.reason);
+            match e.chosen {
+                Candidate::Native => EngineKind::Native,
+                Candidate::Lammps => {
+                    ranks = ranks.max(Some(e.chosen_ranks).filter(|&r| r > 1));
+                    EngineKind::Lammps
+                }
+            }
+        })
+        .collect();
+    eprintln!(
+        "granclust sweep: --engine auto: the plan predicts {:.3} core-hours for one seed per N (plan.md in {})",
+        report.total_core_hours,
+        a.out.display()
+    );
+    Ok((per_n, ranks))
 }
 
 fn collect(dir: &Path) -> Result<u8> {

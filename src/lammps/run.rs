@@ -219,6 +219,7 @@ pub fn run_lammps(scene: &Scene, a: &LammpsRunOptions) -> Result<LammpsOutcome> 
         if result.is_ok() { Status::Completed } else { Status::Failed },
         result.as_ref().err().map(|e| e.to_string()),
     );
+    summary.set_predicted_cost(a.np.unwrap_or(1));
     // Loop seconds and steps over the segments (steps a continuation redid count too).
     let loops = log
         .segments

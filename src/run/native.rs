@@ -188,6 +188,7 @@ pub fn run_scene(scene: &Scene, a: &RunOptions) -> Result<RunReport> {
         Err(_) => (Status::Failed, Some(outcome_text(&outcome))),
     };
     let mut summary = Summary::new(EngineKind::Native, scene, status, error);
+    summary.set_predicted_cost(1);
     // Whatever happened, keep what was measured: the series, the snapshots so far, the state.
     run.finish(&mut summary)?;
     let e = run.engine();

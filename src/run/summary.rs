@@ -253,6 +253,10 @@ pub struct Summary {
     pub lammps: Option<LammpsInfo>,
     /// Wall-clock seconds of the simulation (summed over resumed sessions).
     pub wall_clock_seconds: Option<f64>,
+    /// Wall-clock seconds the planner predicted for this run before it started (`granclust
+    /// plan`'s cost model with the embedded calibration; absent where it has none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub predicted_wall_clock_seconds: Option<f64>,
     /// Pair collisions per wall-clock second (native).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub collisions_per_second: Option<f64>,
@@ -325,6 +329,7 @@ impl Summary {
             precision: None,
             lammps: None,
             wall_clock_seconds: None,
+            predicted_wall_clock_seconds: None,
             collisions_per_second: None,
             events_per_second: None,
             simulated_time_per_wall_second: None,
@@ -338,6 +343,15 @@ impl Summary {
             analysis: None,
             max_overlap_over_d: None,
         }
+    }
+
+    /// Records the planner's prediction of this run's wall-clock time on `ranks` ranks.
+    pub fn set_predicted_cost(&mut self, ranks: u32) {
+        let engine = match self.engine {
+            EngineKind::Native => crate::plan::Candidate::Native,
+            EngineKind::Lammps => crate::plan::Candidate::Lammps,
+        };
+        self.predicted_wall_clock_seconds = crate::plan::predict_run_seconds(&self.scene, engine, ranks);
     }
 
     /// Sets the wall-clock cost fields from the seconds the simulation took.

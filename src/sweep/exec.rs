@@ -29,6 +29,8 @@ pub struct SweepOptions {
     pub seeds: u64,
     /// Which simulators.
     pub engines: Vec<EngineKind>,
+    /// One simulator per N instead (`--engine auto`: the planner's choice), in the order of `ns`.
+    pub engine_per_n: Option<Vec<EngineKind>>,
     /// The sweep directory.
     pub out: PathBuf,
     /// The LAMMPS binary, when LAMMPS runs are part of the sweep.
@@ -63,15 +65,30 @@ pub fn make_plan(o: &SweepOptions) -> Result<Plan> {
         );
     }
     let seeds: Vec<u64> = (0..o.seeds).map(|k| base.run.seed + k).collect();
-    let mut plan =
-        Plan::new(o.source.text.clone(), o.origin.clone(), o.source.overrides.clone(), &o.engines, &o.ns, &seeds);
-    if o.engines.contains(&EngineKind::Lammps) {
+    let mut plan = match &o.engine_per_n {
+        None => {
+            Plan::new(o.source.text.clone(), o.origin.clone(), o.source.overrides.clone(), &o.engines, &o.ns, &seeds)
+        }
+        Some(per_n) => {
+            if per_n.len() != o.ns.len() {
+                crate::fail!("one engine per N: {} engines for {} N values", per_n.len(), o.ns.len());
+            }
+            let mut p =
+                Plan::new(o.source.text.clone(), o.origin.clone(), o.source.overrides.clone(), &[], &[], &seeds);
+            for (&n, &e) in o.ns.iter().zip(per_n) {
+                p.jobs.extend(seeds.iter().map(|&s| Job::new(e, n, s)));
+            }
+            p
+        }
+    };
+    let has_lammps = plan.jobs.iter().any(|j| j.engine == EngineKind::Lammps);
+    if has_lammps {
         let Some(lmp) = &o.lmp else { crate::fail!("LAMMPS runs need the lmp binary") };
         plan.lmp = Some(std::fs::canonicalize(lmp).unwrap_or_else(|_| lmp.clone()));
     }
     if let Some(k) = o.lmp_np {
         crate::lammps::run::check_ranks("--lmp-np", Some(k))?;
-        if !o.engines.contains(&EngineKind::Lammps) {
+        if !has_lammps {
             crate::fail!("--lmp-np = {k}: only LAMMPS runs take ranks; add --engine lammps or both");
         }
         plan.lmp_np = Some(k);

@@ -87,7 +87,11 @@ pub fn parse_engines(s: &str) -> Result<Vec<EngineKind>, SweepError> {
         "native" => Ok(vec![EngineKind::Native]),
         "lammps" => Ok(vec![EngineKind::Lammps]),
         "both" => Ok(vec![EngineKind::Native, EngineKind::Lammps]),
-        _ => Err(SweepError::BadFlag { flag: "--engine", value: s.into(), allowed: "native, lammps or both".into() }),
+        _ => Err(SweepError::BadFlag {
+            flag: "--engine",
+            value: s.into(),
+            allowed: "native, lammps, both or auto".into(),
+        }),
     }
 }
 

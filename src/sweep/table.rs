@@ -49,6 +49,8 @@ pub struct Row {
     pub collisions: Option<u64>,
     /// Wall-clock seconds of the simulation.
     pub wall_clock_seconds: Option<f64>,
+    /// Wall-clock seconds the planner predicted for it (`summary.json`).
+    pub predicted_wall_clock_seconds: Option<f64>,
     /// Simulated time per wall-clock second.
     pub simulated_time_per_wall_second: Option<f64>,
     /// The run directory relative to the sweep directory.
@@ -108,6 +110,7 @@ pub fn read_row(sweep_dir: &Path, job: &Job) -> Result<Row, SweepError> {
     row.simulated_time = finite(Some(s.simulated_time));
     row.collisions = s.collisions;
     row.wall_clock_seconds = finite(s.wall_clock_seconds);
+    row.predicted_wall_clock_seconds = finite(s.predicted_wall_clock_seconds);
     row.simulated_time_per_wall_second = finite(s.simulated_time_per_wall_second);
     if row.status == "completed" && s.analysis.is_none() && row.note.is_empty() {
         row.note = format!("not analysed: run `granclust analyze {}`", dir.display());

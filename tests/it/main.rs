@@ -17,6 +17,7 @@ mod lammps_mpi;
 mod lammps_restart;
 mod neighbour_lists;
 mod observables;
+mod plan;
 mod run_dir;
 mod scenes;
 mod sweep;

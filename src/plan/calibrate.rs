@@ -1,0 +1,163 @@
+//! `plan --calibrate`: short runs that measure the planner's inputs for a scene at each N —
+//! the native engine's collisions and seconds per time unit of the formed cluster (a warm-up
+//! run, then a timed run from its final state), the wandering's relaxation time and error
+//! bars when the timed run is long enough for them to be reliable, and optionally LAMMPS's
+//! ns per atom-step at the scene's kn and n_c.
+
+use super::calibration::{Calibration, FORMAT, LammpsPoint, NativePoint, RelaxationPoint, System};
+use crate::error::{EngineError, Error, Result};
+use crate::lammps::run::{LammpsRunOptions, run_lammps};
+use crate::run::{RunOptions, run_scene};
+use crate::scene::{Placement, Scene};
+use std::path::PathBuf;
+
+/// LAMMPS steps timed per N and rank count (its cost per step does not depend on the state).
+pub const LAMMPS_STEPS: f64 = 2000.0;
+
+/// What a calibration measures.
+#[derive(Debug, Clone)]
+pub struct CalibrateOptions {
+    /// The N values.
+    pub ns: Vec<usize>,
+    /// Timed production per N (after the scene's warm-up).
+    pub production: f64,
+    /// Where the runs go.
+    pub runs: PathBuf,
+    /// LAMMPS binary, to time LAMMPS too.
+    pub lmp: Option<PathBuf>,
+    /// Rank counts for LAMMPS.
+    pub ranks: Vec<u32>,
+    /// Progress lines on stderr.
+    pub progress: bool,
+}
+
+/// Measures a calibration of `scene`'s system (see the module docs).
+pub fn calibrate(scene: &Scene, o: &CalibrateOptions) -> Result<Calibration> {
+    let Some(system) = System::of(scene) else {
+        crate::fail!("the planner models a circle with a thermal wall; this scene has none to calibrate");
+    };
+    if !(o.production.is_finite() && o.production > 0.0) {
+        crate::fail!("--calibrate-time = {}: allowed: a positive time", o.production);
+    }
+    let tc = scene.collisions.tc.unwrap_or(0.0);
+    let mut cal = Calibration {
+        format: FORMAT.into(),
+        system,
+        native: vec![],
+        collapse: vec![],
+        relaxation: vec![],
+        lammps: vec![],
+    };
+    let say = |s: String| {
+        if o.progress {
+            eprintln!("granclust plan --calibrate: {s}");
+        }
+    };
+    for &n in &o.ns {
+        let base = o.runs.join(format!("native-n{n}"));
+        let warm_dir = base.join("warmup");
+        let mut warm = scene.clone();
+        warm.particles.n = n;
+        warm.run.production = scene.run.warmup.max(scene.run.series_interval);
+        warm.run.warmup = 0.0;
+        warm.run.snapshots = false;
+        let warm = warm.validated()?;
+        say(format!("N = {n}: warm-up of {} time units", warm.run.production));
+        match run_scene(&warm, &RunOptions { analyze: false, ..RunOptions::quiet(warm_dir.clone(), None, None) }) {
+            Ok(_) => {}
+            Err(e) if matches!(e.root(), Error::Engine(EngineError::Collapse { .. })) => {
+                say(format!("N = {n}: {e}"));
+                let Error::Engine(EngineError::Collapse { time, .. }) = e.root() else { unreachable!() };
+                cal.collapse.push(super::calibration::CollapsePoint {
+                    n,
+                    tc,
+                    time: *time,
+                    source: format!("plan --calibrate: {e}"),
+                });
+                continue;
+            }
+            Err(e) => return Err(e),
+        }
+        let mut timed = warm.clone();
+        timed.particles.placement = Placement::File(warm_dir.join("final_state.bin"));
+        timed.run.warmup = 0.0;
+        timed.run.production = o.production;
+        timed.run.snapshots = true;
+        timed.run.snapshot_interval = (o.production / 200.0).max(timed.run.series_interval);
+        let timed = timed.validated()?;
+        say(format!("N = {n}: timed run of {} time units", o.production));
+        let r = run_scene(&timed, &RunOptions { analyze: true, ..RunOptions::quiet(base.join("timed"), None, None) })?;
+        let s = &r.summary;
+        let collisions = s.collisions.unwrap_or(0) as f64;
+        let rate = collisions / s.simulated_time;
+        let seconds = r.wall_seconds / s.simulated_time;
+        say(format!("N = {n}: {rate:.4e} collisions per time unit, {seconds:.4e} s per time unit"));
+        cal.native.push(NativePoint {
+            n,
+            tc,
+            collisions_per_time_unit: rate,
+            wall_seconds_per_time_unit: Some(seconds),
+            source: format!("plan --calibrate: {} time units after a warm-up of {}", o.production, warm.run.production),
+        });
+        if let Some(an) = &r.analysis {
+            let get = |k: &str| an.estimates.get(k).filter(|e| e.reliable).map(|e| (e.value, e.error));
+            match (get("relaxation_time"), get("sigma_over_R"), get("n_max_over_nc_com")) {
+                (Some((tau, _)), Some((sg, sge)), Some((nm, nme))) => cal.relaxation.push(RelaxationPoint {
+                    n,
+                    relaxation_time: tau,
+                    production: s.production_time,
+                    sigma_relative_error: sge / sg,
+                    n_max_relative_error: nme / nm,
+                    source: format!("plan --calibrate: one run of {} time units", s.production_time),
+                }),
+                _ => say(format!(
+                    "N = {n}: h/k, σ or n_max not reliable after {} time units; no relaxation point (the planner uses the calibration's others)",
+                    s.production_time
+                )),
+            }
+        }
+    }
+    if let Some(lmp) = &o.lmp {
+        for &n in &o.ns {
+            for &np in &o.ranks {
+                let mut probe = scene.clone();
+                probe.particles.n = n;
+                let t = &probe.particles;
+                let l = &probe.lammps;
+                let dt = crate::lammps::params::contact(
+                    l.kn,
+                    probe.collisions.restitution,
+                    t.mass,
+                    t.diameter,
+                    1.0,
+                    l.steps_per_contact,
+                )
+                .dt;
+                probe.run.warmup = 0.0;
+                probe.run.production = LAMMPS_STEPS * dt;
+                probe.run.series_interval = LAMMPS_STEPS * dt / 10.0;
+                probe.run.snapshot_interval = LAMMPS_STEPS * dt;
+                probe.run.snapshots = false;
+                let probe = probe.validated()?;
+                let mut lo = LammpsRunOptions::quiet(o.runs.join(format!("lammps-n{n}-np{np}")), lmp.clone());
+                lo.np = Some(np);
+                lo.checkpoint_interval = Some(0.0);
+                let out = run_lammps(&probe, &lo)?;
+                let Some(core) = out.summary.lammps.as_ref().and_then(|l| l.core_ns_per_atom_step) else {
+                    crate::fail!("LAMMPS N = {n}, {np} rank(s): no loop time in log.lammps");
+                };
+                let ns_per = core / np as f64;
+                say(format!("LAMMPS N = {n}, {np} rank(s): {ns_per:.0} ns per atom-step"));
+                cal.lammps.push(LammpsPoint {
+                    n,
+                    kn: scene.lammps.kn,
+                    steps_per_contact: scene.lammps.steps_per_contact,
+                    ranks: np,
+                    ns_per_atom_step: ns_per,
+                    source: format!("plan --calibrate: {LAMMPS_STEPS} steps"),
+                });
+            }
+        }
+    }
+    Ok(cal)
+}

@@ -1,0 +1,355 @@
+//! The measurements the planner predicts from: native collisions and seconds per time unit
+//! against N, inelastic collapse, the centre of mass's relaxation time and the error bars runs
+//! reported, and LAMMPS's cost per atom-step; the embedded set, files written by
+//! `plan --calibrate`, and interpolation between the measured N.
+
+use crate::error::{Result, ResultExt};
+use crate::scene::{Container, Scene, Wall};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// The calibration shipped with granclust (the default scene on the machine of docs/).
+pub const EMBEDDED_CALIBRATION: &str = include_str!("calibration.toml");
+
+/// LAMMPS's measured cost per atom-step (granclust tradeoff --only dem-cost).
+pub const EMBEDDED_DEM_COST_CSV: &str = include_str!("../../docs/dem_cost.csv");
+
+/// The `format` value of a calibration file.
+pub const FORMAT: &str = "granclust-calibration";
+
+/// The system the points were measured on: everything that sets the cost but N.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct System {
+    /// Container radius R (in d).
+    pub radius: f64,
+    /// Disk diameter d.
+    pub diameter: f64,
+    /// Disk mass m.
+    pub mass: f64,
+    /// Normal restitution ε.
+    pub restitution: f64,
+    /// Thermal wall temperature T0.
+    pub wall_temperature: f64,
+}
+
+impl System {
+    /// The system of a scene; `None` for a scene the planner does not model (a periodic box
+    /// or an elastic wall: no thermal-wall cluster).
+    pub fn of(scene: &Scene) -> Option<System> {
+        let Container::Circle { radius } = scene.container else { return None };
+        let Some(Wall::Thermal { temperature }) = scene.wall else { return None };
+        let p = &scene.particles;
+        Some(System {
+            radius,
+            diameter: p.diameter,
+            mass: p.mass,
+            restitution: scene.collisions.restitution,
+            wall_temperature: temperature,
+        })
+    }
+
+    /// The first key in which `other` differs from this system: (scene key, this value, other).
+    pub fn first_difference(&self, other: &System) -> Option<(&'static str, f64, f64)> {
+        [
+            ("container.radius", self.radius, other.radius),
+            ("particles.diameter", self.diameter, other.diameter),
+            ("particles.mass", self.mass, other.mass),
+            ("collisions.restitution", self.restitution, other.restitution),
+            ("wall.temperature", self.wall_temperature, other.wall_temperature),
+        ]
+        .into_iter()
+        .find(|&(_, a, b)| (a - b).abs() > 1e-12 * a.abs().max(b.abs()))
+    }
+}
+
+/// Native cost of the formed cluster at one N and t_c.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct NativePoint {
+    /// N.
+    pub n: usize,
+    /// TC duration t_c (0: no TC model).
+    pub tc: f64,
+    /// Pair collisions per simulated time unit.
+    pub collisions_per_time_unit: f64,
+    /// Wall-clock seconds per simulated time unit, when timed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wall_seconds_per_time_unit: Option<f64>,
+    /// Where the numbers come from.
+    pub source: String,
+}
+
+/// An N (and t_c) at which the engine stopped with inelastic collapse.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CollapsePoint {
+    /// N.
+    pub n: usize,
+    /// t_c (0: no TC model).
+    pub tc: f64,
+    /// Simulated time of the collapse.
+    pub time: f64,
+    /// Where it was seen.
+    pub source: String,
+}
+
+/// The wandering's relaxation time and the error bars a run of known length reported.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RelaxationPoint {
+    /// N.
+    pub n: usize,
+    /// h/k, the e-folding time of the centre of mass's autocorrelation.
+    pub relaxation_time: f64,
+    /// Production (all seeds together) the errors below belong to.
+    pub production: f64,
+    /// Relative error of σ/R reported.
+    pub sigma_relative_error: f64,
+    /// Relative error of n_max/n_c (centre-of-mass frame) reported.
+    pub n_max_relative_error: f64,
+    /// Where the numbers come from.
+    pub source: String,
+}
+
+/// LAMMPS's cost at one N, stiffness, resolution and rank count.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LammpsPoint {
+    /// N.
+    pub n: usize,
+    /// Normal stiffness kn.
+    pub kn: f64,
+    /// Steps per contact n_c.
+    pub steps_per_contact: f64,
+    /// MPI ranks.
+    pub ranks: u32,
+    /// Wall-clock ns per atom-step.
+    pub ns_per_atom_step: f64,
+    /// Where the number comes from.
+    pub source: String,
+}
+
+/// A calibration: the measured points of one system.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Calibration {
+    /// Always [`FORMAT`].
+    pub format: String,
+    /// The system measured.
+    pub system: System,
+    /// Native cost points.
+    #[serde(default)]
+    pub native: Vec<NativePoint>,
+    /// Collapses seen.
+    #[serde(default)]
+    pub collapse: Vec<CollapsePoint>,
+    /// Relaxation times and reported errors.
+    #[serde(default)]
+    pub relaxation: Vec<RelaxationPoint>,
+    /// LAMMPS cost points (the embedded ones come from docs/dem_cost.csv).
+    #[serde(default)]
+    pub lammps: Vec<LammpsPoint>,
+}
+
+impl Calibration {
+    /// The embedded calibration with LAMMPS's measured costs.
+    pub fn embedded() -> Calibration {
+        let mut c =
+            Calibration::parse(EMBEDDED_CALIBRATION, "the embedded calibration").expect("valid embedded calibration");
+        c.lammps = dem_cost_points(EMBEDDED_DEM_COST_CSV, "docs/dem_cost.csv").expect("valid docs/dem_cost.csv");
+        c
+    }
+
+    /// Parses calibration TOML; `origin` names it in errors.
+    pub fn parse(text: &str, origin: &str) -> Result<Calibration> {
+        let c: Calibration =
+            toml::from_str(text).map_err(|e| crate::err!("{origin}: not a granclust calibration: {}", e.message()))?;
+        if c.format != FORMAT {
+            crate::fail!("{origin}: key `format` = {:?}: allowed: {FORMAT:?}", c.format);
+        }
+        let bad = |what: &str, n: usize, key: &str, v: f64| -> Result<()> {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                crate::fail!("{origin}: {what} point at n = {n}: key `{key}` = {v}: allowed: a positive number")
+            }
+        };
+        for p in &c.native {
+            bad("native", p.n, "collisions_per_time_unit", p.collisions_per_time_unit)?;
+            if let Some(s) = p.wall_seconds_per_time_unit {
+                bad("native", p.n, "wall_seconds_per_time_unit", s)?;
+            }
+        }
+        for p in &c.relaxation {
+            bad("relaxation", p.n, "relaxation_time", p.relaxation_time)?;
+            bad("relaxation", p.n, "production", p.production)?;
+            bad("relaxation", p.n, "sigma_relative_error", p.sigma_relative_error)?;
+            bad("relaxation", p.n, "n_max_relative_error", p.n_max_relative_error)?;
+        }
+        for p in &c.lammps {
+            bad("lammps", p.n, "ns_per_atom_step", p.ns_per_atom_step)?;
+        }
+        Ok(c)
+    }
+
+    /// Reads a calibration file.
+    pub fn read(path: &Path) -> Result<Calibration> {
+        let text = std::fs::read_to_string(path).with_context(|| path.display().to_string())?;
+        Calibration::parse(&text, &path.display().to_string())
+    }
+
+    /// TOML text of this calibration.
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).expect("a calibration serialises")
+    }
+
+    /// This calibration with `other`'s points added; a point of `other` replaces one of this
+    /// at the same N (and t_c, or kn, n_c and ranks). Both must be of one system.
+    pub fn merged(mut self, other: Calibration, origin: &str) -> Result<Calibration> {
+        if let Some((key, a, b)) = self.system.first_difference(&other.system) {
+            crate::fail!(
+                "{origin}: measured with {key} = {b}, the calibration it extends has {a}: one system per calibration"
+            );
+        }
+        fn put<T>(v: &mut Vec<T>, new: Vec<T>, same: impl Fn(&T, &T) -> bool) {
+            for p in new {
+                v.retain(|q| !same(q, &p));
+                v.push(p);
+            }
+        }
+        put(&mut self.native, other.native, |a, b| a.n == b.n && a.tc == b.tc);
+        put(&mut self.collapse, other.collapse, |a, b| a.n == b.n && a.tc == b.tc);
+        put(&mut self.relaxation, other.relaxation, |a, b| a.n == b.n);
+        put(&mut self.lammps, other.lammps, |a, b| {
+            a.n == b.n && a.kn == b.kn && a.steps_per_contact == b.steps_per_contact && a.ranks == b.ranks
+        });
+        Ok(self)
+    }
+}
+
+/// LAMMPS cost points from a `dem_cost.csv` table (the dem-cost rows of `tradeoff.csv`).
+pub fn dem_cost_points(text: &str, origin: &str) -> Result<Vec<LammpsPoint>> {
+    let rows = crate::compare::model_error::parse(text, origin)?;
+    let num =
+        |r: &std::collections::HashMap<String, String>, k: &str| r.get(k).and_then(|v| v.trim().parse::<f64>().ok());
+    let mut out = vec![];
+    for r in rows.iter().filter(|r| r.get("study").is_some_and(|s| s == "dem-cost")) {
+        let (Some(n), Some(kn), Some(nc), Some(ranks), Some(ns)) =
+            (num(r, "n"), num(r, "kn"), num(r, "steps_per_contact"), num(r, "ranks"), num(r, "ns_per_atom_step"))
+        else {
+            continue;
+        };
+        out.push(LammpsPoint {
+            n: n as usize,
+            kn,
+            steps_per_contact: nc,
+            ranks: ranks as u32,
+            ns_per_atom_step: ns,
+            source: origin.to_string(),
+        });
+    }
+    Ok(out)
+}
+
+/// A value read off measured points at some N, and how it was obtained.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Lookup {
+    /// The value.
+    pub value: f64,
+    /// Measured N it was read from: (below, above); equal when measured at N itself.
+    pub from: (usize, usize),
+    /// Outside the measured range (the end point's value or law carried on).
+    pub extrapolated: bool,
+}
+
+/// Piecewise power law through `points` (N, y > 0), sorted here: linear in ln N – ln y
+/// between neighbours; outside the range the nearest end's value, marked extrapolated (the
+/// caller may apply a physical law instead). `None` when there are no points.
+pub fn loglog(points: &[(usize, f64)], n: usize) -> Option<Lookup> {
+    let mut p: Vec<(usize, f64)> = points.iter().copied().filter(|&(_, y)| y.is_finite() && y > 0.0).collect();
+    p.sort_by_key(|&(n, _)| n);
+    p.dedup_by_key(|q| q.0);
+    let (first, last) = (*p.first()?, *p.last()?);
+    if n <= first.0 {
+        return Some(Lookup { value: first.1, from: (first.0, first.0), extrapolated: n < first.0 });
+    }
+    if n >= last.0 {
+        return Some(Lookup { value: last.1, from: (last.0, last.0), extrapolated: n > last.0 });
+    }
+    let i = p.iter().position(|&(m, _)| m >= n).expect("inside the range");
+    let (a, b) = (p[i - 1], p[i]);
+    if b.0 == n {
+        return Some(Lookup { value: b.1, from: (n, n), extrapolated: false });
+    }
+    let s = ((n as f64).ln() - (a.0 as f64).ln()) / ((b.0 as f64).ln() - (a.0 as f64).ln());
+    let value = (a.1.ln() + s * (b.1.ln() - a.1.ln())).exp();
+    Some(Lookup { value, from: (a.0, b.0), extrapolated: false })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn loglog_returns_measured_points_and_power_laws_between() {
+        // y = 3 N² through N = 10 and 1000: exact at N = 100 (a power law is a line in log-log).
+        let p = [(1000, 3e6), (10, 300.0)];
+        let mid = loglog(&p, 100).unwrap();
+        approx::assert_relative_eq!(mid.value, 3e4, max_relative = 1e-12);
+        assert_eq!(mid.from, (10, 1000));
+        assert!(!mid.extrapolated);
+        assert_eq!(loglog(&p, 10).unwrap().value, 300.0);
+        let out = loglog(&p, 5000).unwrap();
+        assert!(out.extrapolated && out.value == 3e6 && out.from == (1000, 1000));
+        assert!(loglog(&[], 5).is_none());
+    }
+
+    #[test]
+    fn the_embedded_calibration_holds_the_documented_measurements() {
+        let c = Calibration::embedded();
+        assert_eq!(c.system, System::of(&Scene::default_scene()).unwrap());
+        // docs/tradeoff.md's N = 2761 row and docs/dem_cost.csv's serial kn = 1e5, n_c = 25 at N = 6000.
+        let p = c.native.iter().find(|p| p.n == 2761).unwrap();
+        assert_eq!((p.collisions_per_time_unit, p.wall_seconds_per_time_unit), (1150.0, Some(8.620e-4)));
+        let l = c
+            .lammps
+            .iter()
+            .find(|p| p.n == 6000 && p.kn == 1e5 && p.steps_per_contact == 25.0 && p.ranks == 1)
+            .unwrap();
+        approx::assert_relative_eq!(l.ns_per_atom_step, 88.80, max_relative = 1e-3);
+        assert_eq!(c.lammps.len(), 48);
+    }
+
+    #[test]
+    fn merging_replaces_points_at_the_same_n_and_refuses_another_system() {
+        let base = Calibration::embedded();
+        let mut new = base.clone();
+        new.native = vec![NativePoint {
+            n: 2761,
+            tc: 0.0,
+            collisions_per_time_unit: 1200.0,
+            wall_seconds_per_time_unit: None,
+            source: "test".into(),
+        }];
+        new.collapse.clear();
+        new.relaxation.clear();
+        new.lammps.clear();
+        let m = base.clone().merged(new.clone(), "new").unwrap();
+        assert_eq!(m.native.len(), base.native.len());
+        assert_eq!(m.native.iter().find(|p| p.n == 2761).unwrap().collisions_per_time_unit, 1200.0);
+        new.system.restitution = 0.9;
+        let e = base.merged(new, "new.toml").unwrap_err().to_string();
+        assert!(e.contains("collisions.restitution = 0.9") && e.contains("0.888"), "{e}");
+    }
+
+    #[test]
+    fn a_bad_calibration_is_refused_naming_the_key() {
+        let text =
+            EMBEDDED_CALIBRATION.replacen("collisions_per_time_unit = 12.09", "collisions_per_time_unit = -1.0", 1);
+        assert_ne!(text, EMBEDDED_CALIBRATION);
+        let e = Calibration::parse(&text, "c.toml").unwrap_err().to_string();
+        assert_eq!(
+            e,
+            "c.toml: native point at n = 500: key `collisions_per_time_unit` = -1: allowed: a positive number"
+        );
+        let e = Calibration::parse("format = \"x\"\n[system]\nradius = 1.0\ndiameter = 1.0\nmass = 1.0\nrestitution = 0.9\nwall_temperature = 1.0\n", "c.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("key `format` = \"x\""), "{e}");
+    }
+}

@@ -1,0 +1,213 @@
+//! `granclust plan`, `plan --calibrate` and `sweep --engine auto` as a user runs them: the
+//! plan's files, a calibration measured and used, the engine per N in the sweep's plan, and the
+//! prediction every run records.
+
+use crate::common::{bin, have_lammps, tmp, tmp_dir};
+
+fn json(path: &std::path::Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))).unwrap()
+}
+
+fn ok(o: &std::process::Output) -> String {
+    let err = String::from_utf8_lossy(&o.stderr).to_string();
+    assert!(o.status.success(), "{err}");
+    err
+}
+
+#[test]
+fn plan_writes_its_choice_and_rules_out_what_cannot_run() {
+    let out = tmp("plan");
+    let o = bin()
+        .args(["plan", "--n", "2761,30000", "--target", "sigma:0.05", "--cores", "2", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    ok(&o);
+    let md = String::from_utf8_lossy(&o.stdout);
+    assert!(md.contains("## Plan: σ/R to 5.000 % on 2 core(s)"), "{md}");
+    assert_eq!(std::fs::read_to_string(out.join("plan.md")).unwrap(), md);
+    let p = json(&out.join("plan.json"));
+    assert_eq!(p["target"], serde_json::json!({"kind": "sigma", "value": 0.05}));
+    let e = p["entries"].as_array().unwrap();
+    assert_eq!((e[0]["n"].as_u64(), e[0]["chosen"].as_str()), (Some(2761), Some("native")));
+    let native30 = &e[1]["candidates"].as_array().unwrap()[0];
+    assert_eq!(native30["engine"], "native");
+    assert_eq!(native30["feasible"], false, "{native30}");
+    assert!(native30["blocker"].as_str().unwrap().starts_with("inelastic collapse at N = 12000"), "{native30}");
+    assert_eq!(e[1]["chosen"], "lammps");
+    // Every candidate of each N, one chosen.
+    for entry in e {
+        let c = entry["candidates"].as_array().unwrap();
+        assert_eq!(c.len(), 3, "native, lammps ×1, lammps ×2");
+        assert_eq!(c.iter().filter(|p| p["chosen"] == true).count(), 1);
+    }
+}
+
+#[test]
+fn bad_plan_input_is_one_line_naming_it() {
+    for (args, want) in [
+        (
+            vec!["plan", "--n", "100", "--target", "sigma:5"],
+            "granclust: error: --target = \"sigma:5\": allowed: sigma:REL",
+        ),
+        (vec!["plan", "--n", "100", "--cores", "0"], "granclust: error: --cores = 0: allowed: 1 or more"),
+        (vec!["plan", "--n", "10:5:1"], "granclust: error: --n = \"10:5:1\": range"),
+        (
+            vec!["plan", "--n", "100", "--set", "collisions.restitution=0.9"],
+            "granclust: error: scene key `collisions.restitution` = 0.9: the calibration was measured at collisions.restitution = 0.888",
+        ),
+    ] {
+        let o = bin().args(&args).output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.starts_with(want) && err.lines().count() == 1, "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn a_calibration_is_measured_and_then_predicts_what_it_measured() {
+    let dir = tmp("cal");
+    let small = ["--set", "run.warmup=50", "--set", "run.series_interval=0.5"];
+    let o = bin()
+        .args(["plan", "--calibrate", "--n", "150", "--calibrate-time", "40", "--out"])
+        .arg(&dir)
+        .args(small)
+        .output()
+        .unwrap();
+    let err = ok(&o);
+    assert!(err.contains("N = 150: timed run of 40 time units"), "{err}");
+    let file = dir.join("calibration.toml");
+    let text = std::fs::read_to_string(&file).unwrap();
+    let cal = granclust::plan::Calibration::parse(&text, "calibration.toml").unwrap();
+    let p = &cal.native[0];
+    // The timed run's own counts: collisions over its simulated time.
+    let s = json(&dir.join("runs/native-n150/timed/summary.json"));
+    let rate = s["collisions"].as_f64().unwrap() / s["simulated_time"].as_f64().unwrap();
+    assert_eq!((p.n, p.collisions_per_time_unit), (150, rate));
+    let seconds = p.wall_seconds_per_time_unit.unwrap();
+    // Planning with it: N = 150 is now read off the calibration itself.
+    let o = bin()
+        .args(["plan", "--n", "150", "--target", "production:1000", "--cores", "1", "--out"])
+        .arg(dir.join("plan"))
+        .arg("--calibration")
+        .arg(&file)
+        .args(small)
+        .output()
+        .unwrap();
+    ok(&o);
+    let plan = json(&dir.join("plan/plan.json"));
+    let native = &plan["entries"][0]["candidates"][0];
+    assert_eq!(native["collisions_per_time_unit"].as_f64(), Some(rate));
+    assert_eq!(native["wall_seconds_per_time_unit"].as_f64(), Some(seconds));
+    let wall = native["wall_clock_seconds"].as_f64().unwrap();
+    approx::assert_relative_eq!(wall, seconds * 1050.0, max_relative = 1e-12);
+}
+
+#[test]
+fn a_run_records_the_planner_s_prediction() {
+    let root = tmp_dir("predicted");
+    let set = ["--set", "particles.n=500", "--set", "run.warmup=100", "--set", "run.production=400"];
+    ok(&bin().args(["run", "--out"]).arg(root.join("run")).args(set).output().unwrap());
+    ok(&bin()
+        .args(["plan", "--n", "500", "--target", "production:400", "--cores", "1", "--out"])
+        .arg(root.join("plan"))
+        .args(set)
+        .output()
+        .unwrap());
+    let s = json(&root.join("run/summary.json"));
+    let planned = &json(&root.join("plan/plan.json"))["entries"][0]["candidates"][0]["wall_clock_seconds"];
+    assert_eq!(&s["predicted_wall_clock_seconds"], planned);
+    assert!(s["predicted_wall_clock_seconds"].as_f64().unwrap() > 0.0);
+}
+
+#[test]
+fn an_auto_sweep_gives_each_n_the_planned_engine() {
+    if !have_lammps() {
+        return;
+    }
+    let out = tmp("auto-sweep");
+    let o = bin()
+        .args(["sweep", "--engine", "auto", "--n", "300,15000", "--target", "sigma:0.05", "--executor", "slurm"])
+        .args(["--no-submit", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let err = ok(&o);
+    assert!(err.contains("--engine auto: N = 300: cheapest that meets σ/R to 5.000 %: native"), "{err}");
+    assert!(err.contains("--engine auto: N = 15000: no engine meets"), "{err}");
+    let plan = json(&out.join("sweep.json"));
+    let jobs: Vec<(u64, &str)> = plan["jobs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|j| (j["n"].as_u64().unwrap(), j["engine"].as_str().unwrap()))
+        .collect();
+    assert_eq!(jobs, vec![(300, "native"), (15000, "lammps")]);
+    assert_eq!(plan["lmp_np"], 2, "the plan's two ranks for LAMMPS");
+    assert!(out.join("plan.json").exists() && out.join("plan.md").exists());
+    let script = std::fs::read_to_string(out.join("slurm/sweep.sbatch")).unwrap();
+    assert!(script.contains("--ntasks=2"), "{script}");
+    // --target without --engine auto is refused.
+    let o = bin()
+        .args(["sweep", "--n", "300", "--target", "sigma:0.05", "--out"])
+        .arg(tmp("x").as_os_str())
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("they need --engine auto"));
+}
+
+#[test]
+fn run_engine_auto_runs_the_planned_engine() {
+    let root = tmp_dir("run-auto");
+    // N = 500: the native engine, in a fraction of a second.
+    let o = bin()
+        .args([
+            "run",
+            "--engine",
+            "auto",
+            "--set",
+            "particles.n=500",
+            "--set",
+            "run.warmup=10",
+            "--set",
+            "run.production=50",
+        ])
+        .arg("--out")
+        .arg(root.join("small"))
+        .output()
+        .unwrap();
+    let err = ok(&o);
+    assert!(
+        err.contains("granclust run: --engine auto: cheapest that meets 50 time units of production: native"),
+        "{err}"
+    );
+    assert_eq!(json(&root.join("small/summary.json"))["engine"], "native");
+    if !have_lammps() {
+        return;
+    }
+    // N = 15 000: past the native engine's collapse, so LAMMPS, into the same --out layout.
+    let o = bin()
+        .args(["run", "--engine", "auto", "--set", "particles.n=15000", "--set", "run.warmup=0"])
+        .args([
+            "--set",
+            "run.production=0.04",
+            "--set",
+            "run.series_interval=0.01",
+            "--set",
+            "run.snapshot_interval=0.02",
+        ])
+        .arg("--out")
+        .arg(root.join("large"))
+        .output()
+        .unwrap();
+    let err = ok(&o);
+    assert!(err.contains("--engine auto: cheapest that meets") && err.contains(": lammps ×"), "{err}");
+    let s = json(&root.join("large/summary.json"));
+    assert_eq!((s["engine"].as_str(), s["n"].as_u64()), (Some("lammps"), Some(15000)), "{s}");
+    assert!(s["predicted_wall_clock_seconds"].as_f64().unwrap() > 0.0, "{s}");
+    // --resume keeps the run's own engine.
+    let o = bin().args(["run", "--engine", "auto", "--resume", "--out"]).arg(root.join("small")).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("drop --engine auto"));
+}
