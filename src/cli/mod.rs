@@ -4,6 +4,7 @@ mod analyze;
 mod bench;
 mod coverage;
 mod crosscheck;
+mod export;
 mod figures;
 mod lammps_cmd;
 mod plan;
@@ -80,6 +81,8 @@ enum Cmd {
     Coverage(coverage::CoverageArgs),
     /// Measure engine speed (collisions per second, simulated time per wall second).
     Bench(bench::BenchArgs),
+    /// A run's snapshots as a trajectory file: extended XYZ (OVITO, ASE) or a LAMMPS text dump.
+    Export(export::ExportArgs),
     /// Predict each engine's cost to reach a target at each N, and pick the cheapest (--calibrate: measure).
     Plan(Box<plan::PlanArgs>),
 }
@@ -142,6 +145,7 @@ fn dispatch(cli: Cli) -> Result<u8> {
         Cmd::Tradeoff(a) => tradeoff::run(a),
         Cmd::Coverage(a) => coverage::run(a),
         Cmd::Plan(a) => plan::run(*a),
+        Cmd::Export(a) => export::run(a),
     }
 }
 

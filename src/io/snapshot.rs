@@ -175,17 +175,70 @@ pub struct Snapshots {
 /// Reads a whole snapshot file. A trailing partial frame is dropped and reported, so that the
 /// output of an interrupted run stays analysable.
 pub fn read(path: &Path) -> Result<Snapshots, FormatError> {
-    let mut bytes = Vec::new();
-    std::fs::File::open(path)
-        .and_then(|mut f| f.read_to_end(&mut bytes))
-        .map_err(|source| FormatError::Io { path: path.to_path_buf(), error: source })?;
-    let header = Header::decode(&bytes, path)?;
-    let flen = header.frame_len();
-    let body = &bytes[HEADER_LEN..];
-    let complete = body.len() / flen;
-    let mut frames = Vec::with_capacity(complete);
-    for k in 0..complete {
-        let f = &body[k * flen..(k + 1) * flen];
+    let mut r = SnapshotReader::open(path)?;
+    let mut frames = Vec::with_capacity(r.frames());
+    for k in 0..r.frames() {
+        frames.push(r.frame(k)?);
+    }
+    Ok(Snapshots { header: r.header, frames, truncated: r.truncated })
+}
+
+/// Frames of a snapshot file read one at a time (a file of any size in the memory of a frame),
+/// as stored: each number is the f32 or f64 of the file, widened to f64 exactly.
+pub struct SnapshotReader {
+    /// The header.
+    pub header: Header,
+    /// True if the file ends inside a frame (that frame is not offered).
+    pub truncated: bool,
+    path: PathBuf,
+    file: std::io::BufReader<std::fs::File>,
+    complete: usize,
+    buf: Vec<u8>,
+}
+
+impl SnapshotReader {
+    /// Opens a snapshot (or state) file and reads its header.
+    pub fn open(path: &Path) -> Result<SnapshotReader, FormatError> {
+        let io = |error| FormatError::Io { path: path.to_path_buf(), error };
+        let f = std::fs::File::open(path).map_err(io)?;
+        let len = f.metadata().map_err(io)?.len();
+        let mut file = std::io::BufReader::with_capacity(1 << 20, f);
+        let mut head = vec![0u8; HEADER_LEN.min(len as usize)];
+        file.read_exact(&mut head).map_err(io)?;
+        let header = Header::decode(&head, path)?;
+        let flen = header.frame_len() as u64;
+        let body = len - HEADER_LEN as u64;
+        Ok(SnapshotReader {
+            header,
+            truncated: !body.is_multiple_of(flen),
+            path: path.to_path_buf(),
+            file,
+            complete: (body / flen) as usize,
+            buf: vec![0u8; flen as usize],
+        })
+    }
+
+    /// Complete frames in the file.
+    pub fn frames(&self) -> usize {
+        self.complete
+    }
+
+    /// Frame `k` (< [`frames`](Self::frames)); non-finite numbers are a format error.
+    pub fn frame(&mut self, k: usize) -> Result<Frame, FormatError> {
+        use std::io::{Seek, SeekFrom};
+        let path = &self.path;
+        if k >= self.complete {
+            return Err(FormatError::Corrupt {
+                path: path.clone(),
+                what: format!("no frame {k}: it holds {}", self.complete),
+            });
+        }
+        let flen = self.buf.len() as u64;
+        let io = |error| FormatError::Io { path: path.clone(), error };
+        self.file.seek(SeekFrom::Start(HEADER_LEN as u64 + k as u64 * flen)).map_err(io)?;
+        self.file.read_exact(&mut self.buf).map_err(io)?;
+        let f = &self.buf;
+        let header = self.header;
         let time = f64::from_le_bytes(f[0..8].try_into().expect("8 bytes"));
         let mut vals = f[8..].chunks_exact(header.precision as usize).map(|c| {
             if header.precision == 4 {
@@ -203,13 +256,12 @@ pub fn read(path: &Path) -> Result<Snapshots, FormatError> {
         }
         if !time.is_finite() || x.iter().chain(&v).any(|p| !p[0].is_finite() || !p[1].is_finite()) {
             return Err(FormatError::Corrupt {
-                path: path.to_path_buf(),
+                path: path.clone(),
                 what: format!("frame {k} holds non-finite numbers"),
             });
         }
-        frames.push(Frame { time, x, v });
+        Ok(Frame { time, x, v })
     }
-    Ok(Snapshots { header, frames, truncated: body.len() % flen != 0 })
 }
 
 /// Writes a one-frame double-precision state file.

@@ -72,7 +72,7 @@ pub fn calibrate(scene: &Scene, o: &CalibrateOptions) -> Result<Calibration> {
                     n,
                     tc,
                     time: *time,
-                    source: format!("plan --calibrate: {e}"),
+                    source: format!("plan --calibrate, warm-up from the scene's start: {}", e.root()),
                 });
                 continue;
             }

@@ -730,10 +730,12 @@ mod tests {
 
     #[test]
     fn the_native_engine_is_ruled_out_by_collapse_and_by_f64_resolution() {
-        let r = plan(&Scene::default_scene(), &options(&[12000, 30000], Target::Sigma(0.05), 2)).unwrap();
+        // The embedded calibration saw the collapse at N = 10 000 (t = 4732) and 12 000.
+        let r = plan(&Scene::default_scene(), &options(&[8000, 12000, 30000], Target::Sigma(0.05), 2)).unwrap();
+        assert!(candidate(&r, 8000, Candidate::Native, 1).feasible);
         let at12 = candidate(&r, 12000, Candidate::Native, 1);
         assert!(
-            !at12.feasible && at12.blocker.as_ref().unwrap().starts_with("inelastic collapse at N = 12000"),
+            !at12.feasible && at12.blocker.as_ref().unwrap().starts_with("inelastic collapse at N = 10000"),
             "{at12:?}"
         );
         let at30 = candidate(&r, 30000, Candidate::Native, 1);

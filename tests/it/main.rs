@@ -8,6 +8,7 @@ mod coverage;
 mod crosscheck_finished;
 mod engine_physics;
 mod examples;
+mod export;
 mod extremes;
 mod figures;
 mod fuzz_scene;

@@ -33,7 +33,7 @@ fn plan_writes_its_choice_and_rules_out_what_cannot_run() {
     let native30 = &e[1]["candidates"].as_array().unwrap()[0];
     assert_eq!(native30["engine"], "native");
     assert_eq!(native30["feasible"], false, "{native30}");
-    assert!(native30["blocker"].as_str().unwrap().starts_with("inelastic collapse at N = 12000"), "{native30}");
+    assert!(native30["blocker"].as_str().unwrap().starts_with("inelastic collapse at N = 10000"), "{native30}");
     assert_eq!(e[1]["chosen"], "lammps");
     // Every candidate of each N, one chosen.
     for entry in e {
