@@ -68,6 +68,14 @@ pub fn run(a: RunArgs) -> Result<u8> {
         if e.chosen == granclust::plan::Candidate::Lammps {
             return super::lammps_cmd::run_planned(a.scene.clone(), a.out.clone(), e.chosen_ranks, a.force);
         }
+        let chosen = e.candidates.iter().find(|p| p.chosen).expect("one chosen");
+        if chosen.tc > 0.0 && scene.collisions.tc.is_none() {
+            eprintln!("granclust run: --engine auto: with --set collisions.tc={:e}", chosen.tc);
+            let mut a = a;
+            a.scene.set.push(format!("collisions.tc={:e}", chosen.tc));
+            a.engine = "native".into();
+            return run(a);
+        }
     } else if !a.calibration.is_empty() {
         bail!("--calibration chooses the engine: it needs --engine auto");
     }

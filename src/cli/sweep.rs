@@ -122,8 +122,8 @@ fn make_plan(a: &SweepArgs) -> Result<Plan> {
     } else {
         (sweep::parse_engines(&a.engine)?, None, a.lmp_np)
     };
-    let wants_lammps =
-        engines.contains(&EngineKind::Lammps) || engine_per_n.as_ref().is_some_and(|e| e.contains(&EngineKind::Lammps));
+    let wants_lammps = engines.contains(&EngineKind::Lammps)
+        || engine_per_n.as_ref().is_some_and(|e| e.iter().any(|(k, _)| *k == EngineKind::Lammps));
     let lmp = if wants_lammps { Some(granclust::lammps::runner::find(a.lmp.as_deref())?) } else { None };
     let opts = SweepOptions {
         source,
@@ -181,7 +181,7 @@ fn auto_engines(
     a: &SweepArgs,
     source: &granclust::scene::SceneSource,
     ns: &[usize],
-) -> Result<(Vec<EngineKind>, Option<u32>)> {
+) -> Result<(exec::EnginePerN, Option<u32>)> {
     use granclust::plan::{Candidate, PlanOptions, Target};
     let mut first = source.clone();
     first.overrides.push(format!("particles.n={}", ns[0]));
@@ -202,11 +202,14 @@ fn auto_engines(
         .iter()
         .map(|e| {
             eprintln!("granclust sweep: --engine auto: N = {}: {}", e.n, e.reason);
+            let chosen = e.candidates.iter().find(|p| p.chosen).expect("one chosen");
             match e.chosen {
-                Candidate::Native => EngineKind::Native,
+                Candidate::Native => {
+                    (EngineKind::Native, (chosen.tc > 0.0 && scene.collisions.tc.is_none()).then_some(chosen.tc))
+                }
                 Candidate::Lammps => {
                     ranks = ranks.max(Some(e.chosen_ranks).filter(|&r| r > 1));
-                    EngineKind::Lammps
+                    (EngineKind::Lammps, None)
                 }
             }
         })

@@ -83,7 +83,8 @@ pub fn calibrate(scene: &Scene, o: &CalibrateOptions) -> Result<Calibration> {
         timed.run.warmup = 0.0;
         timed.run.production = o.production;
         timed.run.snapshots = true;
-        timed.run.snapshot_interval = (o.production / 200.0).max(timed.run.series_interval);
+        // The scene's own snapshot and series intervals: the timed run costs what a run of
+        // the scene costs (snapshots every 1.5 time units made the N = 500 run 5 times dearer).
         let timed = timed.validated()?;
         say(format!("N = {n}: timed run of {} time units", o.production));
         let r = run_scene(&timed, &RunOptions { analyze: true, ..RunOptions::quiet(base.join("timed"), None, None) })?;

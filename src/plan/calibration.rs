@@ -303,9 +303,10 @@ mod tests {
     fn the_embedded_calibration_holds_the_documented_measurements() {
         let c = Calibration::embedded();
         assert_eq!(c.system, System::of(&Scene::default_scene()).unwrap());
-        // docs/tradeoff.md's N = 2761 row and docs/dem_cost.csv's serial kn = 1e5, n_c = 25 at N = 6000.
+        // The N = 2761 point of plan --calibrate and docs/dem_cost.csv's serial kn = 1e5,
+        // n_c = 25 at N = 6000.
         let p = c.native.iter().find(|p| p.n == 2761).unwrap();
-        assert_eq!((p.collisions_per_time_unit, p.wall_seconds_per_time_unit), (1150.0, Some(8.620e-4)));
+        assert_eq!((p.collisions_per_time_unit, p.wall_seconds_per_time_unit), (1150.1, Some(1.2992e-3)));
         let l = c
             .lammps
             .iter()
@@ -340,7 +341,7 @@ mod tests {
     #[test]
     fn a_bad_calibration_is_refused_naming_the_key() {
         let text =
-            EMBEDDED_CALIBRATION.replacen("collisions_per_time_unit = 12.09", "collisions_per_time_unit = -1.0", 1);
+            EMBEDDED_CALIBRATION.replacen("collisions_per_time_unit = 11.567", "collisions_per_time_unit = -1.0", 1);
         assert_ne!(text, EMBEDDED_CALIBRATION);
         let e = Calibration::parse(&text, "c.toml").unwrap_err().to_string();
         assert_eq!(

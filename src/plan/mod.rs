@@ -356,6 +356,31 @@ fn native(scene: &Scene, n: usize, o: &PlanOptions) -> Prediction {
     p
 }
 
+/// For a scene without the TC model: the native engine with the smallest t_c the calibration
+/// measured (the TC model of Luding & McNamara, Granular Matter 1, 113 (1998), caps the
+/// collision rate of the close-packed core). Its cost is predicted like the plain engine's;
+/// its accuracy cost (the share of elastic collisions changes the core) is not measured, so it
+/// never counts as meeting an accuracy target, and is chosen only when nothing else meets it.
+fn native_with_tc(scene: &Scene, n: usize, o: &PlanOptions) -> Option<Prediction> {
+    if scene.collisions.tc.is_some() {
+        return None;
+    }
+    // Only where the plain engine cannot run: below that, TC only changes the physics.
+    if native(scene, n, o).feasible {
+        return None;
+    }
+    let tc = o.calibration.native.iter().map(|p| p.tc).filter(|&t| t > 0.0).min_by(f64::total_cmp)?;
+    let mut with = scene.clone();
+    with.collisions.tc = Some(tc);
+    let mut p = native(&with, n, o);
+    p.model_error_relative = None;
+    if matches!(o.target, Target::Sigma(_) | Target::NMax(_)) {
+        p.meets_target = false;
+        p.block(format!("the TC model's accuracy cost at t_c = {tc:e} is not measured"));
+    }
+    Some(p)
+}
+
 fn lammps(scene: &Scene, n: usize, ranks: u32, o: &PlanOptions, model: Option<f64>) -> Prediction {
     let l = &scene.lammps;
     let pt = &scene.particles;
@@ -499,6 +524,9 @@ pub fn plan(scene: &Scene, o: &PlanOptions) -> Result<PlanReport> {
     let mut entries = vec![];
     for &n in &o.ns {
         let mut cands = vec![native(scene, n, o)];
+        if let Some(p) = native_with_tc(scene, n, o) {
+            cands.push(p);
+        }
         for &r in &ranks {
             cands.push(lammps(scene, n, r, o, model));
         }
@@ -665,14 +693,14 @@ mod tests {
 
     #[test]
     fn a_measured_point_is_predicted_as_measured() {
-        // docs/tradeoff.md: N = 2761, 1150 collisions and 8.620e-4 s per time unit.
+        // The calibration's N = 2761 point: 1150.1 collisions and 1.2992e-3 s per time unit.
         let s = Scene::default_scene();
         let r = plan(&s, &options(&[2761], Target::Production(1e4), 1)).unwrap();
         let p = candidate(&r, 2761, Candidate::Native, 1);
-        assert_eq!(p.collisions_per_time_unit, Some(1150.0));
+        assert_eq!(p.collisions_per_time_unit, Some(1150.1));
         approx::assert_relative_eq!(
             p.wall_clock_seconds.unwrap(),
-            8.620e-4 * (1e4 + s.run.warmup),
+            1.2992e-3 * (1e4 + s.run.warmup),
             max_relative = 1e-12
         );
         assert!(p.feasible && p.meets_target && p.chosen, "{p:?}");
@@ -746,13 +774,17 @@ mod tests {
     #[test]
     fn the_choice_is_the_cheapest_that_meets_the_target() {
         let s = Scene::default_scene();
-        // σ to 5 %: the native engine at N = 2761; beyond collapse nothing meets it (LAMMPS's
-        // model error on σ exceeds 5 %) and the closest is said to fall short.
+        // σ to 5 %: the native engine at N = 2761 (no TC candidate where it runs); beyond the
+        // collapse nothing meets it (LAMMPS's model error on σ exceeds 5 %, the TC model's is
+        // not measured) and the closest, the engine with the calibrated t_c, is said to fall short.
         let r = plan(&s, &options(&[2761, 15000], Target::Sigma(0.05), 2)).unwrap();
         assert_eq!(r.entries[0].chosen, Candidate::Native);
+        assert_eq!(r.entries[0].candidates.len(), 3, "native, lammps ×1, lammps ×2");
         assert!(r.entries[0].reason.starts_with("cheapest that meets"), "{}", r.entries[0].reason);
-        assert_eq!(r.entries[1].chosen, Candidate::Lammps);
+        let tc = r.entries[1].candidates.iter().find(|p| p.chosen).unwrap();
+        assert_eq!((tc.engine, tc.tc), (Candidate::Native, 1e-4), "{}", r.entries[1].reason);
         assert!(r.entries[1].reason.starts_with("no engine meets"), "{}", r.entries[1].reason);
+        assert!(r.entries[1].reason.contains("the TC model's accuracy cost at t_c = 1e-4 is not measured"));
         // A target looser than the model error: LAMMPS meets it, and two ranks are cheaper.
         let me = crate::compare::model_error::for_scene(&s, None).unwrap().relative("sigma_over_R").unwrap();
         let r = plan(&s, &options(&[15000], Target::Sigma(2.0 * me), 2)).unwrap();

@@ -17,6 +17,9 @@ use std::sync::{Arc, Mutex};
 /// A failed analysis's message, kept in the run directory for `sweep.csv`.
 pub const ANALYSIS_ERROR: &str = "analysis_error.txt";
 
+/// One engine per N, and the TC model's t_c where the native engine runs with it.
+pub type EnginePerN = Vec<(EngineKind, Option<f64>)>;
+
 /// What a sweep is asked to do.
 pub struct SweepOptions {
     /// The scene text and the overrides applied to every run (before N and the seed).
@@ -29,8 +32,9 @@ pub struct SweepOptions {
     pub seeds: u64,
     /// Which simulators.
     pub engines: Vec<EngineKind>,
-    /// One simulator per N instead (`--engine auto`: the planner's choice), in the order of `ns`.
-    pub engine_per_n: Option<Vec<EngineKind>>,
+    /// One simulator per N instead (`--engine auto`: the planner's choice, with the TC model's
+    /// t_c where it chose the native engine with it), in the order of `ns`.
+    pub engine_per_n: Option<EnginePerN>,
     /// The sweep directory.
     pub out: PathBuf,
     /// The LAMMPS binary, when LAMMPS runs are part of the sweep.
@@ -75,8 +79,11 @@ pub fn make_plan(o: &SweepOptions) -> Result<Plan> {
             }
             let mut p =
                 Plan::new(o.source.text.clone(), o.origin.clone(), o.source.overrides.clone(), &[], &[], &seeds);
-            for (&n, &e) in o.ns.iter().zip(per_n) {
-                p.jobs.extend(seeds.iter().map(|&s| Job::new(e, n, s)));
+            for (&n, &(e, tc)) in o.ns.iter().zip(per_n) {
+                p.jobs.extend(seeds.iter().map(|&s| match tc {
+                    Some(tc) => Job::with_tc(n, s, tc),
+                    None => Job::new(e, n, s),
+                }));
             }
             p
         }

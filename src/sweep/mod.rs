@@ -147,17 +147,33 @@ pub struct Job {
     pub seed: u64,
     /// Directory under the sweep directory.
     pub dir: String,
+    /// Scene overrides of this run alone (`--engine auto`'s TC model where the plan chose it).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub set: Vec<String>,
 }
 
 impl Job {
     /// A job with its conventional directory `runs/ENGINE-nN-sSEED`.
     pub fn new(engine: EngineKind, n: usize, seed: u64) -> Job {
-        Job { engine, n, seed, dir: format!("runs/{engine}-n{n}-s{seed}") }
+        Job { engine, n, seed, dir: format!("runs/{engine}-n{n}-s{seed}"), set: vec![] }
+    }
+
+    /// A native job with the TC model at `tc`, in `runs/native-tc-nN-sSEED`.
+    pub fn with_tc(n: usize, seed: u64, tc: f64) -> Job {
+        Job {
+            engine: EngineKind::Native,
+            n,
+            seed,
+            dir: format!("runs/native-tc-n{n}-s{seed}"),
+            set: vec![format!("collisions.tc={tc:e}")],
+        }
     }
 
     /// The `--set` overrides that turn the sweep's scene into this run's scene.
     pub fn overrides(&self) -> Vec<String> {
-        vec![format!("particles.n={}", self.n), format!("run.seed={}", self.seed)]
+        let mut o = vec![format!("particles.n={}", self.n), format!("run.seed={}", self.seed)];
+        o.extend(self.set.iter().cloned());
+        o
     }
 }
 

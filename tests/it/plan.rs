@@ -34,11 +34,18 @@ fn plan_writes_its_choice_and_rules_out_what_cannot_run() {
     assert_eq!(native30["engine"], "native");
     assert_eq!(native30["feasible"], false, "{native30}");
     assert!(native30["blocker"].as_str().unwrap().starts_with("inelastic collapse at N = 10000"), "{native30}");
-    assert_eq!(e[1]["chosen"], "lammps");
-    // Every candidate of each N, one chosen.
-    for entry in e {
+    // Past the collapse: the engine with the calibrated TC model, its accuracy cost unmeasured.
+    let tc = &e[1]["candidates"].as_array().unwrap()[1];
+    assert_eq!(
+        (tc["engine"].as_str(), tc["tc"].as_f64(), tc["chosen"].as_bool()),
+        (Some("native"), Some(1e-4), Some(true))
+    );
+    assert_eq!(e[1]["chosen"], "native");
+    // Every candidate of each N, one chosen: native (with TC where the plain engine cannot
+    // run), lammps ×1, lammps ×2.
+    for (entry, want) in e.iter().zip([3, 4]) {
         let c = entry["candidates"].as_array().unwrap();
-        assert_eq!(c.len(), 3, "native, lammps ×1, lammps ×2");
+        assert_eq!(c.len(), want, "{entry}");
         assert_eq!(c.iter().filter(|p| p["chosen"] == true).count(), 1);
     }
 }
@@ -122,9 +129,6 @@ fn a_run_records_the_planner_s_prediction() {
 
 #[test]
 fn an_auto_sweep_gives_each_n_the_planned_engine() {
-    if !have_lammps() {
-        return;
-    }
     let out = tmp("auto-sweep");
     let o = bin()
         .args(["sweep", "--engine", "auto", "--n", "300,15000", "--target", "sigma:0.05", "--executor", "slurm"])
@@ -136,17 +140,17 @@ fn an_auto_sweep_gives_each_n_the_planned_engine() {
     assert!(err.contains("--engine auto: N = 300: cheapest that meets σ/R to 5.000 %: native"), "{err}");
     assert!(err.contains("--engine auto: N = 15000: no engine meets"), "{err}");
     let plan = json(&out.join("sweep.json"));
-    let jobs: Vec<(u64, &str)> = plan["jobs"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|j| (j["n"].as_u64().unwrap(), j["engine"].as_str().unwrap()))
-        .collect();
-    assert_eq!(jobs, vec![(300, "native"), (15000, "lammps")]);
-    assert_eq!(plan["lmp_np"], 2, "the plan's two ranks for LAMMPS");
+    let jobs = plan["jobs"].as_array().unwrap();
+    assert_eq!(jobs[0], serde_json::json!({"engine": "native", "n": 300, "seed": 1, "dir": "runs/native-n300-s1"}));
+    // N = 15 000 is past the plain engine's collapse: the engine with the calibrated TC model.
+    assert_eq!(
+        jobs[1],
+        serde_json::json!({"engine": "native", "n": 15000, "seed": 1, "dir": "runs/native-tc-n15000-s1", "set": ["collisions.tc=1e-4"]})
+    );
+    assert!(plan.get("lmp_np").is_none(), "no LAMMPS run, no ranks");
     assert!(out.join("plan.json").exists() && out.join("plan.md").exists());
     let script = std::fs::read_to_string(out.join("slurm/sweep.sbatch")).unwrap();
-    assert!(script.contains("--ntasks=2"), "{script}");
+    assert!(script.contains("--ntasks=1") && script.contains("--array=0-1"), "{script}");
     // --target without --engine auto is refused.
     let o = bin()
         .args(["sweep", "--n", "300", "--target", "sigma:0.05", "--out"])
@@ -183,20 +187,33 @@ fn run_engine_auto_runs_the_planned_engine() {
         "{err}"
     );
     assert_eq!(json(&root.join("small/summary.json"))["engine"], "native");
+    let large = ["--set", "particles.n=15000", "--set", "run.warmup=0", "--set", "run.production=0.04"];
+    let short = ["--set", "run.series_interval=0.01", "--set", "run.snapshot_interval=0.02"];
+    // N = 15 000: past the plain engine's collapse, so the engine with the calibrated TC model.
+    let o = bin()
+        .args(["run", "--engine", "auto", "--no-analyze"])
+        .args(large)
+        .args(short)
+        .arg("--out")
+        .arg(root.join("tc"))
+        .output()
+        .unwrap();
+    let err = ok(&o);
+    assert!(err.contains("--engine auto: with --set collisions.tc=1e-4"), "{err}");
+    let s = json(&root.join("tc/summary.json"));
+    assert_eq!((s["engine"].as_str(), s["scene"]["collisions"]["tc"].as_f64()), (Some("native"), Some(1e-4)), "{s}");
     if !have_lammps() {
         return;
     }
-    // N = 15 000: past the native engine's collapse, so LAMMPS, into the same --out layout.
+    // A calibration that saw the TC model collapse too leaves LAMMPS, run into the same --out.
+    let cal = root.join("cal.toml");
+    let mut text = granclust::plan::calibration::EMBEDDED_CALIBRATION.to_string();
+    text.push_str("\n[[collapse]]\nn = 12000\ntc = 1e-4\ntime = 100.0\nsource = \"test\"\n");
+    std::fs::write(&cal, text).unwrap();
     let o = bin()
-        .args(["run", "--engine", "auto", "--set", "particles.n=15000", "--set", "run.warmup=0"])
-        .args([
-            "--set",
-            "run.production=0.04",
-            "--set",
-            "run.series_interval=0.01",
-            "--set",
-            "run.snapshot_interval=0.02",
-        ])
+        .args(["run", "--engine", "auto", "--calibration", cal.to_str().unwrap()])
+        .args(large)
+        .args(short)
         .arg("--out")
         .arg(root.join("large"))
         .output()

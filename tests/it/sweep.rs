@@ -127,7 +127,7 @@ fn sweep_input_errors_are_one_line() {
         (&["--n", "100,abc"], "--n = \"100,abc\": `abc` is not a whole number; allowed:"),
         (&["--n", "1"], "N = 1 is below 2"),
         (&["--n", "100", "--seeds", "0"], "--seeds = 0: allowed: 1 to 10000"),
-        (&["--n", "100", "--engine", "dem"], "--engine = \"dem\": native, lammps or both"),
+        (&["--n", "100", "--engine", "dem"], "--engine = \"dem\": native, lammps, both or auto"),
         (&["--n", "100", "--executor", "pbs"], "--executor = \"pbs\": allowed: local or slurm"),
         (&["--n", "100,5000"], "scene key `particles.n` = 5000: at most"),
     ];
