@@ -153,6 +153,39 @@ pub struct Prediction {
 }
 
 impl Prediction {
+    /// A feasible candidate with nothing predicted yet.
+    fn new(
+        n: usize,
+        engine: Candidate,
+        ranks: u32,
+        tc: f64,
+        warmup: f64,
+        memory: f64,
+        model: Option<f64>,
+    ) -> Prediction {
+        Prediction {
+            n,
+            engine,
+            ranks,
+            tc,
+            feasible: true,
+            collisions_per_time_unit: None,
+            wall_seconds_per_time_unit: None,
+            relaxation_time: None,
+            production: None,
+            warmup,
+            wall_clock_seconds: None,
+            core_hours: None,
+            memory_bytes: Some(memory),
+            statistical_error_relative: None,
+            model_error_relative: model,
+            meets_target: false,
+            chosen: false,
+            blocker: None,
+            notes: vec![],
+        }
+    }
+
     /// Records a note; the first that rules the candidate out is its blocker.
     fn block(&mut self, why: String) {
         if self.blocker.is_none() {
@@ -303,27 +336,8 @@ fn native_cost(cal: &Calibration, scene: &Scene, n: usize, tc: f64, notes: &mut 
 
 fn native(scene: &Scene, n: usize, o: &PlanOptions) -> Prediction {
     let tc = scene.collisions.tc.unwrap_or(0.0);
-    let mut p = Prediction {
-        n,
-        engine: Candidate::Native,
-        ranks: 1,
-        tc,
-        feasible: true,
-        collisions_per_time_unit: None,
-        wall_seconds_per_time_unit: None,
-        relaxation_time: None,
-        production: None,
-        warmup: scene.run.warmup,
-        wall_clock_seconds: None,
-        core_hours: None,
-        memory_bytes: Some(NATIVE_MEMORY_BASE + NATIVE_MEMORY_PER_DISK * n as f64),
-        statistical_error_relative: None,
-        model_error_relative: Some(0.0),
-        meets_target: false,
-        chosen: false,
-        blocker: None,
-        notes: vec![],
-    };
+    let memory = NATIVE_MEMORY_BASE + NATIVE_MEMORY_PER_DISK * n as f64;
+    let mut p = Prediction::new(n, Candidate::Native, 1, tc, scene.run.warmup, memory, Some(0.0));
     let cal = &o.calibration;
     if let Some(c) = cal.collapse.iter().filter(|c| c.tc == tc && c.n <= n).min_by_key(|c| c.n) {
         p.feasible = false;
@@ -397,27 +411,8 @@ fn lammps(scene: &Scene, n: usize, ranks: u32, o: &PlanOptions, model: Option<f6
         l.steps_per_contact,
     )
     .dt;
-    let mut p = Prediction {
-        n,
-        engine: Candidate::Lammps,
-        ranks,
-        tc: 0.0,
-        feasible: true,
-        collisions_per_time_unit: None,
-        wall_seconds_per_time_unit: None,
-        relaxation_time: None,
-        production: None,
-        warmup: scene.run.warmup,
-        wall_clock_seconds: None,
-        core_hours: None,
-        memory_bytes: Some(ranks as f64 * LAMMPS_MEMORY_BASE + LAMMPS_MEMORY_PER_ATOM * n as f64),
-        statistical_error_relative: None,
-        model_error_relative: model,
-        meets_target: false,
-        chosen: false,
-        blocker: None,
-        notes: vec![],
-    };
+    let memory = ranks as f64 * LAMMPS_MEMORY_BASE + LAMMPS_MEMORY_PER_ATOM * n as f64;
+    let mut p = Prediction::new(n, Candidate::Lammps, ranks, 0.0, scene.run.warmup, memory, model);
     let cal = &o.calibration;
     let measured_ranks = cal.lammps.iter().map(|q| q.ranks).filter(|&r| r <= ranks).max();
     let Some(r) = measured_ranks else {
