@@ -45,7 +45,9 @@ if ! munge -n 2>/dev/null | unmunge >/dev/null 2>&1; then
 fi
 
 host=$(hostname -s)
-cpus=$(nproc)
+# At least 8 CPUs (slurmd takes the configured count, `config_overrides`): the tests run eight
+# tiny array tasks at once to check that their table updates serialise.
+cpus=$(( $(nproc) > 8 ? $(nproc) : 8 ))
 mem=$(awk '/MemTotal/ {print int($2 / 1024 * 0.9)}' /proc/meminfo)
 cat >"$conf" <<EOF
 # Written by scripts/slurm-up.sh: one node, this machine, for tests.
@@ -53,6 +55,7 @@ ClusterName=granclust
 SlurmctldHost=$host
 SlurmUser=root
 SlurmdUser=root
+SlurmdParameters=config_overrides
 AuthType=auth/munge
 CredType=cred/munge
 StateSaveLocation=$dir/state

@@ -183,6 +183,26 @@ pub enum Error {
         /// The run directory.
         dir: String,
     },
+    /// Another process writes the output directory (its lock, `.granclust.lock`, says who).
+    #[error("{dir} is in use by {holder}{hint}")]
+    InUse {
+        /// The directory.
+        dir: String,
+        /// Who holds it: `granclust pid N on HOST since T`.
+        holder: String,
+        /// What to do about it, if anything (starts with a space or is empty).
+        hint: String,
+    },
+    /// A reader met a directory that another process is still writing.
+    #[error("{dir} is in progress ({holder} is writing it): wait for it to finish{hint}")]
+    InProgress {
+        /// The directory.
+        dir: String,
+        /// Who writes it.
+        holder: String,
+        /// How to look at it anyway, if there is a way (starts with `, ` or is empty).
+        hint: String,
+    },
     /// A one-line message naming what was wrong.
     #[error("{0}")]
     Message(String),

@@ -81,6 +81,7 @@ pub fn run(a: PlanArgs) -> Result<u8> {
         }
         let opts =
             CalibrateOptions { ns, production: a.calibrate_time, runs: out.join("runs"), lmp, ranks, progress: true };
+        let _lock = granclust::io::lock::DirLock::acquire(out, "plan --calibrate", false)?;
         let cal = calibrate(&scene, &opts)?;
         let file = out.join("calibration.toml");
         atomic::write(&file, cal.to_toml().as_bytes())?;
@@ -107,7 +108,7 @@ pub fn run(a: PlanArgs) -> Result<u8> {
 }
 
 pub fn write_plan(out: &Path, r: &PlanReport, md: &str) -> Result<()> {
-    std::fs::create_dir_all(out).map_err(|e| anyhow::anyhow!("{}: {e}", out.display()))?;
+    let _lock = granclust::io::lock::DirLock::acquire(out, "plan", false)?;
     atomic::write(&out.join("plan.json"), serde_json::to_string_pretty(r)?.as_bytes())?;
     atomic::write(&out.join("plan.md"), md.as_bytes())?;
     Ok(())

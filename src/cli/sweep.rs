@@ -98,7 +98,21 @@ pub fn run(a: SweepArgs) -> Result<u8> {
             }
         };
     }
-    let plan = make_plan(&a)?;
+    // One coordinator per sweep directory (Slurm array tasks lock only their own runs and,
+    // briefly, the tables).
+    let existed = a.out.exists();
+    let lock = granclust::io::lock::DirLock::acquire(&a.out, "sweep", a.force)?;
+    let plan = match make_plan(&a) {
+        Ok(p) => p,
+        Err(e) => {
+            // Bad input leaves nothing behind.
+            drop(lock);
+            if !existed {
+                let _ = std::fs::remove_dir_all(&a.out);
+            }
+            return Err(e);
+        }
+    };
     match a.executor.as_str() {
         "local" => local(&a, plan),
         "slurm" => slurm(&a, plan),

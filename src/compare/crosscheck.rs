@@ -270,7 +270,7 @@ pub fn cross_check(scene: &Scene, a: &CrossCheckOptions) -> Result<CrossCheckRep
     // LAMMPS run's own kn and wall give them.
     let model_scene = lammps_done.as_ref().map(|(_, s)| s.scene.clone());
     let model = model_error::for_scene(model_scene.as_ref().unwrap_or(scene), a.model_errors.as_deref())?;
-    std::fs::create_dir_all(&a.out).with_context(|| format!("cannot create output directory {}", a.out.display()))?;
+    let _lock = crate::io::lock::DirLock::acquire(&a.out, "cross-check", a.force)?;
     let native_run = |s: &Scene, d: &Path| -> Result<()> {
         let mut opts = RunOptions::quiet(d.to_path_buf(), None, None);
         opts.progress = a.progress && a.seeds == 1;

@@ -12,7 +12,12 @@ pub struct AtomicFile {
     partial: PathBuf,
     out: BufWriter<File>,
     written: u64,
+    flushed: std::time::Instant,
 }
+
+/// Wall-clock seconds between flushes of a file being written, so that a reader's live look
+/// (`analyze --live`) sees rows at most this old.
+const FLUSH_EVERY: std::time::Duration = std::time::Duration::from_secs(2);
 
 fn partial_of(path: &Path) -> PathBuf {
     let mut partial = path.as_os_str().to_owned();
@@ -29,7 +34,13 @@ impl AtomicFile {
     pub fn create(path: &Path) -> Result<AtomicFile, FormatError> {
         let partial = partial_of(path);
         let f = File::create(&partial).map_err(io_err(&partial))?;
-        Ok(AtomicFile { path: path.to_path_buf(), partial, out: BufWriter::with_capacity(1 << 20, f), written: 0 })
+        Ok(AtomicFile {
+            path: path.to_path_buf(),
+            partial,
+            out: BufWriter::with_capacity(1 << 20, f),
+            written: 0,
+            flushed: std::time::Instant::now(),
+        })
     }
 
     /// Reopens `path.partial` of an interrupted run, cut back to the `len` bytes a checkpoint
@@ -46,7 +57,13 @@ impl AtomicFile {
         }
         f.set_len(len).map_err(io_err(&partial))?;
         f.seek(SeekFrom::End(0)).map_err(io_err(&partial))?;
-        Ok(AtomicFile { path: path.to_path_buf(), partial, out: BufWriter::with_capacity(1 << 20, f), written: len })
+        Ok(AtomicFile {
+            path: path.to_path_buf(),
+            partial,
+            out: BufWriter::with_capacity(1 << 20, f),
+            written: len,
+            flushed: std::time::Instant::now(),
+        })
     }
 
     /// Bytes written so far.
@@ -66,10 +83,15 @@ impl AtomicFile {
         Ok(self.written)
     }
 
-    /// Appends bytes.
+    /// Appends bytes (whole records: the periodic flush follows a complete call).
     pub fn write_all(&mut self, bytes: &[u8]) -> Result<(), FormatError> {
         self.written += bytes.len() as u64;
-        self.out.write_all(bytes).map_err(io_err(&self.partial))
+        self.out.write_all(bytes).map_err(io_err(&self.partial))?;
+        if self.flushed.elapsed() >= FLUSH_EVERY {
+            self.flushed = std::time::Instant::now();
+            self.out.flush().map_err(io_err(&self.partial))?;
+        }
+        Ok(())
     }
 
     /// Flushes, fsyncs and renames into place.

@@ -1,10 +1,11 @@
 //! The crate's own file formats: atomic output files, the snapshot/state format, CSV tables
-//! with typed rows, the checkpoint envelope, trajectory export, and the plumbing behind them.
+//! with typed rows, the checkpoint envelope, trajectory export, output-directory locks, and the plumbing behind them.
 
 pub mod atomic;
 pub(crate) mod bytes;
 pub mod checkpoint;
 pub mod export;
 pub(crate) mod json;
+pub mod lock;
 pub mod snapshot;
 pub mod table;

@@ -5,7 +5,8 @@
 //! Layout, all little-endian:
 //! - header, 48 bytes: magic `GRANSNAP` (8 bytes); format version u32 = 1; precision u32
 //!   (4: f32 records, 8: f64 records); N u64; diameter f64; container u32 (0 circle of radius
-//!   `size` centred at the origin, 1 periodic square [0, size)²); reserved u32 = 0; size f64.
+//!   `size` centred at the origin, 1 periodic square [0, size)²); run tag u32 (the low 32 bits of
+//!   the run's `run_id` in `summary.json`, 0 when the file names no run); size f64.
 //! - frames, each 8 + 4·N·precision bytes: time f64, then for each disk x, y, vx, vy.
 //!
 //! f32 snapshots resolve positions to ~1e-5 d at R = 100, ample for analysis; states are f64.
@@ -32,6 +33,8 @@ pub struct Header {
     pub periodic: bool,
     /// Radius of the circle or side of the periodic box.
     pub size: f64,
+    /// The writing run's tag ([`crate::run::identity::tag`] of its `run_id`; 0: none).
+    pub run_tag: u32,
 }
 
 /// One stored time.
@@ -54,6 +57,7 @@ impl Header {
         b[16..24].copy_from_slice(&self.n.to_le_bytes());
         b[24..32].copy_from_slice(&self.diameter.to_le_bytes());
         b[32..36].copy_from_slice(&(self.periodic as u32).to_le_bytes());
+        b[36..40].copy_from_slice(&self.run_tag.to_le_bytes());
         b[40..48].copy_from_slice(&self.size.to_le_bytes());
         b
     }
@@ -83,6 +87,7 @@ impl Header {
             diameter: f64_at(24),
             periodic: container == 1,
             size: f64_at(40),
+            run_tag: u32_at(36),
         };
         if !(h.diameter > 0.0 && h.size > 0.0 && h.diameter.is_finite() && h.size.is_finite()) || h.n > u32::MAX as u64
         {
@@ -291,7 +296,7 @@ mod tests {
         let tmp = tempfile::tempdir().unwrap();
         let dir = tmp.path();
         let path = dir.join("s.bin");
-        let h = Header { precision: 8, n: 2, diameter: 1.0, periodic: false, size: 10.0 };
+        let h = Header { precision: 8, n: 2, diameter: 1.0, periodic: false, size: 10.0, run_tag: 7 };
         let x = [[1.0, 2.0], [-3.0, 0.5]];
         let v = [[0.1, 0.2], [0.3, -0.4]];
         let mut w = SnapshotWriter::create(&path, h).unwrap();

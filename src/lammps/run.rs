@@ -153,6 +153,8 @@ fn segments_for(scene: &Scene, a: &LammpsRunOptions) -> Result<SegmentLog> {
         );
     }
     segments::clear(dir);
+    // The run it replaces is no longer finished (readers see an unfinished directory).
+    let _ = std::fs::remove_file(dir.join(crate::run::summary::FILE));
     Ok(SegmentLog::fresh(scene))
 }
 
@@ -164,8 +166,9 @@ pub fn run_lammps(scene: &Scene, a: &LammpsRunOptions) -> Result<LammpsOutcome> 
     let dir = &a.out;
     check_ranks("--np", a.np)?;
     let ranks = a.np.unwrap_or(1).max(1);
-    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let mut lock = crate::io::lock::DirLock::acquire_run(dir, "lammps-run", a.force, None)?;
     let mut log = segments_for(scene, a)?;
+    lock.announce();
     runner::catch_interrupts();
     let rec = *log.segments.last().expect("a segment");
     let seg =
@@ -192,7 +195,7 @@ pub fn run_lammps(scene: &Scene, a: &LammpsRunOptions) -> Result<LammpsOutcome> 
     pb.finish();
     log.segments.last_mut().expect("a segment").wall_seconds = started.elapsed().as_secs_f64();
     log.write(dir)?;
-    let converted = convert(scene, &d, dir, &log)?;
+    let converted = convert(scene, &d, dir, &log, ranks)?;
     let stopped = matches!(result, Err(runner::RunError::Interrupted { .. } | runner::RunError::TimeLimit { .. }));
     if stopped && let Some(step) = log.newest_complete_restart(dir)? {
         segments::prune_restarts(dir, 2);
@@ -257,6 +260,7 @@ pub fn run_lammps(scene: &Scene, a: &LammpsRunOptions) -> Result<LammpsOutcome> 
     summary.energy_injected = converted.injected;
     summary.checks = Some(Checks { max_overlap_over_d: converted.max_overlap, ..Checks::default() });
     summary.set_wall_clock(if result.is_ok() { log.wall_seconds() } else { f64::NAN });
+    summary.seal(dir, ranks)?;
     summary.write(dir)?;
     let wall_seconds = result?;
     // A finished run needs no restart files (a few MB each at large N).
@@ -282,7 +286,7 @@ struct Converted {
 }
 
 /// Converts whatever LAMMPS wrote (series and dump) into the native formats.
-fn convert(scene: &Scene, d: &deck::Deck, dir: &Path, log: &SegmentLog) -> Result<Converted> {
+fn convert(scene: &Scene, d: &deck::Deck, dir: &Path, log: &SegmentLog, ranks: u32) -> Result<Converted> {
     let rows = log.series(dir)?;
     let (frames, truncated) = log.frames(dir)?;
     let (periodic, size) = match scene.container {
@@ -295,6 +299,7 @@ fn convert(scene: &Scene, d: &deck::Deck, dir: &Path, log: &SegmentLog) -> Resul
         diameter: scene.particles.diameter,
         periodic,
         size,
+        run_tag: crate::run::identity::tag(&crate::run::identity::run_id(EngineKind::Lammps, ranks, scene)),
     };
     let mut w = snapshot::SnapshotWriter::create(&dir.join(crate::run::observers::SNAPSHOTS_FILE), header)?;
     for f in &frames {

@@ -133,6 +133,8 @@ pub fn com_acf_rows(an: &Analysis) -> Vec<ComAcfRow> {
 /// Analyses a finished run directory, writes the analysis outputs into it and records the
 /// analysis in its `summary.json`.
 pub fn analyze_dir(dir: &Path, bins: usize) -> Result<Analysis> {
+    let hint = format!(", or look at what it has written so far with `granclust analyze --live {}`", dir.display());
+    let _lock = crate::io::lock::lock_existing(dir, "analyze", &hint)?;
     let data = RunDir::load(dir)?;
     let mut an = analysis::analyse(&data.input(bins, f64::INFINITY))?;
     if data.truncated {

@@ -48,6 +48,10 @@ impl RunDir {
         if !dir.is_dir() {
             return Err(not_a_run(format!("{} does not exist or is not a directory", dir.display())));
         }
+        crate::io::lock::refuse_in_progress(
+            dir,
+            &format!(", or look at what it has written so far with `granclust analyze --live {}`", dir.display()),
+        )?;
         let summary_path = dir.join(super::summary::FILE);
         if !summary_path.exists() && dir.join(super::checkpoint::FILE).exists() {
             return Err(not_a_run(format!(
@@ -70,6 +74,69 @@ impl RunDir {
             }));
         }
         let summary = Summary::read(dir)?;
+        super::identity::verify(dir, summary.run_id.as_deref(), &summary.files)?;
+        if !matches!(summary.scene.container, Container::Circle { .. }) {
+            crate::fail!("{}: radial analysis needs a circular container, this run is periodic", dir.display());
+        }
+        let snaps_path = dir.join(super::observers::SNAPSHOTS_FILE);
+        if !snaps_path.exists() {
+            crate::fail!("{}: no snapshots.bin (run with run.snapshots = true to analyse profiles)", dir.display());
+        }
+        let snaps = snapshot::read(&snaps_path)?;
+        let series = series::read(&dir.join(series::FILE))?;
+        RunDir::from_parts(dir, summary, snaps, series)
+    }
+
+    /// What a run still in progress (or killed) has written so far: the scene from its lock's
+    /// record, the complete rows of `timeseries.csv.partial` and the complete frames of
+    /// `snapshots.bin.partial` (their final names once committed). Reads only; a native run.
+    pub fn load_live(dir: &Path) -> Result<RunDir> {
+        #[derive(serde::Deserialize)]
+        struct Live {
+            engine: crate::sweep::EngineKind,
+            scene: crate::scene::Scene,
+        }
+        let live: Live = crate::io::lock::record(dir)
+            .and_then(|h| h.run)
+            .and_then(|v| serde_json::from_value(v).ok())
+            .ok_or_else(|| {
+                not_a_run(format!(
+                    "{}: no native run in progress here (its lock records none): `granclust analyze {}` reads a finished run",
+                    dir.display(),
+                    dir.display()
+                ))
+            })?;
+        let newest = |name: &str| {
+            let partial = dir.join(format!("{name}.partial"));
+            if partial.is_file() { partial } else { dir.join(name) }
+        };
+        let series_path = newest(series::FILE);
+        let text = std::fs::read_to_string(&series_path).map_err(|e| crate::err!("{}: {e}", series_path.display()))?;
+        // The writer may be inside a row: only complete lines count.
+        let complete = &text[..text.rfind('\n').map_or(0, |k| k + 1)];
+        if complete.lines().nth(1).is_none() {
+            crate::fail!(
+                "{}: the run has written no complete row yet (rows reach the file every few seconds): try again shortly",
+                dir.display()
+            );
+        }
+        let series = series::Series::from_rows(crate::io::table::from_text(&series_path, complete)?);
+        let snaps_path = newest(super::observers::SNAPSHOTS_FILE);
+        if std::fs::metadata(&snaps_path).map_or(true, |m| m.len() < 48) {
+            crate::fail!(
+                "{}: no snapshot frame written yet (the first is at the end of the warm-up, t = {}): try again later",
+                dir.display(),
+                live.scene.run.warmup
+            );
+        }
+        let snaps = snapshot::read(&snaps_path)?;
+        let scene = live.scene;
+        let summary =
+            Summary::new(live.engine, &scene, super::Status::Failed, Some("in progress (a live look)".into()));
+        RunDir::from_parts(dir, summary, snaps, series)
+    }
+
+    fn from_parts(dir: &Path, summary: Summary, snaps: snapshot::Snapshots, series: Series) -> Result<RunDir> {
         let scene = &summary.scene;
         let Container::Circle { radius } = scene.container else {
             crate::fail!("{}: radial analysis needs a circular container, this run is periodic", dir.display());
@@ -78,14 +145,8 @@ impl RunDir {
             Some(Wall::Thermal { temperature }) => temperature,
             _ => scene.particles.temperature,
         };
-        let snaps_path = dir.join(super::observers::SNAPSHOTS_FILE);
-        if !snaps_path.exists() {
-            crate::fail!("{}: no snapshots.bin (run with run.snapshots = true to analyse profiles)", dir.display());
-        }
-        let snaps = snapshot::read(&snaps_path)?;
         let frame_times: Vec<f64> = snaps.frames.iter().map(|f| f.time).collect();
         let frames: Vec<State> = snaps.frames.into_iter().map(|f| (f.x, f.v)).collect();
-        let series = series::read(&dir.join(series::FILE))?;
         Ok(RunDir {
             dir: dir.to_path_buf(),
             radius,

@@ -20,6 +20,7 @@ pub mod analyze;
 pub mod checkpoint;
 pub mod dir;
 mod figures;
+pub mod identity;
 pub mod memory;
 mod native;
 pub mod observer;

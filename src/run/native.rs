@@ -7,6 +7,7 @@ use super::series::SeriesObserver;
 use super::{Report, Run, RunCheckpoint, Status, Summary, checkpoint};
 use crate::edmd::{self, Engine};
 use crate::error::{EngineError, Error, Result, ResultExt};
+use crate::io::lock::DirLock;
 use crate::io::snapshot;
 use crate::observe::analysis::Analysis;
 use crate::scene::{Container, Scene, SceneSource};
@@ -93,7 +94,8 @@ pub fn snapshot_header(s: &Scene, precision: u32) -> snapshot::Header {
         Container::Circle { radius } => (false, radius),
         Container::Periodic { side } => (true, side),
     };
-    snapshot::Header { precision, n: s.particles.n as u64, diameter: s.particles.diameter, periodic, size }
+    let run_tag = super::identity::tag(&super::identity::run_id(EngineKind::Native, 1, s));
+    snapshot::Header { precision, n: s.particles.n as u64, diameter: s.particles.diameter, periodic, size, run_tag }
 }
 
 /// Refuses to overwrite a finished or interrupted run without `force`.
@@ -153,12 +155,18 @@ pub fn run_scene(scene: &Scene, a: &RunOptions) -> Result<RunReport> {
     // The engine is built (a state file read, the disks placed) before the output directory
     // exists, so bad inputs leave nothing behind.
     let engine: Engine = edmd::from_scene(scene)?;
+    // One writer: a second run, or a resume while this one runs, is refused here.
+    let live = serde_json::json!({ "engine": EngineKind::Native, "scene": scene });
+    let mut lock = DirLock::acquire_run(&a.out, "run", a.force, Some(live))?;
     if resume.is_none() {
-        std::fs::create_dir_all(&a.out)
-            .with_context(|| format!("cannot create output directory {}", a.out.display()))?;
-        // A fresh run must never be continued from an older run's checkpoint.
+        // Checked again under the lock (another run may have finished meanwhile).
+        refuse_finished(&a.out, a.force)?;
+        // A fresh run must never be continued from an older run's checkpoint, and the run it
+        // replaces is no longer finished: readers see an unfinished directory until it is.
         let _ = std::fs::remove_file(a.out.join(checkpoint::FILE));
+        let _ = std::fs::remove_file(a.out.join(super::summary::FILE));
     }
+    lock.announce();
     let mut run = build_run(scene, engine, a, a.report.clone());
     match resume {
         Some(c) => {
@@ -212,6 +220,7 @@ pub fn run_scene(scene: &Scene, a: &RunOptions) -> Result<RunReport> {
     summary.set_wall_clock(wall);
     // The run is over: its checkpoint has served.
     let _ = std::fs::remove_file(a.out.join(checkpoint::FILE));
+    summary.seal(&a.out, 1)?;
     summary.write(&a.out)?;
     if let Err(err) = outcome {
         let saved = a.out.join(state_name);

@@ -194,6 +194,15 @@ pub struct Summary {
     pub engine: EngineKind,
     /// granclust version that wrote it.
     pub crate_version: String,
+    /// The run's identity, 16 hex digits ([`super::identity::run_id`]): a digest of the
+    /// version, engine, ranks and scene, so equal ids write equal files. The snapshot header
+    /// carries its low 32 bits. Absent in files written before it existed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub run_id: Option<String>,
+    /// The data files the run wrote (`timeseries.csv`, `snapshots.bin`, the state file): bytes
+    /// and CRC-32 of each, checked by every reader, so files of two runs are never read as one.
+    #[serde(default, skip_serializing_if = "std::collections::BTreeMap::is_empty")]
+    pub files: std::collections::BTreeMap<String, super::identity::FileRecord>,
     /// The scene as run.
     pub scene: Scene,
     /// The RNG seed.
@@ -300,6 +309,14 @@ fn native() -> EngineKind {
 }
 
 impl Summary {
+    /// Records the run's identity (with its MPI `ranks`) and the data files it left in `dir`;
+    /// called once, when the run has written them.
+    pub fn seal(&mut self, dir: &Path, ranks: u32) -> Result<()> {
+        self.run_id = Some(super::identity::run_id(self.engine, ranks.max(1), &self.scene));
+        self.files = super::identity::record(dir)?;
+        Ok(())
+    }
+
     /// A summary with the fields every run has; the rest is filled in by whoever writes it.
     pub fn new(engine: EngineKind, scene: &Scene, status: Status, error: Option<String>) -> Summary {
         Summary {
@@ -307,6 +324,8 @@ impl Summary {
             error,
             engine,
             crate_version: env!("CARGO_PKG_VERSION").to_string(),
+            run_id: Some(super::identity::run_id(engine, 1, scene)),
+            files: Default::default(),
             scene: scene.clone(),
             seed: scene.run.seed,
             n: scene.particles.n,

@@ -169,6 +169,7 @@ pub fn coverage(a: &CoverageOptions) -> Result<Vec<CoverageRow>> {
     if !matches!(a.scene.container, crate::scene::Container::Circle { .. }) || !a.scene.run.snapshots {
         crate::fail!("the coverage study analyses radial profiles: it needs a circle with run.snapshots = true");
     }
+    let _lock = crate::io::lock::DirLock::acquire(&a.out, "coverage", a.force)?;
     std::fs::create_dir_all(a.out.join("runs")).with_context(|| format!("cannot create {}", a.out.display()))?;
     let seeds: Vec<u64> = (0..a.seeds as u64).map(|k| a.scene.run.seed + k).collect();
     let done = std::sync::atomic::AtomicUsize::new(0);

@@ -121,6 +121,12 @@ pub fn figures(a: &FiguresOptions) -> Result<PathBuf> {
         crate::fail!("--stability-points must be in 3..=400 and --kmax-points in 2..=40");
     }
     let plan = Plan::read(&a.dir)?;
+    if let Some(h) = crate::io::lock::writer(&a.dir) {
+        eprintln!(
+            "granclust figures: note: the sweep in {} is in progress ({h}): figures of its completed runs",
+            a.dir.display()
+        );
+    }
     let rows = sweep::exec::rows(&a.dir, &plan)?;
     let done: Vec<&sweep::Row> = rows.iter().filter(|r| r.engine == engine && r.status == "completed").collect();
     if done.is_empty() {
@@ -141,7 +147,7 @@ pub fn figures(a: &FiguresOptions) -> Result<PathBuf> {
     let runs =
         ns.iter().map(|&n| (n, done.iter().filter(|r| r.n == n).map(|r| a.dir.join(&r.dir)).collect())).collect();
     let out = a.out.clone().unwrap_or_else(|| a.dir.join("figures"));
-    std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
+    let _lock = crate::io::lock::DirLock::acquire(&out, "figures", false)?;
     let mut cx = Ctx {
         out,
         radius,

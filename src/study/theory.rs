@@ -2,7 +2,7 @@
 //! Enskog-type relations, each checked by a second method; `theory_profile.csv`,
 //! `theory.json`, `theory_profile.png`.
 
-use crate::error::{Result, ResultExt};
+use crate::error::Result;
 use crate::io::{atomic, table};
 use crate::scene::{Container, Scene};
 use crate::theory::constitutive::{Enskog, Grossman, Reduced};
@@ -190,7 +190,7 @@ pub fn theory(scene: &Scene, a: &TheoryOptions) -> Result<(TheoryReport, Vec<Pro
         }
         None => (Grossman::from_system(radius / d, eps).lambda, radius / d),
     };
-    std::fs::create_dir_all(&a.out).with_context(|| format!("cannot create output directory {}", a.out.display()))?;
+    let _lock = crate::io::lock::DirLock::acquire(&a.out, "theory", false)?;
     let grid = hydrostatic::default_grid(a.points);
     let mut profiles: Vec<Profile> = vec![];
     let mut report = TheoryReport { lambda, f, r_over_d, restitution: eps, grossman: None, enskog: None };

@@ -6,6 +6,7 @@
 use super::{EngineKind, Job, PLAN_FILE, Plan, Row, RunState, SlurmResources, run_state};
 use crate::error::{Result, ResultExt};
 use crate::io::atomic;
+use crate::io::lock::{self, DirLock, LockOptions};
 use crate::lammps::run::{LammpsRunOptions, run_lammps};
 use crate::progress::Progress;
 use crate::run::{Checkpointing, DEFAULT_PROFILE_BINS, Report, RunCheckpoint, RunOptions, analyze_dir, run_scene};
@@ -13,6 +14,7 @@ use crate::scene::{Container, Scene, SceneSource};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
+use std::time::Duration;
 
 /// A failed analysis's message, kept in the run directory for `sweep.csv`.
 pub const ANALYSIS_ERROR: &str = "analysis_error.txt";
@@ -125,6 +127,9 @@ pub fn make_plan(o: &SweepOptions) -> Result<Plan> {
 pub fn run_job(dir: &Path, plan: &Plan, j: &Job, report: Option<Report>) -> Result<()> {
     let scene = job_scene(plan, j)?;
     let out = dir.join(&j.dir);
+    // This task's run directory is its own: another task or coordinator on it is refused here,
+    // before anything in it is cleared.
+    let _lock = DirLock::acquire(&out, "sweep run", false)?;
     let mut resume = None;
     let mut lammps_resume = false;
     if run_state(&out) == RunState::Unfinished {
@@ -133,10 +138,9 @@ pub fn run_job(dir: &Path, plan: &Plan, j: &Job, report: Option<Report>) -> Resu
             EngineKind::Lammps => lammps_resume = crate::lammps::run::can_resume(&out),
         }
         if resume.is_none() && !lammps_resume {
-            std::fs::remove_dir_all(&out).with_context(|| format!("cannot clear unfinished run {}", out.display()))?;
+            lock::clear_dir(&out).with_context(|| format!("cannot clear unfinished run {}", out.display()))?;
         }
     }
-    std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
     let _ = std::fs::remove_file(out.join(ANALYSIS_ERROR));
     match j.engine {
         EngineKind::Native => {
@@ -179,8 +183,14 @@ pub fn rows(dir: &Path, plan: &Plan) -> Result<Vec<Row>> {
         .collect()
 }
 
-/// Writes `sweep.csv` and `sweep_by_n.csv`; returns the rows.
+/// How long a writer of the tables waits for another (each rewrite takes well under a second).
+pub const TABLE_WAIT: Duration = Duration::from_secs(120);
+
+/// Writes `sweep.csv` and `sweep_by_n.csv` from every run's directory, under the sweep's table
+/// lock (coordinator threads, Slurm array tasks and `--collect` take turns); returns the rows.
 pub fn write_tables(dir: &Path, plan: &Plan) -> Result<Vec<Row>> {
+    let opts = LockOptions { wait: Some(TABLE_WAIT), ..LockOptions::default() };
+    let _lock = DirLock::acquire_file(dir, lock::TABLE_FILE, "sweep tables", &opts)?;
     let rows = rows(dir, plan)?;
     crate::io::table::write(&dir.join("sweep.csv"), &rows)?;
     crate::io::table::write(&dir.join("sweep_by_n.csv"), &super::aggregate_rows(&super::aggregate(&rows)))?;
@@ -325,6 +335,11 @@ pub fn run_task(dir: &Path, i: usize) -> Result<TaskOutcome> {
     eprintln!("granclust sweep: task {i}: {} N = {} seed {} into {}", j.engine, j.n, j.seed, j.dir);
     let started = std::time::Instant::now();
     run_job(dir, &plan, j, Some(Arc::new(|_| {})))?;
+    // Every task rewrites the tables from all finished runs after its own: the last to take
+    // the table lock has seen every run finish, so the table ends whole.
+    if let Err(e) = write_tables(dir, &plan) {
+        eprintln!("granclust sweep: task {i}: sweep.csv left to `granclust sweep --collect {}`: {e}", dir.display());
+    }
     Ok(TaskOutcome::Ran(started.elapsed().as_secs_f64()))
 }
 

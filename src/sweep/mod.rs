@@ -297,17 +297,22 @@ impl Plan {
 pub enum RunState {
     /// No output at all.
     NotStarted,
-    /// Files but no summary.json: killed or still running.
+    /// Files but no summary.json, and no writer: killed.
     Unfinished,
+    /// Another process writes it (its lock says so).
+    InProgress,
     /// summary.json exists (completed, collapsed or failed).
     Finished,
 }
 
 /// Looks at a run directory.
 pub fn run_state(dir: &Path) -> RunState {
-    if dir.join("summary.json").is_file() {
+    let output = |e: &std::fs::DirEntry| !crate::io::lock::is_lock_file(&e.file_name().to_string_lossy());
+    if crate::io::lock::writer(dir).is_some() {
+        RunState::InProgress
+    } else if dir.join("summary.json").is_file() {
         RunState::Finished
-    } else if std::fs::read_dir(dir).map(|mut d| d.next().is_some()).unwrap_or(false) {
+    } else if std::fs::read_dir(dir).map(|d| d.filter_map(|e| e.ok()).any(|e| output(&e))).unwrap_or(false) {
         RunState::Unfinished
     } else {
         RunState::NotStarted

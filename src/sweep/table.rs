@@ -83,6 +83,12 @@ pub fn read_row(sweep_dir: &Path, job: &Job) -> Result<Row, SweepError> {
             row.note = "no summary.json: still running, or killed (rerun the sweep to continue it)".into();
             return Ok(row);
         }
+        RunState::InProgress => {
+            row.status = "in_progress".into();
+            row.note = crate::io::lock::writer(&dir)
+                .map_or_else(|| "being written".into(), |h| format!("being written by {h}"));
+            return Ok(row);
+        }
         RunState::Finished => {}
     }
     let s = crate::run::Summary::read(&dir).map_err(|e| SweepError::BadSummary {

@@ -16,6 +16,7 @@ mod inputs;
 mod lammps;
 mod lammps_mpi;
 mod lammps_restart;
+mod locks;
 mod neighbour_lists;
 mod observables;
 mod plan;

@@ -197,6 +197,41 @@ fn slurm_sweep_matches_the_local_one() {
     assert_eq!(std::fs::read_to_string(out.join("sweep.csv")).unwrap(), before);
 }
 
+#[test]
+fn eight_slurm_tasks_finishing_together_leave_every_row() {
+    if !slurm_up() {
+        return;
+    }
+    // Eight tiny runs of one size, submitted by hand (no coordinator collects afterwards):
+    // each task rewrites sweep.csv under the table lock after its run, so the last one to
+    // take it leaves a table with every row.
+    let out = tmp("sweep-slurm-8");
+    let o = bin()
+        .arg("sweep")
+        .arg("--out")
+        .arg(&out)
+        .args(["--n", "40", "--seeds", "8", "--executor", "slurm", "--no-submit"])
+        .args(["--set", "container.radius=10", "--set", "run.warmup=50", "--set", "run.production=400"])
+        .args(["--set", "run.snapshot_interval=10"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!out.join("sweep.csv").exists(), "nothing collected yet");
+    let s = Command::new("sbatch").arg("--wait").arg(out.join("slurm/sweep.sbatch")).output().unwrap();
+    assert!(s.status.success(), "{}", stderr(&s));
+    let rows = table(&out.join("sweep.csv"));
+    assert_eq!(rows.len(), 8, "{rows:?}");
+    assert!(rows.iter().all(|r| r["status"] == "completed"), "{rows:?}");
+    let mut seeds: Vec<u64> = rows.iter().map(|r| r["seed"].parse().unwrap()).collect();
+    seeds.sort_unstable();
+    assert_eq!(seeds, (1..=8).collect::<Vec<u64>>());
+    // Each run directory is whole and of its own run (the reader checks the file record).
+    for r in &rows {
+        let a = bin().arg("analyze").arg(out.join(&r["dir"])).output().unwrap();
+        assert!(a.status.success(), "{}: {}", r["dir"], stderr(&a));
+    }
+}
+
 /// Numbers of a CSV column.
 fn column(path: &Path, name: &str) -> Vec<f64> {
     table(path).iter().map(|r| f(r, name)).collect()
@@ -357,7 +392,8 @@ fn an_interrupted_lammps_run_of_a_sweep_continues_from_its_restart() {
     let cmd = || {
         let mut c = bin();
         c.arg("sweep").arg("--out").arg(&out).args(["--n", "40", "--engine", "lammps", "--jobs", "1"]);
-        c.args(["--set", "container.radius=10", "--set", "run.warmup=50", "--set", "run.production=400"]);
+        c.args(["--set", "container.radius=10", "--set", "run.warmup=50", "--set", "run.production=400"])
+            .args(["--set", "run.snapshot_interval=10"]);
         c.args(["--set", "run.snapshot_interval=5", "--set", "collisions.restitution=0.95"]);
         c
     };

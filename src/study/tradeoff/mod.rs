@@ -467,6 +467,7 @@ pub fn tradeoff(a: &TradeoffOptions) -> Result<Vec<Entry>> {
         None if a.quick => vec![300],
         None => vec![6000, 8000, 10_000, 15_000, 20_000, 30_000],
     };
+    let _lock = crate::io::lock::DirLock::acquire(&a.out, "tradeoff", a.force)?;
     std::fs::create_dir_all(a.out.join("runs")).with_context(|| format!("cannot create {}", a.out.display()))?;
     let cx = Ctx {
         out: a.out.clone(),

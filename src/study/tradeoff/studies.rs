@@ -213,6 +213,7 @@ pub(super) fn methods_study(cx: &Ctx, ns: &[usize]) -> Result<Vec<Entry>> {
             diameter: scene.particles.diameter,
             periodic: false,
             size: radius,
+            run_tag: 0,
         };
         snapshot::write_state(&state, header, e.now(), &x, &v)?;
         let lscene = cx.seed(|s| {
