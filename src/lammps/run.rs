@@ -262,6 +262,7 @@ pub fn run_lammps(scene: &Scene, a: &LammpsRunOptions) -> Result<LammpsOutcome> 
     summary.set_wall_clock(if result.is_ok() { log.wall_seconds() } else { f64::NAN });
     summary.seal(dir, ranks)?;
     summary.write(dir)?;
+    crate::run::readme::write_run_readme(dir, &summary)?;
     let wall_seconds = result?;
     // A finished run needs no restart files (a few MB each at large N).
     segments::remove_restarts(dir, None);

@@ -149,6 +149,7 @@ pub fn analyze_dir(dir: &Path, bins: usize) -> Result<Analysis> {
     let mut summary = data.summary;
     summary.set_analysis(&an);
     summary.write(dir)?;
+    super::readme::write_run_readme(dir, &summary)?;
     Ok(an)
 }
 

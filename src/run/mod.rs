@@ -26,6 +26,7 @@ mod native;
 pub mod observer;
 pub mod observers;
 pub mod precision;
+pub mod readme;
 pub mod series;
 pub mod summary;
 

@@ -222,6 +222,7 @@ pub fn run_scene(scene: &Scene, a: &RunOptions) -> Result<RunReport> {
     let _ = std::fs::remove_file(a.out.join(checkpoint::FILE));
     summary.seal(&a.out, 1)?;
     summary.write(&a.out)?;
+    super::readme::write_run_readme(&a.out, &summary)?;
     if let Err(err) = outcome {
         let saved = a.out.join(state_name);
         return Err(err).with_context(|| format!("run stopped (state saved to {})", saved.display()));
@@ -236,6 +237,7 @@ pub fn run_scene(scene: &Scene, a: &RunOptions) -> Result<RunReport> {
             Err(e) => report.analysis_error = Some(e.to_string()),
         }
     }
+    super::readme::write_run_readme(&a.out, &report.summary)?;
     Ok(report)
 }
 

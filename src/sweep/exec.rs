@@ -119,6 +119,7 @@ pub fn make_plan(o: &SweepOptions) -> Result<Plan> {
         plan = old;
     }
     atomic::write(&stored, serde_json::to_string_pretty(&plan)?.as_bytes())?;
+    atomic::write(&o.out.join(crate::run::readme::FILE), crate::run::readme::sweep_readme().as_bytes())?;
     Ok(plan)
 }
 

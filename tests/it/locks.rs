@@ -8,14 +8,14 @@ use std::path::Path;
 use std::process::{Child, Output, Stdio};
 use std::time::{Duration, Instant};
 
-/// A native run of about 5 s on this machine (N = 1716, the default box).
+/// A native run of about 2.5 s on this machine (N = 1716, the default box).
 const LONG: &[&str] = &[
     "--set",
     "particles.n=1716",
     "--set",
     "run.warmup=100",
     "--set",
-    "run.production=12000",
+    "run.production=6000",
     "--set",
     "run.snapshot_interval=50",
 ];
@@ -92,7 +92,7 @@ fn two_runs_started_together_on_one_directory_leave_one_whole_run() {
 fn resume_and_analyze_while_the_run_goes_on_are_refused_and_a_live_look_writes_nothing() {
     let out = tmp("busy");
     // Twice the usual length: the live look below needs a few seconds of output.
-    let mut a = start(&out, &["--checkpoint-interval", "0.2", "--set", "run.production=24000"]);
+    let mut a = start(&out, &["--checkpoint-interval", "0.2", "--set", "run.production=12000"]);
     let pid = a.id();
     assert!(wait_for(|| out.join("checkpoint.bin").exists()), "a checkpoint appears");
     let r = bin().arg("run").arg("--resume").arg("--out").arg(&out).output().unwrap();
@@ -171,7 +171,7 @@ fn files_of_two_runs_are_not_read_as_one() {
 #[test]
 fn a_second_sweep_on_one_directory_is_refused() {
     let out = tmp("sweeps");
-    let args = ["--n", "1716", "--set", "run.warmup=100", "--set", "run.production=12000", "--jobs", "1"];
+    let args = ["--n", "1716", "--set", "run.warmup=100", "--set", "run.production=6000", "--jobs", "1"];
     let first = bin().arg("sweep").arg("--out").arg(&out).args(args).stderr(Stdio::piped()).spawn().unwrap();
     let pid = first.id();
     assert!(wait_for(|| lock_pid(&out) == Some(pid)), "the first sweep locks its directory");

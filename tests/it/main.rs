@@ -19,6 +19,7 @@ mod lammps_restart;
 mod locks;
 mod neighbour_lists;
 mod observables;
+mod outputs;
 mod plan;
 mod run_dir;
 mod scenes;
