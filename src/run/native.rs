@@ -237,7 +237,6 @@ pub fn run_scene(scene: &Scene, a: &RunOptions) -> Result<RunReport> {
             Err(e) => report.analysis_error = Some(e.to_string()),
         }
     }
-    super::readme::write_run_readme(&a.out, &report.summary)?;
     Ok(report)
 }
 
