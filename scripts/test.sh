@@ -27,6 +27,13 @@ if [ ${#need_apt[@]} -gt 0 ]; then
         sudo apt-get update -qq && sudo DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${need_apt[@]}"
     fi
 fi
+# ffmpeg and ffprobe for the movie tests (MP4 encoding, frame counts, decoded frames), without
+# its recommended extras (about 90 packages instead of 110).
+if ! command -v ffprobe >/dev/null; then
+    sudo_=(); [ "$(id -u)" = 0 ] || sudo_=(sudo)
+    "${sudo_[@]}" apt-get update -qq
+    "${sudo_[@]}" env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends ffmpeg
+fi
 if ! command -v cargo >/dev/null; then
     echo "scripts/test.sh: cargo not found; install Rust (https://rustup.rs or Debian's cargo)" >&2
     exit 2
@@ -44,8 +51,8 @@ tmp_root=${TMPDIR:-/tmp}
 marker=$(mktemp "$tmp_root/granclust-test-marker.XXXXXX")
 trap 'rm -f "$marker"; scripts/slurm-down.sh' EXIT
 
-# With LAMMPS and Slurm set up above, their tests must run, not skip.
-GRANCLUST_REQUIRE_LAMMPS=1 GRANCLUST_REQUIRE_SLURM=1 cargo test --release
+# With LAMMPS, Slurm and ffmpeg set up above, their tests must run, not skip.
+GRANCLUST_REQUIRE_LAMMPS=1 GRANCLUST_REQUIRE_SLURM=1 GRANCLUST_REQUIRE_FFMPEG=1 cargo test --release
 
 left_in_checkout=$(find . \( -path ./target -o -path ./.git \) -prune -o -newer "$marker" -print | grep -v '^\.$' || true)
 left_in_tmp=$(find "$tmp_root" -maxdepth 1 -name 'granclust-it-*' -newer "$marker" -print || true)

@@ -42,6 +42,7 @@ pub mod error;
 pub mod interrupt;
 pub mod io;
 pub mod lammps;
+pub mod movie;
 pub mod observe;
 pub mod plan;
 pub mod plot;

@@ -7,6 +7,7 @@ mod crosscheck;
 mod export;
 mod figures;
 mod lammps_cmd;
+mod movie;
 mod plan;
 mod run;
 mod scene_cmd;
@@ -85,6 +86,10 @@ enum Cmd {
     Export(export::ExportArgs),
     /// Predict each engine's cost to reach a target at each N, and pick the cheapest (--calibrate: measure).
     Plan(Box<plan::PlanArgs>),
+    /// A run's snapshots as a movie: MP4 through ffmpeg, GIF without it, or PNG frames (--frames-dir).
+    Movie(movie::MovieArgs),
+    /// One frame of a run's snapshots as PNG or SVG, drawn as the movie draws it.
+    Snapshot(movie::SnapshotArgs),
 }
 
 /// A clap usage error as one line in the `granclust: error: ...` form: clap's first line and
@@ -146,6 +151,8 @@ fn dispatch(cli: Cli) -> Result<u8> {
         Cmd::Coverage(a) => coverage::run(a),
         Cmd::Plan(a) => plan::run(*a),
         Cmd::Export(a) => export::run(a),
+        Cmd::Movie(a) => movie::movie(a),
+        Cmd::Snapshot(a) => movie::snapshot(a),
     }
 }
 

@@ -228,6 +228,23 @@ impl SnapshotReader {
         self.complete
     }
 
+    /// The time of frame `k` (< [`frames`](Self::frames)), reading only its first 8 bytes.
+    pub fn time(&mut self, k: usize) -> Result<f64, FormatError> {
+        use std::io::{Seek, SeekFrom};
+        let path = &self.path;
+        if k >= self.complete {
+            return Err(FormatError::Corrupt {
+                path: path.clone(),
+                what: format!("no frame {k}: it holds {}", self.complete),
+            });
+        }
+        let io = |error| FormatError::Io { path: path.clone(), error };
+        self.file.seek(SeekFrom::Start(HEADER_LEN as u64 + k as u64 * self.buf.len() as u64)).map_err(io)?;
+        let mut b = [0u8; 8];
+        self.file.read_exact(&mut b).map_err(io)?;
+        Ok(f64::from_le_bytes(b))
+    }
+
     /// Frame `k` (< [`frames`](Self::frames)); non-finite numbers are a format error.
     pub fn frame(&mut self, k: usize) -> Result<Frame, FormatError> {
         use std::io::{Seek, SeekFrom};

@@ -34,8 +34,55 @@ pub trait Figure {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String>;
 }
 
+mod frame;
 mod snapshot;
+pub use frame::{Container, FramePicture};
 pub use snapshot::SnapshotFigure;
+
+/// Draws `fig` on white into `buf`, an RGB8 image of `size` (3 bytes per pixel, rows from the
+/// top): the pixels a PNG of the figure holds, for movies.
+pub fn render_rgb(buf: &mut [u8], size: (u32, u32), fig: &impl Figure) -> Result<(), String> {
+    register_font();
+    let root = BitMapBackend::with_buffer(buf, size).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    fig.draw(&root)?;
+    root.present().map_err(|e| e.to_string())
+}
+
+/// Encodes an RGB8 image as PNG bytes.
+pub fn png_bytes(rgb: &[u8], (w, h): (u32, u32)) -> Result<Vec<u8>, String> {
+    use image::ImageEncoder;
+    let mut out = Vec::new();
+    image::codecs::png::PngEncoder::new(&mut out)
+        .write_image(rgb, w, h, image::ColorType::Rgb8)
+        .map_err(|e| e.to_string())?;
+    Ok(out)
+}
+
+/// Draws one figure as a single PNG or SVG file (by its extension), written atomically.
+pub fn one(path: &Path, size: (u32, u32), fig: &impl Figure) -> Result<(), PlotError> {
+    let err = |what: String| PlotError { path: path.display().to_string(), what };
+    let bytes = match path.extension().and_then(|e| e.to_str()) {
+        Some("png") => {
+            let mut buf = vec![0u8; size.0 as usize * size.1 as usize * 3];
+            render_rgb(&mut buf, size, fig).map_err(err)?;
+            png_bytes(&buf, size).map_err(err)?
+        }
+        Some("svg") => {
+            register_font();
+            let mut text = String::new();
+            {
+                let root = SVGBackend::with_string(&mut text, size).into_drawing_area();
+                root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
+                fig.draw(&root).map_err(err)?;
+                root.present().map_err(|e| err(e.to_string()))?;
+            }
+            text.into_bytes()
+        }
+        _ => return Err(err("the file name must end in .png or .svg".into())),
+    };
+    crate::io::atomic::write(path, &bytes).map_err(|e| err(e.to_string()))
+}
 
 /// Draws one figure as `stem.png` and `stem.svg` in `dir`, each written to a temporary name
 /// first and renamed into place.

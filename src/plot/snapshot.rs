@@ -56,29 +56,66 @@ const MARGIN: u32 = 12;
 /// The container is never drawn larger than this.
 const MAX_SIDE: u32 = 2400;
 
+/// A square data window drawn at a whole-pixel disk radius: the scale every snapshot picture
+/// (figure, movie frame) shares.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct Scale {
+    /// Half-width of the data window.
+    pub half: f64,
+    /// Side of the square plotting area in pixels.
+    pub side: u32,
+    /// Pixels per data unit.
+    pub px_per_unit: f64,
+    /// Disk radius in pixels.
+    pub disk_px: i32,
+    /// Whether `disk_px` is the disks' true radius.
+    pub to_scale: bool,
+}
+
+/// The scale for a window of half-width about `half` holding disks of `diameter`, about
+/// `target_px` pixels wide: the disk radius is a whole number of pixels and the window is
+/// fitted to whole pixels, so disks have their true size. Where the disks would be under a
+/// pixel, or the side over [`MAX_SIDE`], the window is drawn `target_px` wide with the disks at
+/// the nearest whole radius (at least one pixel), and `to_scale` is false.
+pub(super) fn scale(half: f64, diameter: f64, target_px: u32) -> Scale {
+    let target = target_px.max(100) as f64;
+    // Pixel width of the window is side − 1 (plotters maps [a, b] onto [0, side − 1]).
+    let r_px = (0.5 * diameter * target / (2.0 * half)).round().max(1.0);
+    let px_per_unit = 2.0 * r_px / diameter;
+    let side = (2.0 * half * px_per_unit).round() + 1.0;
+    if side <= MAX_SIDE as f64 {
+        // The window shrinks by under half a pixel so that its side − 1 pixels span it at
+        // exactly px_per_unit (R = 36 at 10 px per unit was 0.05 % off, a pixel at the wall).
+        Scale {
+            half: (side - 1.0) / (2.0 * px_per_unit),
+            side: side as u32,
+            px_per_unit,
+            disk_px: r_px as i32,
+            to_scale: true,
+        }
+    } else {
+        let side = target.round();
+        Scale {
+            half,
+            side: side as u32,
+            px_per_unit: (side - 1.0) / (2.0 * half),
+            disk_px: r_px as i32,
+            to_scale: false,
+        }
+    }
+}
+
 impl SnapshotFigure<'_> {
     fn layout(&self) -> Layout {
-        let half = self.radius + 0.02 * self.radius.max(self.diameter);
-        let target = self.target_px.max(100) as f64;
-        // Pixel width of the window is side − 1 (plotters maps [a, b] onto [0, side − 1]).
-        let r_px = (0.5 * self.diameter * target / (2.0 * half)).round().max(1.0);
-        let px_per_unit = 2.0 * r_px / self.diameter;
-        let side = (2.0 * half * px_per_unit).round() + 1.0;
-        let (half, side, px_per_unit, to_scale) = if side <= MAX_SIDE as f64 {
-            // The window shrinks by under half a pixel so that its side − 1 pixels span it at
-            // exactly px_per_unit (R = 36 at 10 px per unit was 0.05 % off, a pixel at the wall).
-            ((side - 1.0) / (2.0 * px_per_unit), side as u32, px_per_unit, true)
-        } else {
-            let side = target.round();
-            (half, side as u32, (side - 1.0) / (2.0 * half), false)
-        };
+        let Scale { half, side, px_per_unit, disk_px, to_scale } =
+            scale(self.radius + 0.02 * self.radius.max(self.diameter), self.diameter, self.target_px);
         let inset_px = ((side as f64 * 0.5) as u32).max(120);
         let inset_disk_px = ((0.5 * self.diameter * (inset_px - 1) as f64 / self.inset_side()).round() as i32).max(1);
         Layout {
             half,
             side,
             px_per_unit,
-            disk_px: r_px as i32,
+            disk_px,
             to_scale,
             inset_px,
             inset_disk_px,

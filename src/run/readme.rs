@@ -41,6 +41,10 @@ const RUN_FILES: &[(&str, &str)] = &[
     ("dump.granclust.txt", "LAMMPS's raw dump (converted into snapshots.bin)"),
     ("wall.granclust.txt", "the exact thermal wall's counters (LAMMPS exact wall)"),
     ("wall_departures.granclust.txt", "speeds of disks leaving the exact wall (LAMMPS exact wall)"),
+    ("trajectory.extxyz", "the snapshots as extended XYZ for OVITO and ASE (`granclust export`)"),
+    ("trajectory.lammpstrj", "the snapshots as a LAMMPS text dump (`granclust export`)"),
+    ("movie.mp4", "the snapshots as a movie (`granclust movie`)"),
+    ("movie.gif", "the snapshots as a GIF movie (`granclust movie` without ffmpeg)"),
     ("checkpoint.bin", "the checkpoint of an interrupted run: `granclust run --resume --out DIR`"),
 ];
 

@@ -17,6 +17,7 @@ mod lammps;
 mod lammps_mpi;
 mod lammps_restart;
 mod locks;
+mod movie;
 mod neighbour_lists;
 mod observables;
 mod outputs;
