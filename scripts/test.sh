@@ -20,6 +20,8 @@ sys_py=/usr/bin/python3
 [ -x "$sys_py" ] || sys_py=python3
 # mpi4py sums the exact wall's energy over MPI ranks.
 "$sys_py" -c "import lammps, numpy, mpi4py" 2>/dev/null || need_apt+=(python3-lammps python3-numpy python3-mpi4py)
+# venv and pip, for the Python module's tests (`pip install .` into a virtual environment).
+"$sys_py" -c "import ensurepip, venv" 2>/dev/null || need_apt+=(python3-venv python3-pip)
 if [ ${#need_apt[@]} -gt 0 ]; then
     if [ "$(id -u)" = 0 ]; then
         apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${need_apt[@]}"
@@ -51,8 +53,20 @@ tmp_root=${TMPDIR:-/tmp}
 marker=$(mktemp "$tmp_root/granclust-test-marker.XXXXXX")
 trap 'rm -f "$marker"; scripts/slurm-down.sh' EXIT
 
-# With LAMMPS, Slurm and ffmpeg set up above, their tests must run, not skip.
-GRANCLUST_REQUIRE_LAMMPS=1 GRANCLUST_REQUIRE_SLURM=1 GRANCLUST_REQUIRE_FFMPEG=1 cargo test --release
+# With LAMMPS, Slurm and ffmpeg set up above, their tests must run, not skip. The whole
+# workspace is resolved together, so the library built here is the one `pip install .` links
+# below (python/Cargo.toml says how).
+GRANCLUST_REQUIRE_LAMMPS=1 GRANCLUST_REQUIRE_SLURM=1 GRANCLUST_REQUIRE_FFMPEG=1 cargo test --release --workspace
+
+# The Python module: `pip install .` (maturin, from PyPI) into a virtual environment under
+# target/, then its pytest suite against the CLI just built. No bytecode, no pytest cache.
+export PYTHONDONTWRITEBYTECODE=1
+py_env=target/python-env
+[ -x "$py_env/bin/python" ] || "$sys_py" -m venv "$py_env"
+start=$SECONDS
+"$py_env/bin/pip" install --quiet --disable-pip-version-check . pytest
+echo "scripts/test.sh: pip install . took $((SECONDS - start)) s"
+GRANCLUST_BIN="$PWD/target/release/granclust" "$py_env/bin/python" -m pytest -q -p no:cacheprovider python/tests
 
 left_in_checkout=$(find . \( -path ./target -o -path ./.git \) -prune -o -newer "$marker" -print | grep -v '^\.$' || true)
 left_in_tmp=$(find "$tmp_root" -maxdepth 1 -name 'granclust-it-*' -newer "$marker" -print || true)

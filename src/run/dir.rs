@@ -45,6 +45,23 @@ impl RunDir {
     /// Loads a finished run; says plainly when the directory is not one (missing, interrupted,
     /// unfinished, foreign, not a circle, no snapshots).
     pub fn load(dir: &Path) -> Result<RunDir> {
+        let summary = RunDir::finished_summary(dir)?;
+        if !matches!(summary.scene.container, Container::Circle { .. }) {
+            crate::fail!("{}: radial analysis needs a circular container, this run is periodic", dir.display());
+        }
+        let snaps_path = dir.join(super::observers::SNAPSHOTS_FILE);
+        if !snaps_path.exists() {
+            crate::fail!("{}: no snapshots.bin (run with run.snapshots = true to analyse profiles)", dir.display());
+        }
+        let snaps = snapshot::read(&snaps_path)?;
+        let series = series::read(&dir.join(series::FILE))?;
+        RunDir::from_parts(dir, summary, snaps, series)
+    }
+
+    /// The `summary.json` of a finished run whose data files are the ones it records (sizes
+    /// and CRC-32s checked), reading nothing else: the checks of [`RunDir::load`] without
+    /// loading the frames (the Python module's `RunDir` memory-maps them instead).
+    pub fn finished_summary(dir: &Path) -> Result<Summary> {
         if !dir.is_dir() {
             return Err(not_a_run(format!("{} does not exist or is not a directory", dir.display())));
         }
@@ -75,16 +92,7 @@ impl RunDir {
         }
         let summary = Summary::read(dir)?;
         super::identity::verify(dir, summary.run_id.as_deref(), &summary.files)?;
-        if !matches!(summary.scene.container, Container::Circle { .. }) {
-            crate::fail!("{}: radial analysis needs a circular container, this run is periodic", dir.display());
-        }
-        let snaps_path = dir.join(super::observers::SNAPSHOTS_FILE);
-        if !snaps_path.exists() {
-            crate::fail!("{}: no snapshots.bin (run with run.snapshots = true to analyse profiles)", dir.display());
-        }
-        let snaps = snapshot::read(&snaps_path)?;
-        let series = series::read(&dir.join(series::FILE))?;
-        RunDir::from_parts(dir, summary, snaps, series)
+        Ok(summary)
     }
 
     /// What a run still in progress (or killed) has written so far: the scene from its lock's

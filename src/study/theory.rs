@@ -166,6 +166,38 @@ fn relation_report(p: &Profile, check: SecondMethod) -> RelationReport {
 /// Solves the chosen relations for the scene (or the given Λ, f) and writes the outputs into
 /// `a.out`; returns the report and the profiles.
 pub fn theory(scene: &Scene, a: &TheoryOptions) -> Result<(TheoryReport, Vec<Profile>)> {
+    let lock_out = || crate::io::lock::DirLock::acquire(&a.out, "theory", false);
+    let (report, profiles, rows, _lock) = solve_rows(scene, a.relations, a.lambda, a.f, a.points, lock_out)?;
+    table::write(&a.out.join("theory_profile.csv"), &rows)?;
+    atomic::write(&a.out.join("theory.json"), serde_json::to_string_pretty(&report)?.as_bytes())?;
+    plot(&a.out, &profiles, report.lambda, report.f)?;
+    Ok((report, profiles))
+}
+
+/// Solves the chosen relations for the scene (or the given Λ, f) with `points` radial points,
+/// writing nothing: the report and the profiles (the library's and the Python module's entry).
+pub fn solve(
+    scene: &Scene,
+    relations: Relations,
+    lambda: Option<f64>,
+    f: Option<f64>,
+    points: usize,
+) -> Result<(TheoryReport, Vec<Profile>)> {
+    let (report, profiles, _, ()) = solve_rows(scene, relations, lambda, f, points, || Ok(()))?;
+    Ok((report, profiles))
+}
+
+/// [`solve`] with the rows of `theory_profile.csv`; `before_solving` runs once the inputs are
+/// checked (the command takes its output lock there, so bad input leaves no directory).
+fn solve_rows<G>(
+    scene: &Scene,
+    relations: Relations,
+    lambda: Option<f64>,
+    f: Option<f64>,
+    points: usize,
+    before_solving: impl FnOnce() -> Result<G>,
+) -> Result<(TheoryReport, Vec<Profile>, Vec<TheoryRow>, G)> {
+    let a = Inputs { relations, lambda, f, points };
     if !(10..=100_000).contains(&a.points) {
         crate::fail!("--points = {}: must be between 10 and 100000", a.points);
     }
@@ -190,7 +222,7 @@ pub fn theory(scene: &Scene, a: &TheoryOptions) -> Result<(TheoryReport, Vec<Pro
         }
         None => (Grossman::from_system(radius / d, eps).lambda, radius / d),
     };
-    let _lock = crate::io::lock::DirLock::acquire(&a.out, "theory", false)?;
+    let guard = before_solving()?;
     let grid = hydrostatic::default_grid(a.points);
     let mut profiles: Vec<Profile> = vec![];
     let mut report = TheoryReport { lambda, f, r_over_d, restitution: eps, grossman: None, enskog: None };
@@ -215,10 +247,15 @@ pub fn theory(scene: &Scene, a: &TheoryOptions) -> Result<(TheoryReport, Vec<Pro
         }
         profiles.push(p);
     }
-    table::write(&a.out.join("theory_profile.csv"), &rows)?;
-    atomic::write(&a.out.join("theory.json"), serde_json::to_string_pretty(&report)?.as_bytes())?;
-    plot(&a.out, &profiles, lambda, f)?;
-    Ok((report, profiles))
+    Ok((report, profiles, rows, guard))
+}
+
+/// The inputs [`solve_rows`] reads.
+struct Inputs {
+    relations: Relations,
+    lambda: Option<f64>,
+    f: Option<f64>,
+    points: usize,
 }
 
 fn plot(dir: &std::path::Path, profiles: &[Profile], lambda: f64, f: f64) -> Result<()> {

@@ -1,0 +1,218 @@
+//! `granclust._native`: the PyO3 layer under the `granclust` Python package. Every function is
+//! a library call; structured results cross as JSON text (the same keys as the files the CLI
+//! writes), arrays as flat lists that the Python side turns into numpy arrays. Errors are
+//! `granclust.GranclustError` with the library's one-line message. A run releases the GIL and
+//! turns Ctrl-C into the library's stop request, so it ends through the CLI's checkpoint path.
+
+use granclust::error::Error;
+use granclust::run::{Checkpointing, RunCheckpoint, RunDir, RunOptions, analyze};
+use granclust::scene::{Scene, SceneSource};
+use pyo3::exceptions::{PyException, PyKeyboardInterrupt};
+use pyo3::prelude::*;
+use std::path::PathBuf;
+use std::time::Duration;
+
+pyo3::create_exception!(_native, GranclustError, PyException, "A granclust error: the CLI's one-line message.");
+
+/// The library's error as a Python exception (an interrupted run as KeyboardInterrupt).
+fn py_err(e: Error) -> PyErr {
+    if e.is_interrupted() {
+        PyKeyboardInterrupt::new_err(e.to_string())
+    } else {
+        GranclustError::new_err(e.to_string())
+    }
+}
+
+fn json<T: serde::Serialize>(v: &T) -> PyResult<String> {
+    serde_json::to_string(v).map_err(|e| GranclustError::new_err(e.to_string()))
+}
+
+/// The embedded default scene (commented TOML).
+#[pyfunction]
+fn default_scene_text() -> &'static str {
+    granclust::scene::DEFAULT_SCENE
+}
+
+/// The scene `text` with `overrides` (`key=value`), validated; as JSON.
+#[pyfunction]
+fn resolve_scene(text: &str, overrides: Vec<String>) -> PyResult<String> {
+    json(&Scene::parse(text, &overrides).map_err(|e| py_err(e.into()))?)
+}
+
+/// Runs `work` on its own thread with the GIL released; Python's signal handlers run every
+/// 50 ms, and a KeyboardInterrupt becomes the library's stop request (the run writes its
+/// checkpoint and returns `Error::Interrupted`).
+fn detached<T: Send + 'static>(py: Python<'_>, work: impl FnOnce() -> T + Send + 'static) -> T {
+    let handle = std::thread::spawn(work);
+    loop {
+        py.detach(|| {
+            for _ in 0..5 {
+                if handle.is_finished() {
+                    break;
+                }
+                std::thread::sleep(Duration::from_millis(10));
+            }
+        });
+        if handle.is_finished() {
+            break;
+        }
+        if py.check_signals().is_err() {
+            granclust::interrupt::request();
+        }
+    }
+    let out = match handle.join() {
+        Ok(v) => v,
+        Err(panic) => std::panic::resume_unwind(panic),
+    };
+    granclust::interrupt::clear();
+    out
+}
+
+/// Runs the scene into `out` as `granclust run` does (checkpoints every 300 s and on Ctrl-C,
+/// the analysis at the end unless `analyze` is false); `summary.json` as JSON.
+#[pyfunction]
+#[pyo3(signature = (text, overrides, out, progress = false, force = false, analyze = true))]
+fn run(
+    py: Python<'_>,
+    text: String,
+    overrides: Vec<String>,
+    out: PathBuf,
+    progress: bool,
+    force: bool,
+    analyze: bool,
+) -> PyResult<String> {
+    let scene = Scene::parse(&text, &overrides).map_err(|e| py_err(e.into()))?;
+    let source = SceneSource { text, overrides };
+    let opts = RunOptions {
+        out,
+        force,
+        check: false,
+        analyze,
+        progress,
+        report: None,
+        checkpoints: Some(Checkpointing::every_default(source)),
+    };
+    let report = detached(py, move || granclust::run::run_scene(&scene, &opts)).map_err(py_err)?;
+    json(&report.summary)
+}
+
+/// Continues the interrupted run in `out` (`granclust run --resume --out OUT`).
+#[pyfunction]
+#[pyo3(signature = (out, progress = false))]
+fn resume(py: Python<'_>, out: PathBuf, progress: bool) -> PyResult<String> {
+    let c = RunCheckpoint::read(&out).map_err(py_err)?;
+    let scene = c.scene().map_err(py_err)?;
+    let source = c.source.clone();
+    let opts = RunOptions {
+        out,
+        force: false,
+        check: false,
+        analyze: true,
+        progress,
+        report: None,
+        checkpoints: Some(Checkpointing { resume: Some(c), ..Checkpointing::every_default(source) }),
+    };
+    let report = detached(py, move || granclust::run::run_scene(&scene, &opts)).map_err(py_err)?;
+    json(&report.summary)
+}
+
+/// The `summary.json` of a finished run, after the checks every reader makes (not in
+/// progress, not interrupted, every data file the one the run recorded).
+#[pyfunction]
+fn open_run(dir: PathBuf) -> PyResult<String> {
+    json(&RunDir::finished_summary(&dir).map_err(py_err)?)
+}
+
+/// The steady-state analysis of a finished run with `bins` radial bins, writing nothing:
+/// (analysis, profile rows, COM-PDF rows) as JSON, the rows with the CSV files' columns.
+#[pyfunction]
+#[pyo3(signature = (dir, bins = granclust::run::DEFAULT_PROFILE_BINS))]
+fn analysis(py: Python<'_>, dir: PathBuf, bins: usize) -> PyResult<(String, String, String)> {
+    if !(2..=10_000).contains(&bins) {
+        return Err(GranclustError::new_err(format!("bins = {bins}: must be between 2 and 10000")));
+    }
+    let an = detached(py, move || -> granclust::error::Result<_> {
+        let data = RunDir::load(&dir)?;
+        Ok(granclust::observe::analysis::analyse(&data.input(bins, f64::INFINITY))?)
+    })
+    .map_err(py_err)?;
+    Ok((json(&an)?, json(&analyze::profile_rows(&an))?, json(&analyze::com_pdf_rows(&an))?))
+}
+
+/// Frame `k` of a snapshot file as the Rust reader returns it: (time, [x, y, vx, vy] per disk
+/// flattened).
+#[pyfunction]
+fn read_frame(path: PathBuf, k: usize) -> PyResult<(f64, Vec<f64>)> {
+    let mut r = granclust::io::snapshot::SnapshotReader::open(&path).map_err(|e| py_err(e.into()))?;
+    let f = r.frame(k).map_err(|e| py_err(e.into()))?;
+    Ok((f.time, f.x.iter().zip(&f.v).flat_map(|(x, v)| [x[0], x[1], v[0], v[1]]).collect()))
+}
+
+/// The hydrostatic profiles for the scene (or the given Λ, f): JSON of the theory report and,
+/// per relation, `r_over_R`, `n_over_nc`, `T_over_T0`.
+#[pyfunction]
+#[pyo3(signature = (text, overrides, relations = "both", lambda_ = None, f = None, points = 400))]
+fn theory(
+    text: &str,
+    overrides: Vec<String>,
+    relations: &str,
+    lambda_: Option<f64>,
+    f: Option<f64>,
+    points: usize,
+) -> PyResult<String> {
+    use granclust::study::theory::Relations;
+    let scene = Scene::parse(text, &overrides).map_err(|e| py_err(e.into()))?;
+    let rel = match relations {
+        "grossman" => Relations::Grossman,
+        "enskog" => Relations::Enskog,
+        "both" => Relations::Both,
+        other => {
+            return Err(GranclustError::new_err(format!(
+                "relations = {other:?}: allowed: \"grossman\", \"enskog\" or \"both\""
+            )));
+        }
+    };
+    let (report, profiles) = granclust::study::theory::solve(&scene, rel, lambda_, f, points).map_err(py_err)?;
+    let profiles: Vec<_> = profiles
+        .iter()
+        .map(|p| {
+            serde_json::json!({
+                "relation": p.relation, "r_over_R": p.r, "n_over_nc": p.density, "T_over_T0": p.temperature,
+            })
+        })
+        .collect();
+    json(&serde_json::json!({ "report": report, "profiles": profiles }))
+}
+
+/// The marginal-stability wave number k at Λ for each f (None where no marginal solution
+/// exists), by the shooting method of `granclust stability`.
+#[pyfunction]
+fn marginal_k(lambda_: f64, f: Vec<f64>) -> PyResult<Vec<Option<f64>>> {
+    f.iter().map(|&f| granclust::theory::stability::k_shooting(lambda_, f).map_err(|e| py_err(e.into()))).collect()
+}
+
+/// The largest marginal k over f at Λ and the f where it is reached (None: stable for all k).
+#[pyfunction]
+#[pyo3(signature = (lambda_, scan = 240))]
+fn k_max(lambda_: f64, scan: usize) -> PyResult<Option<(f64, f64)>> {
+    granclust::theory::stability::k_max(lambda_, scan).map_err(|e| py_err(e.into()))
+}
+
+#[pymodule]
+fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    // Ctrl-C stays Python's: the library never installs its own signal handler here.
+    granclust::interrupt::leave_signals_to_host();
+    m.add("GranclustError", m.py().get_type::<GranclustError>())?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add_function(wrap_pyfunction!(default_scene_text, m)?)?;
+    m.add_function(wrap_pyfunction!(resolve_scene, m)?)?;
+    m.add_function(wrap_pyfunction!(run, m)?)?;
+    m.add_function(wrap_pyfunction!(resume, m)?)?;
+    m.add_function(wrap_pyfunction!(open_run, m)?)?;
+    m.add_function(wrap_pyfunction!(analysis, m)?)?;
+    m.add_function(wrap_pyfunction!(read_frame, m)?)?;
+    m.add_function(wrap_pyfunction!(theory, m)?)?;
+    m.add_function(wrap_pyfunction!(marginal_k, m)?)?;
+    m.add_function(wrap_pyfunction!(k_max, m)?)?;
+    Ok(())
+}
