@@ -257,9 +257,14 @@ mod tests {
     /// circular cluster is stable) and grows slowly with Λ.
     #[test]
     fn k_max_stays_below_one_and_grows_slowly() {
+        // The three Λ are independent: computed side by side (this is the unit tests' longest).
+        let lambdas = [5e4, 1e6, 1e8];
+        let found: Vec<(f64, f64)> = std::thread::scope(|s| {
+            let hs: Vec<_> = lambdas.iter().map(|&lam| s.spawn(move || k_max(lam, 240))).collect();
+            hs.into_iter().map(|h| h.join().unwrap().unwrap().expect("a window of solutions exists")).collect()
+        });
         let mut prev = 0.0;
-        for &lam in &[5e4, 1e6, 1e8] {
-            let (k, f) = k_max(lam, 240).unwrap().expect("a window of solutions exists");
+        for (&lam, &(k, f)) in lambdas.iter().zip(&found) {
             eprintln!("lambda {lam:e}: k_max = {k:.5} at f = {f:.5}");
             assert!(k < 1.0 && k > prev, "lambda {lam}: k_max {k} (previous {prev})");
             prev = k;
