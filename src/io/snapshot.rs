@@ -18,7 +18,8 @@ use std::path::{Path, PathBuf};
 
 const MAGIC: &[u8; 8] = b"GRANSNAP";
 const VERSION: u32 = 1;
-const HEADER_LEN: usize = 48;
+/// Bytes of the header, before the first frame.
+pub const HEADER_LEN: usize = 48;
 
 /// What a snapshot file describes.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -228,16 +229,22 @@ impl SnapshotReader {
         self.complete
     }
 
-    /// The time of frame `k` (< [`frames`](Self::frames)), reading only its first 8 bytes.
-    pub fn time(&mut self, k: usize) -> Result<f64, FormatError> {
-        use std::io::{Seek, SeekFrom};
-        let path = &self.path;
+    /// A format error unless frame `k` is complete in the file.
+    fn check_index(&self, k: usize) -> Result<(), FormatError> {
         if k >= self.complete {
             return Err(FormatError::Corrupt {
-                path: path.clone(),
+                path: self.path.clone(),
                 what: format!("no frame {k}: it holds {}", self.complete),
             });
         }
+        Ok(())
+    }
+
+    /// The time of frame `k` (< [`frames`](Self::frames)), reading only its first 8 bytes.
+    pub fn time(&mut self, k: usize) -> Result<f64, FormatError> {
+        use std::io::{Seek, SeekFrom};
+        self.check_index(k)?;
+        let path = &self.path;
         let io = |error| FormatError::Io { path: path.clone(), error };
         self.file.seek(SeekFrom::Start(HEADER_LEN as u64 + k as u64 * self.buf.len() as u64)).map_err(io)?;
         let mut b = [0u8; 8];
@@ -248,13 +255,8 @@ impl SnapshotReader {
     /// Frame `k` (< [`frames`](Self::frames)); non-finite numbers are a format error.
     pub fn frame(&mut self, k: usize) -> Result<Frame, FormatError> {
         use std::io::{Seek, SeekFrom};
+        self.check_index(k)?;
         let path = &self.path;
-        if k >= self.complete {
-            return Err(FormatError::Corrupt {
-                path: path.clone(),
-                what: format!("no frame {k}: it holds {}", self.complete),
-            });
-        }
         let flen = self.buf.len() as u64;
         let io = |error| FormatError::Io { path: path.clone(), error };
         self.file.seek(SeekFrom::Start(HEADER_LEN as u64 + k as u64 * flen)).map_err(io)?;

@@ -130,7 +130,7 @@ impl RunDir {
         }
         let series = series::Series::from_rows(crate::io::table::from_text(&series_path, complete)?);
         let snaps_path = newest(super::observers::SNAPSHOTS_FILE);
-        if std::fs::metadata(&snaps_path).map_or(true, |m| m.len() < 48) {
+        if std::fs::metadata(&snaps_path).map_or(true, |m| m.len() < snapshot::HEADER_LEN as u64) {
             crate::fail!(
                 "{}: no snapshot frame written yet (the first is at the end of the warm-up, t = {}): try again later",
                 dir.display(),

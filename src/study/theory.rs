@@ -197,20 +197,19 @@ fn solve_rows<G>(
     points: usize,
     before_solving: impl FnOnce() -> Result<G>,
 ) -> Result<(TheoryReport, Vec<Profile>, Vec<TheoryRow>, G)> {
-    let a = Inputs { relations, lambda, f, points };
-    if !(10..=100_000).contains(&a.points) {
-        crate::fail!("--points = {}: must be between 10 and 100000", a.points);
+    if !(10..=100_000).contains(&points) {
+        crate::fail!("--points = {}: must be between 10 and 100000", points);
     }
     let Container::Circle { radius } = scene.container else {
         crate::fail!("scene key `container.kind` = \"periodic\": the hydrostatic theory is for the circle");
     };
     let d = scene.particles.diameter;
     let eps = scene.collisions.restitution;
-    let f = a.f.unwrap_or_else(|| crate::theory::mean_density_over_close_packing(scene.particles.n, radius, d));
+    let f = f.unwrap_or_else(|| crate::theory::mean_density_over_close_packing(scene.particles.n, radius, d));
     if !(f.is_finite() && f > 0.0 && f < 1.0) {
         crate::fail!("f = {f}: the mean density over close packing must be in (0, 1); f >= 1 does not fit in the box");
     }
-    let (lambda, r_over_d) = match a.lambda {
+    let (lambda, r_over_d) = match lambda {
         Some(l) => {
             if !(l.is_finite() && (0.0..=1e12).contains(&l)) {
                 crate::fail!("--lambda = {l}: must be a finite number in [0, 1e12]");
@@ -223,11 +222,11 @@ fn solve_rows<G>(
         None => (Grossman::from_system(radius / d, eps).lambda, radius / d),
     };
     let guard = before_solving()?;
-    let grid = hydrostatic::default_grid(a.points);
+    let grid = hydrostatic::default_grid(points);
     let mut profiles: Vec<Profile> = vec![];
     let mut report = TheoryReport { lambda, f, r_over_d, restitution: eps, grossman: None, enskog: None };
     let mut rows: Vec<TheoryRow> = grid.iter().map(|&r| TheoryRow { r_over_r: r, ..Default::default() }).collect();
-    if a.relations != Relations::Enskog {
+    if relations != Relations::Enskog {
         let g = Grossman { lambda };
         let p = hydrostatic::shoot(&g, f, &grid)?;
         report.grossman = Some(relation_report(&p, fd_check(&g, &p, |_, l| Grossman { lambda: l })));
@@ -236,7 +235,7 @@ fn solve_rows<G>(
         }
         profiles.push(p);
     }
-    if a.relations != Relations::Grossman {
+    if relations != Relations::Grossman {
         let e = Enskog::from_system(r_over_d, eps);
         let p = hydrostatic::shoot(&e, f, &grid)?;
         let mut r = relation_report(&p, fd_check(&e, &p, |c, l| Enskog { lambda: l, eps: c.eps }));
@@ -248,14 +247,6 @@ fn solve_rows<G>(
         profiles.push(p);
     }
     Ok((report, profiles, rows, guard))
-}
-
-/// The inputs [`solve_rows`] reads.
-struct Inputs {
-    relations: Relations,
-    lambda: Option<f64>,
-    f: Option<f64>,
-    points: usize,
 }
 
 fn plot(dir: &std::path::Path, profiles: &[Profile], lambda: f64, f: f64) -> Result<()> {
