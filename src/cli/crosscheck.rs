@@ -49,6 +49,14 @@ pub struct CrossArgs {
     /// Compare this finished LAMMPS run instead of running LAMMPS (`lmp` is then not needed).
     #[arg(long, value_name = "DIR")]
     lammps: Option<PathBuf>,
+    /// The native side: native (the scene as given), or auto (the native variant `granclust
+    /// plan` picks for the scene's production: the plain engine, or the calibrated TC model
+    /// where the plain one collapses or runs out of f64 precision). LAMMPS always runs too.
+    #[arg(long, default_value = "native", value_parser = ["native", "auto"])]
+    engine: String,
+    /// With --engine auto: calibration files merged onto the embedded one (`plan --calibrate`).
+    #[arg(long, value_name = "FILE")]
+    calibration: Vec<PathBuf>,
 }
 
 #[derive(clap::Args, Debug)]
@@ -86,6 +94,11 @@ pub fn run(a: CrossArgs) -> Result<u8> {
         );
     }
     let scene = load_scene(&a.scene)?;
+    let native_tc = match a.engine.as_str() {
+        "auto" => native_side(&scene, &a)?,
+        _ if !a.calibration.is_empty() => anyhow::bail!("--calibration chooses the engine: it needs --engine auto"),
+        _ => None,
+    };
     // LAMMPS: an explicit --lmp that is missing or does not run is an error before any work;
     // only a missing `lmp` on PATH (no --lmp) skips the LAMMPS side.
     let lmp = match granclust::lammps::runner::find(a.lmp.as_deref()) {
@@ -110,6 +123,7 @@ pub fn run(a: CrossArgs) -> Result<u8> {
         model_errors: a.model_errors,
         native_dir: a.native,
         lammps_dir: a.lammps,
+        native_tc,
     };
     let r = cross_check(&scene, &opts)?;
     if !r.lammps {
@@ -144,4 +158,35 @@ pub fn run(a: CrossArgs) -> Result<u8> {
         }
     }
     Ok(if r.agree { EXIT_OK } else { EXIT_DISAGREE })
+}
+
+/// `--engine auto`: the native variant the plan picks for the scene's production; returns the
+/// t_c to run it with when that is the TC model and the scene has none.
+fn native_side(scene: &granclust::scene::Scene, a: &CrossArgs) -> Result<Option<f64>> {
+    if let Some(d) = &a.native {
+        anyhow::bail!("--engine auto with --native {}: the finished run is the native side", d.display());
+    }
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get() as u32);
+    let opts = granclust::plan::PlanOptions {
+        ns: vec![scene.particles.n],
+        target: granclust::plan::Target::Production(scene.run.production),
+        cores,
+        calibration: super::plan::load_calibration(&a.calibration)?,
+    };
+    let plan = granclust::plan::plan(scene, &opts)?;
+    let e = &plan.entries[0];
+    let Some(p) = e.native_candidate() else {
+        anyhow::bail!(
+            "--engine auto: the native engine cannot run N = {}: {}; run `granclust lammps-run` and compare it with `granclust theory`",
+            e.n,
+            e.native_blockers()
+        );
+    };
+    eprintln!(
+        "granclust cross-check: --engine auto: native side: {} (predicted {}; the plan's cheapest engine: {})",
+        granclust::plan::label(p),
+        granclust::plan::hms(p.wall_clock_seconds.unwrap_or(f64::NAN)),
+        e.reason
+    );
+    Ok((p.tc > 0.0 && scene.collisions.tc.is_none()).then_some(p.tc))
 }

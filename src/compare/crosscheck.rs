@@ -49,6 +49,10 @@ pub struct CrossCheckOptions {
     /// A finished LAMMPS run to compare instead of running one (its scene gives the model
     /// errors: kn and the wall it ran with).
     pub lammps_dir: Option<PathBuf>,
+    /// The TC model's t_c for the native side alone (`--engine auto` sets it where the plain
+    /// engine cannot run the scene); LAMMPS always runs without it, as soft disks have no TC
+    /// counterpart and cannot collapse.
+    pub native_tc: Option<f64>,
 }
 
 /// The cross-check's result (also `crosscheck.json`).
@@ -92,6 +96,10 @@ pub struct CrossCheckReport {
     /// The finished LAMMPS run compared (`--lammps`), when none was run.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub lammps_dir: Option<PathBuf>,
+    /// The native side's TC model t_c (Luding & McNamara 1998), when it ran with one; LAMMPS
+    /// ran without.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub native_tc: Option<f64>,
 }
 
 fn one() -> usize {
@@ -248,7 +256,20 @@ pub fn cross_check(scene: &Scene, a: &CrossCheckOptions) -> Result<CrossCheckRep
         );
     }
     let native_scene = native_done.as_ref().map(|(_, s)| s.scene.clone());
-    let scene = native_scene.as_ref().unwrap_or(scene);
+    if let (Some(t), Some(_)) = (a.native_tc, &native_scene) {
+        crate::fail!(
+            "native t_c = {t:e} with --native: the finished run's scene says whether it ran with the TC model"
+        );
+    }
+    let mut scene = native_scene.unwrap_or_else(|| scene.clone());
+    if let Some(t) = a.native_tc {
+        scene.collisions.tc = Some(t);
+    }
+    let scene = &scene;
+    // LAMMPS runs the same system without the TC model (the deck refuses it: soft disks have
+    // no counterpart and cannot collapse).
+    let mut lammps_scene = scene.clone();
+    lammps_scene.collisions.tc = None;
     if let (Some((_, l)), Some(d)) = (&lammps_done, &a.lammps_dir) {
         same_system(scene, &l.scene, "--lammps", d)?;
     }
@@ -269,7 +290,7 @@ pub fn cross_check(scene: &Scene, a: &CrossCheckOptions) -> Result<CrossCheckRep
     // Derived before any run, so a bad --model-errors table is refused at once; a finished
     // LAMMPS run's own kn and wall give them.
     let model_scene = lammps_done.as_ref().map(|(_, s)| s.scene.clone());
-    let model = model_error::for_scene(model_scene.as_ref().unwrap_or(scene), a.model_errors.as_deref())?;
+    let model = model_error::for_scene(model_scene.as_ref().unwrap_or(&lammps_scene), a.model_errors.as_deref())?;
     let _lock = crate::io::lock::DirLock::acquire(&a.out, "cross-check", a.force)?;
     let native_run = |s: &Scene, d: &Path| -> Result<()> {
         let mut opts = RunOptions::quiet(d.to_path_buf(), None, None);
@@ -290,7 +311,7 @@ pub fn cross_check(scene: &Scene, a: &CrossCheckOptions) -> Result<CrossCheckRep
                 lo.progress = a.progress && a.seeds == 1;
                 run_lammps(s, &lo).map(|_| ())
             };
-            Some(side(runs_of(scene, &a.out.join("lammps"), a, &lammps_run)?))
+            Some(side(runs_of(&lammps_scene, &a.out.join("lammps"), a, &lammps_run)?))
         }
     };
     let nan = &native.first;
@@ -337,6 +358,7 @@ pub fn cross_check(scene: &Scene, a: &CrossCheckOptions) -> Result<CrossCheckRep
         model_errors: Some(model),
         native_dir: a.native_dir.clone(),
         lammps_dir: a.lammps_dir.clone(),
+        native_tc: scene.collisions.tc,
     };
     atomic::write(&a.out.join("crosscheck.json"), serde_json::to_string_pretty(&report)?.as_bytes())?;
     atomic::write(&a.out.join("crosscheck.md"), markdown(scene, &report, nan, &theory, lammps.is_some()).as_bytes())?;
@@ -422,6 +444,12 @@ fn markdown(
                 d.display()
             );
         }
+    }
+    if let Some(t) = r.native_tc {
+        let _ = writeln!(
+            m,
+            "The native engine ran with the TC model at t_c = {t:e} (Luding & McNamara, Granular Matter 1, 113 (1998)); LAMMPS ran without it (soft disks have no counterpart). The comparison includes the TC model's accuracy cost (docs/tradeoff.md).\n"
+        );
     }
     if !lammps {
         m.push_str("**LAMMPS not found: skipped.** Only the engine and the theory are compared.\n\n");

@@ -223,6 +223,32 @@ pub struct PlanEntry {
     pub candidates: Vec<Prediction>,
 }
 
+impl PlanEntry {
+    /// The native candidate to run when the native engine must run (a cross-check's native
+    /// side): the chosen candidate when the plan chose the native engine, else the feasible
+    /// native candidate (plain, or with the calibrated TC model) predicted to finish first.
+    pub fn native_candidate(&self) -> Option<&Prediction> {
+        let native = || self.candidates.iter().filter(|p| p.engine == Candidate::Native && p.feasible);
+        native().find(|p| p.chosen).or_else(|| {
+            native().min_by(|a, b| {
+                let w = |p: &Prediction| p.wall_clock_seconds.unwrap_or(f64::INFINITY);
+                w(a).total_cmp(&w(b))
+            })
+        })
+    }
+
+    /// Why the native candidates that cannot run cannot: each one's blocker, joined.
+    pub fn native_blockers(&self) -> String {
+        let b: Vec<String> = self
+            .candidates
+            .iter()
+            .filter(|p| p.engine == Candidate::Native && !p.feasible)
+            .map(|p| format!("{}: {}", label(p), p.blocker.as_deref().unwrap_or("not feasible")))
+            .collect();
+        b.join("; ")
+    }
+}
+
 /// A whole plan (`plan.json`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PlanReport {
@@ -371,7 +397,7 @@ fn native(scene: &Scene, n: usize, o: &PlanOptions) -> Prediction {
 }
 
 /// For a scene without the TC model: the native engine with the smallest t_c the calibration
-/// measured (the TC model of Luding & McNamara, Granular Matter 1, 113 (1998), caps the
+/// measured that runs at N (the TC model of Luding & McNamara, Granular Matter 1, 113 (1998), caps the
 /// collision rate of the close-packed core). Its cost is predicted like the plain engine's;
 /// its accuracy cost (the share of elastic collisions changes the core) is not measured, so it
 /// never counts as meeting an accuracy target, and is chosen only when nothing else meets it.
@@ -383,10 +409,19 @@ fn native_with_tc(scene: &Scene, n: usize, o: &PlanOptions) -> Option<Prediction
     if native(scene, n, o).feasible {
         return None;
     }
-    let tc = o.calibration.native.iter().map(|p| p.tc).filter(|&t| t > 0.0).min_by(f64::total_cmp)?;
-    let mut with = scene.clone();
-    with.collisions.tc = Some(tc);
-    let mut p = native(&with, n, o);
+    // The smallest calibrated t_c that runs at N: the least elastic, so the least changed,
+    // physics (a smaller t_c that collapsed at or below N is passed over); when none runs, the
+    // smallest, with its blocker.
+    let mut tcs: Vec<f64> = o.calibration.native.iter().map(|p| p.tc).filter(|&t| t > 0.0).collect();
+    tcs.sort_by(f64::total_cmp);
+    tcs.dedup();
+    let at = |tc: f64| {
+        let mut with = scene.clone();
+        with.collisions.tc = Some(tc);
+        native(&with, n, o)
+    };
+    let mut p = tcs.iter().map(|&tc| at(tc)).find(|p| p.feasible).or_else(|| tcs.first().map(|&tc| at(tc)))?;
+    let tc = p.tc;
     p.model_error_relative = None;
     if matches!(o.target, Target::Sigma(_) | Target::NMax(_)) {
         p.meets_target = false;
@@ -792,6 +827,68 @@ mod tests {
         assert!(stat <= ((2.0 * me).powi(2) - me * me).sqrt() * (1.0 + 1e-12), "{stat} against {me}");
         assert!(stat.hypot(me) <= 2.0 * me, "{p:?}");
         approx::assert_relative_eq!(r.total_core_hours, p.core_hours.unwrap(), max_relative = 1e-12);
+    }
+
+    #[test]
+    fn the_native_candidate_is_the_chosen_native_or_the_fastest_feasible_one() {
+        let s = Scene::default_scene();
+        // σ to 0.1 % at N = 2761: nothing meets it, the plain engine is the native candidate;
+        // at N = 15 000 the plain engine collapses, so the calibrated TC model is, whatever
+        // engine the plan chose (with a loose target: LAMMPS).
+        let me = crate::compare::model_error::for_scene(&s, None).unwrap().relative("sigma_over_R").unwrap();
+        let r = plan(&s, &options(&[2761, 15000], Target::Sigma(2.0 * me), 2)).unwrap();
+        let p = r.entries[0].native_candidate().unwrap();
+        assert_eq!((p.engine, p.tc, p.feasible), (Candidate::Native, 0.0, true));
+        assert_eq!(r.entries[1].chosen, Candidate::Lammps, "{}", r.entries[1].reason);
+        let p = r.entries[1].native_candidate().unwrap();
+        assert_eq!((p.engine, p.tc, p.chosen), (Candidate::Native, 1e-4, false));
+        // At N = 30 000 the plain engine is ruled out (collapse, f64 precision), and only its
+        // blocker is listed; the TC model is the native candidate.
+        let r = plan(&s, &options(&[30000], Target::Production(10.0), 2)).unwrap();
+        let e = &r.entries[0];
+        let p = e.native_candidate().unwrap();
+        assert_eq!(p.tc, 1e-4, "{}", e.native_blockers());
+        assert_eq!(
+            e.native_blockers(),
+            "native: inelastic collapse at N = 10000 (t = 4732.43, no TC model): enable collisions.tc"
+        );
+    }
+
+    #[test]
+    fn the_tc_candidate_is_the_smallest_calibrated_t_c_that_runs_at_n() {
+        let s = Scene::default_scene();
+        let mut o = options(&[10000, 15000], Target::Production(100.0), 1);
+        // A smaller t_c measured at N = 10 000 that collapsed at N = 12 000.
+        o.calibration.native.push(calibration::NativePoint {
+            n: 10000,
+            tc: 1e-5,
+            collisions_per_time_unit: 2.0e5,
+            wall_seconds_per_time_unit: Some(0.3),
+            source: "test".into(),
+        });
+        o.calibration.collapse.push(calibration::CollapsePoint {
+            n: 12000,
+            tc: 1e-5,
+            time: 500.0,
+            source: "test".into(),
+        });
+        let r = plan(&s, &o).unwrap();
+        let tc_of = |k: usize| r.entries[k].candidates.iter().find(|p| p.tc > 0.0).unwrap().clone();
+        let (at10, at15) = (tc_of(0), tc_of(1));
+        assert_eq!((at10.tc, at10.feasible), (1e-5, true), "{at10:?}");
+        approx::assert_relative_eq!(at10.wall_seconds_per_time_unit.unwrap(), 0.3, max_relative = 1e-12);
+        assert_eq!((at15.tc, at15.feasible), (1e-4, true), "{at15:?}");
+        // Where every calibrated t_c collapses, the smallest is listed with its blocker.
+        o.calibration.collapse.push(calibration::CollapsePoint {
+            n: 14000,
+            tc: 1e-4,
+            time: 9.0,
+            source: "test".into(),
+        });
+        let r = plan(&s, &o).unwrap();
+        let at15 = r.entries[1].candidates.iter().find(|p| p.tc > 0.0).unwrap();
+        assert_eq!((at15.tc, at15.feasible), (1e-5, false));
+        assert!(at15.blocker.as_deref().unwrap().starts_with("inelastic collapse at N = 12000"), "{at15:?}");
     }
 
     #[test]

@@ -34,6 +34,7 @@ fn one_seed_options(out: &std::path::Path, lmp: PathBuf) -> granclust::compare::
         model_errors: None,
         native_dir: None,
         lammps_dir: None,
+        native_tc: None,
     }
 }
 

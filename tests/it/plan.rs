@@ -228,3 +228,57 @@ fn run_engine_auto_runs_the_planned_engine() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("drop --engine auto"));
 }
+
+#[test]
+fn cross_check_engine_auto_runs_the_native_variant_the_plan_picks() {
+    let root = tmp_dir("cross-auto");
+    let cal = root.join("cal.toml");
+    let mut text = granclust::plan::calibration::EMBEDDED_CALIBRATION.to_string();
+    text.push_str("\n[[collapse]]\nn = 12000\ntc = 1e-4\ntime = 100.0\nsource = \"test\"\n");
+    std::fs::write(&cal, text).unwrap();
+    let large = ["--set", "particles.n=15000", "--set", "run.warmup=0", "--set", "run.production=0.4"];
+    let short = ["--set", "run.series_interval=0.01", "--set", "run.snapshot_interval=0.02"];
+    // A calibration in which the TC model collapses too leaves no native side: refused before
+    // anything runs, naming each native candidate's blocker.
+    let o = bin()
+        .args(["cross-check", "--engine", "auto", "--calibration", cal.to_str().unwrap()])
+        .args(large)
+        .arg("--out")
+        .arg(root.join("none"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("the native engine cannot run N = 15000: native: inelastic collapse at N = 10000"), "{err}");
+    assert!(err.contains("native (t_c = 1e-4): inelastic collapse at N = 12000 (t = 100, t_c = 1e-4)"), "{err}");
+    assert!(!root.join("none").exists());
+    // --native names the native side already.
+    let o = bin().args(["cross-check", "--engine", "auto", "--native"]).arg(&root).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("the finished run is the native side"));
+    if !have_lammps() {
+        return;
+    }
+    // N = 15 000 is past the plain engine's collapse: the native side runs the calibrated TC
+    // model, LAMMPS the same system without it.
+    let out = root.join("tc");
+    let o = bin()
+        .args(["cross-check", "--engine", "auto"])
+        .args(large)
+        .args(short)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.code() == Some(0) || o.status.code() == Some(1), "{err}");
+    assert!(err.contains("--engine auto: native side: native (t_c = 1e-4)"), "{err}");
+    let native = json(&out.join("native/summary.json"));
+    let lammps = json(&out.join("lammps/summary.json"));
+    assert_eq!(native["scene"]["collisions"]["tc"].as_f64(), Some(1e-4), "{native}");
+    assert!(lammps["scene"]["collisions"].get("tc").is_none_or(|t| t.is_null()), "{lammps}");
+    assert_eq!((lammps["engine"].as_str(), lammps["n"].as_u64()), (Some("lammps"), Some(15000)));
+    assert_eq!(json(&out.join("crosscheck.json"))["native_tc"].as_f64(), Some(1e-4));
+    let md = std::fs::read_to_string(out.join("crosscheck.md")).unwrap();
+    assert!(md.contains("The native engine ran with the TC model at t_c = 1e-4"), "{md}");
+}
