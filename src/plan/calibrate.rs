@@ -47,6 +47,7 @@ pub fn calibrate(scene: &Scene, o: &CalibrateOptions) -> Result<Calibration> {
         collapse: vec![],
         relaxation: vec![],
         lammps: vec![],
+        tc_accuracy: vec![],
     };
     let say = |s: String| {
         if o.progress {

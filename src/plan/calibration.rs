@@ -108,6 +108,33 @@ pub struct RelaxationPoint {
     pub source: String,
 }
 
+/// The TC model's accuracy cost on one quantity: its relative difference from the plain
+/// engine on the same start, and that difference's error.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TcAccuracyPoint {
+    /// N.
+    pub n: usize,
+    /// t_c.
+    pub tc: f64,
+    /// The quantity (`n_max_over_nc`, `sigma_over_R`).
+    pub quantity: String,
+    /// (with TC − without) / without.
+    pub relative_difference: f64,
+    /// Its one-sigma error.
+    pub relative_error: f64,
+    /// Production of each of the two runs.
+    pub production: f64,
+    /// Where the numbers come from.
+    pub source: String,
+}
+
+impl TcAccuracyPoint {
+    /// The accuracy cost bounded the way the cross-check's model errors are: |d| + 2σ_d.
+    pub fn bound(&self) -> f64 {
+        self.relative_difference.abs() + 2.0 * self.relative_error
+    }
+}
+
 /// LAMMPS's cost at one N, stiffness, resolution and rank count.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct LammpsPoint {
@@ -144,6 +171,9 @@ pub struct Calibration {
     /// LAMMPS cost points (the embedded ones come from docs/dem_cost.csv).
     #[serde(default)]
     pub lammps: Vec<LammpsPoint>,
+    /// The TC model's measured accuracy cost.
+    #[serde(default)]
+    pub tc_accuracy: Vec<TcAccuracyPoint>,
 }
 
 impl Calibration {
@@ -184,6 +214,24 @@ impl Calibration {
         for p in &c.lammps {
             bad("lammps", p.n, "ns_per_atom_step", p.ns_per_atom_step)?;
         }
+        for p in &c.tc_accuracy {
+            bad("tc_accuracy", p.n, "tc", p.tc)?;
+            bad("tc_accuracy", p.n, "relative_error", p.relative_error)?;
+            if !p.relative_difference.is_finite() {
+                crate::fail!(
+                    "{origin}: tc_accuracy point at n = {}: key `relative_difference` = {}: allowed: a finite number",
+                    p.n,
+                    p.relative_difference
+                );
+            }
+            if !["n_max_over_nc", "sigma_over_R"].contains(&p.quantity.as_str()) {
+                crate::fail!(
+                    "{origin}: tc_accuracy point at n = {}: key `quantity` = {:?}: allowed: \"n_max_over_nc\", \"sigma_over_R\"",
+                    p.n,
+                    p.quantity
+                );
+            }
+        }
         Ok(c)
     }
 
@@ -215,6 +263,7 @@ impl Calibration {
         put(&mut self.native, other.native, |a, b| a.n == b.n && a.tc == b.tc);
         put(&mut self.collapse, other.collapse, |a, b| a.n == b.n && a.tc == b.tc);
         put(&mut self.relaxation, other.relaxation, |a, b| a.n == b.n);
+        put(&mut self.tc_accuracy, other.tc_accuracy, |a, b| a.n == b.n && a.tc == b.tc && a.quantity == b.quantity);
         put(&mut self.lammps, other.lammps, |a, b| {
             a.n == b.n && a.kn == b.kn && a.steps_per_contact == b.steps_per_contact && a.ranks == b.ranks
         });
@@ -314,6 +363,11 @@ mod tests {
             .unwrap();
         approx::assert_relative_eq!(l.ns_per_atom_step, 88.80, max_relative = 1e-3);
         assert_eq!(c.lammps.len(), 48);
+        // The TC model at N = 12 000 from the lattice, past the plain engine's collapse
+        // (docs/close_packed.md).
+        let tc = c.native.iter().find(|p| p.n == 12000 && p.tc == 1e-4).unwrap();
+        assert_eq!((tc.collisions_per_time_unit, tc.wall_seconds_per_time_unit), (221562.7, Some(0.26522)));
+        assert!(c.collapse.iter().any(|p| p.n == 12000 && p.tc == 0.0 && p.time == 1088.6));
     }
 
     #[test]
@@ -352,5 +406,12 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("key `format` = \"x\""), "{e}");
+        let text = EMBEDDED_CALIBRATION.replacen("quantity = \"n_max_over_nc\"", "quantity = \"T\"", 1);
+        assert_ne!(text, EMBEDDED_CALIBRATION);
+        let e = Calibration::parse(&text, "c.toml").unwrap_err().to_string();
+        assert_eq!(
+            e,
+            "c.toml: tc_accuracy point at n = 8000: key `quantity` = \"T\": allowed: \"n_max_over_nc\", \"sigma_over_R\""
+        );
     }
 }

@@ -361,9 +361,15 @@ fn native_cost(cal: &Calibration, scene: &Scene, n: usize, tc: f64, notes: &mut 
 }
 
 fn native(scene: &Scene, n: usize, o: &PlanOptions) -> Prediction {
+    native_with_model_error(scene, n, o, 0.0)
+}
+
+/// The native candidate with a systematic relative error on the target's quantity (0 for the
+/// exact hard-disk dynamics; the TC model's measured accuracy cost with TC).
+fn native_with_model_error(scene: &Scene, n: usize, o: &PlanOptions, model: f64) -> Prediction {
     let tc = scene.collisions.tc.unwrap_or(0.0);
     let memory = NATIVE_MEMORY_BASE + NATIVE_MEMORY_PER_DISK * n as f64;
-    let mut p = Prediction::new(n, Candidate::Native, 1, tc, scene.run.warmup, memory, Some(0.0));
+    let mut p = Prediction::new(n, Candidate::Native, 1, tc, scene.run.warmup, memory, Some(model));
     let cal = &o.calibration;
     if let Some(c) = cal.collapse.iter().filter(|c| c.tc == tc && c.n <= n).min_by_key(|c| c.n) {
         p.feasible = false;
@@ -392,15 +398,17 @@ fn native(scene: &Scene, n: usize, o: &PlanOptions) -> Prediction {
             p.block(format!("no native cost measured at t_c = {tc}: run `granclust plan --calibrate` with this scene"));
         }
     }
-    finish(&mut p, cal, o.target, 0.0);
+    finish(&mut p, cal, o.target, model);
     p
 }
 
 /// For a scene without the TC model: the native engine with the smallest t_c the calibration
 /// measured that runs at N (the TC model of Luding & McNamara, Granular Matter 1, 113 (1998), caps the
-/// collision rate of the close-packed core). Its cost is predicted like the plain engine's;
-/// its accuracy cost (the share of elastic collisions changes the core) is not measured, so it
-/// never counts as meeting an accuracy target, and is chosen only when nothing else meets it.
+/// collision rate of the close-packed core). Its cost is predicted like the plain engine's.
+/// Its accuracy cost (the share of elastic collisions changes the core) is the calibration's
+/// measured difference from the plain engine, bounded as |d| + 2σ_d and treated as a model
+/// error; where it is not measured, the candidate never counts as meeting an accuracy target
+/// and is chosen only when nothing else meets it.
 fn native_with_tc(scene: &Scene, n: usize, o: &PlanOptions) -> Option<Prediction> {
     if scene.collisions.tc.is_some() {
         return None;
@@ -423,9 +431,37 @@ fn native_with_tc(scene: &Scene, n: usize, o: &PlanOptions) -> Option<Prediction
     let mut p = tcs.iter().map(|&tc| at(tc)).find(|p| p.feasible).or_else(|| tcs.first().map(|&tc| at(tc)))?;
     let tc = p.tc;
     p.model_error_relative = None;
-    if matches!(o.target, Target::Sigma(_) | Target::NMax(_)) {
-        p.meets_target = false;
-        p.block(format!("the TC model's accuracy cost at t_c = {tc:e} is not measured"));
+    let Some(q) = o.target.quantity() else { return Some(p) };
+    // The measured accuracy cost at this t_c and quantity, taken from the smallest measured N
+    // at or above N: the core gets denser and the share of elastic collisions grows with N
+    // (6.7 % at N = 8000, 9.4 % at 10 000, docs/close_packed.md), so a cost measured at a
+    // larger N is the cautious bound, and none is carried to an N beyond the measured ones.
+    let pts: Vec<&calibration::TcAccuracyPoint> =
+        o.calibration.tc_accuracy.iter().filter(|a| a.tc == tc && a.quantity == q).collect();
+    match pts.iter().filter(|a| a.n >= n).min_by_key(|a| a.n) {
+        None => {
+            p.meets_target = false;
+            p.block(match pts.iter().map(|a| a.n).max() {
+                Some(m) => {
+                    format!("the TC model's accuracy cost on {q} at t_c = {tc:e} is measured only up to N = {m}")
+                }
+                None => format!("the TC model's accuracy cost on {q} at t_c = {tc:e} is not measured"),
+            });
+        }
+        Some(a) => {
+            let bound = a.bound();
+            let mut with = scene.clone();
+            with.collisions.tc = Some(tc);
+            p = native_with_model_error(&with, n, o, bound);
+            p.notes.push(format!(
+                "the TC model's accuracy cost on {q}: {:.2} % (|{:+.2} %| + 2 × {:.2} %, measured at N = {}{})",
+                100.0 * bound,
+                100.0 * a.relative_difference,
+                100.0 * a.relative_error,
+                a.n,
+                if a.n == n { String::new() } else { format!(", the bound for N = {n}") }
+            ));
+        }
     }
     Some(p)
 }
@@ -814,7 +850,9 @@ mod tests {
         let tc = r.entries[1].candidates.iter().find(|p| p.chosen).unwrap();
         assert_eq!((tc.engine, tc.tc), (Candidate::Native, 1e-4), "{}", r.entries[1].reason);
         assert!(r.entries[1].reason.starts_with("no engine meets"), "{}", r.entries[1].reason);
-        assert!(r.entries[1].reason.contains("the TC model's accuracy cost at t_c = 1e-4 is not measured"));
+        assert!(
+            r.entries[1].reason.contains("the TC model's accuracy cost on sigma_over_R at t_c = 1e-4 is not measured")
+        );
         // A target looser than the model error: LAMMPS meets it, and two ranks are cheaper.
         let me = crate::compare::model_error::for_scene(&s, None).unwrap().relative("sigma_over_R").unwrap();
         let r = plan(&s, &options(&[15000], Target::Sigma(2.0 * me), 2)).unwrap();
@@ -889,6 +927,33 @@ mod tests {
         let at15 = r.entries[1].candidates.iter().find(|p| p.tc > 0.0).unwrap();
         assert_eq!((at15.tc, at15.feasible), (1e-5, false));
         assert!(at15.blocker.as_deref().unwrap().starts_with("inelastic collapse at N = 12000"), "{at15:?}");
+    }
+
+    #[test]
+    fn the_tc_models_measured_accuracy_cost_is_its_model_error() {
+        let s = Scene::default_scene();
+        // n_max to 12 % at N = 10 000: the measured cost there, |+3.726 %| + 2 × 2.863 % =
+        // 9.452 %, leaves √(12² − 9.452²) % to the statistics, and the TC model meets it.
+        let r = plan(&s, &options(&[10000, 12000], Target::NMax(0.12), 1)).unwrap();
+        let tc = r.entries[0].candidates.iter().find(|p| p.tc > 0.0).unwrap();
+        approx::assert_relative_eq!(tc.model_error_relative.unwrap(), 0.03726 + 2.0 * 0.02863, max_relative = 1e-12);
+        assert!(tc.meets_target && tc.chosen, "{tc:?}");
+        let stat = tc.statistical_error_relative.unwrap();
+        assert!(stat <= (0.12f64.powi(2) - 0.09452f64.powi(2)).sqrt() * (1.0 + 1e-9), "{stat}");
+        assert!(tc.notes.iter().any(|n| n.contains("accuracy cost on n_max_over_nc: 9.45 %")), "{:?}", tc.notes);
+        // Below it (9.452 % ≥ 9 %) the cost alone rules it out; beyond N = 10 000 it is not
+        // measured, so it is not carried there.
+        let r = plan(&s, &options(&[10000], Target::NMax(0.09), 1)).unwrap();
+        let tc = r.entries[0].candidates.iter().find(|p| p.tc > 0.0).unwrap();
+        assert!(!tc.meets_target, "{tc:?}");
+        assert!(tc.blocker.as_deref().unwrap().contains("the model error 9.45 % alone exceeds the target 9.00 %"));
+        let r = plan(&s, &options(&[12000], Target::NMax(0.12), 1)).unwrap();
+        let tc = r.entries[0].candidates.iter().find(|p| p.tc > 0.0).unwrap();
+        assert!(!tc.meets_target);
+        assert!(
+            tc.blocker.as_deref().unwrap().contains("on n_max_over_nc at t_c = 1e-4 is measured only up to N = 10000"),
+            "{tc:?}"
+        );
     }
 
     #[test]
