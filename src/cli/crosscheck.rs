@@ -32,7 +32,9 @@ pub struct CrossArgs {
     #[arg(long)]
     force: bool,
     /// Seeds per engine: 1 judges each run by its own error bars; K ≥ 4 judges by the spread
-    /// over K seeds (run.seed, run.seed + 1, …).
+    /// over K seeds (run.seed, run.seed + 1, …). With --lammps DIR: K native runs of the LAMMPS
+    /// run's own scene (the same start and window), the one LAMMPS run judged against their
+    /// spread.
     #[arg(long, default_value_t = 1)]
     seeds: usize,
     /// Runs at once with --seeds (default: the number of cores).
@@ -91,6 +93,16 @@ pub fn run(a: CrossArgs) -> Result<u8> {
         anyhow::bail!(
             "--native {}: the finished run's own scene is compared; drop the SCENE argument and --set",
             d.display()
+        );
+    }
+    if let Some(d) = &a.lammps
+        && a.seeds != 1
+        && (a.scene.scene.is_some() || !a.scene.set.is_empty())
+    {
+        anyhow::bail!(
+            "--lammps {} with --seeds {}: the native runs take the LAMMPS run's own scene; drop the SCENE argument and --set",
+            d.display(),
+            a.seeds
         );
     }
     let scene = load_scene(&a.scene)?;

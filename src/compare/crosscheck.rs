@@ -47,7 +47,9 @@ pub struct CrossCheckOptions {
     /// A finished native run to compare instead of running one (its scene is the scene).
     pub native_dir: Option<PathBuf>,
     /// A finished LAMMPS run to compare instead of running one (its scene gives the model
-    /// errors: kn and the wall it ran with).
+    /// errors: kn and the wall it ran with). With `seeds` ≥ 4 the native side is the same-start
+    /// ensemble: the native engine on the LAMMPS run's own scene (its start, warm-up,
+    /// production and intervals) at K seeds, against which the one LAMMPS run is judged.
     pub lammps_dir: Option<PathBuf>,
     /// The TC model's t_c for the native side alone (`--engine auto` sets it where the plain
     /// engine cannot run the scene); LAMMPS always runs without it, as soft disks have no TC
@@ -100,6 +102,10 @@ pub struct CrossCheckReport {
     /// ran without.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub native_tc: Option<f64>,
+    /// The same-start comparison (`--lammps DIR --seeds K`): the one LAMMPS run judged against
+    /// the spread of K native runs of its own scene.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub same_start: bool,
 }
 
 fn one() -> usize {
@@ -165,7 +171,32 @@ fn over_seeds(v: &[f64]) -> Measured {
     Measured { value: m, error: e, reliable: k >= 4 && m.is_finite() && e.is_finite(), production_needed: None }
 }
 
+/// Where one more run's value falls given K runs of the same scene: the mean with the
+/// prediction error sd·√(1 + 1/K) (the spread of a single run about an estimated mean);
+/// reliable with at least 4 seeds.
+fn one_run_spread(v: &[f64]) -> Measured {
+    let k = v.len() as f64;
+    let m = over_seeds(v);
+    Measured { error: m.error * k.sqrt() * (1.0 + 1.0 / k).sqrt(), ..m }
+}
+
+/// How one side's numbers carry their error bars.
+#[derive(Clone, Copy, PartialEq)]
+enum Bars {
+    /// One run's own bars, or the mean over seeds with sd/√K.
+    Own,
+    /// The spread of one run about the mean of K seeds (the native ensemble of a same-start
+    /// comparison).
+    OneRunSpread,
+    /// The value alone (the one run judged against an ensemble, whose spread holds its noise).
+    None,
+}
+
 fn side(runs: Vec<(Analysis, Summary)>) -> Side {
+    side_with(runs, Bars::Own)
+}
+
+fn side_with(runs: Vec<(Analysis, Summary)>, bars: Bars) -> Side {
     let wall_per_time = runs[0].1.wall_seconds_per_time_unit.unwrap_or(f64::NAN);
     let scalar = |an: &Analysis, q: &str| -> Measured {
         an.estimates.get(q).map_or(
@@ -183,14 +214,20 @@ fn side(runs: Vec<(Analysis, Summary)>) -> Side {
         Measured { value: d.value, error: d.error, reliable: d.reliable, production_needed: None }
     };
     let nbins = runs[0].0.profile.len();
+    let exact = |m: Measured| Measured { error: 0.0, reliable: m.value.is_finite(), production_needed: None, ..m };
     let (scalars, bins) = if runs.len() == 1 {
         let an = &runs[0].0;
-        (SCALARS.iter().map(|q| (q.to_string(), scalar(an, q))).collect(), (0..nbins).map(|k| bin(an, k)).collect())
+        let keep = |m: Measured| if bars == Bars::None { exact(m) } else { m };
+        (
+            SCALARS.iter().map(|q| (q.to_string(), keep(scalar(an, q)))).collect(),
+            (0..nbins).map(|k| keep(bin(an, k))).collect(),
+        )
     } else {
+        let spread = if bars == Bars::OneRunSpread { one_run_spread } else { over_seeds };
         let values = |f: &dyn Fn(&Analysis) -> f64| runs.iter().map(|(an, _)| f(an)).collect::<Vec<f64>>();
         (
-            SCALARS.iter().map(|q| (q.to_string(), over_seeds(&values(&|an| scalar(an, q).value)))).collect(),
-            (0..nbins).map(|k| over_seeds(&values(&|an| an.profile[k].density_box.value))).collect(),
+            SCALARS.iter().map(|q| (q.to_string(), spread(&values(&|an| scalar(an, q).value)))).collect(),
+            (0..nbins).map(|k| spread(&values(&|an| an.profile[k].density_box.value))).collect(),
         )
     };
     Side { scalars, bins, first: runs.into_iter().next().expect("one run at least").0, wall_per_time }
@@ -249,13 +286,18 @@ fn same_system(native: &Scene, other: &Scene, flag: &str, dir: &Path) -> Result<
 pub fn cross_check(scene: &Scene, a: &CrossCheckOptions) -> Result<CrossCheckReport> {
     let native_done = a.native_dir.as_deref().map(|d| finished(d, "--native")).transpose()?;
     let lammps_done = a.lammps_dir.as_deref().map(|d| finished(d, "--lammps")).transpose()?;
-    if (native_done.is_some() || lammps_done.is_some()) && a.seeds != 1 {
+    if native_done.is_some() && a.seeds != 1 {
         crate::fail!(
-            "--seeds = {} with --native/--lammps: finished runs are compared one against one (--seeds 1)",
+            "--seeds = {} with --native: a finished native run is compared one against one (--seeds 1)",
             a.seeds
         );
     }
-    let native_scene = native_done.as_ref().map(|(_, s)| s.scene.clone());
+    // `--lammps DIR --seeds K`: the native engine runs the LAMMPS run's own scene K times.
+    let same_start = lammps_done.is_some() && a.seeds != 1;
+    let native_scene = native_done
+        .as_ref()
+        .map(|(_, s)| s.scene.clone())
+        .or_else(|| lammps_done.as_ref().filter(|_| same_start).map(|(_, s)| s.scene.clone()));
     if let (Some(t), Some(_)) = (a.native_tc, &native_scene) {
         crate::fail!(
             "native t_c = {t:e} with --native: the finished run's scene says whether it ran with the TC model"
@@ -299,9 +341,11 @@ pub fn cross_check(scene: &Scene, a: &CrossCheckOptions) -> Result<CrossCheckRep
     };
     let native = match native_done {
         Some(run) => side(vec![run]),
+        None if same_start => side_with(runs_of(scene, &a.out.join("native"), a, &native_run)?, Bars::OneRunSpread),
         None => side(runs_of(scene, &a.out.join("native"), a, &native_run)?),
     };
     let lammps: Option<Side> = match (&a.lmp, lammps_done) {
+        (_, Some(run)) if same_start => Some(side_with(vec![run], Bars::None)),
         (_, Some(run)) => Some(side(vec![run])),
         (None, None) => None,
         (Some(lmp), None) => {
@@ -359,6 +403,7 @@ pub fn cross_check(scene: &Scene, a: &CrossCheckOptions) -> Result<CrossCheckRep
         native_dir: a.native_dir.clone(),
         lammps_dir: a.lammps_dir.clone(),
         native_tc: scene.collisions.tc,
+        same_start,
     };
     atomic::write(&a.out.join("crosscheck.json"), serde_json::to_string_pretty(&report)?.as_bytes())?;
     atomic::write(&a.out.join("crosscheck.md"), markdown(scene, &report, nan, &theory, lammps.is_some()).as_bytes())?;
@@ -432,6 +477,8 @@ fn markdown(
         scene.run.production,
         if r.seeds == 1 {
             "one seed per engine, each judged by its own error bars".to_string()
+        } else if r.same_start {
+            format!("one LAMMPS run against {} native runs of its own scene (run.seed and up)", r.seeds)
         } else {
             format!("{} seeds per engine (run.seed and up), judged by the spread over them (sd/√K)", r.seeds)
         }
@@ -444,6 +491,13 @@ fn markdown(
                 d.display()
             );
         }
+    }
+    if r.same_start {
+        let _ = writeln!(
+            m,
+            "Same-start comparison: the native engine ran the LAMMPS run's own scene (its start, warm-up, production and intervals) at {} seeds; each native number is their mean with the spread of one run about it, sd·√(1 + 1/K), and the one LAMMPS run is judged against that spread (its own bars are not used: the spread holds a run's noise, including the slow wandering a short run cannot average).\n",
+            r.seeds
+        );
     }
     if let Some(t) = r.native_tc {
         let _ = writeln!(

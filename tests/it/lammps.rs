@@ -353,4 +353,46 @@ fn a_short_cross_check_is_inconclusive_not_a_false_disagreement() {
     assert!(need > scene.run.production, "{need}");
     let md = std::fs::read_to_string(dir.join("crosscheck.md")).unwrap();
     assert!(md.contains("inconclusive") && md.contains("run at least"), "{md}");
+    // The same LAMMPS run against six native runs of its own scene: each native number is
+    // their mean with the spread of one run, sd·√(1 + 1/K); the LAMMPS value stands alone.
+    let same = tmp("crosscheck-same-start");
+    let mut o = one_seed_options(&same, PathBuf::from("/nonexistent/lmp"));
+    o.lmp = None;
+    o.seeds = 6;
+    o.jobs = 2;
+    o.lammps_dir = Some(dir.join("lammps"));
+    let other = granclust::scene::Scene::default_scene();
+    let r = cross_check(&other, &o).unwrap();
+    assert!(r.same_start && r.lammps && r.seeds == 6);
+    let t = r.verdicts.iter().find(|v| v.quantity == "mean_temperature_over_T0").unwrap();
+    let runs: Vec<serde_json::Value> = (3..9)
+        .map(|seed| {
+            let p = same.join(format!("native/seed-{seed}/summary.json"));
+            serde_json::from_str(&std::fs::read_to_string(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display())))
+                .unwrap()
+        })
+        .collect();
+    // The native runs took the LAMMPS run's scene (N = 150, 150 time units), not `other`.
+    assert!(runs.iter().all(|s| s["n"] == 150 && s["production_time"].as_f64() == Some(150.0)));
+    let v: Vec<f64> = runs.iter().map(|s| s["analysis"]["mean_temperature_over_T0"].as_f64().unwrap()).collect();
+    let mean = v.iter().sum::<f64>() / 6.0;
+    let sd = (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / 5.0).sqrt();
+    approx::assert_relative_eq!(t.a.value, mean, max_relative = 1e-12);
+    approx::assert_relative_eq!(t.a.error, sd * (1.0 + 1.0 / 6.0f64).sqrt(), max_relative = 1e-12);
+    let lammps_t = r.verdicts.iter().find(|v| v.quantity == "mean_temperature_over_T0").unwrap().b;
+    assert_eq!(lammps_t.error, 0.0);
+    let own: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("lammps/summary.json")).unwrap()).unwrap();
+    assert_eq!(Some(lammps_t.value), own["analysis"]["mean_temperature_over_T0"].as_f64());
+    // A dilute gas agrees on T (z = 3 with the model error besides), and the bars are reliable.
+    assert_eq!(t.outcome, Outcome::Agree, "{t:?}");
+    let md = std::fs::read_to_string(same.join("crosscheck.md")).unwrap();
+    assert!(md.contains("Same-start comparison") && md.contains("one LAMMPS run against 6 native runs"), "{md}");
+    // A finished native run is compared one against one.
+    let mut o = one_seed_options(&tmp("crosscheck-native-seeds"), PathBuf::from("/nonexistent/lmp"));
+    o.lmp = None;
+    o.seeds = 4;
+    o.native_dir = Some(dir.join("native"));
+    let e = cross_check(&other, &o).unwrap_err().to_string();
+    assert!(e.starts_with("--seeds = 4 with --native"), "{e}");
 }
