@@ -178,15 +178,7 @@ fn native_side(scene: &granclust::scene::Scene, a: &CrossArgs) -> Result<Option<
     if let Some(d) = &a.native {
         anyhow::bail!("--engine auto with --native {}: the finished run is the native side", d.display());
     }
-    let cores = std::thread::available_parallelism().map_or(1, |n| n.get() as u32);
-    let opts = granclust::plan::PlanOptions {
-        ns: vec![scene.particles.n],
-        target: granclust::plan::Target::Production(scene.run.production),
-        cores,
-        calibration: super::plan::load_calibration(&a.calibration)?,
-    };
-    let plan = granclust::plan::plan(scene, &opts)?;
-    let e = &plan.entries[0];
+    let e = &super::plan::plan_scene_production(scene, &a.calibration)?;
     let Some(p) = e.native_candidate() else {
         anyhow::bail!(
             "--engine auto: the native engine cannot run N = {}: {}; run `granclust lammps-run` and compare it with `granclust theory`",

@@ -48,6 +48,23 @@ pub struct PlanArgs {
 }
 
 /// The embedded calibration with the given files merged onto it.
+/// `--engine auto` of `run` and `cross-check`: the plan of the scene's own N and production on
+/// this machine's cores.
+pub fn plan_scene_production(
+    scene: &granclust::scene::Scene,
+    calibration: &[PathBuf],
+) -> Result<granclust::plan::PlanEntry> {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get() as u32);
+    let opts = granclust::plan::PlanOptions {
+        ns: vec![scene.particles.n],
+        target: granclust::plan::Target::Production(scene.run.production),
+        cores,
+        calibration: load_calibration(calibration)?,
+    };
+    let mut plan = granclust::plan::plan(scene, &opts)?;
+    Ok(plan.entries.remove(0))
+}
+
 pub fn load_calibration(files: &[PathBuf]) -> Result<Calibration> {
     let mut c = Calibration::embedded();
     for f in files {

@@ -55,15 +55,7 @@ pub fn run(a: RunArgs) -> Result<u8> {
             );
         }
         let scene = load_scene(&a.scene)?;
-        let cores = std::thread::available_parallelism().map_or(1, |n| n.get() as u32);
-        let opts = granclust::plan::PlanOptions {
-            ns: vec![scene.particles.n],
-            target: granclust::plan::Target::Production(scene.run.production),
-            cores,
-            calibration: super::plan::load_calibration(&a.calibration)?,
-        };
-        let plan = granclust::plan::plan(&scene, &opts)?;
-        let e = &plan.entries[0];
+        let e = &super::plan::plan_scene_production(&scene, &a.calibration)?;
         eprintln!("granclust run: --engine auto: {}", e.reason);
         if e.chosen == granclust::plan::Candidate::Lammps {
             return super::lammps_cmd::run_planned(a.scene.clone(), a.out.clone(), e.chosen_ranks, a.force);

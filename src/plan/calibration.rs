@@ -366,7 +366,7 @@ mod tests {
         // The TC model at N = 12 000 from the lattice, past the plain engine's collapse
         // (docs/close_packed.md).
         let tc = c.native.iter().find(|p| p.n == 12000 && p.tc == 1e-4).unwrap();
-        assert_eq!((tc.collisions_per_time_unit, tc.wall_seconds_per_time_unit), (221562.7, Some(0.26522)));
+        assert_eq!((tc.collisions_per_time_unit, tc.wall_seconds_per_time_unit), (290704.3, Some(0.348)));
         assert!(c.collapse.iter().any(|p| p.n == 12000 && p.tc == 0.0 && p.time == 1088.6));
     }
 

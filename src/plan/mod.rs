@@ -904,12 +904,8 @@ mod tests {
             wall_seconds_per_time_unit: Some(0.3),
             source: "test".into(),
         });
-        o.calibration.collapse.push(calibration::CollapsePoint {
-            n: 12000,
-            tc: 1e-5,
-            time: 500.0,
-            source: "test".into(),
-        });
+        let collapse = |n, tc, time| calibration::CollapsePoint { n, tc, time, source: "test".into() };
+        o.calibration.collapse.push(collapse(12000, 1e-5, 500.0));
         let r = plan(&s, &o).unwrap();
         let tc_of = |k: usize| r.entries[k].candidates.iter().find(|p| p.tc > 0.0).unwrap().clone();
         let (at10, at15) = (tc_of(0), tc_of(1));
@@ -917,12 +913,7 @@ mod tests {
         approx::assert_relative_eq!(at10.wall_seconds_per_time_unit.unwrap(), 0.3, max_relative = 1e-12);
         assert_eq!((at15.tc, at15.feasible), (1e-4, true), "{at15:?}");
         // Where every calibrated t_c collapses, the smallest is listed with its blocker.
-        o.calibration.collapse.push(calibration::CollapsePoint {
-            n: 14000,
-            tc: 1e-4,
-            time: 9.0,
-            source: "test".into(),
-        });
+        o.calibration.collapse.push(collapse(14000, 1e-4, 9.0));
         let r = plan(&s, &o).unwrap();
         let at15 = r.entries[1].candidates.iter().find(|p| p.tc > 0.0).unwrap();
         assert_eq!((at15.tc, at15.feasible), (1e-5, false));
