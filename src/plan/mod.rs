@@ -910,7 +910,7 @@ mod tests {
         let tc_of = |k: usize| r.entries[k].candidates.iter().find(|p| p.tc > 0.0).unwrap().clone();
         let (at10, at15) = (tc_of(0), tc_of(1));
         assert_eq!((at10.tc, at10.feasible), (1e-5, true), "{at10:?}");
-        approx::assert_relative_eq!(at10.wall_seconds_per_time_unit.unwrap(), 0.3, max_relative = 1e-12);
+        approx::assert_relative_eq!(at10.collisions_per_time_unit.unwrap(), 2.0e5, max_relative = 1e-12);
         assert_eq!((at15.tc, at15.feasible), (1e-4, true), "{at15:?}");
         // Where every calibrated t_c collapses, the smallest is listed with its blocker.
         o.calibration.collapse.push(collapse(14000, 1e-4, 9.0));
