@@ -3,8 +3,8 @@
 
 use super::{EXIT_OK, SceneArgs};
 use anyhow::{Context, Result, bail};
-use granclust::sweep::exec::{self, SlurmOutcome, SweepOptions, TaskOutcome};
-use granclust::sweep::{self, EngineKind, Plan, SlurmResources};
+use granclust::sweep::exec::{self, SweepOptions, TaskOutcome};
+use granclust::sweep::{self, EngineKind, Plan, SlurmOutcome, SlurmResources};
 use std::path::{Path, PathBuf};
 
 /// Exit code when some run of the sweep did not complete.
@@ -44,9 +44,9 @@ pub struct SweepArgs {
     /// The LAMMPS binary for --engine lammps|both (default: `lmp` on PATH).
     #[arg(long)]
     lmp: Option<PathBuf>,
-    /// MPI ranks of every LAMMPS run (through `mpirun -np K`); under --executor slurm each
-    /// array task asks for K tasks (`#SBATCH --ntasks=K`). Locally, --jobs defaults to the
-    /// cores divided by K.
+    /// MPI ranks of every LAMMPS run (through `mpirun -np K`); under --executor slurm the
+    /// LAMMPS runs go in their own job array whose tasks ask for K tasks (`#SBATCH --ntasks=K`).
+    /// Locally, --jobs defaults to the cores divided by K.
     #[arg(long, value_name = "K")]
     lmp_np: Option<u32>,
     /// Replace a stored plan of another scene and rerun every run of the new plan.
@@ -59,7 +59,9 @@ pub struct SweepArgs {
     /// Slurm: partition.
     #[arg(long)]
     partition: Option<String>,
-    /// Slurm: time limit per task (Slurm syntax, e.g. 02:00:00).
+    /// Slurm: time limit of every task (Slurm syntax, e.g. 02:00:00). Default: per job array,
+    /// the smallest 10 min x 4^k at least twice the plan's predicted wall-clock time of its
+    /// longest run (runs are grouped so that each asks for no more than that).
     #[arg(long)]
     slurm_time: Option<String>,
     /// Slurm: memory per task (e.g. 2G).
@@ -137,7 +139,7 @@ fn make_plan(a: &SweepArgs) -> Result<Plan> {
         (sweep::parse_engines(&a.engine)?, None, a.lmp_np)
     };
     let wants_lammps = engines.contains(&EngineKind::Lammps)
-        || engine_per_n.as_ref().is_some_and(|e| e.iter().any(|(k, _)| *k == EngineKind::Lammps));
+        || engine_per_n.as_ref().is_some_and(|e| e.iter().any(|r| r.engine == EngineKind::Lammps));
     let lmp = if wants_lammps { Some(granclust::lammps::runner::find(a.lmp.as_deref())?) } else { None };
     let opts = SweepOptions {
         source,
@@ -211,19 +213,30 @@ fn auto_engines(
     let md = granclust::plan::markdown(&report);
     super::plan::write_plan(&a.out, &report, &md)?;
     let mut ranks = None;
+    // The production the target needs, rounded up to whole snapshot intervals (as many
+    // snapshots as the scene's interval gives); none where it is the scene's own.
+    let interval = scene.run.snapshot_interval;
+    let production = |p: Option<f64>| {
+        p.filter(|p| p.is_finite() && *p > 0.0)
+            .map(|p| if interval > 0.0 { (p / interval).ceil() * interval } else { p })
+            .filter(|&p| p != scene.run.production)
+    };
     let per_n = report
         .entries
         .iter()
         .map(|e| {
             eprintln!("granclust sweep: --engine auto: N = {}: {}", e.n, e.reason);
             let chosen = e.candidates.iter().find(|p| p.chosen).expect("one chosen");
+            let production = production(chosen.production);
             match e.chosen {
-                Candidate::Native => {
-                    (EngineKind::Native, (chosen.tc > 0.0 && scene.collisions.tc.is_none()).then_some(chosen.tc))
-                }
+                Candidate::Native => exec::PlannedRun {
+                    engine: EngineKind::Native,
+                    tc: (chosen.tc > 0.0 && scene.collisions.tc.is_none()).then_some(chosen.tc),
+                    production,
+                },
                 Candidate::Lammps => {
                     ranks = ranks.max(Some(e.chosen_ranks).filter(|&r| r > 1));
-                    (EngineKind::Lammps, None)
+                    exec::PlannedRun { engine: EngineKind::Lammps, tc: None, production }
                 }
             }
         })
@@ -234,6 +247,24 @@ fn auto_engines(
         a.out.display()
     );
     Ok((per_n, ranks))
+}
+
+/// One line per job array: its script, engine, ranks, time limit and N values.
+fn say_arrays(dir: &Path, arrays: &[sweep::SlurmArray]) {
+    for a in arrays {
+        let ns: Vec<String> = a.ns.iter().map(|n| n.to_string()).collect();
+        eprintln!(
+            "granclust sweep: {}/slurm/{}: {} task{} of {}, --ntasks={}, --time={}, N = {}",
+            dir.display(),
+            a.script,
+            a.indices.len(),
+            if a.indices.len() == 1 { "" } else { "s" },
+            a.engine,
+            a.ntasks,
+            a.time.as_deref().unwrap_or("(partition default)"),
+            ns.join(",")
+        );
+    }
 }
 
 fn collect(dir: &Path) -> Result<u8> {
@@ -272,23 +303,31 @@ fn slurm(a: &SweepArgs, plan: Plan) -> Result<u8> {
     };
     let exe = std::env::current_exe().context("cannot locate the granclust binary for the job script")?;
     let exe = std::fs::canonicalize(&exe).unwrap_or(exe);
-    match exec::submit_slurm(&dir, &plan, &res, &exe, a.force, a.no_submit, a.wait)? {
+    match sweep::submit_slurm(&dir, &plan, &res, &exe, a.force, a.no_submit, a.wait)? {
         SlurmOutcome::NothingToDo => {
             eprintln!("granclust sweep: all {} runs already finished; collecting", plan.jobs.len());
             collect(&dir)
         }
-        SlurmOutcome::Written { script, tasks } => {
+        SlurmOutcome::Written { arrays, tasks } => {
+            say_arrays(&dir, &arrays);
+            let how = match arrays.as_slice() {
+                [one] => format!("`sbatch {}`", dir.join("slurm").join(&one.script).display()),
+                _ => format!("`bash {}`", dir.join("slurm/submit.sh").display()),
+            };
             eprintln!(
-                "granclust sweep: wrote {} ({tasks} array tasks); submit it with `sbatch {}`, then `granclust sweep --collect {}`",
-                script.display(),
-                script.display(),
+                "granclust sweep: wrote {} job array{} ({tasks} array tasks); submit with {how}, then `granclust sweep --collect {}`",
+                arrays.len(),
+                if arrays.len() == 1 { "" } else { "s" },
                 dir.display()
             );
             Ok(EXIT_OK)
         }
-        SlurmOutcome::Submitted { job_id, tasks, all_succeeded } => {
+        SlurmOutcome::Submitted { arrays, job_ids, tasks, all_succeeded } => {
+            say_arrays(&dir, &arrays);
             eprintln!(
-                "granclust sweep: submitted Slurm job array {job_id} ({tasks} tasks; logs in {}/slurm/)",
+                "granclust sweep: submitted Slurm job array{} {} ({tasks} tasks; logs in {}/slurm/)",
+                if job_ids.len() == 1 { "" } else { "s" },
+                job_ids.join(", "),
                 dir.display()
             );
             match all_succeeded {

@@ -93,7 +93,7 @@ pub fn sweep_readme() -> String {
 | `sweep_by_n.csv` | per engine and N: means over seeds, propagated errors and spreads |
 | `plan.md`, `plan.json` | the planner's choice of engine per N (`--engine auto`) |
 | `runs/` | one run directory per job (each with its own README.md) |
-| `slurm/` | the sbatch script, job ids and task logs (`--executor slurm`) |
+| `slurm/` | the sbatch scripts (one job array per engine, ranks and time limit; `submit.sh` submits them all), job ids and task logs (`--executor slurm`) |
 
 From Python:
 

@@ -1,9 +1,10 @@
 //! Running a sweep: the plan made from typed options, each job run into its directory (a
 //! killed native run continued from its checkpoint, a killed LAMMPS run from its restart file), locally on worker threads with one shared
-//! progress display, as one Slurm array task, or submitted as a Slurm job array; `sweep.csv`
+//! progress display, or as one Slurm array task (the arrays themselves: [`super::slurm`]); `sweep.csv`
 //! and `sweep_by_n.csv` rewritten as runs finish.
 
-use super::{EngineKind, Job, PLAN_FILE, Plan, Row, RunState, SlurmResources, run_state};
+pub use super::slurm::{SlurmOutcome, submit_slurm};
+use super::{EngineKind, Job, PLAN_FILE, Plan, Row, RunState, run_state};
 use crate::error::{Result, ResultExt};
 use crate::io::atomic;
 use crate::io::lock::{self, DirLock, LockOptions};
@@ -19,8 +20,20 @@ use std::time::Duration;
 /// A failed analysis's message, kept in the run directory for `sweep.csv`.
 pub const ANALYSIS_ERROR: &str = "analysis_error.txt";
 
-/// One engine per N, and the TC model's t_c where the native engine runs with it.
-pub type EnginePerN = Vec<(EngineKind, Option<f64>)>;
+/// What `--engine auto` planned for one N.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlannedRun {
+    /// The simulator.
+    pub engine: EngineKind,
+    /// The TC model's t_c where the native engine runs with it.
+    pub tc: Option<f64>,
+    /// The production the target needs (`run.production` of these runs), where it differs
+    /// from the scene's.
+    pub production: Option<f64>,
+}
+
+/// One planned run per N.
+pub type EnginePerN = Vec<PlannedRun>;
 
 /// What a sweep is asked to do.
 pub struct SweepOptions {
@@ -81,10 +94,16 @@ pub fn make_plan(o: &SweepOptions) -> Result<Plan> {
             }
             let mut p =
                 Plan::new(o.source.text.clone(), o.origin.clone(), o.source.overrides.clone(), &[], &[], &seeds);
-            for (&n, &(e, tc)) in o.ns.iter().zip(per_n) {
-                p.jobs.extend(seeds.iter().map(|&s| match tc {
-                    Some(tc) => Job::with_tc(n, s, tc),
-                    None => Job::new(e, n, s),
+            for (&n, r) in o.ns.iter().zip(per_n) {
+                p.jobs.extend(seeds.iter().map(|&s| {
+                    let mut j = match r.tc {
+                        Some(tc) => Job::with_tc(n, s, tc),
+                        None => Job::new(r.engine, n, s),
+                    };
+                    if let Some(t) = r.production {
+                        j.set.push(format!("run.production={t}"));
+                    }
+                    j
                 }));
             }
             p
@@ -342,86 +361,4 @@ pub fn run_task(dir: &Path, i: usize) -> Result<TaskOutcome> {
         eprintln!("granclust sweep: task {i}: sweep.csv left to `granclust sweep --collect {}`: {e}", dir.display());
     }
     Ok(TaskOutcome::Ran(started.elapsed().as_secs_f64()))
-}
-
-/// How a Slurm submission went.
-pub enum SlurmOutcome {
-    /// Nothing left to run.
-    NothingToDo,
-    /// The script was written, not submitted.
-    Written {
-        /// The script.
-        script: PathBuf,
-        /// Array tasks in it.
-        tasks: usize,
-    },
-    /// Submitted.
-    Submitted {
-        /// The job array's id.
-        job_id: String,
-        /// Array tasks.
-        tasks: usize,
-        /// With `wait`: whether every task succeeded.
-        all_succeeded: Option<bool>,
-    },
-}
-
-/// Writes `DIR/slurm/sweep.sbatch` for the pending jobs and submits it (unless `no_submit`),
-/// waiting for the array with `wait`; the job id is logged in `slurm/jobs.txt`.
-pub fn submit_slurm(
-    dir: &Path,
-    plan: &Plan,
-    res: &SlurmResources,
-    exe: &Path,
-    force: bool,
-    no_submit: bool,
-    wait: bool,
-) -> Result<SlurmOutcome> {
-    if force {
-        // Rerun everything: clear the finished runs' summaries so the tasks do not skip them.
-        for j in &plan.jobs {
-            let _ = std::fs::remove_file(dir.join(&j.dir).join(crate::run::summary::FILE));
-        }
-    }
-    let todo = pending(dir, plan, false);
-    if todo.is_empty() {
-        return Ok(SlurmOutcome::NothingToDo);
-    }
-    if res.cpus_per_task == 0 {
-        crate::fail!("--cpus-per-task = 0: allowed: 1 or more");
-    }
-    std::fs::create_dir_all(dir.join("slurm")).with_context(|| format!("cannot create {}/slurm", dir.display()))?;
-    let script_path = dir.join("slurm").join("sweep.sbatch");
-    let mut res = res.clone();
-    if todo.iter().any(|&i| plan.jobs[i].engine == EngineKind::Lammps) {
-        res.ntasks = res.ntasks.max(plan.lmp_np.unwrap_or(1));
-    }
-    atomic::write(&script_path, super::sbatch_script(dir, exe, &todo, &res).as_bytes())?;
-    if no_submit {
-        return Ok(SlurmOutcome::Written { script: script_path, tasks: todo.len() });
-    }
-    let mut cmd = std::process::Command::new("sbatch");
-    cmd.arg("--parsable");
-    if wait {
-        cmd.arg("--wait");
-    }
-    cmd.arg(&script_path);
-    let out = cmd.output().map_err(|e| {
-        crate::err!(
-            "cannot run sbatch ({e}); is Slurm installed? The script is in {}: submit it yourself",
-            script_path.display()
-        )
-    })?;
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    let job_id = stdout.lines().next().unwrap_or("").split(';').next().unwrap_or("").trim().to_string();
-    if job_id.is_empty() || !job_id.chars().all(|c| c.is_ascii_digit()) {
-        crate::fail!(
-            "sbatch refused the job array: {}",
-            String::from_utf8_lossy(&out.stderr).trim().lines().last().unwrap_or("no message")
-        );
-    }
-    let mut log = std::fs::read_to_string(dir.join("slurm").join("jobs.txt")).unwrap_or_default();
-    log.push_str(&format!("{job_id} {}\n", super::compress_indices(&todo)));
-    atomic::write(&dir.join("slurm").join("jobs.txt"), log.as_bytes())?;
-    Ok(SlurmOutcome::Submitted { job_id, tasks: todo.len(), all_succeeded: wait.then(|| out.status.success()) })
 }

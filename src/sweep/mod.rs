@@ -3,8 +3,13 @@
 //! ([`exec`]).
 
 pub mod exec;
+mod slurm;
 mod table;
 
+pub use slurm::{
+    SlurmArray, SlurmOutcome, SlurmResources, compress_indices, sbatch_script, slurm_arrays, slurm_duration,
+    submit_slurm, time_limit_seconds,
+};
 pub use table::{Aggregate, AggregateRow, Combined, Row, aggregate, aggregate_rows, pair, read_row};
 
 use serde::{Deserialize, Serialize};
@@ -319,88 +324,6 @@ pub fn run_state(dir: &Path) -> RunState {
     }
 }
 
-/// Resources of a Slurm job array.
-#[derive(Debug, Clone, Default)]
-pub struct SlurmResources {
-    /// `--partition`.
-    pub partition: Option<String>,
-    /// `--time` (Slurm syntax, e.g. 02:00:00).
-    pub time: Option<String>,
-    /// `--mem` (e.g. 2G).
-    pub mem: Option<String>,
-    /// `--cpus-per-task`.
-    pub cpus_per_task: u32,
-    /// At most this many tasks at once (`%J` on the array).
-    pub max_parallel: Option<usize>,
-    /// Extra `#SBATCH` lines, verbatim (e.g. `--account=phys`).
-    pub extra: Vec<String>,
-    /// `--ntasks` of each array task: the MPI ranks of a LAMMPS run (0 or 1: one task).
-    pub ntasks: u32,
-}
-
-/// The `sbatch` script of a job array over `indices` of the plan: each task runs
-/// `granclust sweep --out DIR --task $SLURM_ARRAY_TASK_ID`.
-pub fn sbatch_script(dir: &Path, exe: &Path, indices: &[usize], r: &SlurmResources) -> String {
-    let array = compress_indices(indices);
-    let mut s = String::from("#!/bin/bash\n# Written by granclust sweep --executor slurm: one array task per run.\n");
-    s.push_str("#SBATCH --job-name=granclust-sweep\n");
-    match r.max_parallel {
-        Some(p) => s.push_str(&format!("#SBATCH --array={array}%{p}\n")),
-        None => s.push_str(&format!("#SBATCH --array={array}\n")),
-    }
-    s.push_str(&format!("#SBATCH --output={}/slurm/%A_%a.out\n", dir.display()));
-    s.push_str(&format!("#SBATCH --cpus-per-task={}\n", r.cpus_per_task));
-    // A LAMMPS run on K ranks asks for K tasks; granclust itself runs once per array task
-    // and starts `mpirun -np K`, which takes its slots from this allocation.
-    s.push_str(&format!("#SBATCH --ntasks={}\n", r.ntasks.max(1)));
-    if let Some(p) = &r.partition {
-        s.push_str(&format!("#SBATCH --partition={p}\n"));
-    }
-    if let Some(t) = &r.time {
-        s.push_str(&format!("#SBATCH --time={t}\n"));
-    }
-    if let Some(m) = &r.mem {
-        s.push_str(&format!("#SBATCH --mem={m}\n"));
-    }
-    for e in &r.extra {
-        s.push_str(&format!("#SBATCH {e}\n"));
-    }
-    s.push_str("set -eu\n");
-    s.push_str(&format!(
-        "exec {} sweep --out {} --task \"$SLURM_ARRAY_TASK_ID\"\n",
-        shell_quote(&exe.display().to_string()),
-        shell_quote(&dir.display().to_string())
-    ));
-    s
-}
-
-/// `0,1,2,5,7,8` → `0-2,5,7-8`.
-pub fn compress_indices(ix: &[usize]) -> String {
-    let mut v = ix.to_vec();
-    v.sort_unstable();
-    v.dedup();
-    let mut parts = Vec::new();
-    let mut i = 0;
-    while i < v.len() {
-        let mut j = i;
-        while j + 1 < v.len() && v[j + 1] == v[j] + 1 {
-            j += 1;
-        }
-        parts.push(if j == i { v[i].to_string() } else { format!("{}-{}", v[i], v[j]) });
-        i = j + 1;
-    }
-    parts.join(",")
-}
-
-/// Single-quotes a string for bash.
-fn shell_quote(s: &str) -> String {
-    if s.chars().all(|c| c.is_ascii_alphanumeric() || "/._-+=:,".contains(c)) {
-        s.to_string()
-    } else {
-        format!("'{}'", s.replace('\'', "'\\''"))
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -441,22 +364,5 @@ mod tests {
         );
         let c = Plan::new("other".into(), "x".into(), vec![], &e, &[10], &[1]);
         assert!(a.merge(&c, Path::new("d")).unwrap_err().to_string().contains("the scene"));
-    }
-
-    #[test]
-    fn script_runs_each_task() {
-        let r = SlurmResources {
-            cpus_per_task: 1,
-            time: Some("01:00:00".into()),
-            max_parallel: Some(4),
-            ..Default::default()
-        };
-        let s = sbatch_script(Path::new("/tmp/my sweep"), Path::new("/usr/bin/granclust"), &[0, 1, 3], &r);
-        assert!(s.contains("#SBATCH --array=0-1,3%4\n"));
-        assert!(s.contains("#SBATCH --time=01:00:00\n"));
-        assert!(s.contains("#SBATCH --ntasks=1\n"));
-        let k = sbatch_script(Path::new("/s"), Path::new("/g"), &[0], &SlurmResources { ntasks: 4, ..r.clone() });
-        assert!(k.contains("#SBATCH --ntasks=4\n") && !k.contains("--ntasks=1"));
-        assert!(s.contains("exec /usr/bin/granclust sweep --out '/tmp/my sweep' --task \"$SLURM_ARRAY_TASK_ID\""));
     }
 }

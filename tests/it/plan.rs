@@ -141,16 +141,50 @@ fn an_auto_sweep_gives_each_n_the_planned_engine() {
     assert!(err.contains("--engine auto: N = 15000: no engine meets"), "{err}");
     let plan = json(&out.join("sweep.json"));
     let jobs = plan["jobs"].as_array().unwrap();
-    assert_eq!(jobs[0], serde_json::json!({"engine": "native", "n": 300, "seed": 1, "dir": "runs/native-n300-s1"}));
+    // Each run gets the production the plan says σ to 5 % needs at its N, in whole snapshot
+    // intervals (100 time units in the default scene), not the scene's 10⁵.
+    let entries = json(&out.join("plan.json"))["entries"].clone();
+    let production = |k: usize| {
+        let chosen = entries[k]["candidates"].as_array().unwrap().iter().find(|c| c["chosen"] == true).unwrap().clone();
+        let p = chosen["production"].as_f64().unwrap();
+        format!("run.production={}", (p / 100.0).ceil() * 100.0)
+    };
+    assert_eq!(
+        jobs[0],
+        serde_json::json!({"engine": "native", "n": 300, "seed": 1, "dir": "runs/native-n300-s1", "set": [production(0)]})
+    );
+    assert_ne!(production(0), "run.production=100000", "the plan's production is not the scene's");
     // N = 15 000 is past the plain engine's collapse: the engine with the calibrated TC model.
     assert_eq!(
         jobs[1],
-        serde_json::json!({"engine": "native", "n": 15000, "seed": 1, "dir": "runs/native-tc-n15000-s1", "set": ["collisions.tc=1e-4"]})
+        serde_json::json!({"engine": "native", "n": 15000, "seed": 1, "dir": "runs/native-tc-n15000-s1", "set": ["collisions.tc=1e-4", production(1)]})
     );
     assert!(plan.get("lmp_np").is_none(), "no LAMMPS run, no ranks");
     assert!(out.join("plan.json").exists() && out.join("plan.md").exists());
-    let script = std::fs::read_to_string(out.join("slurm/sweep.sbatch")).unwrap();
-    assert!(script.contains("--ntasks=1") && script.contains("--array=0-1"), "{script}");
+    // One job array per time limit: N = 300 is predicted at seconds, N = 15 000 with TC at
+    // 28 hours (the calibration's rate at 15 000), so each asks for what it needs.
+    assert!(!out.join("slurm/sweep.sbatch").exists(), "two arrays, no single script");
+    let small = std::fs::read_to_string(out.join("slurm/sweep-1-native.sbatch")).unwrap();
+    assert!(small.contains("#SBATCH --array=0\n") && small.contains("#SBATCH --time=00:10:00\n"), "{small}");
+    let big = std::fs::read_to_string(out.join("slurm/sweep-2-native.sbatch")).unwrap();
+    assert!(big.contains("#SBATCH --array=1\n") && big.contains("#SBATCH --ntasks=1\n"), "{big}");
+    let hours = |h: &str| {
+        let (d, rest) = h.split_once('-').unwrap_or(("0", h));
+        d.parse::<f64>().unwrap() * 24.0 + rest[..2].parse::<f64>().unwrap() + rest[3..5].parse::<f64>().unwrap() / 60.0
+    };
+    let limit = big.lines().find_map(|l| l.strip_prefix("#SBATCH --time=")).unwrap();
+    let predicted = json(&out.join("plan.json"))["entries"][1]["candidates"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["chosen"] == true)
+        .unwrap()["wall_clock_seconds"]
+        .as_f64()
+        .unwrap()
+        / 3600.0;
+    assert!(hours(limit) >= 2.0 * predicted && hours(limit) <= 8.0 * predicted, "{limit} for {predicted} h");
+    let submit = std::fs::read_to_string(out.join("slurm/submit.sh")).unwrap();
+    assert_eq!(submit.lines().filter(|l| l.starts_with("sbatch ")).count(), 2, "{submit}");
     // --target without --engine auto is refused.
     let o = bin()
         .args(["sweep", "--n", "300", "--target", "sigma:0.05", "--out"])

@@ -344,9 +344,10 @@ fn sweep_runs_lammps_beside_the_engine() {
     assert_eq!(table(&out.join("sweep_by_n.csv")).len(), 2);
 }
 
-/// `--engine lammps --lmp-np 2` on the single-node Slurm: each array task asks for two tasks
-/// (`#SBATCH --ntasks=2`) and runs LAMMPS through `mpirun -np 2` inside its allocation; every
-/// run completes, records two ranks and gives a profile.
+/// `--engine both --lmp-np 2` on the single-node Slurm: the LAMMPS runs go in their own job
+/// array whose tasks ask for two tasks (`#SBATCH --ntasks=2`) and run LAMMPS through
+/// `mpirun -np 2` inside their allocation, the native runs in another asking for one; both
+/// arrays are submitted and waited for, and every run completes (LAMMPS recording two ranks).
 #[test]
 fn slurm_sweep_runs_lammps_on_two_ranks() {
     if !slurm_up() || !crate::lammps_mpi::mpi_lammps() {
@@ -358,25 +359,41 @@ fn slurm_sweep_runs_lammps_on_two_ranks() {
         .arg("sweep")
         .arg("--out")
         .arg(&out)
-        .args(["--n", "40,60", "--engine", "lammps", "--lmp-np", "2", "--executor", "slurm", "--wait"])
+        .args(["--n", "40,60", "--engine", "both", "--lmp-np", "2", "--executor", "slurm", "--wait"])
         .args(["--slurm-time", "00:10:00"])
         .args(["--set", "container.radius=10", "--set", "run.warmup=20", "--set", "run.production=100"])
         .args(["--set", "run.snapshot_interval=5", "--set", "collisions.restitution=0.95"])
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", stderr(&o));
-    let script = std::fs::read_to_string(out.join("slurm/sweep.sbatch")).unwrap();
-    assert!(script.contains("#SBATCH --ntasks=2\n"), "{script}");
+    assert!(!out.join("slurm/sweep.sbatch").exists(), "two arrays, not one");
+    let native = std::fs::read_to_string(out.join("slurm/sweep-1-native.sbatch")).unwrap();
+    assert!(native.contains("#SBATCH --ntasks=1\n") && native.contains("#SBATCH --time=00:10:00\n"), "{native}");
+    let lammps = std::fs::read_to_string(out.join("slurm/sweep-2-lammps.sbatch")).unwrap();
+    assert!(lammps.contains("#SBATCH --ntasks=2\n") && lammps.contains("#SBATCH --time=00:10:00\n"), "{lammps}");
     let plan: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("sweep.json")).unwrap()).unwrap();
     assert_eq!(plan["lmp_np"], 2);
+    // Each array's task ids are the plan's indices of its engine's jobs.
+    let index = |engine: &str| -> Vec<usize> {
+        let jobs = plan["jobs"].as_array().unwrap();
+        (0..jobs.len()).filter(|&i| jobs[i]["engine"] == engine).collect()
+    };
+    let array_line = |s: &str| s.lines().find_map(|l| l.strip_prefix("#SBATCH --array=")).unwrap().to_string();
+    assert_eq!(array_line(&native), granclust::sweep::compress_indices(&index("native")));
+    assert_eq!(array_line(&lammps), granclust::sweep::compress_indices(&index("lammps")));
+    let jobs_log = std::fs::read_to_string(out.join("slurm/jobs.txt")).unwrap();
+    assert_eq!(jobs_log.lines().count(), 2, "{jobs_log}");
+    assert!(stderr(&o).contains("submitted Slurm job arrays"), "{}", stderr(&o));
     let rows = table(&out.join("sweep.csv"));
-    assert_eq!(rows.len(), 2);
+    assert_eq!(rows.len(), 4);
     for r in &rows {
         assert_eq!(r["status"], "completed", "{r:?}");
         let s: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(out.join(&r["dir"]).join("summary.json")).unwrap()).unwrap();
-        assert_eq!(s["lammps"]["ranks"], 2, "{s}");
+        if r["engine"] == "lammps" {
+            assert_eq!(s["lammps"]["ranks"], 2, "{s}");
+        }
         assert!(f(r, "n_max_over_nc") > 0.0);
     }
 }
