@@ -15,9 +15,14 @@ pub struct FiguresArgs {
     /// Where the figures go (default DIR/figures).
     #[arg(long)]
     out: Option<PathBuf>,
-    /// Which runs: native or lammps.
-    #[arg(long, default_value = "native")]
+    /// Which runs: native, lammps, or auto (at each N the native engine's runs where there are
+    /// any, LAMMPS's elsewhere; each point marked with its engine).
+    #[arg(long, default_value = "auto")]
     engine: String,
+    /// The N of Fig. 2 (profiles) and Fig. 4 (centre-of-mass PDFs), comma-separated (default:
+    /// four spread over the sweep, ends included).
+    #[arg(long, value_name = "LIST")]
+    profile_n: Option<String>,
     /// Points on each marginal curve k(f) of Fig. 2b.
     #[arg(long, default_value_t = 24)]
     stability_points: usize,
@@ -31,14 +36,17 @@ pub struct FiguresArgs {
 
 pub fn run(a: FiguresArgs) -> Result<u8> {
     let engine = match a.engine.as_str() {
-        "native" => EngineKind::Native,
-        "lammps" => EngineKind::Lammps,
-        other => bail!("--engine = {other:?}: allowed: native or lammps"),
+        "native" => Some(EngineKind::Native),
+        "lammps" => Some(EngineKind::Lammps),
+        "auto" => None,
+        other => bail!("--engine = {other:?}: allowed: native, lammps or auto"),
     };
+    let profile_ns = a.profile_n.as_deref().map(granclust::sweep::parse_n_list).transpose()?;
     let out = figures(&FiguresOptions {
         dir: a.dir,
         out: a.out,
         engine,
+        profile_ns,
         stability_points: a.stability_points,
         kmax_points: a.kmax_points,
         no_stability: a.no_stability,

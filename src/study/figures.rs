@@ -2,6 +2,7 @@
 //! σ versus N, ln P versus r_m², the marginal-stability curves, and h/k versus N; each PNG +
 //! SVG with the CSV behind it (typed rows), and a `figures.md` index.
 
+use super::figure_runs::{self, NRuns, RunKind, time_text};
 use crate::error::{Result, ResultExt};
 use crate::io::{atomic, snapshot, table};
 use crate::plot::{Axes, InsetFigure, Legend, Panels, Series, SnapshotFigure, Style, XyFigure, both};
@@ -20,8 +21,11 @@ pub struct FiguresOptions {
     pub dir: PathBuf,
     /// Where the figures go (default DIR/figures).
     pub out: Option<PathBuf>,
-    /// Which runs: native or LAMMPS.
-    pub engine: EngineKind,
+    /// Which runs: one engine's, or `None` (auto): at each N the native engine's runs where
+    /// there are any, LAMMPS's elsewhere (see [`figure_runs::select`]).
+    pub engine: Option<EngineKind>,
+    /// The N of Fig. 2 and Fig. 4 (default: four spread over the sweep, ends included).
+    pub profile_ns: Option<Vec<usize>>,
     /// Points on each marginal curve k(f) of Fig. 2b.
     pub stability_points: usize,
     /// Λ values of the k_max(ln Λ) inset, log-spaced over 1e4..1e8.
@@ -34,6 +38,15 @@ pub struct FiguresOptions {
 
 const COLORS: [RGBColor; 4] =
     [RGBColor(30, 80, 160), RGBColor(200, 40, 40), RGBColor(20, 140, 60), RGBColor(150, 60, 170)];
+
+/// The colour of a kind of run's points (the theories keep red and green).
+fn kind_color(k: RunKind) -> RGBColor {
+    match k {
+        RunKind::Native => COLORS[0],
+        RunKind::NativeTc(_) => RGBColor(230, 130, 0),
+        RunKind::Lammps => RGBColor(0, 0, 0),
+    }
+}
 
 /// Mean over seeds of a per-bin value, with errors propagated: √(Σe²)/K.
 fn mean_bins(values: &[(Vec<f64>, Vec<f64>)]) -> (Vec<f64>, Vec<f64>) {
@@ -94,8 +107,10 @@ struct Ctx {
     radius: f64,
     diameter: f64,
     eps: f64,
-    /// Completed runs of the chosen engine, by N.
-    runs: Vec<(usize, Vec<PathBuf>)>,
+    /// The runs drawn at each N, in order of N.
+    runs: Vec<NRuns>,
+    /// The N of Fig. 2 and Fig. 4 when the user chose them.
+    profile_ns: Option<Vec<usize>>,
     index: String,
 }
 
@@ -104,9 +119,20 @@ impl Ctx {
         crate::theory::mean_density_over_close_packing(n, self.radius, self.diameter)
     }
 
-    /// The completed run directories at N (N is always one of `runs`).
+    /// The runs at N (N is always one of `runs`).
+    fn at(&self, n: usize) -> &NRuns {
+        self.runs.iter().find(|r| r.n == n).expect("N picked from the runs")
+    }
+
+    /// The completed run directories at N.
     fn dirs(&self, n: usize) -> &[PathBuf] {
-        &self.runs.iter().find(|r| r.0 == n).expect("N picked from the runs").1
+        &self.at(n).dirs
+    }
+
+    /// The N of Fig. 2 and Fig. 4: the user's, or four spread over the sweep.
+    fn profile_pick(&self) -> Vec<usize> {
+        let ns: Vec<usize> = self.runs.iter().map(|r| r.n).collect();
+        self.profile_ns.clone().unwrap_or_else(|| spread(&ns, 4))
     }
 
     fn entry(&mut self, stem: &str, csv: &str, what: &str) {
@@ -116,7 +142,6 @@ impl Ctx {
 
 /// Draws every figure of the sweep in `a.dir`; returns the output directory.
 pub fn figures(a: &FiguresOptions) -> Result<PathBuf> {
-    let engine = a.engine;
     if !(3..=400).contains(&a.stability_points) || !(2..=40).contains(&a.kmax_points) {
         crate::fail!("--stability-points must be in 3..=400 and --kmax-points in 2..=40");
     }
@@ -128,43 +153,61 @@ pub fn figures(a: &FiguresOptions) -> Result<PathBuf> {
         );
     }
     let rows = sweep::exec::rows(&a.dir, &plan)?;
-    let done: Vec<&sweep::Row> = rows.iter().filter(|r| r.engine == engine && r.status == "completed").collect();
-    if done.is_empty() {
+    let runs = figure_runs::select(&a.dir, &plan, &rows, a.engine)?;
+    let which = a.engine.map_or_else(|| "completed".to_string(), |e| format!("completed {e}"));
+    if runs.is_empty() {
         crate::fail!(
-            "{}: no completed {engine} runs to draw (`granclust sweep --collect {}` lists the runs and why)",
+            "{}: no {which} runs to draw (`granclust sweep --collect {}` lists the runs and why)",
             a.dir.display(),
             a.dir.display()
         );
     }
-    let first = plan.jobs.iter().find(|j| j.engine == engine).expect("a completed row has a job");
+    let ns: Vec<usize> = runs.iter().map(|r| r.n).collect();
+    if let Some(bad) = a.profile_ns.iter().flatten().find(|n| !ns.contains(n)) {
+        crate::fail!("--profile-n = {bad}: allowed: the N with {which} runs, {ns:?}");
+    }
+    let first = plan.jobs.iter().find(|j| j.dir == runs[0].rows[0].dir).expect("a completed row has a job");
     let scene = sweep::exec::job_scene(&plan, first)?;
     let crate::scene::Container::Circle { radius } = scene.container else {
         crate::fail!("a sweep is always in a circle");
     };
-    let mut ns: Vec<usize> = done.iter().map(|r| r.n).collect();
-    ns.sort_unstable();
-    ns.dedup();
-    let runs =
-        ns.iter().map(|&n| (n, done.iter().filter(|r| r.n == n).map(|r| a.dir.join(&r.dir)).collect())).collect();
     let out = a.out.clone().unwrap_or_else(|| a.dir.join("figures"));
     let _lock = crate::io::lock::DirLock::acquire(&out, "figures", false)?;
+    let total_runs: usize = runs.iter().map(|r| r.dirs.len()).sum();
+    let mut index = format!(
+        "# Figures of the sweep in {}\n\n{total_runs} {which} runs, N = {ns:?}; R = {radius}, ε = {}. \
+         Regenerate with `granclust figures {}`.\n\n\
+         | N | engine | runs | production per run | completed there, not drawn (another engine or t_c) |\n| --- | --- | --- | --- | --- |\n",
+        a.dir.display(),
+        scene.collisions.restitution,
+        a.dir.display()
+    );
+    for r in &runs {
+        let _ = writeln!(
+            index,
+            "| {} | {} | {} | {} | {} |",
+            r.n,
+            r.kind.label(),
+            r.dirs.len(),
+            time_text(r.production),
+            match r.left_out {
+                0 => "–".to_string(),
+                1 => "1 other run".to_string(),
+                k => format!("{k} other runs"),
+            }
+        );
+    }
+    index.push('\n');
+    let aggs: Vec<sweep::Aggregate> = runs.iter().flat_map(|r| sweep::aggregate(&r.rows)).collect();
     let mut cx = Ctx {
         out,
         radius,
         diameter: scene.particles.diameter,
         eps: scene.collisions.restitution,
         runs,
-        index: format!(
-            "# Figures of the sweep in {}\n\n{} completed {engine} runs, N = {:?}; R = {radius}, ε = {}. \
-             Regenerate with `granclust figures {}`.\n\n",
-            a.dir.display(),
-            done.len(),
-            ns,
-            scene.collisions.restitution,
-            a.dir.display()
-        ),
+        profile_ns: a.profile_ns.clone(),
+        index,
     };
-    let aggs: Vec<sweep::Aggregate> = sweep::aggregate(&rows).into_iter().filter(|g| g.engine == engine).collect();
     let say = |what: &str| {
         if a.progress {
             eprintln!("granclust figures: {what}");
@@ -220,7 +263,7 @@ pub struct Fig1Row {
 
 /// Fig. 1: the last snapshot of the first seed at three N.
 fn fig1(cx: &mut Ctx) -> Result<()> {
-    let ns: Vec<usize> = cx.runs.iter().map(|r| r.0).collect();
+    let ns: Vec<usize> = cx.runs.iter().map(|r| r.n).collect();
     let pick = spread(&ns, 3);
     let mut frames = vec![];
     let mut csv: Vec<Fig1Row> = vec![];
@@ -296,13 +339,18 @@ pub struct Fig2Row {
     pub grossman: f64,
     /// Enskog-type hydrostatics.
     pub enskog: f64,
+    /// The runs' kind: native, native_tc or lammps.
+    pub engine: String,
+    /// The TC model's t_c of native_tc runs.
+    pub tc: Option<f64>,
+    /// Production (sampled simulated time) of each run.
+    pub production_per_run: f64,
 }
 
 /// Fig. 2: engine profiles (about the centre of mass) against Grossman (solid) and
 /// Enskog-type (dashed) hydrostatics, four N.
 fn fig2(cx: &mut Ctx) -> Result<()> {
-    let ns: Vec<usize> = cx.runs.iter().map(|r| r.0).collect();
-    let pick = spread(&ns, 4);
+    let pick = cx.profile_pick();
     let grid: Vec<f64> = (0..=200).map(|i| i as f64 / 200.0).collect();
     let g = Grossman::from_system(cx.radius / cx.diameter, cx.eps);
     let e = Enskog::from_system(cx.radius / cx.diameter, cx.eps);
@@ -317,8 +365,9 @@ fn fig2(cx: &mut Ctx) -> Result<()> {
     }
     let mut panels = vec![];
     for &n in &pick {
-        let dirs = cx.dirs(n);
-        let (r, nc, ec, nb, eb) = profile_of(dirs)?;
+        let at = cx.at(n);
+        let (kind, production, dirs) = (at.kind, at.production, at.dirs.clone());
+        let (r, nc, ec, nb, eb) = profile_of(&dirs)?;
         let f = cx.f_of(n);
         let gb = hydrostatic::shoot(&g, f, &r)?;
         let en = hydrostatic::shoot(&e, f, &r)?;
@@ -331,11 +380,14 @@ fn fig2(cx: &mut Ctx) -> Result<()> {
             n_over_nc_box_error: eb[i],
             grossman: gb.density[i],
             enskog: en.density[i],
+            engine: kind.key().into(),
+            tc: kind.tc(),
+            production_per_run: production,
         }));
         let gl = hydrostatic::shoot(&g, f, &grid)?;
         let el = hydrostatic::shoot(&e, f, &grid)?;
         panels.push(Panel {
-            title: format!("N = {n}, f = {f:.4} ({})", seeds(dirs.len())),
+            title: format!("N = {n}, f = {f:.4}: {}, {} × {}", kind.label(), seeds(dirs.len()), time_text(production)),
             r,
             n: nc,
             e: ec,
@@ -384,6 +436,7 @@ fn fig2(cx: &mut Ctx) -> Result<()> {
         &format!(
             "Fig. 2: n/n_c about the instantaneous centre of mass (points, error bars propagated over seeds) \
              against the Grossman (solid) and Enskog-type (dashed) hydrostatic profiles at N = {pick:?}; \
+             each title names the runs' engine, their number and each run's production (time units); \
              the CSV also holds the profile about the box centre"
         ),
     );
@@ -419,6 +472,14 @@ pub struct Fig3Row {
     /// (R_w/R)/√(2N) of independent disks.
     #[serde(rename = "sigma_over_R_independent")]
     pub sigma_over_r_independent: f64,
+    /// The runs' kind: native, native_tc or lammps.
+    pub engine: String,
+    /// The TC model's t_c of native_tc runs.
+    pub tc: Option<f64>,
+    /// Runs combined.
+    pub runs: usize,
+    /// Production (sampled simulated time) of each run: the bars' length of sampling.
+    pub production_per_run: f64,
 }
 
 /// Fig. 3: n_max/n_c and σ/R versus N.
@@ -433,6 +494,7 @@ fn fig3_rows(cx: &Ctx, aggs: &[sweep::Aggregate]) -> Result<Vec<Fig3Row>> {
     for a in aggs {
         let (Some(b), Some(c), Some(s)) = (a.n_max_over_nc, a.n_max_over_nc_com, a.sigma_over_r) else { continue };
         let f = cx.f_of(a.n);
+        let at = cx.at(a.n);
         csv.push(Fig3Row {
             n: a.n,
             f,
@@ -445,6 +507,10 @@ fn fig3_rows(cx: &Ctx, aggs: &[sweep::Aggregate]) -> Result<Vec<Fig3Row>> {
             sigma_over_r: s.mean,
             sigma_over_r_error: honest(&s),
             sigma_over_r_independent: rw / (2.0 * a.n as f64).sqrt(),
+            engine: at.kind.key().into(),
+            tc: at.kind.tc(),
+            runs: at.dirs.len(),
+            production_per_run: at.production,
         });
     }
     Ok(csv)
@@ -468,6 +534,41 @@ fn fig3(cx: &mut Ctx, aggs: &[sweep::Aggregate]) -> Result<()> {
     let (nb, nbe) = (col(|r| r.n_max_over_nc_box), col(|r| r.n_max_over_nc_box_error));
     let (ncm, nce) = (col(|r| r.n_max_over_nc_com), col(|r| r.n_max_over_nc_com_error));
     let (sg, sge) = (col(|r| r.sigma_over_r), col(|r| r.sigma_over_r_error));
+    // One series per kind of run (engine, TC model), each in its own colour.
+    let mut kinds: Vec<RunKind> = vec![];
+    for r in &csv {
+        let k = cx.at(r.n).kind;
+        if !kinds.contains(&k) {
+            kinds.push(k);
+        }
+    }
+    struct Group {
+        label_com: String,
+        label_sigma: String,
+        color: RGBColor,
+        x: Vec<f64>,
+        ncm: Vec<f64>,
+        nce: Vec<f64>,
+        sg: Vec<f64>,
+        sge: Vec<f64>,
+    }
+    let groups: Vec<Group> = kinds
+        .iter()
+        .map(|&k| {
+            let rows: Vec<&Fig3Row> = csv.iter().filter(|r| cx.at(r.n).kind == k).collect();
+            let c = |f: fn(&Fig3Row) -> f64| rows.iter().map(|r| f(r)).collect::<Vec<f64>>();
+            Group {
+                label_com: format!("{}, about the centre of mass", k.label()),
+                label_sigma: k.label(),
+                color: kind_color(k),
+                x: c(|r| r.n as f64),
+                ncm: c(|r| r.n_max_over_nc_com),
+                nce: c(|r| r.n_max_over_nc_com_error),
+                sg: c(|r| r.sigma_over_r),
+                sge: c(|r| r.sigma_over_r_error),
+            }
+        })
+        .collect();
     let log = spans_decades(&nx);
     let (xlo, xhi) = n_range(&nx, log);
     // Theory curves on a grid that suits the axis (geometric on a log axis).
@@ -498,26 +599,29 @@ fn fig3(cx: &mut Ctx, aggs: &[sweep::Aggregate]) -> Result<()> {
                 x: (xlo, xhi),
                 y: ((lo1 - pad1).max(0.0), hi1 + pad1),
             },
-            series: vec![
-                Series {
-                    label: "engine, about the centre of mass",
-                    x: &nx,
-                    y: &ncm,
-                    err: &nce,
-                    color: COLORS[0],
+            series: groups
+                .iter()
+                .map(|g| Series {
+                    label: &g.label_com,
+                    x: &g.x,
+                    y: &g.ncm,
+                    err: &g.nce,
+                    color: g.color,
                     style: Style::Points,
-                },
-                Series {
-                    label: "engine, about the box centre",
-                    x: &nx,
-                    y: &nb,
-                    err: &nbe,
-                    color: COLORS[3],
-                    style: Style::Points,
-                },
-                Series { label: "Grossman", x: &tn, y: &tg, err: &[], color: COLORS[1], style: Style::Line },
-                Series { label: "Enskog-type", x: &tn, y: &te, err: &[], color: COLORS[2], style: Style::Dashed },
-            ],
+                })
+                .chain([
+                    Series {
+                        label: "about the box centre",
+                        x: &nx,
+                        y: &nb,
+                        err: &nbe,
+                        color: COLORS[3],
+                        style: Style::Points,
+                    },
+                    Series { label: "Grossman", x: &tn, y: &tg, err: &[], color: COLORS[1], style: Style::Line },
+                    Series { label: "Enskog-type", x: &tn, y: &te, err: &[], color: COLORS[2], style: Style::Dashed },
+                ])
+                .collect(),
             hlines: vec![1.0],
             vlines: vec![],
             log_x: log,
@@ -531,17 +635,25 @@ fn fig3(cx: &mut Ctx, aggs: &[sweep::Aggregate]) -> Result<()> {
                 x: (xlo, xhi),
                 y: (0.0, smax.max(1e-3)),
             },
-            series: vec![
-                Series { label: "engine", x: &nx, y: &sg, err: &sge, color: COLORS[0], style: Style::Points },
-                Series {
+            series: groups
+                .iter()
+                .map(|g| Series {
+                    label: &g.label_sigma,
+                    x: &g.x,
+                    y: &g.sg,
+                    err: &g.sge,
+                    color: g.color,
+                    style: Style::Points,
+                })
+                .chain([Series {
                     label: "independent disks, (R_w/R)/√(2N)",
                     x: &guide_n,
                     y: &guide,
                     err: &[],
                     color: COLORS[1],
                     style: Style::Dashed,
-                },
-            ],
+                }])
+                .collect(),
             hlines: vec![],
             vlines: vec![],
             log_x: log,
@@ -553,10 +665,12 @@ fn fig3(cx: &mut Ctx, aggs: &[sweep::Aggregate]) -> Result<()> {
     cx.entry(
         "fig3_nmax_sigma",
         "fig3_nmax_sigma.csv",
-        "Fig. 3: (a) n_max/n_c versus N from the engine (about the centre of mass and about the box centre) \
+        "Fig. 3: (a) n_max/n_c versus N from the runs (about the centre of mass, one colour per engine: \
+         native blue, native with the TC model orange, LAMMPS black; about the box centre purple) \
          and from Grossman and Enskog-type hydrostatics; (b) σ/R versus N with the N^(-1/2) guide of \
          independent disks, ⟨r_m²⟩ = R_w²/(2N). Error bars: the larger of the propagated error and the \
-         seed-to-seed standard error",
+         seed-to-seed standard error; the CSV gives each point's engine, runs and production per run \
+         (the table above), which set how far the bars can be trusted (docs/coverage.md)",
     );
     Ok(())
 }
@@ -579,8 +693,7 @@ pub struct Fig4Row {
 
 /// Fig. 4: ln P(r_m) against (r_m/R)² with the Gaussian, four N.
 fn fig4(cx: &mut Ctx) -> Result<()> {
-    let ns: Vec<usize> = cx.runs.iter().map(|r| r.0).collect();
-    let pick = spread(&ns, 4);
+    let pick = cx.profile_pick();
     let mut csv: Vec<Fig4Row> = vec![];
     let mut data = vec![];
     for &n in &pick {

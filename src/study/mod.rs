@@ -2,6 +2,7 @@
 //! speed against accuracy.
 
 pub mod coverage;
+pub mod figure_runs;
 pub mod figures;
 pub mod stability;
 pub mod theory;

@@ -342,6 +342,48 @@ fn sweep_runs_lammps_beside_the_engine() {
         }
     }
     assert_eq!(table(&out.join("sweep_by_n.csv")).len(), 2);
+    // A LAMMPS-only N added to the sweep: the figures draw each N from its engine (native
+    // where it ran, LAMMPS elsewhere), say which, and how long each run sampled.
+    let o = bin()
+        .arg("sweep")
+        .arg("--out")
+        .arg(&out)
+        .args(["--n", "60", "--engine", "lammps"])
+        .args(["--set", "container.radius=10", "--set", "run.warmup=50", "--set", "run.production=200"])
+        .args(["--set", "run.snapshot_interval=5", "--set", "collisions.restitution=0.95"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = bin().arg("figures").arg(&out).args(["--no-stability", "--profile-n", "40,60"]).output().unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let figs = out.join("figures");
+    let fig3 = table(&figs.join("fig3_nmax_sigma.csv"));
+    let by_n = table(&out.join("sweep_by_n.csv"));
+    let kinds: Vec<(&str, &str, &str, &str)> = fig3
+        .iter()
+        .map(|r| (r["n"].as_str(), r["engine"].as_str(), r["runs"].as_str(), r["production_per_run"].as_str()))
+        .collect();
+    assert_eq!(kinds, [("40", "native", "1", "200.0"), ("60", "lammps", "1", "200.0")]);
+    for r in &fig3 {
+        let agg = by_n.iter().find(|a| a["n"] == r["n"] && a["engine"] == r["engine"]).unwrap();
+        assert_eq!(f(r, "n_max_over_nc_com"), f(agg, "n_max_over_nc_com"), "N = {}", r["n"]);
+    }
+    let fig2 = table(&figs.join("fig2_profiles.csv"));
+    let mut drawn: Vec<(&str, &str)> = fig2.iter().map(|r| (r["n"].as_str(), r["engine"].as_str())).collect();
+    drawn.dedup();
+    assert_eq!(drawn, [("40", "native"), ("60", "lammps")]);
+    let index = std::fs::read_to_string(figs.join("figures.md")).unwrap();
+    assert!(index.contains("| 40 | native | 1 | 200 | 1 other run |"), "{index}");
+    assert!(index.contains("| 60 | LAMMPS | 1 | 200 | – |"), "{index}");
+    // One engine: its runs only; an N without them is refused for Fig. 2, naming what is allowed.
+    let o = bin()
+        .arg("figures")
+        .arg(&out)
+        .args(["--no-stability", "--engine", "native", "--profile-n", "60"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--profile-n = 60: allowed: the N with completed native runs, [40]"), "{}", stderr(&o));
 }
 
 /// `--engine both --lmp-np 2` on the single-node Slurm: the LAMMPS runs go in their own job

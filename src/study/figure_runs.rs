@@ -1,0 +1,198 @@
+//! Which runs each N of a sweep's figures draws: the engine per N (one engine, or `auto`: the
+//! native engine where it ran, LAMMPS elsewhere), the kind of run (plain native, native with
+//! the TC model at its t_c, LAMMPS), and how long each run's production was.
+
+use crate::error::Result;
+use crate::sweep::{self, EngineKind, Plan};
+use std::path::{Path, PathBuf};
+
+/// The kind of run a point of a figure comes from.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum RunKind {
+    /// The event-driven engine with hard, instantaneous collisions.
+    Native,
+    /// The event-driven engine with the TC model at this t_c.
+    NativeTc(f64),
+    /// LAMMPS (soft Hookean disks).
+    Lammps,
+}
+
+impl RunKind {
+    /// The value of the CSVs' `engine` column: `native`, `native_tc` or `lammps`.
+    pub fn key(&self) -> &'static str {
+        match self {
+            RunKind::Native => "native",
+            RunKind::NativeTc(_) => "native_tc",
+            RunKind::Lammps => "lammps",
+        }
+    }
+
+    /// The legend's name: "native", "native, t_c = 1e-4", "LAMMPS".
+    pub fn label(&self) -> String {
+        match self {
+            RunKind::Native => "native".into(),
+            RunKind::NativeTc(tc) => format!("native, t_c = {tc:e}"),
+            RunKind::Lammps => "LAMMPS".into(),
+        }
+    }
+
+    /// The TC model's t_c, if any.
+    pub fn tc(&self) -> Option<f64> {
+        match self {
+            RunKind::NativeTc(tc) => Some(*tc),
+            _ => None,
+        }
+    }
+}
+
+/// The runs drawn at one N: all completed runs of one kind.
+#[derive(Debug, Clone)]
+pub struct NRuns {
+    /// Disks.
+    pub n: usize,
+    /// Their kind.
+    pub kind: RunKind,
+    /// Their directories.
+    pub dirs: Vec<PathBuf>,
+    /// Their rows of `sweep.csv`.
+    pub rows: Vec<sweep::Row>,
+    /// Production (sampled simulated time) of each run, from its scene.
+    pub production: f64,
+    /// Completed runs of other kinds at this N, not drawn (said in `figures.md`).
+    pub left_out: usize,
+}
+
+/// "1e5", "300", "1.145e5": a simulated time as short as it reads exactly enough.
+pub fn time_text(t: f64) -> String {
+    if t >= 1e4 {
+        let s = format!("{t:.3e}");
+        let (m, e) = s.split_once('e').unwrap_or((&s, "0"));
+        let m = m.trim_end_matches('0').trim_end_matches('.');
+        format!("{m}e{e}")
+    } else {
+        format!("{}", (t * 10.0).round() / 10.0)
+    }
+}
+
+/// The completed runs the figures draw, one kind per N, in order of N. `engine`: that engine
+/// only; `None` (auto): the native engine's runs where there are any, LAMMPS's elsewhere.
+/// Where one engine has runs of several kinds at an N (plain and TC), the most numerous kind
+/// is drawn (plain before TC on a tie) and the rest counted in `left_out`.
+pub fn select(dir: &Path, plan: &Plan, rows: &[sweep::Row], engine: Option<EngineKind>) -> Result<Vec<NRuns>> {
+    let mut ns: Vec<usize> = rows.iter().filter(|r| r.status == "completed").map(|r| r.n).collect();
+    ns.sort_unstable();
+    ns.dedup();
+    let mut out = vec![];
+    for n in ns {
+        let done: Vec<&sweep::Row> = rows.iter().filter(|r| r.n == n && r.status == "completed").collect();
+        let pick = match engine {
+            Some(e) => e,
+            None if done.iter().any(|r| r.engine == EngineKind::Native) => EngineKind::Native,
+            None => EngineKind::Lammps,
+        };
+        let mut kinds: Vec<(RunKind, f64, Vec<&sweep::Row>)> = vec![];
+        for r in done.iter().copied().filter(|r| r.engine == pick) {
+            let job = plan.jobs.iter().find(|j| j.dir == r.dir).ok_or_else(|| {
+                crate::err!("{}: sweep.csv names run {} that sweep.json does not hold", dir.display(), r.dir)
+            })?;
+            let scene = sweep::exec::job_scene(plan, job)?;
+            let kind = match (r.engine, scene.collisions.tc) {
+                (EngineKind::Lammps, _) => RunKind::Lammps,
+                (EngineKind::Native, Some(tc)) if tc > 0.0 => RunKind::NativeTc(tc),
+                (EngineKind::Native, _) => RunKind::Native,
+            };
+            match kinds.iter_mut().find(|k| k.0 == kind) {
+                Some(k) => k.2.push(r),
+                None => kinds.push((kind, scene.run.production, vec![r])),
+            }
+        }
+        // Most runs first; on a tie the plain engine, then the smallest t_c.
+        kinds.sort_by(|a, b| {
+            b.2.len().cmp(&a.2.len()).then(a.0.tc().unwrap_or(0.0).total_cmp(&b.0.tc().unwrap_or(0.0)))
+        });
+        let Some((kind, production, chosen)) = kinds.first() else { continue };
+        out.push(NRuns {
+            n,
+            kind: *kind,
+            dirs: chosen.iter().map(|r| dir.join(&r.dir)).collect(),
+            rows: chosen.iter().map(|r| (*r).clone()).collect(),
+            production: *production,
+            left_out: done.len() - chosen.len(),
+        });
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn kinds_name_themselves_and_times_read_short() {
+        assert_eq!(
+            (RunKind::NativeTc(1e-4).key(), RunKind::NativeTc(1e-4).label()),
+            ("native_tc", "native, t_c = 1e-4".into())
+        );
+        assert_eq!((RunKind::Lammps.key(), RunKind::Native.tc()), ("lammps", None));
+        assert_eq!(time_text(100_000.0), "1e5");
+        assert_eq!(time_text(114_500.0), "1.145e5");
+        assert_eq!(time_text(300.0), "300");
+        assert_eq!(time_text(12.25), "12.3");
+    }
+
+    /// A completed row of a job.
+    fn row(j: &sweep::Job) -> sweep::Row {
+        sweep::Row {
+            engine: j.engine,
+            n: j.n,
+            seed: j.seed,
+            status: "completed".into(),
+            dir: j.dir.clone(),
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn each_n_draws_one_kind_and_auto_prefers_the_native_engine() {
+        use crate::sweep::Job;
+        let mut plan = Plan::new(crate::scene::DEFAULT_SCENE.into(), "(default)".into(), vec![], &[], &[], &[1]);
+        // N = 100: plain native ×1, TC ×2, LAMMPS ×1; N = 200: LAMMPS only; N = 300: one plain,
+        // one TC (a tie: the plain engine); N = 400: planned, not completed.
+        plan.jobs = vec![
+            Job::new(EngineKind::Native, 100, 1),
+            Job::with_tc(100, 1, 1e-4),
+            Job::with_tc(100, 2, 1e-4),
+            Job::new(EngineKind::Lammps, 100, 1),
+            Job::new(EngineKind::Lammps, 200, 1),
+            Job::new(EngineKind::Native, 300, 1),
+            Job::with_tc(300, 1, 1e-5),
+            Job::new(EngineKind::Native, 400, 1),
+        ];
+        plan.jobs[5].set.push("run.production=300".into());
+        let mut rows: Vec<sweep::Row> = plan.jobs.iter().map(row).collect();
+        rows[7].status = "unfinished".into();
+        let d = Path::new("/s");
+        let auto = select(d, &plan, &rows, None).unwrap();
+        let got: Vec<(usize, RunKind, usize, f64, usize)> =
+            auto.iter().map(|r| (r.n, r.kind, r.dirs.len(), r.production, r.left_out)).collect();
+        assert_eq!(
+            got,
+            vec![
+                (100, RunKind::NativeTc(1e-4), 2, 1e5, 2),
+                (200, RunKind::Lammps, 1, 1e5, 0),
+                (300, RunKind::Native, 1, 300.0, 1),
+            ]
+        );
+        assert_eq!(auto[0].dirs, vec![d.join("runs/native-tc-n100-s1"), d.join("runs/native-tc-n100-s2")]);
+        // One engine: only its runs, and only the N where it ran.
+        let lammps = select(d, &plan, &rows, Some(EngineKind::Lammps)).unwrap();
+        assert_eq!(
+            lammps.iter().map(|r| (r.n, r.kind)).collect::<Vec<_>>(),
+            vec![(100, RunKind::Lammps), (200, RunKind::Lammps)]
+        );
+        // A row that sweep.json does not hold is an error that names it.
+        rows.push(sweep::Row { dir: "runs/elsewhere".into(), ..row(&plan.jobs[0]) });
+        let e = select(d, &plan, &rows, None).unwrap_err().to_string();
+        assert!(e.contains("runs/elsewhere") && e.contains("sweep.json"), "{e}");
+    }
+}
