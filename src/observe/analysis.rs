@@ -193,12 +193,15 @@ pub fn analyse(inp: &Input) -> Result<Analysis, AnalysisError> {
     let core_t = prof.iter().find(|b| b.temperature.is_finite()).map_or(f64::NAN, |b| b.temperature);
 
     if com.independent_samples < 20.0 {
+        // Without a measured h/k there is no length to name: the wandering did not decorrelate.
+        let remedy = if com.relaxation_time.is_finite() {
+            format!("run at least {:.0} time units for 20", 40.0 * com.relaxation_time)
+        } else {
+            "h/k could not be measured (the centre of mass did not decorrelate within the production): run many times longer".to_string()
+        };
         warnings.push(format!(
-            "run too short for sigma: only {:.1} independent samples of the centre of mass (production / 2 h/k); sigma/R = {:.4} ± {:.4} is a rough guide — run at least {:.0} time units for 20",
-            com.independent_samples,
-            com.sigma_over_r,
-            com.sigma_over_r_error,
-            40.0 * com.relaxation_time
+            "run too short for sigma: only {:.1} independent samples of the centre of mass (production / 2 h/k); sigma/R = {:.4} ± {:.4} is a rough guide — {remedy}",
+            com.independent_samples, com.sigma_over_r, com.sigma_over_r_error,
         ));
     }
     if !com.sigma2_over_r2.reliable {

@@ -367,6 +367,10 @@ mod tests {
         // (docs/close_packed.md).
         let tc = c.native.iter().find(|p| p.n == 12000 && p.tc == 1e-4).unwrap();
         assert_eq!((tc.collisions_per_time_unit, tc.wall_seconds_per_time_unit), (290704.3, Some(0.348)));
+        // And at N = 20 000: the production's collision rate over the run's collisions per
+        // second (1.646e6 / 1.262e6 s⁻¹).
+        let tc = c.native.iter().find(|p| p.n == 20000 && p.tc == 1e-4).unwrap();
+        assert_eq!((tc.collisions_per_time_unit, tc.wall_seconds_per_time_unit), (1.646e6, Some(1.304)));
         assert!(c.collapse.iter().any(|p| p.n == 12000 && p.tc == 0.0 && p.time == 1088.6));
     }
 

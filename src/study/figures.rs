@@ -357,6 +357,8 @@ fn fig2(cx: &mut Ctx) -> Result<()> {
     let mut csv: Vec<Fig2Row> = vec![];
     struct Panel {
         title: String,
+        label: String,
+        color: RGBColor,
         r: Vec<f64>,
         n: Vec<f64>,
         e: Vec<f64>,
@@ -387,7 +389,9 @@ fn fig2(cx: &mut Ctx) -> Result<()> {
         let gl = hydrostatic::shoot(&g, f, &grid)?;
         let el = hydrostatic::shoot(&e, f, &grid)?;
         panels.push(Panel {
-            title: format!("N = {n}, f = {f:.4}: {}, {} × {}", kind.label(), seeds(dirs.len()), time_text(production)),
+            title: format!("N = {n}, f = {f:.4}"),
+            label: format!("{} ({} × {} t.u.)", kind.label(), seeds(dirs.len()), time_text(production)),
+            color: kind_color(kind),
             r,
             n: nc,
             e: ec,
@@ -417,7 +421,7 @@ fn fig2(cx: &mut Ctx) -> Result<()> {
                 y: (0.0, ymax(p).max(1e-3)),
             },
             series: vec![
-                Series { label: "engine", x: &p.r, y: &p.n, err: &p.e, color: COLORS[0], style: Style::Points },
+                Series { label: &p.label, x: &p.r, y: &p.n, err: &p.e, color: p.color, style: Style::Points },
                 Series { label: "Grossman", x: &grid, y: &p.g, err: &[], color: COLORS[1], style: Style::Line },
                 Series { label: "Enskog-type", x: &grid, y: &p.s, err: &[], color: COLORS[2], style: Style::Dashed },
             ],
@@ -436,7 +440,7 @@ fn fig2(cx: &mut Ctx) -> Result<()> {
         &format!(
             "Fig. 2: n/n_c about the instantaneous centre of mass (points, error bars propagated over seeds) \
              against the Grossman (solid) and Enskog-type (dashed) hydrostatic profiles at N = {pick:?}; \
-             each title names the runs' engine, their number and each run's production (time units); \
+             each legend names the runs' engine, their number and each run's production in time units (t.u.); \
              the CSV also holds the profile about the box centre"
         ),
     );
