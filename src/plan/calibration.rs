@@ -179,10 +179,18 @@ pub struct Calibration {
 impl Calibration {
     /// The embedded calibration with LAMMPS's measured costs.
     pub fn embedded() -> Calibration {
-        let mut c =
-            Calibration::parse(EMBEDDED_CALIBRATION, "the embedded calibration").expect("valid embedded calibration");
-        c.lammps = dem_cost_points(EMBEDDED_DEM_COST_CSV, "docs/dem_cost.csv").expect("valid docs/dem_cost.csv");
-        c
+        // Parsed once per process: every run's summary and every Slurm task's time limit asks
+        // for a prediction, and a sweep of thousands of runs would parse it thousands of times.
+        static EMBEDDED: std::sync::OnceLock<Calibration> = std::sync::OnceLock::new();
+        EMBEDDED
+            .get_or_init(|| {
+                let mut c = Calibration::parse(EMBEDDED_CALIBRATION, "the embedded calibration")
+                    .expect("valid embedded calibration");
+                c.lammps =
+                    dem_cost_points(EMBEDDED_DEM_COST_CSV, "docs/dem_cost.csv").expect("valid docs/dem_cost.csv");
+                c
+            })
+            .clone()
     }
 
     /// Parses calibration TOML; `origin` names it in errors.
