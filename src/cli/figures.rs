@@ -1,4 +1,4 @@
-//! `granclust figures DIR`: the arguments turned into [`FiguresOptions`], the figures drawn by
+//! `granclust figures DIR...`: the arguments turned into [`FiguresOptions`], the figures drawn by
 //! the library.
 
 use super::EXIT_OK;
@@ -10,9 +10,12 @@ use std::path::PathBuf;
 #[derive(clap::Args, Debug)]
 #[command(allow_negative_numbers = true)]
 pub struct FiguresArgs {
-    /// A sweep directory (`granclust sweep --out DIR`).
-    dir: PathBuf,
-    /// Where the figures go (default DIR/figures).
+    /// Sweep directories (`granclust sweep --out DIR`): one, or several of the same box, disks,
+    /// restitution and wall, e.g. a long small-N sweep and a short large-N one (each N is drawn
+    /// from one sweep: native before LAMMPS, then the most runs, then the longest production).
+    #[arg(required = true, value_name = "DIR")]
+    dirs: Vec<PathBuf>,
+    /// Where the figures go (default DIR/figures; required with several directories).
     #[arg(long)]
     out: Option<PathBuf>,
     /// Which runs: native, lammps, or auto (at each N the native engine's runs where there are
@@ -43,7 +46,7 @@ pub fn run(a: FiguresArgs) -> Result<u8> {
     };
     let profile_ns = a.profile_n.as_deref().map(granclust::sweep::parse_n_list).transpose()?;
     let out = figures(&FiguresOptions {
-        dir: a.dir,
+        dirs: a.dirs,
         out: a.out,
         engine,
         profile_ns,

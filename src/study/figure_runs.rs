@@ -1,6 +1,7 @@
 //! Which runs each N of a sweep's figures draws: the engine per N (one engine, or `auto`: the
 //! native engine where it ran, LAMMPS elsewhere), the kind of run (plain native, native with
-//! the TC model at its t_c, LAMMPS), and how long each run's production was.
+//! the TC model at its t_c, LAMMPS), how long each run's production was, and which sweep an N
+//! is drawn from when several sweeps are drawn together.
 
 use crate::error::Result;
 use crate::sweep::{self, EngineKind, Plan};
@@ -123,6 +124,31 @@ pub fn select(dir: &Path, plan: &Plan, rows: &[sweep::Row], engine: Option<Engin
     Ok(out)
 }
 
+/// The runs of several sweeps merged into one set, one sweep's runs per N: each sweep's own
+/// choice ([`select`]) competes with the others' at the same N. `auto` (`engine` is `None`):
+/// native runs beat LAMMPS runs, as within a sweep; then the most runs, then the longest
+/// production, then the sweep named first. The runs not drawn at an N are counted in
+/// `left_out`. With one sweep this is that sweep's choice unchanged.
+pub fn merge(sweeps: Vec<Vec<NRuns>>, engine: Option<EngineKind>) -> Vec<NRuns> {
+    let mut all: Vec<NRuns> = sweeps.into_iter().flatten().collect();
+    // Stable: on a full tie the sweep named first stays first.
+    all.sort_by(|a, b| {
+        let native = |r: &NRuns| engine.is_none() && r.kind != RunKind::Lammps;
+        a.n.cmp(&b.n)
+            .then(native(b).cmp(&native(a)))
+            .then(b.dirs.len().cmp(&a.dirs.len()))
+            .then(b.production.total_cmp(&a.production))
+    });
+    let mut out: Vec<NRuns> = vec![];
+    for r in all {
+        match out.last_mut() {
+            Some(kept) if kept.n == r.n => kept.left_out += r.dirs.len() + r.left_out,
+            _ => out.push(r),
+        }
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -194,5 +220,54 @@ mod tests {
         rows.push(sweep::Row { dir: "runs/elsewhere".into(), ..row(&plan.jobs[0]) });
         let e = select(d, &plan, &rows, None).unwrap_err().to_string();
         assert!(e.contains("runs/elsewhere") && e.contains("sweep.json"), "{e}");
+    }
+
+    fn nruns(n: usize, kind: RunKind, runs: usize, production: f64, sweep: &str) -> NRuns {
+        NRuns {
+            n,
+            kind,
+            dirs: (1..=runs).map(|s| Path::new(sweep).join(format!("runs/n{n}-s{s}"))).collect(),
+            rows: vec![],
+            production,
+            left_out: 0,
+        }
+    }
+
+    #[test]
+    fn merged_sweeps_draw_one_sweep_per_n() {
+        // Sweep a: N = 100 native ×1 (1e5), N = 200 LAMMPS ×2, N = 300 TC ×1 (500).
+        // Sweep b: N = 100 native ×1 (300), N = 200 native ×1, N = 300 TC ×2 (500), N = 400 TC ×1.
+        let a = vec![
+            nruns(100, RunKind::Native, 1, 1e5, "/a"),
+            nruns(200, RunKind::Lammps, 2, 1e5, "/a"),
+            NRuns { left_out: 1, ..nruns(300, RunKind::NativeTc(1e-4), 1, 500.0, "/a") },
+        ];
+        let b = vec![
+            nruns(100, RunKind::Native, 1, 300.0, "/b"),
+            nruns(200, RunKind::Native, 1, 1e5, "/b"),
+            nruns(300, RunKind::NativeTc(1e-4), 2, 500.0, "/b"),
+            nruns(400, RunKind::NativeTc(1e-4), 1, 300.0, "/b"),
+        ];
+        let got = |m: &[NRuns]| -> Vec<(usize, String, usize, usize)> {
+            m.iter().map(|r| (r.n, r.dirs[0].to_string_lossy()[..2].to_string(), r.dirs.len(), r.left_out)).collect()
+        };
+        let auto = merge(vec![a.clone(), b.clone()], None);
+        assert_eq!(
+            got(&auto),
+            vec![
+                (100, "/a".into(), 1, 1), // the longer production
+                (200, "/b".into(), 1, 2), // native before LAMMPS, though fewer runs
+                (300, "/b".into(), 2, 2), // more runs; a's own left-out run counted
+                (400, "/b".into(), 1, 0),
+            ]
+        );
+        // One engine chosen: the most runs win at N = 200.
+        assert_eq!(got(&merge(vec![a.clone(), b.clone()], Some(EngineKind::Lammps)))[1], (200, "/a".into(), 2, 1));
+        // One sweep: unchanged.
+        let one = merge(vec![a.clone()], None);
+        assert_eq!(got(&one), got(&a));
+        // A full tie: the sweep named first.
+        let b2 = vec![nruns(100, RunKind::Native, 1, 1e5, "/b")];
+        assert_eq!(got(&merge(vec![b2, a], None))[0], (100, "/b".into(), 1, 1));
     }
 }

@@ -13,13 +13,14 @@ use crate::theory::{hydrostatic, stability};
 use plotters::style::RGBColor;
 use serde::{Deserialize, Serialize};
 use std::fmt::Write;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// What `figures` needs.
 pub struct FiguresOptions {
-    /// The sweep directory.
-    pub dir: PathBuf,
-    /// Where the figures go (default DIR/figures).
+    /// The sweep directories: one, or several of the same box, disks, restitution and wall
+    /// (each N drawn from one of them, [`figure_runs::merge`]).
+    pub dirs: Vec<PathBuf>,
+    /// Where the figures go (default DIR/figures; required with several sweeps).
     pub out: Option<PathBuf>,
     /// Which runs: one engine's, or `None` (auto): at each N the native engine's runs where
     /// there are any, LAMMPS's elsewhere (see [`figure_runs::select`]).
@@ -140,52 +141,106 @@ impl Ctx {
     }
 }
 
-/// Draws every figure of the sweep in `a.dir`; returns the output directory.
+/// Refuses to draw two sweeps together unless they hold the same system: box, disk size and
+/// mass, restitution, and wall (N, t_c, run lengths and engines may differ).
+fn same_system(a: &crate::scene::Scene, da: &Path, b: &crate::scene::Scene, db: &Path) -> Result<()> {
+    let keys = |s: &crate::scene::Scene| {
+        [
+            ("container", format!("{:?}", s.container)),
+            ("particles.diameter", s.particles.diameter.to_string()),
+            ("particles.mass", s.particles.mass.to_string()),
+            ("collisions.restitution", s.collisions.restitution.to_string()),
+            ("wall", format!("{:?}", s.wall)),
+        ]
+    };
+    for ((key, va), (_, vb)) in keys(a).into_iter().zip(keys(b)) {
+        if va != vb {
+            crate::fail!(
+                "{}: {key} = {vb}, but {} has {va}: figures of several sweeps need the same box, disks, restitution and wall",
+                db.display(),
+                da.display()
+            );
+        }
+    }
+    Ok(())
+}
+
+/// Draws every figure of the sweeps in `a.dirs`; returns the output directory.
 pub fn figures(a: &FiguresOptions) -> Result<PathBuf> {
     if !(3..=400).contains(&a.stability_points) || !(2..=40).contains(&a.kmax_points) {
         crate::fail!("--stability-points must be in 3..=400 and --kmax-points in 2..=40");
     }
-    let plan = Plan::read(&a.dir)?;
-    if let Some(h) = crate::io::lock::writer(&a.dir) {
-        eprintln!(
-            "granclust figures: note: the sweep in {} is in progress ({h}): figures of its completed runs",
-            a.dir.display()
-        );
-    }
-    let rows = sweep::exec::rows(&a.dir, &plan)?;
-    let runs = figure_runs::select(&a.dir, &plan, &rows, a.engine)?;
+    let [first_dir, ..] = a.dirs.as_slice() else { crate::fail!("figures: no sweep directory given") };
     let which = a.engine.map_or_else(|| "completed".to_string(), |e| format!("completed {e}"));
-    if runs.is_empty() {
-        crate::fail!(
-            "{}: no {which} runs to draw (`granclust sweep --collect {}` lists the runs and why)",
-            a.dir.display(),
-            a.dir.display()
-        );
+    let mut per_sweep = vec![];
+    let mut scene: Option<(crate::scene::Scene, &PathBuf)> = None;
+    for dir in &a.dirs {
+        let plan = Plan::read(dir)?;
+        if let Some(h) = crate::io::lock::writer(dir) {
+            eprintln!(
+                "granclust figures: note: the sweep in {} is in progress ({h}): figures of its completed runs",
+                dir.display()
+            );
+        }
+        let rows = sweep::exec::rows(dir, &plan)?;
+        let runs = figure_runs::select(dir, &plan, &rows, a.engine)?;
+        let Some(first) = runs.first() else {
+            crate::fail!(
+                "{}: no {which} runs to draw (`granclust sweep --collect {}` lists the runs and why)",
+                dir.display(),
+                dir.display()
+            );
+        };
+        let job = plan.jobs.iter().find(|j| j.dir == first.rows[0].dir).expect("a completed row has a job");
+        let s = sweep::exec::job_scene(&plan, job)?;
+        match &scene {
+            None => scene = Some((s, dir)),
+            Some((s0, d0)) => same_system(s0, d0, &s, dir)?,
+        }
+        per_sweep.push(runs);
     }
+    let (scene, _) = scene.expect("at least one sweep");
+    let runs = figure_runs::merge(per_sweep, a.engine);
     let ns: Vec<usize> = runs.iter().map(|r| r.n).collect();
     if let Some(bad) = a.profile_ns.iter().flatten().find(|n| !ns.contains(n)) {
         crate::fail!("--profile-n = {bad}: allowed: the N with {which} runs, {ns:?}");
     }
-    let first = plan.jobs.iter().find(|j| j.dir == runs[0].rows[0].dir).expect("a completed row has a job");
-    let scene = sweep::exec::job_scene(&plan, first)?;
     let crate::scene::Container::Circle { radius } = scene.container else {
         crate::fail!("a sweep is always in a circle");
     };
-    let out = a.out.clone().unwrap_or_else(|| a.dir.join("figures"));
+    let out = match (&a.out, a.dirs.len()) {
+        (Some(o), _) => o.clone(),
+        (None, 1) => first_dir.join("figures"),
+        (None, k) => crate::fail!("--out is required with several sweep directories ({k} given)"),
+    };
+    let names: Vec<String> = a.dirs.iter().map(|d| d.display().to_string()).collect();
+    let (what, sweep_col, sweep_sep) = if a.dirs.len() == 1 {
+        (format!("the sweep in {}", names[0]), "", "")
+    } else {
+        (format!("the sweeps in {}", names.join(", ")), " sweep |", " --- |")
+    };
     let _lock = crate::io::lock::DirLock::acquire(&out, "figures", false)?;
     let total_runs: usize = runs.iter().map(|r| r.dirs.len()).sum();
     let mut index = format!(
-        "# Figures of the sweep in {}\n\n{total_runs} {which} runs, N = {ns:?}; R = {radius}, ε = {}. \
-         Regenerate with `granclust figures {}`.\n\n\
-         | N | engine | runs | production per run | completed there, not drawn (another engine or t_c) |\n| --- | --- | --- | --- | --- |\n",
-        a.dir.display(),
+        "# Figures of {what}\n\n{total_runs} {which} runs, N = {ns:?}; R = {radius}, ε = {}. \
+         Regenerate with `granclust figures {}{}`.\n\n\
+         | N |{sweep_col} engine | runs | production per run | completed there, not drawn (another engine, t_c or sweep) |\n\
+         | --- |{sweep_sep} --- | --- | --- | --- |\n",
         scene.collisions.restitution,
-        a.dir.display()
+        names.join(" "),
+        if a.dirs.len() > 1 { format!(" --out {}", out.display()) } else { String::new() }
     );
     for r in &runs {
+        let from = match a.dirs.len() {
+            1 => String::new(),
+            _ => {
+                let d = a.dirs.iter().find(|d| r.dirs[0].starts_with(d)).expect("a run lies in its sweep");
+                format!(" {} |", d.display())
+            }
+        };
         let _ = writeln!(
             index,
-            "| {} | {} | {} | {} | {} |",
+            "| {} |{from} {} | {} | {} | {} |",
             r.n,
             r.kind.label(),
             r.dirs.len(),

@@ -2,7 +2,7 @@
 //! bad input, and a real single-node Slurm (scripts/slurm-up.sh; scripts/test.sh starts it and
 //! sets GRANCLUST_REQUIRE_SLURM=1, so that a missing cluster fails rather than skips there).
 
-use crate::common::{bin, tmp};
+use crate::common::{bin, tmp, tmp_dir};
 use approx::assert_abs_diff_eq;
 use std::path::Path;
 use std::process::{Command, Output};
@@ -306,6 +306,52 @@ fn figures_from_a_sweep() {
     let o = bin().arg("figures").arg(&th).output().unwrap();
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("not a granclust sweep plan"), "{}", stderr(&o));
+}
+
+/// A long small-N sweep and a short sweep of other N drawn as one set of figures: each N comes
+/// from one sweep (at a shared N the longer production), its numbers are that sweep's, the
+/// index names the sweep; sweeps of different systems are refused, naming the key.
+#[test]
+fn figures_draw_several_sweeps_together() {
+    let root = tmp_dir("sweep-figures-several");
+    let (long, short, other, figs) = (root.join("long"), root.join("short"), root.join("other"), root.join("figs"));
+    let small = |out: &Path, n: &str, production: &str, extra: &[&str]| {
+        let o = bin()
+            .arg("sweep")
+            .arg("--out")
+            .arg(out)
+            .args(["--n", n, "--set", "container.radius=10", "--set", "run.warmup=50"])
+            .args(["--set", &format!("run.production={production}"), "--set", "run.snapshot_interval=5"])
+            .args(extra)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", stderr(&o));
+    };
+    small(&long, "40", "400", &[]);
+    small(&short, "40,60", "100", &[]);
+    let o = bin().arg("figures").arg(&long).arg(&short).arg("--no-stability").output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--out is required with several sweep directories (2 given)"), "{}", stderr(&o));
+    let o = bin().arg("figures").arg(&long).arg(&short).args(["--no-stability", "--out"]).arg(&figs).output().unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let fig3 = table(&figs.join("fig3_nmax_sigma.csv"));
+    let got: Vec<(&str, &str)> = fig3.iter().map(|r| (r["n"].as_str(), r["production_per_run"].as_str())).collect();
+    assert_eq!(got, [("40", "400.0"), ("60", "100.0")]);
+    for (r, from) in fig3.iter().zip([&long, &short]) {
+        let agg = table(&from.join("sweep_by_n.csv"));
+        let a = agg.iter().find(|a| a["n"] == r["n"]).unwrap();
+        assert_eq!(f(r, "n_max_over_nc_com"), f(a, "n_max_over_nc_com"), "N = {}", r["n"]);
+        assert_eq!(f(r, "sigma_over_R"), f(a, "sigma_over_R"), "N = {}", r["n"]);
+    }
+    let index = std::fs::read_to_string(figs.join("figures.md")).unwrap();
+    assert!(index.contains(&format!("| 40 | {} | native | 1 | 400 | 1 other run |", long.display())), "{index}");
+    assert!(index.contains(&format!("| 60 | {} | native | 1 | 100 | – |", short.display())), "{index}");
+    // Another restitution is another system.
+    small(&other, "80", "100", &["--set", "collisions.restitution=0.95"]);
+    let o = bin().arg("figures").arg(&long).arg(&other).args(["--no-stability", "--out"]).arg(&figs).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let e = stderr(&o);
+    assert!(e.contains("collisions.restitution = 0.95") && e.contains("has 0.888"), "{e}");
 }
 
 #[test]
