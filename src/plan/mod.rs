@@ -337,6 +337,22 @@ fn native_cost(cal: &Calibration, scene: &Scene, n: usize, tc: f64, notes: &mut 
         } else {
             notes.extend(fmt_lookup("collisions per time unit", &rate, n));
         }
+    } else if n > largest && rate_pts.len() >= 2 {
+        // With the TC model there is no core law to follow (the core stays below close
+        // packing): the local power law N^p of the two largest measurements, where p > 0 (the
+        // rate grew like N^2.9 from 15 000 to 20 000); a falling rate is carried flat.
+        let mut by_n = rate_pts.clone();
+        by_n.sort_unstable_by_key(|p| p.0);
+        let ((n0, r0), (n1, r1)) = (by_n[by_n.len() - 2], by_n[by_n.len() - 1]);
+        let p = (r1 / r0).ln() / (n1 as f64 / n0 as f64).ln();
+        if p.is_finite() && p > 0.0 {
+            rate.value = r1 * (n as f64 / n1 as f64).powf(p);
+            notes.push(format!(
+                "collisions per time unit extrapolated from N = {n0} and {n1} by their power law ∝ N^{p:.2}"
+            ));
+        } else {
+            notes.extend(fmt_lookup("collisions per time unit", &rate, n));
+        }
     } else {
         notes.extend(fmt_lookup("collisions per time unit", &rate, n));
     }
@@ -918,6 +934,35 @@ mod tests {
         let at15 = r.entries[1].candidates.iter().find(|p| p.tc > 0.0).unwrap();
         assert_eq!((at15.tc, at15.feasible), (1e-5, false));
         assert!(at15.blocker.as_deref().unwrap().starts_with("inelastic collapse at N = 12000"), "{at15:?}");
+    }
+
+    #[test]
+    fn the_tc_rate_beyond_the_measured_follows_the_power_law_of_the_last_two() {
+        let s = Scene::default_scene();
+        let mut o = options(&[25000], Target::Production(100.0), 1);
+        o.calibration.native.retain(|p| p.tc != 1e-4);
+        let point = |n, rate| calibration::NativePoint {
+            n,
+            tc: 1e-4,
+            collisions_per_time_unit: rate,
+            wall_seconds_per_time_unit: Some(rate / 1e6),
+            source: "test".into(),
+        };
+        // 1e5 at N = 10 000, 8e5 at 20 000: p = 3, so 8e5 × 1.25³ at 25 000.
+        o.calibration.native.extend([point(20000, 8e5), point(10000, 1e5)]);
+        let r = plan(&s, &o).unwrap();
+        let tc = r.entries[0].candidates.iter().find(|p| p.tc > 0.0).unwrap();
+        approx::assert_relative_eq!(tc.collisions_per_time_unit.unwrap(), 8e5 * 1.25f64.powi(3), max_relative = 1e-12);
+        assert!(tc.notes.iter().any(|n| n.contains("from N = 10000 and 20000 by their power law ∝ N^3.00")), "{tc:?}");
+        // The seconds: the rate over the collisions per second of the largest timed point (1e6).
+        let secs = tc.collisions_per_time_unit.unwrap() / 1e6;
+        approx::assert_relative_eq!(tc.wall_seconds_per_time_unit.unwrap(), secs, max_relative = 1e-12);
+        // A rate that fell is carried flat, not extrapolated downwards.
+        o.calibration.native.retain(|p| p.tc != 1e-4);
+        o.calibration.native.extend([point(20000, 8e5), point(10000, 9e5)]);
+        let r = plan(&s, &o).unwrap();
+        let tc = r.entries[0].candidates.iter().find(|p| p.tc > 0.0).unwrap();
+        approx::assert_relative_eq!(tc.collisions_per_time_unit.unwrap(), 8e5, max_relative = 1e-12);
     }
 
     #[test]
