@@ -231,7 +231,21 @@ pub enum Style {
     Dashed,
 }
 
+/// A range plotters can draw: `r` when its ends are finite and apart (and positive on a log
+/// axis: the low end is clamped to the smallest positive f64 when drawn); one value widened to ±0.5 (×/÷ 2 on a log axis); otherwise the unit range.
+fn drawable_range(r: (f64, f64), log: bool) -> (f64, f64) {
+    let finite = r.0.is_finite() && r.1.is_finite() && (!log || r.0.max(r.1) > 0.0);
+    match (finite, r.0 == r.1) {
+        (true, false) => r,
+        (true, true) if log => (r.0 / 2.0, r.0 * 2.0),
+        (true, true) => (r.0 - 0.5, r.0 + 0.5),
+        (false, _) if log => (1.0, 10.0),
+        (false, _) => (0.0, 1.0),
+    }
+}
+
 /// Axis ranges and labels of an x–y chart.
+#[derive(Clone, Copy)]
 pub struct Axes<'a> {
     /// Title.
     pub title: &'a str,
@@ -288,7 +302,10 @@ fn finite_runs(x: &[f64], y: &[f64]) -> Vec<Vec<(f64, f64)>> {
 /// Draws an x–y chart of several series (points with error bars or lines) on any backend,
 /// with a linear or a logarithmic x axis.
 pub fn xy_chart<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, fig: &XyFigure) -> Result<(), String> {
-    let axes = &fig.axes;
+    // A range with nothing to span (no finite data: ±∞ from `padded_range`, or one value)
+    // would send plotters' tick search into an endless loop: draw a unit range instead.
+    let (x, y) = (drawable_range(fig.axes.x, fig.log_x), drawable_range(fig.axes.y, false));
+    let axes = &Axes { x, y, ..fig.axes };
     let (w, h) = root.dim_in_pixel();
     // A legend below the chart gets a band of its own, so it never covers data.
     let shown = fig.series.iter().filter(|s| !finite_runs(s.x, s.y).is_empty()).count() as u32;
@@ -325,7 +342,7 @@ pub fn xy_chart<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, fig: &XyFigur
                 .label_style(font)
                 .draw()
                 .map_err(|e| e.to_string())?;
-            chart_body(&mut chart, fig, legend_area.as_ref())
+            chart_body(&mut chart, fig, axes, legend_area.as_ref())
         }};
     }
     if fig.log_x {
@@ -340,9 +357,9 @@ pub fn xy_chart<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, fig: &XyFigur
 fn chart_body<'a, DB: DrawingBackend + 'a, X: Ranged<ValueType = f64>>(
     chart: &mut ChartContext<'a, DB, Cartesian2d<X, plotters::coord::types::RangedCoordf64>>,
     fig: &XyFigure,
+    axes: &Axes,
     legend_area: Option<&DrawingArea<DB, Shift>>,
 ) -> Result<(), String> {
-    let axes = &fig.axes;
     let grey = RGBColor(120, 120, 120).stroke_width(1);
     let inside = |v: f64, r: (f64, f64)| v >= r.0.min(r.1) && v <= r.0.max(r.1);
     for &y in fig.hlines.iter().filter(|&&y| inside(y, axes.y)) {
@@ -465,6 +482,38 @@ mod tests {
         assert_eq!(tick_label(0.0), "0");
         assert_eq!(tick_label(2.5e7), "2.5e7");
         assert_eq!(tick_label(1e-5), "1e-5");
+    }
+
+    #[test]
+    fn a_range_without_data_is_drawn_as_a_unit_range() {
+        let none = padded_range([f64::NAN, f64::NEG_INFINITY], 0.5);
+        assert_eq!(none, (f64::INFINITY, f64::NEG_INFINITY));
+        assert_eq!(drawable_range(none, false), (0.0, 1.0));
+        assert_eq!(drawable_range(none, true), (1.0, 10.0));
+        assert_eq!(drawable_range((2.0, 2.0), false), (1.5, 2.5));
+        assert_eq!(drawable_range((2.0, 2.0), true), (1.0, 4.0));
+        assert_eq!(drawable_range((0.0, 5.0), true), (0.0, 5.0));
+        assert_eq!(drawable_range((-2.0, -1.0), true), (1.0, 10.0));
+        assert_eq!(drawable_range((-1.0, 3.0), false), (-1.0, 3.0));
+        // A chart of series with no finite point draws (it hung in plotters' tick search).
+        let dir = tempfile::tempdir().unwrap();
+        let fig = XyFigure {
+            axes: Axes { title: "empty", x_label: "x", y_label: "y", x: (0.0, 1.0), y: none },
+            series: vec![Series {
+                label: "s",
+                x: &[0.5],
+                y: &[f64::NAN],
+                err: &[],
+                color: RGBColor(0, 0, 0),
+                style: Style::Points,
+            }],
+            hlines: vec![],
+            vlines: vec![],
+            log_x: false,
+            legend: Legend::UpperRight,
+        };
+        both(dir.path(), "empty", (300, 200), &fig).unwrap();
+        assert!(dir.path().join("empty.png").exists() && dir.path().join("empty.svg").exists());
     }
 
     #[test]

@@ -782,6 +782,8 @@ fn fig4(cx: &mut Ctx) -> Result<()> {
         }));
         data.push((n, x, y, ye, gy));
     }
+    // An N whose every bin has an error as large as its value (a short run) has no points.
+    let empty: Vec<usize> = data.iter().filter(|d| d.1.is_empty()).map(|d| d.0).collect();
     let xmax = data.iter().flat_map(|d| d.1.iter()).cloned().fold(1e-9, f64::max) * 1.05;
     let (lo, hi) = crate::plot::padded_range(data.iter().flat_map(|d| d.2.iter().chain(&d.4)).cloned(), 0.5);
     let labels: Vec<(String, String)> =
@@ -828,7 +830,14 @@ fn fig4(cx: &mut Ctx) -> Result<()> {
     cx.entry(
         "fig4_com_pdf",
         "fig4_com_pdf.csv",
-        &format!("Fig. 4: ln P(r_m) against (r_m/R)² at N = {pick:?} (mean over seeds), with each run's Gaussian exp(−r²/σ²)/(πσ²) dashed: a straight line is Gaussian"),
+        &format!(
+            "Fig. 4: ln P(r_m) against (r_m/R)² at N = {pick:?} (mean over seeds), with each run's Gaussian exp(−r²/σ²)/(πσ²) dashed: a straight line is Gaussian{}",
+            if empty.is_empty() {
+                String::new()
+            } else {
+                format!(" (no bin resolved at N = {empty:?}: every bin's error is as large as its value; longer runs resolve it)")
+            }
+        ),
     );
     Ok(())
 }
