@@ -575,6 +575,15 @@ fn fig3_rows(cx: &Ctx, aggs: &[sweep::Aggregate]) -> Result<Vec<Fig3Row>> {
     Ok(csv)
 }
 
+/// 60 N over the axis (geometric on a log axis) where the box is below close packing
+/// (`f(N)` < 0.98).
+fn theory_grid(xlo: f64, xhi: f64, log: bool, f: impl Fn(usize) -> f64) -> Vec<f64> {
+    (1..=60)
+        .map(|i| if log { xlo * (xhi / xlo).powf(i as f64 / 60.0) } else { xhi * i as f64 / 60.0 })
+        .filter(|&n| f(n as usize) < 0.98)
+        .collect()
+}
+
 /// Grossman's and Enskog's n_max/n_c at each N of `ns`.
 fn theory_n_max(cx: &Ctx, ns: &[f64]) -> Result<(Vec<f64>, Vec<f64>)> {
     let g = Grossman::from_system(cx.radius / cx.diameter, cx.eps);
@@ -630,9 +639,10 @@ fn fig3(cx: &mut Ctx, aggs: &[sweep::Aggregate]) -> Result<()> {
         .collect();
     let log = spans_decades(&nx);
     let (xlo, xhi) = n_range(&nx, log);
-    // Theory curves on a grid that suits the axis (geometric on a log axis).
-    let tn: Vec<f64> =
-        (1..=60).map(|i| if log { xlo * (xhi / xlo).powf(i as f64 / 60.0) } else { xhi * i as f64 / 60.0 }).collect();
+    // Theory curves on a grid that suits the axis (geometric on a log axis), short of the
+    // box's close packing (f < 1: the hydrostatic problem has no solution there), which the
+    // axis's padding passes when the largest N is near it.
+    let tn = theory_grid(xlo, xhi, log, |n| cx.f_of(n));
     let (tg, te) = theory_n_max(cx, &tn)?;
     let nmin = nx.iter().cloned().fold(f64::INFINITY, f64::min);
     let guide_n: Vec<f64> = tn.iter().cloned().filter(|&n| n >= 2.0 && n >= 0.7 * nmin).collect();
@@ -1013,4 +1023,21 @@ fn fig2b(cx: &mut Ctx, points: usize, kmax_points: usize) -> Result<()> {
         ),
     );
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_theory_grid_stops_short_of_close_packing() {
+        // Close packing at N = 1000; the log axis of data up to N = 950 runs to 950 × 1.3.
+        let f = |n: usize| n as f64 / 1000.0;
+        let g = theory_grid(100.0 / 1.3, 950.0 * 1.3, true, f);
+        assert!(g.len() > 40 && g.len() < 60, "{}", g.len());
+        assert!(g.iter().all(|&n| f(n as usize) < 0.98) && *g.last().unwrap() > 900.0, "{g:?}");
+        // Far from close packing: all 60 points, up to the axis's end.
+        let g = theory_grid(0.0, 500.0, false, f);
+        assert_eq!((g.len(), g[59]), (60, 500.0));
+    }
 }
