@@ -373,13 +373,13 @@ mod tests {
         assert_eq!(c.lammps.len(), 48);
         // The TC model at N = 12 000 and 15 000 from the lattice, past the plain engine's
         // collapse (docs/close_packed.md): the formed cluster's collision rate over the run's
-        // collisions per second (1.840e6 and 1.807e6 s⁻¹).
+        // collisions per second (1.840e6 and 1.8074e6 s⁻¹).
         let tc = c.native.iter().find(|p| p.n == 12000 && p.tc == 1e-4).unwrap();
         assert_eq!((tc.collisions_per_time_unit, tc.wall_seconds_per_time_unit), (290704.3, Some(0.1580)));
         approx::assert_relative_eq!(290704.3 / 1.840e6, 0.1580, max_relative = 1e-3);
         let tc = c.native.iter().find(|p| p.n == 15000 && p.tc == 1e-4).unwrap();
-        assert_eq!((tc.collisions_per_time_unit, tc.wall_seconds_per_time_unit), (709604.6, Some(0.3926)));
-        approx::assert_relative_eq!(709604.6 / 1.807e6, 0.3926, max_relative = 1e-3);
+        assert_eq!((tc.collisions_per_time_unit, tc.wall_seconds_per_time_unit), (709604.6, Some(0.39261)));
+        approx::assert_relative_eq!(709604.6 / 1.8074e6, 0.39261, max_relative = 1e-3);
         // And at N = 20 000: the production's collision rate over the run's collisions per
         // second (1.646e6 / 1.262e6 s⁻¹).
         let tc = c.native.iter().find(|p| p.n == 20000 && p.tc == 1e-4).unwrap();
