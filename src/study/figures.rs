@@ -5,6 +5,7 @@
 use super::figure_runs::{self, NRuns, RunKind, time_text};
 use crate::error::{Result, ResultExt};
 use crate::io::{atomic, snapshot, table};
+use crate::plan::System;
 use crate::plot::{Axes, InsetFigure, Legend, Panels, Series, SnapshotFigure, Style, XyFigure, both};
 use crate::run::analyze::{ComPdfRow, ProfileRow};
 use crate::sweep::{self, EngineKind, Plan};
@@ -141,26 +142,23 @@ impl Ctx {
     }
 }
 
-/// Refuses to draw two sweeps together unless they hold the same system: box, disk size and
-/// mass, restitution, and wall (N, t_c, run lengths and engines may differ).
+/// Refuses to draw two sweeps together unless they hold the same system (the planner's
+/// [`System`]: box, disk size and mass, restitution, wall temperature; N, t_c, run lengths
+/// and engines may differ).
 fn same_system(a: &crate::scene::Scene, da: &Path, b: &crate::scene::Scene, db: &Path) -> Result<()> {
-    let keys = |s: &crate::scene::Scene| {
-        [
-            ("container", format!("{:?}", s.container)),
-            ("particles.diameter", s.particles.diameter.to_string()),
-            ("particles.mass", s.particles.mass.to_string()),
-            ("collisions.restitution", s.collisions.restitution.to_string()),
-            ("wall", format!("{:?}", s.wall)),
-        ]
+    let (Some(sa), Some(sb)) = (System::of(a), System::of(b)) else {
+        crate::fail!(
+            "{} and {}: figures of several sweeps need a circle with a thermal wall in each",
+            da.display(),
+            db.display()
+        );
     };
-    for ((key, va), (_, vb)) in keys(a).into_iter().zip(keys(b)) {
-        if va != vb {
-            crate::fail!(
-                "{}: {key} = {vb}, but {} has {va}: figures of several sweeps need the same box, disks, restitution and wall",
-                db.display(),
-                da.display()
-            );
-        }
+    if let Some((key, va, vb)) = sa.first_difference(&sb) {
+        crate::fail!(
+            "{}: {key} = {vb}, but {} has {va}: figures of several sweeps need the same box, disks, restitution and wall",
+            db.display(),
+            da.display()
+        );
     }
     Ok(())
 }
