@@ -85,7 +85,7 @@ pub struct CollapsePoint {
     pub n: usize,
     /// t_c (0: no TC model).
     pub tc: f64,
-    /// Simulated time of the collapse.
+    /// Simulated time of the collapse from the lattice (the scene's start).
     pub time: f64,
     /// Where it was seen.
     pub source: String,
@@ -389,6 +389,19 @@ mod tests {
         assert_eq!((tc.collisions_per_time_unit, tc.wall_seconds_per_time_unit), (5.6371e6, Some(4.7056)));
         approx::assert_relative_eq!(5.6371e6 / 1.198e6, 4.7056, max_relative = 1e-3);
         assert!(c.collapse.iter().any(|p| p.n == 12000 && p.tc == 0.0 && p.time == 1088.6));
+        // The long same-start pair at N = 8000 (docs/close_packed.md): the plain run collapsed
+        // 17 355 time units from the lattice (2000 + 15 355), and the TC model's cost is
+        // (TC − plain)/plain: σ/R 0.0456 against 0.0503, n_max/n_c 0.9914 against 0.9993.
+        assert!(c.collapse.iter().any(|p| p.n == 8000 && p.tc == 0.0 && p.time == 2000.0 + 15355.0));
+        let cost = |q: &str| c.tc_accuracy.iter().find(|a| a.n == 8000 && a.tc == 1e-4 && a.quantity == q).unwrap();
+        approx::assert_relative_eq!(cost("sigma_over_R").relative_difference, 0.0456 / 0.0503 - 1.0, epsilon = 1e-3);
+        approx::assert_relative_eq!(cost("n_max_over_nc").relative_difference, 0.9914 / 0.9993 - 1.0, epsilon = 1e-4);
+        // Its error: the two bars in quadrature, relative (0.0090 and 0.0073 about ~0.995).
+        approx::assert_relative_eq!(
+            cost("n_max_over_nc").relative_error,
+            0.0090f64.hypot(0.0073) / 0.9993,
+            epsilon = 1e-4
+        );
     }
 
     #[test]

@@ -19,9 +19,10 @@
 //!   and n_c (`lammps::params::contact`); its accuracy is bounded by the derived model error
 //!   (`compare::model_error`), so it meets a target e* only when the model error is below e*
 //!   and the statistical part gets the rest in quadrature;
-//! - **feasibility**: the native engine without TC cannot run at or beyond a measured
-//!   inelastic collapse, nor where the Grossman core's gap is below the precision watch's
-//!   threshold (`run::precision`).
+//! - **feasibility**: the native engine cannot run where a run of its length would collapse
+//!   with a chance above [`COLLAPSE_RISK`] (a measured inelastic collapse at or below N taken as
+//!   the mean of an exponential waiting time, [`rule_on_collapse`]), nor where the Grossman
+//!   core's gap is below the precision watch's threshold (`run::precision`).
 
 pub mod accuracy;
 pub mod calibrate;
@@ -387,16 +388,6 @@ fn native_with_model_error(scene: &Scene, n: usize, o: &PlanOptions, model: f64)
     let memory = NATIVE_MEMORY_BASE + NATIVE_MEMORY_PER_DISK * n as f64;
     let mut p = Prediction::new(n, Candidate::Native, 1, tc, scene.run.warmup, memory, Some(model));
     let cal = &o.calibration;
-    if let Some(c) = cal.collapse.iter().filter(|c| c.tc == tc && c.n <= n).min_by_key(|c| c.n) {
-        p.feasible = false;
-        p.block(format!(
-            "inelastic collapse at N = {} (t = {}{}): {}",
-            c.n,
-            c.time,
-            if tc == 0.0 { ", no TC model".into() } else { format!(", t_c = {tc:e}") },
-            if tc == 0.0 { "enable collisions.tc" } else { "raise collisions.tc" }
-        ));
-    }
     if let Some(core) = predicted_core(&at_n(scene, n)).filter(|c| c.gap_ulps < WARN_GAP_ULPS) {
         p.feasible = false;
         p.block(format!(
@@ -415,7 +406,49 @@ fn native_with_model_error(scene: &Scene, n: usize, o: &PlanOptions, model: f64)
         }
     }
     finish(&mut p, cal, o.target, model);
+    rule_on_collapse(&mut p, cal);
     p
+}
+
+/// The chance of an inelastic collapse the planner accepts in one native run.
+pub const COLLAPSE_RISK: f64 = 0.1;
+
+/// Rules the native candidate out where a run of its length is likely to collapse.
+///
+/// A measured collapse at N′ ≤ N (same t_c) after time t from the lattice bounds the mean
+/// time to collapse at N from above (the core is denser at larger N: 17 355 time units at
+/// N = 8000, 4732 at 10 000, 1089 at 12 000), so the earliest such t is taken as that mean.
+/// With collapse a Poisson event of that mean (one observed waiting time is the maximum-
+/// likelihood estimate of an exponential's mean), a run of length L = warm-up + production
+/// collapses with probability 1 − exp(−L/t); above [`COLLAPSE_RISK`] the candidate cannot
+/// run. A run whose production is unknown is ruled out by any collapse at or below N.
+fn rule_on_collapse(p: &mut Prediction, cal: &Calibration) {
+    let earliest = cal.collapse.iter().filter(|c| c.tc == p.tc && c.n <= p.n).min_by(|a, b| a.time.total_cmp(&b.time));
+    let Some(c) = earliest else { return };
+    let length = p.production.map(|t| p.warmup + t);
+    let risk = length.map_or(1.0, |l| -(-l / c.time).exp_m1());
+    let model = if p.tc == 0.0 { "no TC model".to_string() } else { format!("t_c = {:e}", p.tc) };
+    let what = match length {
+        Some(l) => format!(
+            "inelastic collapse at N = {} after {} time units from the lattice ({model}): a run of {} collapses with probability {:.1} %",
+            c.n,
+            c.time,
+            if l >= 10.0 { format!("{l:.0}") } else { format!("{}", (l * 1e3).round() / 1e3) },
+            100.0 * risk
+        ),
+        None => format!("inelastic collapse at N = {} after {} time units from the lattice ({model})", c.n, c.time),
+    };
+    if risk <= COLLAPSE_RISK {
+        p.notes.push(format!("{what} (allowed: {:.0} %)", 100.0 * COLLAPSE_RISK));
+        return;
+    }
+    p.feasible = false;
+    p.meets_target = false;
+    let remedy = if p.tc == 0.0 { "enable collisions.tc" } else { "raise collisions.tc" };
+    // The collapse is the first reason: it rules the run out whatever else is missing.
+    let why = format!("{what} (allowed: {:.0} %): {remedy}", 100.0 * COLLAPSE_RISK);
+    p.blocker = Some(why.clone());
+    p.notes.insert(0, why);
 }
 
 /// For a scene without the TC model: the native engine with the smallest t_c the calibration
@@ -457,12 +490,20 @@ fn native_with_tc(scene: &Scene, n: usize, o: &PlanOptions) -> Option<Prediction
     match pts.iter().filter(|a| a.n >= n).min_by_key(|a| a.n) {
         None => {
             p.meets_target = false;
-            p.block(match pts.iter().map(|a| a.n).max() {
-                Some(m) => {
-                    format!("the TC model's accuracy cost on {q} at t_c = {tc:e} is measured only up to N = {m}")
+            match pts.iter().max_by_key(|a| a.n) {
+                // Beyond the measured N the cost is at least the largest N's bound: it is the
+                // model error the candidate is ranked by when nothing meets the target.
+                Some(a) => {
+                    let bound = a.bound();
+                    p.model_error_relative = Some(bound);
+                    p.block(format!(
+                        "the TC model's accuracy cost on {q} at t_c = {tc:e} is measured only up to N = {}: at least its bound there, {:.2} %",
+                        a.n,
+                        100.0 * bound
+                    ));
                 }
-                None => format!("the TC model's accuracy cost on {q} at t_c = {tc:e} is not measured"),
-            });
+                None => p.block(format!("the TC model's accuracy cost on {q} at t_c = {tc:e} is not measured")),
+            }
         }
         Some(a) => {
             let bound = a.bound();
@@ -634,13 +675,14 @@ pub fn plan(scene: &Scene, o: &PlanOptions) -> Result<PlanReport> {
                 )
             }
             None => {
-                // Nothing meets it: the feasible candidate with the smallest total error, then cost.
-                let total = |p: &Prediction| {
-                    if !p.feasible || p.wall_clock_seconds.is_none() {
-                        f64::INFINITY
-                    } else {
-                        p.model_error_relative.unwrap_or(0.0).hypot(p.statistical_error_relative.unwrap_or(0.0))
+                // Nothing meets it: the feasible candidate with the smallest total error, then
+                // cost. A model error not measured is not taken as none: such a candidate comes
+                // after every one whose error is known.
+                let total = |p: &Prediction| match p.model_error_relative {
+                    Some(m) if p.feasible && p.wall_clock_seconds.is_some() => {
+                        m.hypot(p.statistical_error_relative.unwrap_or(0.0))
                     }
+                    _ => f64::INFINITY,
                 };
                 let i = (0..cands.len())
                     .min_by(|&a, &b| {
@@ -840,35 +882,78 @@ mod tests {
 
     #[test]
     fn the_native_engine_is_ruled_out_by_collapse_and_by_f64_resolution() {
-        // The embedded calibration saw the collapse at N = 10 000 (t = 4732) and 12 000.
-        let r = plan(&Scene::default_scene(), &options(&[8000, 12000, 30000], Target::Sigma(0.05), 2)).unwrap();
-        assert!(candidate(&r, 8000, Candidate::Native, 1).feasible);
+        // The embedded calibration saw the plain engine collapse at N = 8000 after 17 355 time
+        // units from the lattice, at 10 000 after 4732 and at 12 000 after 1088.6.
+        let risk_in = |p: &Prediction| {
+            let why = p.notes.iter().find(|n| n.starts_with("inelastic collapse")).unwrap();
+            let pct = why.split("with probability ").nth(1).unwrap().split(' ').next().unwrap();
+            pct.parse::<f64>().unwrap() / 100.0
+        };
+        let r = plan(&Scene::default_scene(), &options(&[6000, 8000, 12000, 30000], Target::Sigma(0.05), 2)).unwrap();
+        // No collapse measured at or below N = 6000: feasible however long the run.
+        let at6 = candidate(&r, 6000, Candidate::Native, 1);
+        assert!(at6.feasible && at6.production.unwrap() > 1e4, "{at6:?}");
+        assert!(!at6.notes.iter().any(|n| n.contains("inelastic collapse")), "{at6:?}");
+        // σ to 5 % at N = 8000 needs ~10⁵ time units: collapse is all but certain.
+        let at8 = candidate(&r, 8000, Candidate::Native, 1);
+        let length = at8.warmup + at8.production.unwrap();
+        assert!(!at8.feasible && !at8.meets_target, "{at8:?}");
+        assert!(at8.blocker.as_ref().unwrap().starts_with("inelastic collapse at N = 8000 after 17355 time units"));
+        approx::assert_relative_eq!(risk_in(&at8), 1.0 - (-length / 17355.0).exp(), epsilon = 1e-3);
+        // At N = 12 000 the earliest collapse at or below it (its own, t = 1088.6) is the bound.
         let at12 = candidate(&r, 12000, Candidate::Native, 1);
         assert!(
-            !at12.feasible && at12.blocker.as_ref().unwrap().starts_with("inelastic collapse at N = 10000"),
+            !at12.feasible
+                && at12.blocker.as_ref().unwrap().starts_with("inelastic collapse at N = 12000 after 1088.6"),
             "{at12:?}"
         );
         let at30 = candidate(&r, 30000, Candidate::Native, 1);
         assert!(!at30.feasible, "{at30:?}");
         assert!(at30.notes.iter().any(|n| n.contains("ulps of f64 positions")), "{:?}", at30.notes);
+        // A short run at N = 8000 collapses with a chance below the accepted 10 %: it runs, and
+        // says its risk. 1000 + 500 time units against a mean of 17 355: 8.3 %.
+        let mut short = Scene::default_scene();
+        short.run.warmup = 1000.0;
+        let r = plan(&short, &options(&[8000, 10000], Target::Production(500.0), 1)).unwrap();
+        let at8 = candidate(&r, 8000, Candidate::Native, 1);
+        assert!(at8.feasible && at8.blocker.is_none(), "{at8:?}");
+        approx::assert_relative_eq!(risk_in(&at8), 1.0 - (-1500.0f64 / 17355.0).exp(), epsilon = 1e-3);
+        assert!(risk_in(&at8) < COLLAPSE_RISK);
+        // The same run at N = 10 000 (mean 4732): 27 %, ruled out.
+        let at10 = candidate(&r, 10000, Candidate::Native, 1);
+        assert!(!at10.feasible, "{at10:?}");
+        approx::assert_relative_eq!(risk_in(&at10), 1.0 - (-1500.0f64 / 4732.43).exp(), epsilon = 1e-3);
     }
 
     #[test]
     fn the_choice_is_the_cheapest_that_meets_the_target() {
         let s = Scene::default_scene();
-        // σ to 5 %: the native engine at N = 2761 (no TC candidate where it runs); beyond the
-        // collapse nothing meets it (LAMMPS's model error on σ exceeds 5 %, the TC model's is
-        // not measured) and the closest, the engine with the calibrated t_c, is said to fall short.
+        // σ to 5 %: the native engine at N = 2761 (no TC candidate where it runs). At N = 15 000
+        // nothing meets it: LAMMPS's model error on σ (a 2σ bound, ~11 %) and the TC model's,
+        // at least its bound at N = 8000 (|−9.4 %| + 2 × 10.0 %), both exceed 5 %. The closest
+        // is the smaller bound, LAMMPS, on two ranks (the same error, sooner).
         let r = plan(&s, &options(&[2761, 15000], Target::Sigma(0.05), 2)).unwrap();
         assert_eq!(r.entries[0].chosen, Candidate::Native);
         assert_eq!(r.entries[0].candidates.len(), 3, "native, lammps ×1, lammps ×2");
         assert!(r.entries[0].reason.starts_with("cheapest that meets"), "{}", r.entries[0].reason);
-        let tc = r.entries[1].candidates.iter().find(|p| p.chosen).unwrap();
-        assert_eq!((tc.engine, tc.tc), (Candidate::Native, 1e-4), "{}", r.entries[1].reason);
-        assert!(r.entries[1].reason.starts_with("no engine meets"), "{}", r.entries[1].reason);
+        let e = &r.entries[1];
+        assert!(e.reason.starts_with("no engine meets σ/R to 5.000 %; closest: lammps ×2"), "{}", e.reason);
+        let tc = e.candidates.iter().find(|p| p.tc > 0.0).unwrap();
+        approx::assert_relative_eq!(tc.model_error_relative.unwrap(), 0.094 + 2.0 * 0.100, max_relative = 1e-12);
         assert!(
-            r.entries[1].reason.contains("the TC model's accuracy cost on sigma_over_R at t_c = 1e-4 is not measured")
+            e.reason.contains("is measured only up to N = 8000: at least its bound there, 29.40 %"),
+            "{}",
+            e.reason
         );
+        // A model error not measured at all is not taken as none: the TC candidate is still
+        // ranked after LAMMPS, though it would be cheaper.
+        let mut o = options(&[15000], Target::Sigma(0.05), 2);
+        o.calibration.tc_accuracy.retain(|a| a.quantity != "sigma_over_R");
+        let r = plan(&s, &o).unwrap();
+        let tc = r.entries[0].candidates.iter().find(|p| p.tc > 0.0).unwrap();
+        assert!(tc.model_error_relative.is_none() && !tc.chosen, "{tc:?}");
+        assert_eq!(r.entries[0].chosen, Candidate::Lammps, "{}", r.entries[0].reason);
+        assert!(tc.wall_clock_seconds < candidate(&r, 15000, Candidate::Lammps, 2).wall_clock_seconds);
         // A target looser than the model error: LAMMPS meets it, and two ranks are cheaper.
         let me = crate::compare::model_error::for_scene(&s, None).unwrap().relative("sigma_over_R").unwrap();
         let r = plan(&s, &options(&[15000], Target::Sigma(2.0 * me), 2)).unwrap();
@@ -902,9 +987,10 @@ mod tests {
         let e = &r.entries[0];
         let p = e.native_candidate().unwrap();
         assert_eq!(p.tc, 1e-4, "{}", e.native_blockers());
+        // A run of 5000 + 10 time units against a mean time to collapse of 1088.6: 99.0 %.
         assert_eq!(
             e.native_blockers(),
-            "native: inelastic collapse at N = 10000 (t = 4732.43, no TC model): enable collisions.tc"
+            "native: inelastic collapse at N = 12000 after 1088.6 time units from the lattice (no TC model): a run of 5010 collapses with probability 99.0 % (allowed: 10 %): enable collisions.tc"
         );
     }
 
@@ -987,9 +1073,12 @@ mod tests {
         let tc = r.entries[0].candidates.iter().find(|p| p.tc > 0.0).unwrap();
         assert!(!tc.meets_target);
         assert!(
-            tc.blocker.as_deref().unwrap().contains("on n_max_over_nc at t_c = 1e-4 is measured only up to N = 10000"),
+            tc.blocker.as_deref().unwrap().contains(
+                "on n_max_over_nc at t_c = 1e-4 is measured only up to N = 10000: at least its bound there, 9.45 %"
+            ),
             "{tc:?}"
         );
+        approx::assert_relative_eq!(tc.model_error_relative.unwrap(), 0.03726 + 2.0 * 0.02863, max_relative = 1e-12);
     }
 
     #[test]

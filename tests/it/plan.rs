@@ -33,14 +33,25 @@ fn plan_writes_its_choice_and_rules_out_what_cannot_run() {
     let native30 = &e[1]["candidates"].as_array().unwrap()[0];
     assert_eq!(native30["engine"], "native");
     assert_eq!(native30["feasible"], false, "{native30}");
-    assert!(native30["blocker"].as_str().unwrap().starts_with("inelastic collapse at N = 10000"), "{native30}");
-    // Past the collapse: the engine with the calibrated TC model, its accuracy cost unmeasured.
+    assert!(
+        native30["blocker"].as_str().unwrap().starts_with("inelastic collapse at N = 12000 after 1088.6"),
+        "{native30}"
+    );
+    // Past the collapse: the engine with the calibrated TC model, its accuracy cost on σ
+    // measured only up to N = 8000 and carried as at least that bound (29.4 %), so the closest
+    // to σ to 5 % is LAMMPS (~11 %).
     let tc = &e[1]["candidates"].as_array().unwrap()[1];
     assert_eq!(
         (tc["engine"].as_str(), tc["tc"].as_f64(), tc["chosen"].as_bool()),
-        (Some("native"), Some(1e-4), Some(true))
+        (Some("native"), Some(1e-4), Some(false))
     );
-    assert_eq!(e[1]["chosen"], "native");
+    assert!((tc["model_error_relative"].as_f64().unwrap() - 0.294).abs() < 1e-9, "{tc}");
+    assert_eq!(e[1]["chosen"], "lammps");
+    assert!(
+        e[1]["reason"].as_str().unwrap().starts_with("no engine meets σ/R to 5.000 %; closest: lammps"),
+        "{}",
+        e[1]
+    );
     // Every candidate of each N, one chosen: native (with TC where the plain engine cannot
     // run), lammps ×1, lammps ×2.
     for (entry, want) in e.iter().zip([3, 4]) {
@@ -154,20 +165,21 @@ fn an_auto_sweep_gives_each_n_the_planned_engine() {
         serde_json::json!({"engine": "native", "n": 300, "seed": 1, "dir": "runs/native-n300-s1", "set": [production(0)]})
     );
     assert_ne!(production(0), "run.production=100000", "the plan's production is not the scene's");
-    // N = 15 000 is past the plain engine's collapse: the engine with the calibrated TC model.
+    // N = 15 000: nothing meets σ to 5 %; the closest is LAMMPS (its model error, ~11 %, is
+    // below the TC model's bound carried from N = 8000, 29 %), on two ranks.
     assert_eq!(
         jobs[1],
-        serde_json::json!({"engine": "native", "n": 15000, "seed": 1, "dir": "runs/native-tc-n15000-s1", "set": ["collisions.tc=1e-4", production(1)]})
+        serde_json::json!({"engine": "lammps", "n": 15000, "seed": 1, "dir": "runs/lammps-n15000-s1", "set": [production(1)]})
     );
-    assert!(plan.get("lmp_np").is_none(), "no LAMMPS run, no ranks");
+    assert_eq!(plan["lmp_np"], 2, "the plan's ranks");
     assert!(out.join("plan.json").exists() && out.join("plan.md").exists());
-    // One job array per time limit: N = 300 is predicted at seconds, N = 15 000 with TC at
-    // 28 hours (the calibration's rate at 15 000), so each asks for what it needs.
+    // One job array per engine and time limit: N = 300 is predicted at seconds, N = 15 000 on
+    // LAMMPS at days, so each asks for what it needs (two tasks for the two ranks).
     assert!(!out.join("slurm/sweep.sbatch").exists(), "two arrays, no single script");
     let small = std::fs::read_to_string(out.join("slurm/sweep-1-native.sbatch")).unwrap();
     assert!(small.contains("#SBATCH --array=0\n") && small.contains("#SBATCH --time=00:10:00\n"), "{small}");
-    let big = std::fs::read_to_string(out.join("slurm/sweep-2-native.sbatch")).unwrap();
-    assert!(big.contains("#SBATCH --array=1\n") && big.contains("#SBATCH --ntasks=1\n"), "{big}");
+    let big = std::fs::read_to_string(out.join("slurm/sweep-2-lammps.sbatch")).unwrap();
+    assert!(big.contains("#SBATCH --array=1\n") && big.contains("#SBATCH --ntasks=2\n"), "{big}");
     let hours = |h: &str| {
         let (d, rest) = h.split_once('-').unwrap_or(("0", h));
         d.parse::<f64>().unwrap() * 24.0 + rest[..2].parse::<f64>().unwrap() + rest[3..5].parse::<f64>().unwrap() / 60.0
@@ -185,6 +197,28 @@ fn an_auto_sweep_gives_each_n_the_planned_engine() {
     assert!(hours(limit) >= 2.0 * predicted && hours(limit) <= 8.0 * predicted, "{limit} for {predicted} h");
     let submit = std::fs::read_to_string(out.join("slurm/submit.sh")).unwrap();
     assert_eq!(submit.lines().filter(|l| l.starts_with("sbatch ")).count(), 2, "{submit}");
+    // A production target at N = 15 000 meets with any engine that runs: the plain engine
+    // would collapse in 6000 time units, so the calibrated TC model, the cheapest.
+    let out = tmp("auto-sweep-tc");
+    let o = bin()
+        .args(["sweep", "--engine", "auto", "--n", "15000", "--target", "production:1000", "--executor", "slurm"])
+        .args(["--no-submit", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let err = ok(&o);
+    assert!(
+        err.contains(
+            "--engine auto: N = 15000: cheapest that meets 1000 time units of production: native (t_c = 1e-4)"
+        ),
+        "{err}"
+    );
+    let plan = json(&out.join("sweep.json"));
+    assert_eq!(
+        plan["jobs"][0],
+        serde_json::json!({"engine": "native", "n": 15000, "seed": 1, "dir": "runs/native-tc-n15000-s1", "set": ["collisions.tc=1e-4", "run.production=1000"]})
+    );
+    assert!(plan.get("lmp_np").is_none(), "no LAMMPS run, no ranks");
     // --target without --engine auto is refused.
     let o = bin()
         .args(["sweep", "--n", "300", "--target", "sigma:0.05", "--out"])
@@ -221,9 +255,10 @@ fn run_engine_auto_runs_the_planned_engine() {
         "{err}"
     );
     assert_eq!(json(&root.join("small/summary.json"))["engine"], "native");
-    let large = ["--set", "particles.n=15000", "--set", "run.warmup=0", "--set", "run.production=0.04"];
+    // N = 30 000: the plain engine's f64 resolution rules it out however short the run (a
+    // run this short would outlast no measured collapse), so the calibrated TC model runs.
+    let large = ["--set", "particles.n=30000", "--set", "run.warmup=0", "--set", "run.production=0.04"];
     let short = ["--set", "run.series_interval=0.01", "--set", "run.snapshot_interval=0.02"];
-    // N = 15 000: past the plain engine's collapse, so the engine with the calibrated TC model.
     let o = bin()
         .args(["run", "--engine", "auto", "--no-analyze"])
         .args(large)
@@ -242,7 +277,7 @@ fn run_engine_auto_runs_the_planned_engine() {
     // A calibration that saw the TC model collapse too leaves LAMMPS, run into the same --out.
     let cal = root.join("cal.toml");
     let mut text = granclust::plan::calibration::EMBEDDED_CALIBRATION.to_string();
-    text.push_str("\n[[collapse]]\nn = 12000\ntc = 1e-4\ntime = 100.0\nsource = \"test\"\n");
+    text.push_str("\n[[collapse]]\nn = 12000\ntc = 1e-4\ntime = 0.01\nsource = \"test\"\n");
     std::fs::write(&cal, text).unwrap();
     let o = bin()
         .args(["run", "--engine", "auto", "--calibration", cal.to_str().unwrap()])
@@ -255,7 +290,7 @@ fn run_engine_auto_runs_the_planned_engine() {
     let err = ok(&o);
     assert!(err.contains("--engine auto: cheapest that meets") && err.contains(": lammps ×"), "{err}");
     let s = json(&root.join("large/summary.json"));
-    assert_eq!((s["engine"].as_str(), s["n"].as_u64()), (Some("lammps"), Some(15000)), "{s}");
+    assert_eq!((s["engine"].as_str(), s["n"].as_u64()), (Some("lammps"), Some(30000)), "{s}");
     assert!(s["predicted_wall_clock_seconds"].as_f64().unwrap() > 0.0, "{s}");
     // --resume keeps the run's own engine.
     let o = bin().args(["run", "--engine", "auto", "--resume", "--out"]).arg(root.join("small")).output().unwrap();
@@ -268,9 +303,9 @@ fn cross_check_engine_auto_runs_the_native_variant_the_plan_picks() {
     let root = tmp_dir("cross-auto");
     let cal = root.join("cal.toml");
     let mut text = granclust::plan::calibration::EMBEDDED_CALIBRATION.to_string();
-    text.push_str("\n[[collapse]]\nn = 12000\ntc = 1e-4\ntime = 100.0\nsource = \"test\"\n");
+    text.push_str("\n[[collapse]]\nn = 12000\ntc = 1e-4\ntime = 0.01\nsource = \"test\"\n");
     std::fs::write(&cal, text).unwrap();
-    let large = ["--set", "particles.n=15000", "--set", "run.warmup=0", "--set", "run.production=0.4"];
+    let large = ["--set", "particles.n=30000", "--set", "run.warmup=0", "--set", "run.production=0.4"];
     let short = ["--set", "run.series_interval=0.01", "--set", "run.snapshot_interval=0.02"];
     // A calibration in which the TC model collapses too leaves no native side: refused before
     // anything runs, naming each native candidate's blocker.
@@ -283,8 +318,12 @@ fn cross_check_engine_auto_runs_the_native_variant_the_plan_picks() {
         .unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
-    assert!(err.contains("the native engine cannot run N = 15000: native: inelastic collapse at N = 10000"), "{err}");
-    assert!(err.contains("native (t_c = 1e-4): inelastic collapse at N = 12000 (t = 100, t_c = 1e-4)"), "{err}");
+    assert!(err.contains("the native engine cannot run N = 30000: native: the Grossman core's gap is"), "{err}");
+    // 0.4 time units against a mean time to collapse of 0.01: 100.0 %.
+    assert!(
+        err.contains("native (t_c = 1e-4): inelastic collapse at N = 12000 after 0.01 time units from the lattice (t_c = 1e-4): a run of 0.4 collapses with probability 100.0 %"),
+        "{err}"
+    );
     assert!(!root.join("none").exists());
     // --native names the native side already.
     let o = bin().args(["cross-check", "--engine", "auto", "--native"]).arg(&root).output().unwrap();
@@ -293,7 +332,7 @@ fn cross_check_engine_auto_runs_the_native_variant_the_plan_picks() {
     if !have_lammps() {
         return;
     }
-    // N = 15 000 is past the plain engine's collapse: the native side runs the calibrated TC
+    // N = 30 000 is past the plain engine's f64 resolution: the native side runs the calibrated TC
     // model, LAMMPS the same system without it.
     let out = root.join("tc");
     let o = bin()
@@ -311,7 +350,7 @@ fn cross_check_engine_auto_runs_the_native_variant_the_plan_picks() {
     let lammps = json(&out.join("lammps/summary.json"));
     assert_eq!(native["scene"]["collisions"]["tc"].as_f64(), Some(1e-4), "{native}");
     assert!(lammps["scene"]["collisions"].get("tc").is_none_or(|t| t.is_null()), "{lammps}");
-    assert_eq!((lammps["engine"].as_str(), lammps["n"].as_u64()), (Some("lammps"), Some(15000)));
+    assert_eq!((lammps["engine"].as_str(), lammps["n"].as_u64()), (Some("lammps"), Some(30000)));
     assert_eq!(json(&out.join("crosscheck.json"))["native_tc"].as_f64(), Some(1e-4));
     let md = std::fs::read_to_string(out.join("crosscheck.md")).unwrap();
     assert!(md.contains("The native engine ran with the TC model at t_c = 1e-4"), "{md}");
