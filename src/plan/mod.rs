@@ -21,7 +21,7 @@
 //!   and the statistical part gets the rest in quadrature;
 //! - **feasibility**: the native engine cannot run where a run of its length would collapse
 //!   with a chance above [`COLLAPSE_RISK`] (a measured inelastic collapse at or below N taken as
-//!   the mean of an exponential waiting time, [`rule_on_collapse`]), nor where the Grossman
+//!   the mean of an exponential waiting time, `rule_on_collapse`), nor where the Grossman
 //!   core's gap is below the precision watch's threshold (`run::precision`).
 
 pub mod accuracy;
