@@ -42,6 +42,14 @@ pub struct Deck {
     pub warnings: Vec<String>,
 }
 
+/// Steps between thermo lines, which are the run's progress on stderr (and its overlap
+/// samples): every 100 series rows, but at least about 100 lines per run, so that a short run
+/// shows progress before it ends (a 100-time-unit run showed 0 % until it finished).
+pub fn thermo_every(series_every: u64, total_steps: u64) -> u64 {
+    let rows = total_steps / series_every.max(1);
+    series_every.max(1) * (rows / 100).clamp(1, 100)
+}
+
 /// Most time steps a deck may ask for: beyond this a run takes days (LAMMPS does about 10⁷
 /// disk-steps per second on one core).
 pub const MAX_STEPS: u64 = 1_000_000_000;
@@ -329,7 +337,7 @@ fn template_vars(
             ((0.01 * p.diameter / (3.0 * (t_ref / p.mass).sqrt() * dt)).floor().max(1.0) as u64).to_string(),
         ),
         ("T_OVER_M", g(t_ref / p.mass)),
-        ("THERMO_EVERY", (series_every * 100).to_string()),
+        ("THERMO_EVERY", thermo_every(series_every, warmup_steps + production_steps).to_string()),
         ("WARMUP", g(rc.warmup)),
         ("WARMUP_STEPS", warmup_steps.to_string()),
         ("PRODUCTION", g(rc.production)),

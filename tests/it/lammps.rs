@@ -58,6 +58,17 @@ fn deck_matches_the_golden_file() {
         !p.input.contains("wall/gran") && !p.input.contains("langevin") && p.input.contains("boundary        p p p")
     );
     assert!(d.input.contains("langevin") && d.input.contains("zcylinder 25"));
+    // Progress: a thermo line every 100 series rows, and at least ~100 per run, in whole rows.
+    let thermo = |d: &deck::Deck| {
+        d.input.lines().find_map(|l| l.strip_prefix("thermo ")).unwrap().trim().parse::<u64>().unwrap()
+    };
+    for (production, rows_per_line) in [(100.0, 1), (1000.0, 10), (1.0e5, 100)] {
+        let mut s = scene.clone();
+        (s.run.warmup, s.run.production, s.run.series_interval) = (0.0, production, 1.0);
+        let d = deck::build(&s).unwrap();
+        assert_eq!(thermo(&d), rows_per_line * d.series_every, "production {production}");
+        assert_eq!(deck::thermo_every(d.series_every, d.production_steps), thermo(&d));
+    }
 }
 
 /// A head-on pair in LAMMPS reproduces the target restitution within 0.5 % at dt = t_c/50 for
