@@ -186,8 +186,13 @@ impl Calibration {
             .get_or_init(|| {
                 let mut c = Calibration::parse(EMBEDDED_CALIBRATION, "the embedded calibration")
                     .expect("valid embedded calibration");
+                // The table's 3000-step probes, with the production-length runs of the
+                // calibration file in place of those at the same deck and N (docs/dem_cost.md:
+                // the probes overstate a run's cost by up to 2.4 times).
+                let runs = std::mem::take(&mut c.lammps);
                 c.lammps =
                     dem_cost_points(EMBEDDED_DEM_COST_CSV, "docs/dem_cost.csv").expect("valid docs/dem_cost.csv");
+                put(&mut c.lammps, runs, same_lammps_point);
                 c
             })
             .clone()
@@ -262,21 +267,26 @@ impl Calibration {
                 "{origin}: measured with {key} = {b}, the calibration it extends has {a}: one system per calibration"
             );
         }
-        fn put<T>(v: &mut Vec<T>, new: Vec<T>, same: impl Fn(&T, &T) -> bool) {
-            for p in new {
-                v.retain(|q| !same(q, &p));
-                v.push(p);
-            }
-        }
         put(&mut self.native, other.native, |a, b| a.n == b.n && a.tc == b.tc);
         put(&mut self.collapse, other.collapse, |a, b| a.n == b.n && a.tc == b.tc);
         put(&mut self.relaxation, other.relaxation, |a, b| a.n == b.n);
         put(&mut self.tc_accuracy, other.tc_accuracy, |a, b| a.n == b.n && a.tc == b.tc && a.quantity == b.quantity);
-        put(&mut self.lammps, other.lammps, |a, b| {
-            a.n == b.n && a.kn == b.kn && a.steps_per_contact == b.steps_per_contact && a.ranks == b.ranks
-        });
+        put(&mut self.lammps, other.lammps, same_lammps_point);
         Ok(self)
     }
+}
+
+/// Adds `new`'s points to `v`, each replacing those of `v` it is the same point as.
+fn put<T>(v: &mut Vec<T>, new: Vec<T>, same: impl Fn(&T, &T) -> bool) {
+    for p in new {
+        v.retain(|q| !same(q, &p));
+        v.push(p);
+    }
+}
+
+/// Two LAMMPS cost points of one deck (kn, n_c), N and rank count.
+fn same_lammps_point(a: &LammpsPoint, b: &LammpsPoint) -> bool {
+    a.n == b.n && a.kn == b.kn && a.steps_per_contact == b.steps_per_contact && a.ranks == b.ranks
 }
 
 /// LAMMPS cost points from a `dem_cost.csv` table (the dem-cost rows of `tradeoff.csv`).

@@ -832,21 +832,36 @@ mod tests {
 
     #[test]
     fn lammps_seconds_per_time_unit_match_the_measured_table() {
-        // docs/dem_cost.csv's own s per time unit at N = 6000, kn = 1e5, n_c = 50 (the default):
-        // ns per atom-step × N / dt with dt from the contact model must give it back.
-        let s = Scene::default_scene();
+        // ns per atom-step × N / dt, with dt from the contact model: at n_c = 25 the table's
+        // own s per time unit (docs/dem_cost.csv, N = 6000, kn = 1e5, one rank) comes back.
+        let mut s = Scene::default_scene();
         assert_eq!((s.lammps.kn, s.lammps.steps_per_contact), (1e5, 50.0));
+        s.lammps.steps_per_contact = 25.0;
         let r = plan(&s, &options(&[6000], Target::Production(1e3), 2)).unwrap();
         approx::assert_relative_eq!(
             candidate(&r, 6000, Candidate::Lammps, 1).wall_seconds_per_time_unit.unwrap(),
-            3.599737791162664,
+            1.8948811451506022,
             max_relative = 1e-6
         );
-        approx::assert_relative_eq!(
-            candidate(&r, 6000, Candidate::Lammps, 2).wall_seconds_per_time_unit.unwrap(),
-            2.6048672572864238,
-            max_relative = 1e-6
-        );
+        // The default deck (n_c = 50) is timed by 10-time-unit runs from formed clusters, which
+        // replace the table's probes (docs/dem_cost.md).
+        let s = Scene::default_scene();
+        let r = plan(&s, &options(&[6000], Target::Production(1e3), 2)).unwrap();
+        let cal = Calibration::embedded();
+        for ranks in [1, 2] {
+            let pt = cal
+                .lammps
+                .iter()
+                .find(|p| p.n == 6000 && p.steps_per_contact == 50.0 && p.kn == 1e5 && p.ranks == ranks);
+            let pt = pt.unwrap();
+            assert!(pt.source.contains("formed cluster"), "{pt:?}");
+            let dt = crate::lammps::params::contact(1e5, 0.888, 1.0, 1.0, 1.0, 50.0).dt;
+            approx::assert_relative_eq!(
+                candidate(&r, 6000, Candidate::Lammps, ranks).wall_seconds_per_time_unit.unwrap(),
+                pt.ns_per_atom_step * 1e-9 * 6000.0 / dt,
+                max_relative = 1e-6
+            );
+        }
     }
 
     #[test]
