@@ -15,7 +15,7 @@
 //!   (beyond the largest, the law rate ∝ (1 − n_max/n_c)^(−1/2) of the Grossman core that
 //!   the lattice-started runs at N = 5055–10 000 follow roughly), over the engine's
 //!   collisions per second;
-//! - **LAMMPS cost**: ns per atom-step (docs/dem_cost.csv) × N / dt, with dt from the scene's kn
+//! - **LAMMPS cost**: ns per atom-step (the calibration's runs, else docs/dem_cost.csv) × N / dt, with dt from the scene's kn
 //!   and n_c (`lammps::params::contact`); its accuracy is bounded by the derived model error
 //!   (`compare::model_error`), so it meets a target e* only when the model error is below e*
 //!   and the statistical part gets the rest in quadrature;
