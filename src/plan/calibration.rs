@@ -168,7 +168,7 @@ pub struct Calibration {
     /// Relaxation times and reported errors.
     #[serde(default)]
     pub relaxation: Vec<RelaxationPoint>,
-    /// LAMMPS cost points (the embedded ones come from docs/dem_cost.csv).
+    /// LAMMPS cost points (the embedded ones: the calibration file's runs, else docs/dem_cost.csv).
     #[serde(default)]
     pub lammps: Vec<LammpsPoint>,
     /// The TC model's measured accuracy cost.
