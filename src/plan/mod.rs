@@ -870,6 +870,7 @@ mod tests {
         let r = plan(&s, &options(&[6000], Target::Production(1e3), 8)).unwrap();
         let two = candidate(&r, 6000, Candidate::Lammps, 2).wall_seconds_per_time_unit.unwrap();
         let eight = candidate(&r, 6000, Candidate::Lammps, 8);
+        // Predictions from the stored calibration, no clock: eight ranks keep two's core-ns.
         approx::assert_relative_eq!(eight.wall_seconds_per_time_unit.unwrap(), two / 4.0, max_relative = 1e-12);
         assert!(eight.notes.iter().any(|n| n.contains("8 ranks not measured")), "{:?}", eight.notes);
     }
@@ -1055,7 +1056,8 @@ mod tests {
         let tc = r.entries[0].candidates.iter().find(|p| p.tc > 0.0).unwrap();
         approx::assert_relative_eq!(tc.collisions_per_time_unit.unwrap(), 8e5 * 1.25f64.powi(3), max_relative = 1e-12);
         assert!(tc.notes.iter().any(|n| n.contains("from N = 10000 and 20000 by their power law ∝ N^3.00")), "{tc:?}");
-        // The seconds: the rate over the collisions per second of the largest timed point (1e6).
+        // The seconds: the rate over the collisions per second of the largest timed point (1e6;
+        // the test's own calibration numbers, no clock).
         let secs = tc.collisions_per_time_unit.unwrap() / 1e6;
         approx::assert_relative_eq!(tc.wall_seconds_per_time_unit.unwrap(), secs, max_relative = 1e-12);
         // A rate that fell is carried flat, not extrapolated downwards.

@@ -116,6 +116,8 @@ fn a_calibration_is_measured_and_then_predicts_what_it_measured() {
     let plan = json(&dir.join("plan/plan.json"));
     let native = &plan["entries"][0]["candidates"][0];
     assert_eq!(native["collisions_per_time_unit"].as_f64(), Some(rate));
+    // The planner reads back the number the calibration stored (exactly, whatever the clock
+    // measured): no timing is compared.
     assert_eq!(native["wall_seconds_per_time_unit"].as_f64(), Some(seconds));
     let wall = native["wall_clock_seconds"].as_f64().unwrap();
     approx::assert_relative_eq!(wall, seconds * 1050.0, max_relative = 1e-12);
