@@ -194,6 +194,15 @@ impl Prediction {
         }
         self.notes.push(why);
     }
+
+    /// Rules the candidate out for a reason that comes before any recorded one (its blocker
+    /// and first note).
+    fn block_first(&mut self, why: String) {
+        self.feasible = false;
+        self.meets_target = false;
+        self.blocker = Some(why.clone());
+        self.notes.insert(0, why);
+    }
 }
 
 /// What the planner needs besides the scene.
@@ -442,13 +451,9 @@ fn rule_on_collapse(p: &mut Prediction, cal: &Calibration) {
         p.notes.push(format!("{what} (allowed: {:.0} %)", 100.0 * COLLAPSE_RISK));
         return;
     }
-    p.feasible = false;
-    p.meets_target = false;
     let remedy = if p.tc == 0.0 { "enable collisions.tc" } else { "raise collisions.tc" };
     // The collapse is the first reason: it rules the run out whatever else is missing.
-    let why = format!("{what} (allowed: {:.0} %): {remedy}", 100.0 * COLLAPSE_RISK);
-    p.blocker = Some(why.clone());
-    p.notes.insert(0, why);
+    p.block_first(format!("{what} (allowed: {:.0} %): {remedy}", 100.0 * COLLAPSE_RISK));
 }
 
 /// For a scene without the TC model: the native engine with the smallest t_c the calibration
@@ -969,7 +974,8 @@ mod tests {
         let tc = r.entries[0].candidates.iter().find(|p| p.tc > 0.0).unwrap();
         assert!(tc.model_error_relative.is_none() && !tc.chosen, "{tc:?}");
         assert_eq!(r.entries[0].chosen, Candidate::Lammps, "{}", r.entries[0].reason);
-        assert!(tc.wall_clock_seconds < candidate(&r, 15000, Candidate::Lammps, 2).wall_clock_seconds);
+        let lammps_seconds = candidate(&r, 15000, Candidate::Lammps, 2).wall_clock_seconds.unwrap();
+        assert!(tc.wall_clock_seconds.unwrap() < lammps_seconds, "{tc:?}");
         // A target looser than the model error: LAMMPS meets it, and two ranks are cheaper.
         let me = crate::compare::model_error::for_scene(&s, None).unwrap().relative("sigma_over_R").unwrap();
         let r = plan(&s, &options(&[15000], Target::Sigma(2.0 * me), 2)).unwrap();

@@ -140,16 +140,31 @@ fn a_run_records_the_planner_s_prediction() {
     assert!(s["predicted_wall_clock_seconds"].as_f64().unwrap() > 0.0);
 }
 
+/// `granclust sweep --engine auto --n NS --target TARGET --executor slurm --no-submit --out OUT`.
+fn auto_sweep_to_slurm(ns: &str, target: &str, out: &std::path::Path) -> std::process::Output {
+    bin()
+        .args([
+            "sweep",
+            "--engine",
+            "auto",
+            "--n",
+            ns,
+            "--target",
+            target,
+            "--executor",
+            "slurm",
+            "--no-submit",
+            "--out",
+        ])
+        .arg(out)
+        .output()
+        .unwrap()
+}
+
 #[test]
 fn an_auto_sweep_gives_each_n_the_planned_engine() {
     let out = tmp("auto-sweep");
-    let o = bin()
-        .args(["sweep", "--engine", "auto", "--n", "300,15000", "--target", "sigma:0.05", "--executor", "slurm"])
-        .args(["--no-submit", "--out"])
-        .arg(&out)
-        .output()
-        .unwrap();
-    let err = ok(&o);
+    let err = ok(&auto_sweep_to_slurm("300,15000", "sigma:0.05", &out));
     assert!(err.contains("--engine auto: N = 300: cheapest that meets σ/R to 5.000 %: native"), "{err}");
     assert!(err.contains("--engine auto: N = 15000: no engine meets"), "{err}");
     let plan = json(&out.join("sweep.json"));
@@ -202,13 +217,7 @@ fn an_auto_sweep_gives_each_n_the_planned_engine() {
     // A production target at N = 15 000 meets with any engine that runs: the plain engine
     // would collapse in 6000 time units, so the calibrated TC model, the cheapest.
     let out = tmp("auto-sweep-tc");
-    let o = bin()
-        .args(["sweep", "--engine", "auto", "--n", "15000", "--target", "production:1000", "--executor", "slurm"])
-        .args(["--no-submit", "--out"])
-        .arg(&out)
-        .output()
-        .unwrap();
-    let err = ok(&o);
+    let err = ok(&auto_sweep_to_slurm("15000", "production:1000", &out));
     assert!(
         err.contains(
             "--engine auto: N = 15000: cheapest that meets 1000 time units of production: native (t_c = 1e-4)"
