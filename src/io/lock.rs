@@ -113,6 +113,49 @@ fn read_holder(f: &mut File) -> Option<Holder> {
     serde_json::from_str(text.trim()).ok()
 }
 
+/// What a held `flock` with an empty record turned out to be.
+enum Settled {
+    /// The lock came free: nobody writes.
+    Free,
+    /// Still held; the holder's record if it wrote one.
+    Held(Option<Holder>),
+}
+
+/// How long an empty record under a held `flock` is waited out.
+const SETTLE: Duration = Duration::from_millis(500);
+
+/// Waits out an empty record under a held `flock`, which is a passing state: a writer between
+/// taking the lock and recording itself, a guard between clearing its record and closing its
+/// file, or a child forked by any thread of the holding process, which shares the lock's open
+/// file description (flock(2)) from `fork` until its `exec` closes it. Polls `f`'s record and
+/// `free` (whether the lock can be taken now) for up to [`SETTLE`].
+fn settle(f: &mut File, free: impl Fn() -> bool) -> Settled {
+    let started = Instant::now();
+    loop {
+        if let Some(h) = read_holder(f) {
+            return Settled::Held(Some(h));
+        }
+        if free() {
+            return Settled::Free;
+        }
+        if started.elapsed() >= SETTLE {
+            return Settled::Held(None);
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    }
+}
+
+/// Whether `path`'s lock is free now: taken (shared) through a fresh open file and let go.
+fn lock_is_free(path: &Path) -> bool {
+    File::open(path).is_ok_and(|g| match g.try_lock_shared() {
+        Ok(()) => {
+            let _ = g.unlock();
+            true
+        }
+        Err(_) => false,
+    })
+}
+
 fn io_error(path: &Path, e: std::io::Error) -> Error {
     crate::err!("{}: {e}", path.display())
 }
@@ -188,16 +231,12 @@ impl DirLock {
                         std::thread::sleep(Duration::from_millis(20));
                         continue;
                     }
-                    // The holder writes its record just after taking the lock: give it a moment.
-                    let mut h = read_holder(&mut f);
-                    for _ in 0..25 {
-                        if h.is_some() {
-                            break;
-                        }
-                        std::thread::sleep(Duration::from_millis(10));
-                        h = read_holder(&mut f);
+                    // An empty record under a held flock is a passing state (see [`settle`]):
+                    // wait for it to free or to name its holder.
+                    match settle(&mut f, || lock_is_free(&path)) {
+                        Settled::Free => continue,
+                        Settled::Held(h) => return Err(in_use(dir, h, "")),
                     }
-                    return Err(in_use(dir, h, ""));
                 }
                 // A file system without flock (some network mounts): the record decides.
                 Err(TryLockError::Error(_)) => break false,
@@ -282,7 +321,10 @@ pub fn writer(dir: &Path) -> Option<Holder> {
     let mut f = File::open(&path).ok()?;
     let unknown = || Holder { pid: 0, host: "?".into(), since: "?".into(), command: "?".into(), run: None };
     match f.try_lock_shared() {
-        Err(TryLockError::WouldBlock) => Some(read_holder(&mut f).unwrap_or_else(unknown)),
+        Err(TryLockError::WouldBlock) => match settle(&mut f, || lock_is_free(&path)) {
+            Settled::Free => None,
+            Settled::Held(h) => Some(h.unwrap_or_else(unknown)),
+        },
         Ok(()) => {
             let h = read_holder(&mut f);
             let _ = f.unlock();
@@ -388,6 +430,56 @@ mod tests {
         assert!(e.contains("--force"), "{e}");
         let g = DirLock::acquire(tmp.path(), "run", true).unwrap();
         assert!(g.is_outermost());
+    }
+
+    /// Forks a child that holds `g`'s lock until it execs 200 ms later, then lets `g` go:
+    /// the lock is left held through the child alone, with an empty record.
+    fn release_while_a_forked_child_holds(g: DirLock) -> std::thread::JoinHandle<std::process::ExitStatus> {
+        use std::io::Read as _;
+        use std::os::unix::process::CommandExt;
+        let (mut forked, tell) = std::io::pipe().unwrap();
+        let spawner = std::thread::spawn(move || {
+            let mut cmd = std::process::Command::new("true");
+            let fd = std::os::fd::AsRawFd::as_raw_fd(&tell);
+            // SAFETY: only async-signal-safe calls (write, nanosleep) between fork and exec.
+            unsafe {
+                cmd.pre_exec(move || {
+                    libc::write(fd, b"f".as_ptr().cast(), 1);
+                    let pause = libc::timespec { tv_sec: 0, tv_nsec: 200_000_000 };
+                    libc::nanosleep(&pause, std::ptr::null_mut());
+                    Ok(())
+                });
+            }
+            let status = cmd.status().unwrap();
+            drop(tell);
+            status
+        });
+        let mut byte = [0u8; 1];
+        forked.read_exact(&mut byte).unwrap();
+        drop(g);
+        spawner
+    }
+
+    #[test]
+    fn a_lock_a_forked_child_shares_until_its_exec_is_waited_out() {
+        // The CI failure this guards against: another thread of the process forked a child
+        // while a run held its lock; the child kept the lock's file description until its exec,
+        // so the run's own analysis, right after the run let go, found the lock held with an
+        // empty record and refused ("granclust pid 0 on ? since ?").
+        let tmp = tempfile::tempdir().unwrap();
+        let child = release_while_a_forked_child_holds(DirLock::acquire(tmp.path(), "run", false).unwrap());
+        assert!(writer(tmp.path()).is_none(), "a forked child's copy of a released lock is not a writer");
+        assert!(child.join().unwrap().success());
+        // A writer waits it out too instead of refusing.
+        let child = release_while_a_forked_child_holds(DirLock::acquire(tmp.path(), "run", false).unwrap());
+        let g = DirLock::acquire(tmp.path(), "analyze", false).unwrap();
+        assert!(g.is_outermost());
+        assert!(child.join().unwrap().success());
+        // A flock that keeps an empty record past the wait is still reported, as an unknown holder.
+        drop(g);
+        let other = File::open(tmp.path().join(FILE)).unwrap();
+        other.lock().unwrap();
+        assert_eq!(writer(tmp.path()).map(|h| h.pid), Some(0));
     }
 
     #[test]
