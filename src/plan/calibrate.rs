@@ -2,7 +2,9 @@
 //! the native engine's collisions and seconds per time unit of the formed cluster (a warm-up
 //! run, then a timed run from its final state), the wandering's relaxation time and error
 //! bars when the timed run is long enough for them to be reliable, and optionally LAMMPS's
-//! ns per atom-step at the scene's kn and n_c.
+//! ns per atom-step at the scene's kn and n_c, timed over [`LAMMPS_TIME`] from the same formed
+//! cluster (docs/dem_cost.md, "Against production runs": a step from the lattice costs 0.7
+//! times one from a formed cluster, and probes of a few time units scatter by 1.5 times).
 
 use super::calibration::{Calibration, FORMAT, LammpsPoint, NativePoint, RelaxationPoint, System};
 use crate::error::{EngineError, Error, Result};
@@ -11,8 +13,9 @@ use crate::run::{RunOptions, run_scene};
 use crate::scene::{Placement, Scene};
 use std::path::PathBuf;
 
-/// LAMMPS steps timed per N and rank count (its cost per step does not depend on the state).
-pub const LAMMPS_STEPS: f64 = 2000.0;
+/// Simulated time LAMMPS is timed over per N and rank count, from the native warm-up's final
+/// state (the ten time units of the embedded calibration's LAMMPS points).
+pub const LAMMPS_TIME: f64 = 10.0;
 
 /// What a calibration measures.
 #[derive(Debug, Clone)]
@@ -54,6 +57,8 @@ pub fn calibrate(scene: &Scene, o: &CalibrateOptions) -> Result<Calibration> {
             eprintln!("granclust plan --calibrate: {s}");
         }
     };
+    // The native warm-up's final state per N (none where it collapsed): LAMMPS starts there.
+    let mut formed = std::collections::HashMap::new();
     for &n in &o.ns {
         let base = o.runs.join(format!("native-n{n}"));
         let warm_dir = base.join("warmup");
@@ -79,6 +84,7 @@ pub fn calibrate(scene: &Scene, o: &CalibrateOptions) -> Result<Calibration> {
             }
             Err(e) => return Err(e),
         }
+        formed.insert(n, warm_dir.join("final_state.bin"));
         let mut timed = warm.clone();
         timed.particles.placement = Placement::File(warm_dir.join("final_state.bin"));
         timed.run.warmup = 0.0;
@@ -124,23 +130,18 @@ pub fn calibrate(scene: &Scene, o: &CalibrateOptions) -> Result<Calibration> {
             for &np in &o.ranks {
                 let mut probe = scene.clone();
                 probe.particles.n = n;
-                let t = &probe.particles;
-                let l = &probe.lammps;
-                let dt = crate::lammps::params::contact(
-                    l.kn,
-                    probe.collisions.restitution,
-                    t.mass,
-                    t.diameter,
-                    1.0,
-                    l.steps_per_contact,
-                )
-                .dt;
+                if let Some(state) = formed.get(&n) {
+                    probe.particles.placement = Placement::File(state.clone());
+                }
                 probe.run.warmup = 0.0;
-                probe.run.production = LAMMPS_STEPS * dt;
-                probe.run.series_interval = LAMMPS_STEPS * dt / 10.0;
-                probe.run.snapshot_interval = LAMMPS_STEPS * dt;
+                probe.run.production = LAMMPS_TIME;
+                probe.run.series_interval = LAMMPS_TIME / 10.0;
+                probe.run.snapshot_interval = LAMMPS_TIME;
                 probe.run.snapshots = false;
                 let probe = probe.validated()?;
+                let from =
+                    if formed.contains_key(&n) { "the native warm-up's final state" } else { "the scene's start" };
+                say(format!("LAMMPS N = {n}, {np} rank(s): timed run of {LAMMPS_TIME} time units from {from}"));
                 let mut lo = LammpsRunOptions::quiet(o.runs.join(format!("lammps-n{n}-np{np}")), lmp.clone());
                 lo.np = Some(np);
                 lo.checkpoint_interval = Some(0.0);
@@ -156,7 +157,7 @@ pub fn calibrate(scene: &Scene, o: &CalibrateOptions) -> Result<Calibration> {
                     steps_per_contact: scene.lammps.steps_per_contact,
                     ranks: np,
                     ns_per_atom_step: ns_per,
-                    source: format!("plan --calibrate: {LAMMPS_STEPS} steps"),
+                    source: format!("plan --calibrate: {LAMMPS_TIME} time units from {from}"),
                 });
             }
         }

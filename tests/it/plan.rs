@@ -124,6 +124,44 @@ fn a_calibration_is_measured_and_then_predicts_what_it_measured() {
 }
 
 #[test]
+fn a_lammps_calibration_times_lammps_from_the_native_engines_formed_cluster() {
+    if !have_lammps() {
+        return;
+    }
+    let _ranks = crate::lammps_mpi::ranks_lock();
+    let dir = tmp("cal-lammps");
+    let o = bin()
+        .args(["plan", "--calibrate", "--lammps", "--n", "150", "--calibrate-time", "20", "--out"])
+        .arg(&dir)
+        .args(["--set", "run.warmup=30", "--set", "run.series_interval=0.5"])
+        // A soft deck, few steps per time unit: two ranks on a busy machine cost ms per step.
+        .args(["--set", "lammps.kn=1e3", "--set", "lammps.steps_per_contact=25"])
+        .output()
+        .unwrap();
+    ok(&o);
+    let cal = granclust::plan::Calibration::parse(
+        &std::fs::read_to_string(dir.join("calibration.toml")).unwrap(),
+        "calibration.toml",
+    )
+    .unwrap();
+    let mpirun = granclust::lammps::runner::on_path("mpirun").is_some();
+    assert_eq!(cal.lammps.iter().map(|p| p.ranks).collect::<Vec<_>>(), if mpirun { vec![1, 2] } else { vec![1] });
+    let state = dir.join("runs/native-n150/warmup/final_state.bin");
+    for p in &cal.lammps {
+        let s = json(&dir.join(format!("runs/lammps-n150-np{}/summary.json", p.ranks)));
+        // Started where the native warm-up ended, timed over ten time units of the deck.
+        let placed = s["scene"]["particles"]["placement"]["file"].as_str().unwrap();
+        assert_eq!(std::path::Path::new(placed), state, "{placed}");
+        assert_eq!(s["production_time"].as_f64(), Some(granclust::plan::calibrate::LAMMPS_TIME));
+        // The stored cost is the run's own, per rank: exactly, whatever the clock measured.
+        let core = s["lammps"]["core_ns_per_atom_step"].as_f64().unwrap();
+        assert_eq!(p.ns_per_atom_step, core / p.ranks as f64);
+        assert_eq!((p.n, p.kn, p.steps_per_contact), (150, 1e3, 25.0));
+        assert!(p.source.contains("from the native warm-up's final state"), "{}", p.source);
+    }
+}
+
+#[test]
 fn a_run_records_the_planner_s_prediction() {
     let root = tmp_dir("predicted");
     let set = ["--set", "particles.n=500", "--set", "run.warmup=100", "--set", "run.production=400"];
