@@ -11,9 +11,6 @@ use std::path::Path;
 /// The calibration shipped with granclust (the default scene on the machine of docs/).
 pub const EMBEDDED_CALIBRATION: &str = include_str!("calibration.toml");
 
-/// LAMMPS's measured cost per atom-step (granclust tradeoff --only dem-cost).
-pub const EMBEDDED_DEM_COST_CSV: &str = include_str!("../../docs/dem_cost.csv");
-
 /// The `format` value of a calibration file.
 pub const FORMAT: &str = "granclust-calibration";
 
@@ -168,7 +165,7 @@ pub struct Calibration {
     /// Relaxation times and reported errors.
     #[serde(default)]
     pub relaxation: Vec<RelaxationPoint>,
-    /// LAMMPS cost points (the embedded ones: the calibration file's runs, else docs/dem_cost.csv).
+    /// LAMMPS cost points.
     #[serde(default)]
     pub lammps: Vec<LammpsPoint>,
     /// The TC model's measured accuracy cost.
@@ -184,16 +181,11 @@ impl Calibration {
         static EMBEDDED: std::sync::OnceLock<Calibration> = std::sync::OnceLock::new();
         EMBEDDED
             .get_or_init(|| {
-                let mut c = Calibration::parse(EMBEDDED_CALIBRATION, "the embedded calibration")
-                    .expect("valid embedded calibration");
-                // The table's 3000-step probes, with the production-length runs of the
-                // calibration file in place of those at the same deck and N (docs/dem_cost.md:
-                // the probes overstate a run's cost by up to 2.4 times).
-                let runs = std::mem::take(&mut c.lammps);
-                c.lammps =
-                    dem_cost_points(EMBEDDED_DEM_COST_CSV, "docs/dem_cost.csv").expect("valid docs/dem_cost.csv");
-                put(&mut c.lammps, runs, same_lammps_point);
-                c
+                // Every LAMMPS point is a run of 10 time units from a formed cluster; the
+                // 3000-step lattice probes of docs/dem_cost.csv overstate a run's cost by up to
+                // 2.4 times (docs/dem_cost.md) and are no longer read.
+                Calibration::parse(EMBEDDED_CALIBRATION, "the embedded calibration")
+                    .expect("valid embedded calibration")
             })
             .clone()
     }
@@ -289,30 +281,6 @@ fn same_lammps_point(a: &LammpsPoint, b: &LammpsPoint) -> bool {
     a.n == b.n && a.kn == b.kn && a.steps_per_contact == b.steps_per_contact && a.ranks == b.ranks
 }
 
-/// LAMMPS cost points from a `dem_cost.csv` table (the dem-cost rows of `tradeoff.csv`).
-pub fn dem_cost_points(text: &str, origin: &str) -> Result<Vec<LammpsPoint>> {
-    let rows = crate::compare::model_error::parse(text, origin)?;
-    let num =
-        |r: &std::collections::HashMap<String, String>, k: &str| r.get(k).and_then(|v| v.trim().parse::<f64>().ok());
-    let mut out = vec![];
-    for r in rows.iter().filter(|r| r.get("study").is_some_and(|s| s == "dem-cost")) {
-        let (Some(n), Some(kn), Some(nc), Some(ranks), Some(ns)) =
-            (num(r, "n"), num(r, "kn"), num(r, "steps_per_contact"), num(r, "ranks"), num(r, "ns_per_atom_step"))
-        else {
-            continue;
-        };
-        out.push(LammpsPoint {
-            n: n as usize,
-            kn,
-            steps_per_contact: nc,
-            ranks: ranks as u32,
-            ns_per_atom_step: ns,
-            source: origin.to_string(),
-        });
-    }
-    Ok(out)
-}
-
 /// A value read off measured points at some N, and how it was obtained.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Lookup {
@@ -370,17 +338,25 @@ mod tests {
     fn the_embedded_calibration_holds_the_documented_measurements() {
         let c = Calibration::embedded();
         assert_eq!(c.system, System::of(&Scene::default_scene()).unwrap());
-        // The N = 2761 point of plan --calibrate and docs/dem_cost.csv's serial kn = 1e5,
-        // n_c = 25 at N = 6000.
+        // The N = 2761 point of plan --calibrate.
         let p = c.native.iter().find(|p| p.n == 2761).unwrap();
         assert_eq!((p.collisions_per_time_unit, p.wall_seconds_per_time_unit), (1150.1, Some(1.2992e-3)));
-        let l = c
-            .lammps
-            .iter()
-            .find(|p| p.n == 6000 && p.kn == 1e5 && p.steps_per_contact == 25.0 && p.ranks == 1)
-            .unwrap();
-        approx::assert_relative_eq!(l.ns_per_atom_step, 88.80, max_relative = 1e-3);
-        assert_eq!(c.lammps.len(), 48);
+        // LAMMPS: each of the four decks at each N on 1 and 2 ranks, once; kn = 1e4, n_c = 25
+        // at N = 30 000 on two ranks is its run's 15.38 s of run loops over 30 000 atoms ×
+        // 11 250 steps.
+        assert_eq!(c.lammps.len(), 4 * 6 * 2);
+        for kn in [1e4, 1e5] {
+            for nc in [25.0, 50.0] {
+                for n in [6000, 8000, 10000, 15000, 20000, 30000] {
+                    for ranks in [1, 2] {
+                        let at = |p: &&LammpsPoint| (p.n, p.kn, p.steps_per_contact, p.ranks) == (n, kn, nc, ranks);
+                        assert_eq!(c.lammps.iter().filter(at).count(), 1, "kn {kn}, n_c {nc}, N {n}, {ranks} rank(s)");
+                    }
+                }
+            }
+        }
+        let l = c.lammps.iter().find(|p| (p.n, p.kn, p.steps_per_contact, p.ranks) == (30000, 1e4, 25.0, 2)).unwrap();
+        approx::assert_relative_eq!(l.ns_per_atom_step, 15.38e9 / (30000.0 * 11250.0), max_relative = 1e-3);
         // The TC model at N = 12 000 and 15 000 from the lattice, past the plain engine's
         // collapse (docs/close_packed.md): the formed cluster's collision rate over the run's
         // collisions per second (1.840e6 and 1.8074e6 s⁻¹).

@@ -15,7 +15,7 @@
 //!   (beyond the largest, the law rate ∝ (1 − n_max/n_c)^(−1/2) of the Grossman core that
 //!   the lattice-started runs at N = 5055–10 000 follow roughly), over the engine's
 //!   collisions per second;
-//! - **LAMMPS cost**: ns per atom-step (the calibration's runs, else docs/dem_cost.csv) × N / dt, with dt from the scene's kn
+//! - **LAMMPS cost**: ns per atom-step (the calibration's runs from formed clusters) × N / dt, with dt from the scene's kn
 //!   and n_c (`lammps::params::contact`); its accuracy is bounded by the derived model error
 //!   (`compare::model_error`), so it meets a target e* only when the model error is below e*
 //!   and the statistical part gets the rest in quadrature;
@@ -550,9 +550,7 @@ fn lammps(scene: &Scene, n: usize, ranks: u32, o: &PlanOptions, model: Option<f6
     let measured_ranks = cal.lammps.iter().map(|q| q.ranks).filter(|&r| r <= ranks).max();
     let Some(r) = measured_ranks else {
         p.feasible = false;
-        p.block(
-            "no LAMMPS cost measured: run `granclust tradeoff --only dem-cost` or `plan --calibrate --lammps`".into(),
-        );
+        p.block("no LAMMPS cost measured: run `granclust plan --calibrate --lammps`".into());
         finish(&mut p, cal, o.target, 0.0);
         return p;
     };
@@ -837,19 +835,19 @@ mod tests {
 
     #[test]
     fn lammps_seconds_per_time_unit_match_the_measured_table() {
-        // ns per atom-step × N / dt, with dt from the contact model: at n_c = 25 the table's
-        // own s per time unit (docs/dem_cost.csv, N = 6000, kn = 1e5, one rank) comes back.
+        // ns per atom-step × N / dt, with dt from the contact model: at n_c = 25 the timed
+        // run's own s per time unit comes back (src/plan/calibration.toml, N = 6000, kn = 1e5,
+        // one rank: 6.80 s of run loops over 10 time units).
         let mut s = Scene::default_scene();
         assert_eq!((s.lammps.kn, s.lammps.steps_per_contact), (1e5, 50.0));
         s.lammps.steps_per_contact = 25.0;
         let r = plan(&s, &options(&[6000], Target::Production(1e3), 2)).unwrap();
         approx::assert_relative_eq!(
             candidate(&r, 6000, Candidate::Lammps, 1).wall_seconds_per_time_unit.unwrap(),
-            1.8948811451506022,
-            max_relative = 1e-6
+            6.80 / 10.0,
+            max_relative = 2e-3
         );
-        // The default deck (n_c = 50) is timed by 10-time-unit runs from formed clusters, which
-        // replace the table's probes (docs/dem_cost.md).
+        // The default deck (n_c = 50) too, each rank count from its own point.
         let s = Scene::default_scene();
         let r = plan(&s, &options(&[6000], Target::Production(1e3), 2)).unwrap();
         let cal = Calibration::embedded();
