@@ -28,6 +28,10 @@ pub struct TradeoffArgs {
     /// N values of the LAMMPS cost study (default 6000,8000,10000,15000,20000,30000 at the seed scene).
     #[arg(long)]
     dem_n: Option<String>,
+    /// Finished native runs (directories holding them, searched three levels down) whose
+    /// final states start the dem-cost study at their N; other N start from the lattice.
+    #[arg(long, value_name = "DIR", num_args = 1..)]
+    dem_states: Vec<PathBuf>,
     /// The LAMMPS binary (default: `lmp` on PATH).
     #[arg(long)]
     lmp: Option<PathBuf>,
@@ -82,6 +86,7 @@ pub fn run(a: TradeoffArgs) -> Result<u8> {
         only,
         methods_n,
         dem_n,
+        dem_states: a.dem_states,
         lmp,
         jobs,
         force: a.force,

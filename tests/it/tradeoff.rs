@@ -21,6 +21,16 @@ fn summary(dir: &Path) -> serde_json::Value {
 
 /// The quick study of `only` into `out`.
 fn quick(out: &Path, only: &[Study], lmp: Option<std::path::PathBuf>) -> Vec<granclust::study::tradeoff::Entry> {
+    quick_from(out, only, lmp, vec![])
+}
+
+/// The same, with `dem_states` for the dem-cost study.
+fn quick_from(
+    out: &Path,
+    only: &[Study],
+    lmp: Option<std::path::PathBuf>,
+    dem_states: Vec<std::path::PathBuf>,
+) -> Vec<granclust::study::tradeoff::Entry> {
     let opts = TradeoffOptions {
         scene: granclust::study::tradeoff::default_scene(),
         out: out.to_path_buf(),
@@ -28,6 +38,7 @@ fn quick(out: &Path, only: &[Study], lmp: Option<std::path::PathBuf>) -> Vec<gra
         only: only.to_vec(),
         methods_n: None,
         dem_n: None,
+        dem_states,
         lmp,
         jobs: 2,
         force: false,
@@ -77,6 +88,33 @@ fn native_studies_tc_and_production() {
     let o = bin().args(["tradeoff", "--quick", "--only", "tc", "--out"]).arg(&out).output().unwrap();
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("already holds a trade-off study"));
+    // --dem-states must name finished runs, before any work.
+    let nowhere = out.join("no-such-dir");
+    let o = bin()
+        .args(["tradeoff", "--quick", "--only", "tc", "--dem-states"])
+        .arg(&nowhere)
+        .arg("--out")
+        .arg(out.join("x"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains(&format!("--dem-states {}: no such directory", nowhere.display())) && err.lines().count() == 1,
+        "{err}"
+    );
+    let empty = crate::common::tmp_dir("tradeoff-empty");
+    let o = bin()
+        .args(["tradeoff", "--quick", "--only", "tc", "--dem-states"])
+        .arg(&*empty)
+        .arg("--out")
+        .arg(out.join("x"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("holds no finished run with a final_state.bin") && err.lines().count() == 1, "{err}");
+    assert!(!out.join("x").exists(), "a refused study leaves no directory");
     let o = bin().args(["tradeoff", "--only", "speed"]).output().unwrap();
     assert_eq!(o.status.code(), Some(2));
     assert!(
@@ -92,7 +130,18 @@ fn lammps_studies_quick() {
     }
     let out = tmp("tradeoff-lammps");
     let lmp = granclust::lammps::runner::find(None).unwrap();
-    quick(&out, &[Study::Lammps, Study::Methods, Study::DemCost], Some(lmp));
+    // A formed cluster for the dem-cost study: a native run of its quick stand-in (N = 300,
+    // R = 20), found one level down.
+    let formed = tmp("tradeoff-formed");
+    let o = bin()
+        .args(["run", "--out"])
+        .arg(formed.join("n300"))
+        .args(["--set", "container.radius=20", "--set", "particles.n=300", "--set", "run.warmup=20"])
+        .args(["--set", "run.production=30", "--set", "run.snapshots=false"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    quick_from(&out, &[Study::Lammps, Study::Methods, Study::DemCost], Some(lmp), vec![formed.to_path_buf()]);
     let rows = table(&out.join("tradeoff.csv"));
     let grid: Vec<_> = rows.iter().filter(|r| r["study"] == "lammps").collect();
     assert_eq!(grid.len(), 4);
@@ -149,13 +198,20 @@ fn lammps_studies_quick() {
     }
     // LAMMPS's cost per atom-step (quick: N = 300 at kn = 1e5, n_c = 25 and 50, one rank):
     // measured and reported (never compared: timings are noisy), over runs of a whole number
-    // of steps near the 100 asked for (dt shrinks slightly to fit whole series rows).
+    // of steps filling the third of a time unit asked for (dt shrinks slightly to fit whole
+    // series rows), from the formed cluster given.
     let dem: Vec<_> = rows.iter().filter(|r| r["study"] == "dem-cost").collect();
     assert_eq!(dem.len(), 2);
+    let state = formed.join("n300/final_state.bin");
     for r in &dem {
         assert!(f(r, "ns_per_atom_step") > 0.0 && f(r, "ranks") == 1.0, "{r:?}");
         let steps = f(r, "production") * f(r, "steps_per_time_unit");
-        assert!((steps - steps.round()).abs() < 1e-6 && (100.0..=110.0).contains(&steps.round()), "{steps} steps");
+        assert!((steps - steps.round()).abs() < 1e-6, "{steps} steps");
+        assert_relative_eq!(f(r, "production"), 10.0 / 30.0, max_relative = 1e-3);
+        assert_eq!(Path::new(&r["lammps_start"]), state, "{r:?}");
+        let dir = out.join("runs").join(format!("dem-cost-n300-kn1e5-nc{}-np1", f(r, "steps_per_contact")));
+        let placed = summary(&dir)["scene"]["particles"]["placement"]["file"].as_str().unwrap().to_string();
+        assert_eq!(Path::new(&placed), state);
     }
     assert_relative_eq!(f(dem[1], "steps_per_time_unit") / f(dem[0], "steps_per_time_unit"), 2.0, max_relative = 1e-12);
     let md = std::fs::read_to_string(out.join("tradeoff.md")).unwrap();

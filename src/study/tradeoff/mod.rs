@@ -86,6 +86,9 @@ pub struct TradeoffOptions {
     pub methods_n: Option<Vec<usize>>,
     /// N values of the LAMMPS cost study (default 6000, 8000, 10 000, 15 000, 20 000, 30 000).
     pub dem_n: Option<Vec<usize>>,
+    /// Finished native runs whose final states (formed clusters) start the LAMMPS cost study
+    /// at their N; other N start from the seed scene's lattice.
+    pub dem_states: Vec<PathBuf>,
     /// The LAMMPS binary (needed by the lammps, wall and methods studies).
     pub lmp: Option<PathBuf>,
     /// Runs at once.
@@ -161,6 +164,8 @@ pub struct Entry {
     pub core_ns_per_atom_step: Option<f64>,
     /// The thermal wall of a LAMMPS run: `exact` or `layer w=… damping=…`.
     pub lammps_wall: Option<String>,
+    /// Where a LAMMPS cost run started: `lattice`, or the final state it read.
+    pub lammps_start: Option<String>,
     /// Error of the mean T/T0.
     pub mean_temperature_over_t0_error: Option<f64>,
     /// Relaxation time of the centre of mass, h/k, and its error.
@@ -258,6 +263,9 @@ pub struct TradeoffRow {
     /// Its error.
     #[serde(default)]
     pub profile_mean_relative_shift_error: Option<f64>,
+    /// Where a LAMMPS cost run started: `lattice`, or the final state it read.
+    #[serde(default)]
+    pub lammps_start: Option<String>,
 }
 
 impl From<&Entry> for TradeoffRow {
@@ -299,6 +307,7 @@ impl From<&Entry> for TradeoffRow {
             energy_input_rate_error: e.energy_input_rate.map(|p| p.1),
             profile_mean_relative_shift: e.profile_mean_relative_shift.map(|p| p.0),
             profile_mean_relative_shift_error: e.profile_mean_relative_shift.map(|p| p.1),
+            lammps_start: e.lammps_start.clone(),
         }
     }
 }
@@ -374,6 +383,8 @@ struct Ctx {
     /// The LAMMPS-study scene.
     small: Scene,
     progress: bool,
+    /// Formed clusters for the LAMMPS cost study, by N.
+    dem_states: std::collections::BTreeMap<usize, PathBuf>,
 }
 
 impl Ctx {
@@ -457,6 +468,7 @@ fn check(a: &TradeoffOptions) -> Result<()> {
 /// `a.out`, and returns the measured configurations.
 pub fn tradeoff(a: &TradeoffOptions) -> Result<Vec<Entry>> {
     check(a)?;
+    let dem_states = dem_cost::formed_clusters(&a.dem_states)?;
     let methods_n = match &a.methods_n {
         Some(v) => v.clone(),
         None if a.quick => vec![100, 300],
@@ -476,6 +488,7 @@ pub fn tradeoff(a: &TradeoffOptions) -> Result<Vec<Entry>> {
         lmp: a.lmp.clone(),
         small: a.scene.clone(),
         progress: a.progress,
+        dem_states,
     };
     let base = cx.small(|_| {})?;
     let started = Instant::now();
