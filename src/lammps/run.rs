@@ -251,7 +251,10 @@ pub fn run_lammps(scene: &Scene, a: &LammpsRunOptions) -> Result<LammpsOutcome> 
             .flatten()
             .map(|w| {
                 let deps = crate::run::summary::read_departures(&dir.join(seg.file("wall_departures")));
-                w.with_departures(&deps, d.wall_temperature, scene.particles.mass)
+                let mut w = w.with_departures(&deps, d.wall_temperature, scene.particles.mass);
+                let last_loop = runner::loop_seconds(dir, &seg.log()).map(|l| l.0);
+                w.python_share_of_loop = w.python_seconds.zip(last_loop).map(|(p, l)| p / l);
+                w
             }),
     });
     summary.simulated_time = converted.simulated_time;

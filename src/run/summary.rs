@@ -108,6 +108,13 @@ pub struct ExactWallStats {
     /// KS p-value of their tangential speeds against Normal(0, T0/m).
     #[serde(default = "nan", deserialize_with = "crate::io::json::nan_if_null")]
     pub departing_tangential_ks_p_value: f64,
+    /// Seconds spent in the Python wall over the last LAMMPS segment (warm-up and production
+    /// calls; on several ranks the slowest rank's), timed inside the function.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub python_seconds: Option<f64>,
+    /// Its share of that segment's LAMMPS loop time (run loops, "Loop time" in log.lammps).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub python_share_of_loop: Option<f64>,
 }
 
 fn nan() -> f64 {
@@ -152,7 +159,7 @@ impl ExactWallStats {
     }
 
     /// Reads the deck's one-line JSON (keys calls, hits, ke_in, ke_out, over_sum, over_max,
-    /// time); `None` when the file is missing or holds no production time.
+    /// seconds, time); `None` when the file is missing or holds no production time.
     pub fn read(path: &std::path::Path) -> Option<ExactWallStats> {
         let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).ok()?).ok()?;
         let f = |k: &str| v.get(k).and_then(|x| x.as_f64());
@@ -171,6 +178,8 @@ impl ExactWallStats {
                 mean_kinetic_energy_departing: f64::NAN,
                 departing_normal_ks_p_value: f64::NAN,
                 departing_tangential_ks_p_value: f64::NAN,
+                python_seconds: f("seconds"),
+                python_share_of_loop: None,
             }
         })
     }
@@ -461,6 +470,8 @@ mod tests {
             mean_kinetic_energy_departing: f64::NAN,
             departing_normal_ks_p_value: f64::NAN,
             departing_tangential_ks_p_value: f64::NAN,
+            python_seconds: None,
+            python_share_of_loop: None,
         }
     }
 

@@ -158,6 +158,12 @@ fn thermal_wall_holds_t0(mode: &str) {
     let w = &s["lammps"]["exact_wall"];
     if mode == "exact" {
         exact_wall_statistics(w, t);
+        // The Python wall times itself: a positive part of the one segment's loop time.
+        let python = w["python_seconds"].as_f64().unwrap();
+        let share = w["python_share_of_loop"].as_f64().unwrap();
+        let loop_seconds = s["lammps"]["loop_seconds"].as_f64().unwrap();
+        assert!(python > 0.0 && share > 0.0 && share < 1.0, "{w}");
+        approx::assert_relative_eq!(share * loop_seconds, python, max_relative = 1e-9);
     } else {
         assert!(w.is_null(), "only the exact wall reports wall statistics: {w}");
     }
