@@ -88,32 +88,26 @@ fn native_studies_tc_and_production() {
     let o = bin().args(["tradeoff", "--quick", "--only", "tc", "--out"]).arg(&out).output().unwrap();
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("already holds a trade-off study"));
-    // --dem-states must name finished runs, before any work.
+    // --dem-states must name finished runs, before any work: one line, exit 2, no directory.
+    let refused = |states: &Path| {
+        let o = bin()
+            .args(["tradeoff", "--quick", "--only", "tc", "--dem-states"])
+            .arg(states)
+            .arg("--out")
+            .arg(out.join("x"))
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(2));
+        let err = String::from_utf8_lossy(&o.stderr).to_string();
+        assert_eq!(err.lines().count(), 1, "{err}");
+        err
+    };
     let nowhere = out.join("no-such-dir");
-    let o = bin()
-        .args(["tradeoff", "--quick", "--only", "tc", "--dem-states"])
-        .arg(&nowhere)
-        .arg("--out")
-        .arg(out.join("x"))
-        .output()
-        .unwrap();
-    assert_eq!(o.status.code(), Some(2));
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(
-        err.contains(&format!("--dem-states {}: no such directory", nowhere.display())) && err.lines().count() == 1,
-        "{err}"
-    );
+    let err = refused(&nowhere);
+    assert!(err.contains(&format!("--dem-states {}: no such directory", nowhere.display())), "{err}");
     let empty = crate::common::tmp_dir("tradeoff-empty");
-    let o = bin()
-        .args(["tradeoff", "--quick", "--only", "tc", "--dem-states"])
-        .arg(&*empty)
-        .arg("--out")
-        .arg(out.join("x"))
-        .output()
-        .unwrap();
-    assert_eq!(o.status.code(), Some(2));
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(err.contains("holds no finished run with a final_state.bin") && err.lines().count() == 1, "{err}");
+    let err = refused(&empty);
+    assert!(err.contains("holds no finished run with a final_state.bin"), "{err}");
     assert!(!out.join("x").exists(), "a refused study leaves no directory");
     let o = bin().args(["tradeoff", "--only", "speed"]).output().unwrap();
     assert_eq!(o.status.code(), Some(2));
