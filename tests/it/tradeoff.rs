@@ -108,6 +108,18 @@ fn native_studies_tc_and_production() {
     let empty = crate::common::tmp_dir("tradeoff-empty");
     let err = refused(&empty);
     assert!(err.contains("holds no finished run with a final_state.bin"), "{err}");
+    // A finished run in another box is not a start for this one (quick: R = 20).
+    let other = crate::common::tmp("tradeoff-other");
+    let o = bin()
+        .args(["run", "--out"])
+        .arg(other.join("r100"))
+        .args(["--set", "particles.n=50", "--set", "run.warmup=1", "--set", "run.production=5"])
+        .args(["--set", "run.snapshots=false"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let err = refused(&other);
+    assert!(err.contains("in the study's circle of radius 20"), "{err}");
     assert!(!out.join("x").exists(), "a refused study leaves no directory");
     let o = bin().args(["tradeoff", "--only", "speed"]).output().unwrap();
     assert_eq!(o.status.code(), Some(2));

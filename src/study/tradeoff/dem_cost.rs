@@ -6,7 +6,7 @@
 use super::{Ctx, Entry};
 use crate::error::Result;
 use crate::lammps::run::{LammpsRunOptions, run_lammps};
-use crate::scene::Placement;
+use crate::scene::{Container, Placement};
 use std::collections::BTreeMap;
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
@@ -26,14 +26,15 @@ fn grid(quick: bool, mpirun: bool) -> (Vec<(f64, f64)>, Vec<u32>) {
 }
 
 /// The final states of the finished runs in `dirs` (each a run directory or one holding them,
-/// three levels down), by N; the first found in sorted order wins. A `dir` that holds none is
-/// an error naming it.
-pub(super) fn formed_clusters(dirs: &[PathBuf]) -> Result<BTreeMap<usize, PathBuf>> {
-    fn walk(d: &Path, depth: usize, found: &mut Vec<(usize, PathBuf)>) {
+/// three levels down) in `container`, by N; the first found in sorted order wins. A `dir` that
+/// holds none is an error naming it.
+pub(super) fn formed_clusters(dirs: &[PathBuf], container: &Container) -> Result<BTreeMap<usize, PathBuf>> {
+    fn walk(d: &Path, depth: usize, container: &Container, found: &mut Vec<(usize, PathBuf)>) {
         let state = d.join("final_state.bin");
         if state.is_file()
             && let Ok(s) = crate::run::Summary::read(d)
             && s.status == crate::run::Status::Completed
+            && &s.scene.container == container
         {
             found.push((s.n, state));
             return;
@@ -45,7 +46,7 @@ pub(super) fn formed_clusters(dirs: &[PathBuf]) -> Result<BTreeMap<usize, PathBu
         let mut subs: Vec<PathBuf> = rd.filter_map(|e| e.ok()).map(|e| e.path()).filter(|p| p.is_dir()).collect();
         subs.sort();
         for sub in subs {
-            walk(&sub, depth - 1, found);
+            walk(&sub, depth - 1, container, found);
         }
     }
     let mut out = BTreeMap::new();
@@ -54,11 +55,15 @@ pub(super) fn formed_clusters(dirs: &[PathBuf]) -> Result<BTreeMap<usize, PathBu
             crate::fail!("--dem-states {}: no such directory", d.display());
         }
         let mut found = vec![];
-        walk(d, 3, &mut found);
+        walk(d, 3, container, &mut found);
         if found.is_empty() {
             crate::fail!(
-                "--dem-states {}: holds no finished run with a final_state.bin (allowed: run directories, or directories holding them)",
-                d.display()
+                "--dem-states {}: holds no finished run with a final_state.bin in the study's {} (allowed: run directories, or directories holding them)",
+                d.display(),
+                match container {
+                    Container::Circle { radius } => format!("circle of radius {radius}"),
+                    Container::Periodic { side } => format!("periodic box of side {side}"),
+                }
             );
         }
         for (n, state) in found {

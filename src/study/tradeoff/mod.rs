@@ -468,7 +468,6 @@ fn check(a: &TradeoffOptions) -> Result<()> {
 /// `a.out`, and returns the measured configurations.
 pub fn tradeoff(a: &TradeoffOptions) -> Result<Vec<Entry>> {
     check(a)?;
-    let dem_states = dem_cost::formed_clusters(&a.dem_states)?;
     let methods_n = match &a.methods_n {
         Some(v) => v.clone(),
         None if a.quick => vec![100, 300],
@@ -479,17 +478,19 @@ pub fn tradeoff(a: &TradeoffOptions) -> Result<Vec<Entry>> {
         None if a.quick => vec![300],
         None => vec![6000, 8000, 10_000, 15_000, 20_000, 30_000],
     };
-    let _lock = crate::io::lock::DirLock::acquire(&a.out, "tradeoff", a.force)?;
-    std::fs::create_dir_all(a.out.join("runs")).with_context(|| format!("cannot create {}", a.out.display()))?;
-    let cx = Ctx {
+    let mut cx = Ctx {
         out: a.out.clone(),
         jobs: a.jobs,
         quick: a.quick,
         lmp: a.lmp.clone(),
         small: a.scene.clone(),
         progress: a.progress,
-        dem_states,
+        dem_states: Default::default(),
     };
+    // Before any work: formed clusters of the dem-cost study's own container.
+    cx.dem_states = dem_cost::formed_clusters(&a.dem_states, &cx.seed(|_| {})?.container)?;
+    let _lock = crate::io::lock::DirLock::acquire(&a.out, "tradeoff", a.force)?;
+    std::fs::create_dir_all(a.out.join("runs")).with_context(|| format!("cannot create {}", a.out.display()))?;
     let base = cx.small(|_| {})?;
     let started = Instant::now();
     let mut entries: Vec<Entry> = vec![];
