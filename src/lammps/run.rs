@@ -224,11 +224,10 @@ pub fn run_lammps(scene: &Scene, a: &LammpsRunOptions) -> Result<LammpsOutcome> 
     );
     summary.set_predicted_cost(a.np.unwrap_or(1));
     // Loop seconds and steps over the segments (steps a continuation redid count too).
-    let loops = log
-        .segments
-        .iter()
-        .filter_map(|s| runner::loop_seconds(dir, &segments::segment_of(s).log()))
-        .reduce(|a, b| (a.0 + b.0, a.1 + b.1));
+    let per_segment: Vec<Option<(f64, u64)>> =
+        log.segments.iter().map(|s| runner::loop_seconds(dir, &segments::segment_of(s).log())).collect();
+    let last_loop = per_segment.last().copied().flatten().map(|l| l.0);
+    let loops = per_segment.into_iter().flatten().reduce(|a, b| (a.0 + b.0, a.1 + b.1));
     let loop_seconds = loops.map(|l| l.0);
     summary.lammps = Some(LammpsInfo {
         binary: a.lmp.display().to_string(),
@@ -252,7 +251,6 @@ pub fn run_lammps(scene: &Scene, a: &LammpsRunOptions) -> Result<LammpsOutcome> 
             .map(|w| {
                 let deps = crate::run::summary::read_departures(&dir.join(seg.file("wall_departures")));
                 let mut w = w.with_departures(&deps, d.wall_temperature, scene.particles.mass);
-                let last_loop = runner::loop_seconds(dir, &seg.log()).map(|l| l.0);
                 w.python_share_of_loop = w.python_seconds.zip(last_loop).map(|(p, l)| p / l);
                 w
             }),
