@@ -44,6 +44,10 @@ pub struct CrossArgs {
     /// `granclust tradeoff --only lammps,wall`) instead of the one shipped (docs/tradeoff.csv).
     #[arg(long, value_name = "FILE")]
     model_errors: Option<PathBuf>,
+    /// Pool these long wall comparisons (a wall_runs.csv written by `granclust model-errors
+    /// --collect`) into the wall terms instead of the ones shipped (docs/wall_runs.csv).
+    #[arg(long, value_name = "FILE")]
+    wall_runs: Option<PathBuf>,
     /// Compare this finished native run instead of running one (its scene is the scene, so
     /// SCENE and --set are refused with it).
     #[arg(long, value_name = "DIR")]
@@ -68,6 +72,18 @@ pub struct ModelErrorArgs {
     /// The trade-off table to derive them from (default: the one shipped, docs/tradeoff.csv).
     #[arg(long, value_name = "FILE")]
     table: Option<PathBuf>,
+    /// The long wall comparisons pooled into the wall terms (default: the ones shipped,
+    /// docs/wall_runs.csv).
+    #[arg(long, value_name = "FILE", conflicts_with = "collect")]
+    wall_runs: Option<PathBuf>,
+    /// Cross-check directories of long runs (`cross-check --native A --lammps B`): their
+    /// differences, where both error bars are reliable, are written as a wall_runs.csv to
+    /// --out, and the model errors printed are derived with it.
+    #[arg(long, value_name = "DIR", num_args = 1.., requires = "out")]
+    collect: Vec<PathBuf>,
+    /// With --collect: the wall_runs.csv to write.
+    #[arg(long, value_name = "FILE", requires = "collect")]
+    out: Option<PathBuf>,
     /// Print JSON (as in crosscheck.json's `model_errors`) instead of the markdown table.
     #[arg(long)]
     json: bool,
@@ -76,8 +92,23 @@ pub struct ModelErrorArgs {
 /// `granclust model-errors`: what the cross-check would allow for this scene, without running.
 pub fn model_errors(a: ModelErrorArgs) -> Result<u8> {
     use granclust::compare::model_error;
+    use granclust::compare::wall_runs;
     let scene = load_scene(&a.scene)?;
-    let m = model_error::for_scene(&scene, a.table.as_deref())?;
+    let written = match &a.out {
+        Some(out) => {
+            let rows = wall_runs::collect(&a.collect)?;
+            wall_runs::write(out, &rows)?;
+            eprintln!(
+                "granclust model-errors: {} rows from {} cross-checks written to {}",
+                rows.len(),
+                a.collect.len(),
+                out.display()
+            );
+            Some(out.clone())
+        }
+        None => None,
+    };
+    let m = model_error::for_scene(&scene, a.table.as_deref(), written.as_deref().or(a.wall_runs.as_deref()))?;
     if a.json {
         println!("{}", serde_json::to_string_pretty(&m)?);
     } else {
@@ -133,6 +164,7 @@ pub fn run(a: CrossArgs) -> Result<u8> {
         seeds: a.seeds,
         jobs,
         model_errors: a.model_errors,
+        wall_runs: a.wall_runs,
         native_dir: a.native,
         lammps_dir: a.lammps,
         native_tc,

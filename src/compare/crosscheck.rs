@@ -44,6 +44,9 @@ pub struct CrossCheckOptions {
     /// The trade-off table (`tradeoff.csv`) the model errors are derived from; `None` uses the
     /// one shipped with granclust (docs/tradeoff.csv).
     pub model_errors: Option<PathBuf>,
+    /// The long wall comparisons (`wall_runs.csv`) pooled into the wall terms; `None` uses the
+    /// one shipped with granclust (docs/wall_runs.csv).
+    pub wall_runs: Option<PathBuf>,
     /// A finished native run to compare instead of running one (its scene is the scene).
     pub native_dir: Option<PathBuf>,
     /// A finished LAMMPS run to compare instead of running one (its scene gives the model
@@ -106,6 +109,29 @@ pub struct CrossCheckReport {
     /// the spread of K native runs of its own scene.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub same_start: bool,
+    /// What was compared, when LAMMPS ran: N, the LAMMPS deck and both productions (what
+    /// `granclust model-errors --collect` puts beside each difference).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub compared: Option<Compared>,
+}
+
+/// The runs a cross-check compared: N, the LAMMPS deck and both productions.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Compared {
+    /// N.
+    pub n: usize,
+    /// The LAMMPS run's kn.
+    pub lammps_kn: f64,
+    /// Its time steps per contact.
+    pub lammps_steps_per_contact: f64,
+    /// Its wall (`lammps.wall` and the layer's parameters, as the model errors name it).
+    pub lammps_wall: String,
+    /// Its contacts' typical overlap δ/d.
+    pub typical_overlap_over_d: f64,
+    /// The native run's production, time units.
+    pub native_production: f64,
+    /// The LAMMPS run's production, time units.
+    pub lammps_production: f64,
 }
 
 fn one() -> usize {
@@ -332,7 +358,11 @@ pub fn cross_check(scene: &Scene, a: &CrossCheckOptions) -> Result<CrossCheckRep
     // Derived before any run, so a bad --model-errors table is refused at once; a finished
     // LAMMPS run's own kn and wall give them.
     let model_scene = lammps_done.as_ref().map(|(_, s)| s.scene.clone());
-    let model = model_error::for_scene(model_scene.as_ref().unwrap_or(&lammps_scene), a.model_errors.as_deref())?;
+    let model = model_error::for_scene(
+        model_scene.as_ref().unwrap_or(&lammps_scene),
+        a.model_errors.as_deref(),
+        a.wall_runs.as_deref(),
+    )?;
     let _lock = crate::io::lock::DirLock::acquire(&a.out, "cross-check", a.force)?;
     let native_run = |s: &Scene, d: &Path| -> Result<()> {
         let mut opts = RunOptions::quiet(d.to_path_buf(), None, None);
@@ -404,6 +434,18 @@ pub fn cross_check(scene: &Scene, a: &CrossCheckOptions) -> Result<CrossCheckRep
         lammps_dir: a.lammps_dir.clone(),
         native_tc: scene.collisions.tc,
         same_start,
+        compared: lammps.is_some().then(|| {
+            let l = model_scene.as_ref().unwrap_or(&lammps_scene);
+            Compared {
+                n: scene.particles.n,
+                lammps_kn: l.lammps.kn,
+                lammps_steps_per_contact: l.lammps.steps_per_contact,
+                lammps_wall: l.lammps.wall_name(),
+                typical_overlap_over_d: crate::lammps::deck::build(l).map_or(f64::NAN, |d| d.contact.typical_overlap),
+                native_production: scene.run.production,
+                lammps_production: l.run.production,
+            }
+        }),
     };
     atomic::write(&a.out.join("crosscheck.json"), serde_json::to_string_pretty(&report)?.as_bytes())?;
     atomic::write(&a.out.join("crosscheck.md"), markdown(scene, &report, nan, &theory, lammps.is_some()).as_bytes())?;

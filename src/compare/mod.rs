@@ -5,6 +5,7 @@ use serde::{Deserialize, Serialize};
 
 pub mod crosscheck;
 pub mod model_error;
+pub mod wall_runs;
 
 /// A measured number with its standard error (0 for exact or theory values), and whether
 /// that error bar can be trusted (see `observe::analysis::Reported`).

@@ -14,9 +14,14 @@
 //!   scene's wall (one run per wall at the grid's kn), its stiffness part c·δ taken out:
 //!   |y_w − c δ_w| + 2σ. The reference's own error enters both in quadrature.
 //!
+//! A wall measured also by long native-against-LAMMPS comparisons (`docs/wall_runs.csv`,
+//! `compare::wall_runs`) has its offset pooled from the trade-off study's and theirs, each
+//! with its own run's c·δ removed: one short N = 150 run and several of many relaxation times.
+//!
 //! The model error allowed is their sum (each already a 2σ bound, so the sum is conservative).
 //! Error bars are scaled by the Birge ratio √(χ²/dof) when the line fits worse than its bars.
 
+use super::wall_runs::{self, WallRun};
 use crate::error::{Result, ResultExt};
 use crate::scene::Scene;
 use serde::{Deserialize, Serialize};
@@ -70,6 +75,9 @@ pub struct ModelError {
     pub wall_offset: f64,
     /// Its error.
     pub wall_offset_error: f64,
+    /// Long comparisons (`wall_runs.csv` rows) pooled into the wall offset.
+    #[serde(default)]
+    pub wall_runs: usize,
     /// One line: the rows and the arithmetic.
     pub source: String,
 }
@@ -161,8 +169,9 @@ fn reference_error(reference: &Row, value: &str, error: &str) -> f64 {
     }
 }
 
-/// Derives every quantity's model error for `scene` from the trade-off rows.
-pub fn derive(rows: &[Row], scene: &Scene, table: &str) -> Result<ModelErrors> {
+/// Derives every quantity's model error for `scene` from the trade-off rows and the long
+/// comparisons of walls (`runs`; none leaves the trade-off study's own wall offsets).
+pub fn derive(rows: &[Row], runs: &[WallRun], scene: &Scene, table: &str) -> Result<ModelErrors> {
     let regenerate = "regenerate it with `granclust tradeoff --only lammps,wall`";
     let reference = rows.iter().find(|r| r.get("study").map(String::as_str) == Some("reference")).ok_or_else(|| {
         crate::err!("{table}: no `reference` row (the native run the LAMMPS rows are measured against); {regenerate}")
@@ -246,6 +255,30 @@ pub fn derive(rows: &[Row], scene: &Scene, table: &str) -> Result<ModelErrors> {
             }
         };
         let Some((offset, offset_error, wall_term)) = wall else { continue };
+        // The long comparisons of this wall: each an offset once its own c·δ is removed, pooled
+        // with the trade-off study's (compare::wall_runs).
+        let long: Vec<&WallRun> = runs.iter().filter(|r| r.lammps_wall == want_wall && r.quantity == name).collect();
+        let (offset, offset_error, wall_term, row_label) = if long.is_empty() {
+            (offset, offset_error, wall_term, row_label)
+        } else {
+            let mut points = vec![(offset, offset_error)];
+            points.extend(long.iter().map(|r| {
+                let x = r.typical_overlap_over_d;
+                (r.relative_difference - c * x, r.relative_difference_error.hypot(x * sc))
+            }));
+            let Some((m, e, chi2)) = wall_runs::pool(&points) else { continue };
+            let mut ns: Vec<usize> = long.iter().map(|r| r.n).collect();
+            ns.sort_unstable();
+            ns.dedup();
+            let ns: Vec<String> = ns.iter().map(|n| n.to_string()).collect();
+            let label = format!(
+                "{row_label} pooled with {} long run{} at N = {} (χ²/dof {chi2:.2})",
+                long.len(),
+                if long.len() == 1 { "" } else { "s" },
+                ns.join(", ")
+            );
+            (m, e, m.abs() + 2.0 * e, label)
+        };
         let stiffness_term = (c.abs() + 2.0 * sc) * overlap;
         let total = stiffness_term + wall_term;
         quantities.push(ModelError {
@@ -262,6 +295,7 @@ pub fn derive(rows: &[Row], scene: &Scene, table: &str) -> Result<ModelErrors> {
             wall_row: row_label.clone(),
             wall_offset: offset,
             wall_offset_error: offset_error,
+            wall_runs: long.len(),
             source: format!(
                 "stiffness: line through {} `lammps` rows, c = {c:+.3} ± {sc:.3} per unit δ/d (χ²/dof {chi2:.2}), (|c| + 2σ)·{overlap:.4} = {:.2} %; wall: row `{row_label}`, {:+.2} % ± {:.2} % after c·δ, |·| + 2σ = {:.2} %",
                 points.len(),
@@ -278,7 +312,7 @@ pub fn derive(rows: &[Row], scene: &Scene, table: &str) -> Result<ModelErrors> {
 /// The model-error table: each allowed difference and the stored measurements it comes from.
 pub fn markdown(me: &ModelErrors) -> String {
     let mut m = format!(
-        "\n## Model errors\n\nThe systematic difference allowed between the soft-disk LAMMPS model and the hard-disk engine, a column of its own beside the statistical error. Each is derived from the trade-off study's measurements in `{}` (the report is docs/tradeoff.md; regenerate the table with `granclust tradeoff --only lammps,wall` and pass it as `--model-errors FILE`): a stiffness term, a straight line fitted to the LAMMPS grid's relative differences against the contacts' typical overlap δ/d (so it shrinks as kn grows), evaluated at this scene's δ/d as (|c| + 2σ_c)·δ; plus a wall term, |offset| + 2σ, where the offset is the line's intercept when the scene has the grid's wall (every grid run measures it), else the wall-study run with this scene's wall, its stiffness part c·δ removed. Both are 2σ upper bounds; the trade-off scene (N = 150) is small, so where its runs cannot resolve a difference the bound is their statistical reach, and longer trade-off runs tighten it.\n\n\
+        "\n## Model errors\n\nThe systematic difference allowed between the soft-disk LAMMPS model and the hard-disk engine, a column of its own beside the statistical error. Each is derived from stored measurements, `{}`: the trade-off study's (the report is docs/tradeoff.md; regenerate its table with `granclust tradeoff --only lammps,wall` and pass it as `--model-errors FILE`) and long cross-checks of the thermal wall (`--wall-runs FILE`): a stiffness term, a straight line fitted to the LAMMPS grid's relative differences against the contacts' typical overlap δ/d (so it shrinks as kn grows), evaluated at this scene's δ/d as (|c| + 2σ_c)·δ; plus a wall term, |offset| + 2σ, where the offset is the line's intercept when the scene has the grid's wall (every grid run measures it), else the wall-study run with this scene's wall, its stiffness part c·δ removed; where long native-against-LAMMPS comparisons of the scene's wall are stored (`wall_runs.csv`, written by `granclust model-errors --collect`), their offsets, each with its own run's c·δ removed, are pooled with it by inverse-variance weights (the error Birge-scaled). Both are 2σ upper bounds; the trade-off scene (N = 150) is small, so where its runs cannot resolve a difference the bound is their statistical reach, and longer trade-off runs tighten it.\n\n\
          | quantity | model error | stiffness term | slope c per δ/d | wall term (row) | wall offset |\n| --- | --- | --- | --- | --- | --- |\n",
         me.table
     );
@@ -310,12 +344,18 @@ pub fn markdown(me: &ModelErrors) -> String {
     m
 }
 
-/// The model errors for `scene` from `table` (a tradeoff.csv), or from the embedded table.
-pub fn for_scene(scene: &Scene, table: Option<&Path>) -> Result<ModelErrors> {
-    match table {
-        Some(p) => derive(&read(p)?, scene, &p.display().to_string()),
-        None => derive(&parse(EMBEDDED_TRADEOFF_CSV, EMBEDDED_SOURCE)?, scene, EMBEDDED_SOURCE),
-    }
+/// The model errors for `scene` from `table` (a tradeoff.csv) and `wall_runs` (a
+/// wall_runs.csv), each the embedded one when not given.
+pub fn for_scene(scene: &Scene, table: Option<&Path>, wall_runs: Option<&Path>) -> Result<ModelErrors> {
+    let (rows, t) = match table {
+        Some(p) => (read(p)?, p.display().to_string()),
+        None => (parse(EMBEDDED_TRADEOFF_CSV, EMBEDDED_SOURCE)?, EMBEDDED_SOURCE.to_string()),
+    };
+    let (runs, w) = match wall_runs {
+        Some(p) => (wall_runs::read(p)?, p.display().to_string()),
+        None => (wall_runs::embedded()?, wall_runs::EMBEDDED_WALL_RUNS_SOURCE.to_string()),
+    };
+    derive(&rows, &runs, scene, &format!("{t} and {w}"))
 }
 
 #[cfg(test)]
@@ -385,8 +425,8 @@ mod tests {
     #[test]
     fn the_stiffness_term_shrinks_as_kn_grows_and_the_wall_term_is_the_rows_offset() {
         let rows = synthetic(-0.004, 0.5, 0.002);
-        let soft = derive(&rows, &scene(1e4, true), "synthetic").unwrap();
-        let stiff = derive(&rows, &scene(1e6, true), "synthetic").unwrap();
+        let soft = derive(&rows, &[], &scene(1e4, true), "synthetic").unwrap();
+        let stiff = derive(&rows, &[], &scene(1e6, true), "synthetic").unwrap();
         let t =
             |m: &ModelErrors| m.quantities.iter().find(|q| q.quantity == "mean_temperature_over_T0").unwrap().clone();
         let (ts, th) = (t(&soft), t(&stiff));
@@ -409,10 +449,60 @@ mod tests {
     }
 
     #[test]
+    fn long_runs_of_the_scenes_wall_are_pooled_after_their_own_stiffness_part() {
+        // Trade-off row: offset +0.2 % ± 0.1 %. Two long runs of the exact wall that, with
+        // their own c·δ removed, measure −0.4 % ± 0.1 % each: the pooled offset is the mean of
+        // three equal-weight points only if their errors match, so compare with the formula.
+        let (a, c) = (-0.004, 0.5);
+        let rows = synthetic(a, c, 0.002);
+        let long = |kn: f64, off: f64, n: usize| {
+            let x = 1.33 / kn.sqrt();
+            WallRun {
+                cross_check: format!("xc{n}-{kn}"),
+                n,
+                kn,
+                steps_per_contact: 50.0,
+                typical_overlap_over_d: x,
+                lammps_wall: "exact".into(),
+                lammps_production: 14_000.0,
+                native_production: 100_000.0,
+                quantity: "mean_temperature_over_T0".into(),
+                relative_difference: off + c * x,
+                relative_difference_error: 1e-3,
+                ..WallRun::default()
+            }
+        };
+        let runs = vec![long(1e4, -0.004, 1716), long(1e5, -0.004, 2761)];
+        let alone = derive(&rows, &[], &scene(1e5, true), "synthetic").unwrap().quantities[0].clone();
+        let m = derive(&rows, &runs, &scene(1e5, true), "synthetic").unwrap();
+        let t = &m.quantities[0];
+        let sc = t.stiffness_slope_error;
+        let pts = [
+            (alone.wall_offset, alone.wall_offset_error),
+            (-0.004, (1e-6 + (1.33e-2 * sc).powi(2)).sqrt()),
+            (-0.004, (1e-6 + (1.33 / 1e5f64.sqrt() * sc).powi(2)).sqrt()),
+        ];
+        let w: f64 = pts.iter().map(|p| p.1.powi(-2)).sum();
+        let mean = pts.iter().map(|p| p.0 * p.1.powi(-2)).sum::<f64>() / w;
+        approx::assert_relative_eq!(t.wall_offset, mean, max_relative = 1e-9);
+        // The points lie 6σ apart (χ²/dof > 1): the pooled error is Birge-scaled.
+        let chi2 = pts.iter().map(|p| ((p.0 - mean) / p.1).powi(2)).sum::<f64>() / 2.0;
+        assert!(chi2 > 1.0);
+        approx::assert_relative_eq!(t.wall_offset_error, (chi2 / w).sqrt(), max_relative = 1e-9);
+        approx::assert_relative_eq!(t.wall_term, mean.abs() + 2.0 * t.wall_offset_error, max_relative = 1e-12);
+        assert_eq!(t.wall_runs, 2);
+        assert!(t.wall_row.starts_with("exact pooled with 2 long runs at N = 1716, 2761"), "{}", t.wall_row);
+        // Another wall's runs do not enter; the layer (the grid's wall) keeps its intercept.
+        let layer = derive(&rows, &runs, &scene(1e5, false), "synthetic").unwrap();
+        assert_eq!(layer.quantities[0].wall_runs, 0);
+        approx::assert_relative_eq!(layer.quantities[0].wall_offset, a, max_relative = 1e-9);
+    }
+
+    #[test]
     fn scenes_outside_the_table_are_noted_and_bad_tables_refused() {
         let rows = synthetic(-0.003, 0.5, 0.0);
         // The grid's own layer wall: its offset is the line's intercept, with no note.
-        let m = derive(&rows, &scene(1e5, false), "synthetic").unwrap();
+        let m = derive(&rows, &[], &scene(1e5, false), "synthetic").unwrap();
         assert!(m.notes.is_empty(), "{:?}", m.notes);
         approx::assert_relative_eq!(m.quantities[0].wall_offset, -0.003, max_relative = 1e-9);
         assert!(m.quantities[0].wall_row.contains("intercept of the 4 grid runs"), "{:?}", m.quantities[0]);
@@ -420,22 +510,22 @@ mod tests {
         // layer bound of the wall study (it has none here, so nothing can be bounded).
         let mut s = scene(1e7, false);
         s.lammps.layer_width = 3.0;
-        let m = derive(&rows, &s, "synthetic").unwrap();
+        let m = derive(&rows, &[], &s, "synthetic").unwrap();
         assert!(m.notes.iter().any(|n| n.contains("outside the measured 1e3 to 1e6")), "{:?}", m.notes);
         assert!(m.notes.iter().any(|n| n.contains("no wall-study row for `layer w=3 damping=1`")), "{:?}", m.notes);
         assert!(m.quantities.is_empty(), "no layer row: nothing can be bounded");
         let no_ref: Vec<Row> = rows.iter().filter(|r| r["study"] != "reference").cloned().collect();
-        let e = derive(&no_ref, &scene(1e5, true), "t.csv").unwrap_err().to_string();
+        let e = derive(&no_ref, &[], &scene(1e5, true), "t.csv").unwrap_err().to_string();
         assert!(e.contains("t.csv: no `reference` row"), "{e}");
         let grid_only = parse("study,label\nreference,native\nlammps,a\n", "short.csv").unwrap();
-        let e = derive(&grid_only, &scene(1e5, true), "short.csv").unwrap_err().to_string();
+        let e = derive(&grid_only, &[], &scene(1e5, true), "short.csv").unwrap_err().to_string();
         assert!(e.contains("short.csv: 1 rows of the `lammps` study, at least 3 needed"), "{e}");
     }
 
     #[test]
     fn the_shipped_table_bounds_every_quantity_for_both_walls() {
         for exact in [false, true] {
-            let m = for_scene(&scene(1e5, exact), None).unwrap();
+            let m = for_scene(&scene(1e5, exact), None, None).unwrap();
             let names: Vec<&str> = m.quantities.iter().map(|q| q.quantity.as_str()).collect();
             assert_eq!(names, QUANTITIES.map(|q| q.0), "exact = {exact}");
             assert!(m.notes.is_empty(), "{:?}", m.notes);
@@ -445,19 +535,42 @@ mod tests {
                 assert!(q.stiffness_term >= 2.0 * q.stiffness_slope_error * q.typical_overlap_over_d - 1e-15, "{q:?}");
                 assert_eq!(q.stiffness_runs, 12, "{q:?}");
             }
-            // The exact wall's T offset is its row's (T/T_ref − 1) less c·δ, recomputed here
-            // from the CSV text.
+            // The exact wall's T offset: its row's (T/T_ref − 1) less c·δ, recomputed here from
+            // the CSV text; then pooled with the long runs of docs/wall_runs.csv by weights 1/σ².
             if exact {
                 let rows = parse(EMBEDDED_TRADEOFF_CSV, "embedded").unwrap();
                 let get = |study: &str, label: &str, k: &str| -> f64 {
                     rows.iter().find(|r| r["study"] == study && r["label"] == label).unwrap()[k].parse().unwrap()
                 };
-                let t = m.quantities.iter().find(|q| q.quantity == "mean_temperature_over_T0").unwrap();
+                let alone = derive(&rows, &[], &scene(1e5, true), "embedded").unwrap();
+                let t0 = alone.quantities.iter().find(|q| q.quantity == "mean_temperature_over_T0").unwrap();
+                let (c, sc) = (t0.stiffness_slope_per_overlap, t0.stiffness_slope_error);
                 let y = get("wall", "exact", "mean_temperature_over_T0")
                     / get("reference", "native engine (reference)", "mean_temperature_over_T0")
                     - 1.0;
-                let off = y - t.stiffness_slope_per_overlap * get("wall", "exact", "typical_overlap_over_d");
-                approx::assert_relative_eq!(t.wall_offset, off, max_relative = 1e-12);
+                let off = y - c * get("wall", "exact", "typical_overlap_over_d");
+                approx::assert_relative_eq!(t0.wall_offset, off, max_relative = 1e-12);
+                assert_eq!(t0.wall_runs, 0);
+                let long: Vec<(f64, f64)> = wall_runs::embedded()
+                    .unwrap()
+                    .iter()
+                    .filter(|r| r.lammps_wall == "exact" && r.quantity == "mean_temperature_over_T0")
+                    .map(|r| {
+                        let x = r.typical_overlap_over_d;
+                        (r.relative_difference - c * x, (r.relative_difference_error.powi(2) + (x * sc).powi(2)).sqrt())
+                    })
+                    .collect();
+                assert!(long.len() >= 2, "the N = 1716 long runs: {long:?}");
+                let mut pts = long.clone();
+                pts.push((off, t0.wall_offset_error));
+                let w: f64 = pts.iter().map(|p| p.1.powi(-2)).sum();
+                let mean = pts.iter().map(|p| p.0 * p.1.powi(-2)).sum::<f64>() / w;
+                let t = m.quantities.iter().find(|q| q.quantity == "mean_temperature_over_T0").unwrap();
+                approx::assert_relative_eq!(t.wall_offset, mean, max_relative = 1e-9);
+                assert_eq!(t.wall_runs, long.len());
+                assert!(t.wall_offset_error >= w.powf(-0.5) * (1.0 - 1e-12), "{t:?}");
+                assert!(t.wall_offset_error < t0.wall_offset_error, "long runs tighten the bound: {t:?} {t0:?}");
+                assert!(t.wall_row.contains("pooled with"), "{}", t.wall_row);
             }
         }
     }

@@ -637,7 +637,7 @@ pub fn plan(scene: &Scene, o: &PlanOptions) -> Result<PlanReport> {
     }
     let cores = o.cores.max(1);
     let model = match o.target.quantity() {
-        Some(q) => crate::compare::model_error::for_scene(scene, None).ok().and_then(|m| m.relative(q)),
+        Some(q) => crate::compare::model_error::for_scene(scene, None, None).ok().and_then(|m| m.relative(q)),
         None => None,
     };
     let mut ranks: Vec<u32> = vec![1];
@@ -975,7 +975,7 @@ mod tests {
         let lammps_seconds = candidate(&r, 15000, Candidate::Lammps, 2).wall_clock_seconds.unwrap();
         assert!(tc.wall_clock_seconds.unwrap() < lammps_seconds, "{tc:?}");
         // A target looser than the model error: LAMMPS meets it, and two ranks are cheaper.
-        let me = crate::compare::model_error::for_scene(&s, None).unwrap().relative("sigma_over_R").unwrap();
+        let me = crate::compare::model_error::for_scene(&s, None, None).unwrap().relative("sigma_over_R").unwrap();
         let r = plan(&s, &options(&[15000], Target::Sigma(2.0 * me), 2)).unwrap();
         let e = &r.entries[0];
         assert_eq!((e.chosen, e.chosen_ranks), (Candidate::Lammps, 2), "{}", e.reason);
@@ -994,7 +994,7 @@ mod tests {
         // σ to 0.1 % at N = 2761: nothing meets it, the plain engine is the native candidate;
         // at N = 15 000 the plain engine collapses, so the calibrated TC model is, whatever
         // engine the plan chose (with a loose target: LAMMPS).
-        let me = crate::compare::model_error::for_scene(&s, None).unwrap().relative("sigma_over_R").unwrap();
+        let me = crate::compare::model_error::for_scene(&s, None, None).unwrap().relative("sigma_over_R").unwrap();
         let r = plan(&s, &options(&[2761, 15000], Target::Sigma(2.0 * me), 2)).unwrap();
         let p = r.entries[0].native_candidate().unwrap();
         assert_eq!((p.engine, p.tc, p.feasible), (Candidate::Native, 0.0, true));

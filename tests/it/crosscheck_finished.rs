@@ -1,7 +1,7 @@
 //! `cross-check --native DIR --lammps DIR`: finished runs compared without re-running them,
 //! their numbers carried into the verdicts unchanged, runs of different systems refused.
 
-use crate::common::{bin, tmp_dir};
+use crate::common::{bin, csv_table, tmp_dir};
 
 const SCENE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/golden/crosscheck_small.toml");
 
@@ -70,4 +70,70 @@ fn finished_runs_are_compared_as_they_are() {
     let o = cross_check(&["--set", "particles.n=100"], &a, None, &root.join("cc3"));
     assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(String::from_utf8_lossy(&o.stderr).contains("--set"));
+}
+
+/// `model-errors --collect`: a cross-check's differences with reliable bars become rows of a
+/// wall_runs.csv, recomputed here from crosscheck.json; what is not a one-against-one
+/// cross-check is refused in one line, and nothing is written.
+#[test]
+fn collected_wall_runs_are_the_cross_checks_own_differences() {
+    let root = tmp_dir("cc-collect");
+    let (a, b, out) = (root.join("a"), root.join("b"), root.join("cc"));
+    run(&a, &["run.production=600"]);
+    run(&b, &["run.production=600", "run.seed=4", "lammps.wall=exact", "lammps.kn=1e4"]);
+    let o = cross_check(&[], &a, Some(&b), &out);
+    assert!(o.status.code() == Some(0) || o.status.code() == Some(1), "{}", String::from_utf8_lossy(&o.stderr));
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("crosscheck.json")).unwrap()).unwrap();
+    let c = &r["compared"];
+    assert_eq!(c["n"], 150, "{c}");
+    assert_eq!(c["lammps_kn"], 1e4, "{c}");
+    assert_eq!(c["lammps_wall"], "exact", "{c}");
+    assert_eq!(c["lammps_production"], 600.0, "{c}");
+    // δ/d = 1.33 √(T0/kn) (docs/physics.md §5).
+    assert!((c["typical_overlap_over_d"].as_f64().unwrap() - 0.0133).abs() < 1e-4, "{c}");
+    let csv = root.join("wall_runs.csv");
+    let o = bin()
+        .args(["model-errors", "--set", "lammps.wall=exact", "--collect"])
+        .arg(&out)
+        .arg("--out")
+        .arg(&csv)
+        .output()
+        .unwrap();
+    let reliable: Vec<&serde_json::Value> = r["verdicts"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|v| v["a"]["reliable"].as_bool().unwrap() && v["b"]["reliable"].as_bool().unwrap())
+        .collect();
+    if reliable.is_empty() {
+        assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
+        assert!(String::from_utf8_lossy(&o.stderr).contains("no quantity has reliable error bars"));
+        assert!(!csv.exists());
+    } else {
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let rows = csv_table(&csv);
+        assert_eq!(rows.len(), reliable.len(), "{rows:?}");
+        for (row, v) in rows.iter().zip(&reliable) {
+            assert_eq!(row["quantity"], v["quantity"].as_str().unwrap());
+            let f = |k: &str| row[k].parse::<f64>().unwrap();
+            let (qa, qb) = (v["a"]["value"].as_f64().unwrap(), v["b"]["value"].as_f64().unwrap());
+            assert!((f("relative_difference") - (qb / qa - 1.0)).abs() < 1e-12, "{row:?}");
+            assert_eq!(f("kn"), 1e4);
+            assert_eq!(row["lammps_wall"], "exact");
+        }
+        // The printed model errors pool them into the exact wall's terms.
+        let md = String::from_utf8_lossy(&o.stdout);
+        assert!(md.contains("pooled with 1 long run at N = 150"), "{md}");
+    }
+    // A run directory is not a cross-check; a missing --out is refused by the parser.
+    let bad = root.join("bad.csv");
+    let o = bin().args(["model-errors", "--collect"]).arg(&a).arg("--out").arg(&bad).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("no crosscheck.json: not a cross-check directory"), "{err}");
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(!bad.exists());
+    let o = bin().args(["model-errors", "--collect"]).arg(&out).output().unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
 }

@@ -32,6 +32,7 @@ fn one_seed_options(out: &std::path::Path, lmp: PathBuf) -> granclust::compare::
         seeds: 1,
         jobs: 1,
         model_errors: None,
+        wall_runs: None,
         native_dir: None,
         lammps_dir: None,
         native_tc: None,

@@ -1,0 +1,215 @@
+//! Long native-against-LAMMPS comparisons of a thermal wall (`docs/wall_runs.csv`): collected
+//! from cross-check directories, and pooled with the trade-off study's wall offset into the
+//! wall's model-error term (`model_error`).
+//!
+//! The trade-off study measures each LAMMPS wall once, at N = 150 and 1500 time units
+//! (docs/tradeoff.md); a bound from one short run is its statistical reach. A cross-check of
+//! two long runs (many relaxation times each, so both error bars are reliable) measures the
+//! same offset far more precisely. Each such comparison gives, per quantity whose bars are
+//! reliable on both sides, y = q_LAMMPS/q_native − 1 with σ_y from both bars. With the
+//! stiffness part c·δ of the run's own kn removed, every measurement of a wall estimates one
+//! offset (the wall at infinite stiffness); they are pooled by inverse-variance weights, the
+//! error scaled by the Birge ratio √(χ²/dof) when they scatter more than their bars allow
+//! (Birge, Phys. Rev. 40, 207 (1932)).
+
+use super::crosscheck::CrossCheckReport;
+use crate::error::{Result, ResultExt};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// The long comparisons shipped with granclust (docs/physics.md, "The 0.5 % question").
+pub const EMBEDDED_WALL_RUNS_CSV: &str = include_str!("../../docs/wall_runs.csv");
+
+/// Where the embedded table comes from, as reports cite it.
+pub const EMBEDDED_WALL_RUNS_SOURCE: &str = "docs/wall_runs.csv";
+
+/// One quantity of one long comparison: a row of `wall_runs.csv`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct WallRun {
+    /// The cross-check directory it was collected from, as given.
+    pub cross_check: String,
+    /// N.
+    pub n: usize,
+    /// The LAMMPS run's kn.
+    pub kn: f64,
+    /// Its time steps per contact.
+    pub steps_per_contact: f64,
+    /// Its contacts' typical overlap δ/d (the stiffness term's abscissa).
+    pub typical_overlap_over_d: f64,
+    /// Its wall (`exact`, `layer w=2 damping=1`, …).
+    pub lammps_wall: String,
+    /// The native run's production, time units.
+    pub native_production: f64,
+    /// The LAMMPS run's production, time units.
+    pub lammps_production: f64,
+    /// The quantity (the cross-check's name).
+    pub quantity: String,
+    /// The native run's value.
+    pub native_value: f64,
+    /// Its standard error.
+    pub native_error: f64,
+    /// The LAMMPS run's value.
+    pub lammps_value: f64,
+    /// Its standard error.
+    pub lammps_error: f64,
+    /// lammps_value / native_value − 1.
+    pub relative_difference: f64,
+    /// Its standard error, from both bars.
+    pub relative_difference_error: f64,
+}
+
+/// y = b/a − 1 and its error from both bars (first-order propagation).
+pub fn relative_difference(a: f64, ea: f64, b: f64, eb: f64) -> (f64, f64) {
+    (b / a - 1.0, ((eb / a).powi(2) + (b * ea / (a * a)).powi(2)).sqrt())
+}
+
+/// The rows of one cross-check directory: every model-error quantity whose error bars are
+/// reliable on both sides.
+pub fn collect_one(dir: &Path) -> Result<Vec<WallRun>> {
+    let path = dir.join("crosscheck.json");
+    if !path.is_file() {
+        crate::fail!("{}: no crosscheck.json: not a cross-check directory", dir.display());
+    }
+    let text = std::fs::read_to_string(&path).with_context(|| format!("cannot read {}", path.display()))?;
+    let r: CrossCheckReport =
+        serde_json::from_str(&text).with_context(|| format!("{}: not a cross-check report", path.display()))?;
+    if !r.lammps {
+        crate::fail!("{}: LAMMPS did not run in this cross-check: there is no wall to measure", dir.display());
+    }
+    if r.same_start || r.seeds != 1 {
+        crate::fail!(
+            "{}: a comparison over {} seeds{}: collect one-against-one comparisons of long runs (`cross-check --native A --lammps B`)",
+            dir.display(),
+            r.seeds,
+            if r.same_start { " from one start (a short window)" } else { "" }
+        );
+    }
+    let Some(c) = &r.compared else {
+        crate::fail!(
+            "{}: written by a granclust that did not record the compared deck: rerun `granclust cross-check --native A --lammps B` on its runs",
+            dir.display()
+        );
+    };
+    let names = super::model_error::QUANTITIES.map(|q| q.0);
+    let rows: Vec<WallRun> = r
+        .verdicts
+        .iter()
+        .filter(|v| names.contains(&v.quantity.as_str()) && v.a.reliable && v.b.reliable && v.a.value != 0.0)
+        .map(|v| {
+            let (y, e) = relative_difference(v.a.value, v.a.error, v.b.value, v.b.error);
+            WallRun {
+                cross_check: dir.display().to_string(),
+                n: c.n,
+                kn: c.lammps_kn,
+                steps_per_contact: c.lammps_steps_per_contact,
+                typical_overlap_over_d: c.typical_overlap_over_d,
+                lammps_wall: c.lammps_wall.clone(),
+                native_production: c.native_production,
+                lammps_production: c.lammps_production,
+                quantity: v.quantity.clone(),
+                native_value: v.a.value,
+                native_error: v.a.error,
+                lammps_value: v.b.value,
+                lammps_error: v.b.error,
+                relative_difference: y,
+                relative_difference_error: e,
+            }
+        })
+        .collect();
+    if rows.is_empty() {
+        crate::fail!(
+            "{}: no quantity has reliable error bars on both sides: the runs are too short to measure the wall (the cross-check says how long to run)",
+            dir.display()
+        );
+    }
+    Ok(rows)
+}
+
+/// The rows of several cross-check directories, in the order given.
+pub fn collect(dirs: &[PathBuf]) -> Result<Vec<WallRun>> {
+    let mut rows = vec![];
+    for d in dirs {
+        rows.extend(collect_one(d)?);
+    }
+    Ok(rows)
+}
+
+/// Parses a wall-runs table (the text of `wall_runs.csv`).
+pub fn parse(text: &str, origin: &str) -> Result<Vec<WallRun>> {
+    Ok(crate::io::table::from_text(Path::new(origin), text)?)
+}
+
+/// Reads a wall-runs table.
+pub fn read(path: &Path) -> Result<Vec<WallRun>> {
+    Ok(crate::io::table::read(path)?)
+}
+
+/// Writes a wall-runs table atomically.
+pub fn write(path: &Path, rows: &[WallRun]) -> Result<()> {
+    Ok(crate::io::table::write(path, rows)?)
+}
+
+/// The embedded table.
+pub fn embedded() -> Result<Vec<WallRun>> {
+    parse(EMBEDDED_WALL_RUNS_CSV, EMBEDDED_WALL_RUNS_SOURCE)
+}
+
+/// The inverse-variance weighted mean of (value, error) points: (mean, error, χ²/dof), the
+/// error scaled by the Birge ratio when χ²/dof > 1 (dof = points − 1; 0 for one point).
+pub fn pool(points: &[(f64, f64)]) -> Option<(f64, f64, f64)> {
+    if points.is_empty() || points.iter().any(|p| p.1.is_nan() || p.1 <= 0.0 || !p.0.is_finite()) {
+        return None;
+    }
+    let w: f64 = points.iter().map(|p| 1.0 / (p.1 * p.1)).sum();
+    let mean = points.iter().map(|p| p.0 / (p.1 * p.1)).sum::<f64>() / w;
+    let chi2 = if points.len() > 1 {
+        points.iter().map(|p| ((p.0 - mean) / p.1).powi(2)).sum::<f64>() / (points.len() - 1) as f64
+    } else {
+        0.0
+    };
+    Some((mean, (chi2.max(1.0) / w).sqrt(), chi2))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pooling_weights_by_inverse_variance_and_scales_by_the_birge_ratio() {
+        // Two consistent points: the weighted mean, error 1/√Σw, no scaling.
+        let (m, e, chi2) = pool(&[(1.0, 1.0), (2.0, 2.0)]).unwrap();
+        approx::assert_relative_eq!(m, (1.0 + 2.0 / 4.0) / 1.25, max_relative = 1e-12);
+        approx::assert_relative_eq!(e, 1.0 / 1.25f64.sqrt(), max_relative = 1e-12);
+        assert!(chi2 < 1.0);
+        // Two points 10σ apart: χ²/dof = 50 and the error grows by √50.
+        let (m, e, chi2) = pool(&[(0.0, 0.1), (1.0, 0.1)]).unwrap();
+        approx::assert_relative_eq!(m, 0.5, max_relative = 1e-12);
+        approx::assert_relative_eq!(chi2, 50.0, max_relative = 1e-12);
+        approx::assert_relative_eq!(e, (50.0f64 / 200.0).sqrt(), max_relative = 1e-12);
+        assert!(pool(&[]).is_none());
+        assert!(pool(&[(1.0, 0.0)]).is_none(), "a zero error bar cannot be weighted");
+    }
+
+    #[test]
+    fn the_relative_difference_carries_both_bars() {
+        // b/a − 1 with a = 0.2 ± 0.001 and b = 0.198 ± 0.002: −1 %, error √(0.01² + 0.00495²).
+        let (y, e) = relative_difference(0.2, 0.001, 0.198, 0.002);
+        approx::assert_relative_eq!(y, -0.01, max_relative = 1e-12);
+        approx::assert_relative_eq!(e, (0.01f64.powi(2) + 0.00495f64.powi(2)).sqrt(), max_relative = 1e-12);
+    }
+
+    #[test]
+    fn the_shipped_table_is_what_its_cross_checks_measured() {
+        let rows = embedded().unwrap();
+        assert!(!rows.is_empty());
+        for r in &rows {
+            // Each row's difference is recomputed from its own two values and bars.
+            let (y, e) = relative_difference(r.native_value, r.native_error, r.lammps_value, r.lammps_error);
+            approx::assert_relative_eq!(r.relative_difference, y, max_relative = 1e-9);
+            approx::assert_relative_eq!(r.relative_difference_error, e, max_relative = 1e-9);
+            // δ/d = 1.33 √(T0/kn)/d (docs/physics.md §5) at m = d = T0 = 1.
+            approx::assert_relative_eq!(r.typical_overlap_over_d, 1.33 / r.kn.sqrt(), max_relative = 0.05);
+            assert!(r.lammps_production >= 10_000.0, "a long run: {r:?}");
+        }
+    }
+}
