@@ -132,6 +132,15 @@ pub struct Compared {
     pub native_production: f64,
     /// The LAMMPS run's production, time units.
     pub lammps_production: f64,
+    /// The temperature its exact wall's random stream realised, in T0 (the mean energy out of
+    /// a re-draw over (3/2) T0; `lammps.exact_wall` in its summary.json), when known.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(rename = "lammps_realized_wall_temperature_over_T0")]
+    pub lammps_realized_wall_temperature_over_t0: Option<f64>,
+    /// Its standard error.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(rename = "lammps_realized_wall_temperature_over_T0_error")]
+    pub lammps_realized_wall_temperature_over_t0_error: Option<f64>,
 }
 
 fn one() -> usize {
@@ -312,6 +321,18 @@ fn same_system(native: &Scene, other: &Scene, flag: &str, dir: &Path) -> Result<
 pub fn cross_check(scene: &Scene, a: &CrossCheckOptions) -> Result<CrossCheckReport> {
     let native_done = a.native_dir.as_deref().map(|d| finished(d, "--native")).transpose()?;
     let lammps_done = a.lammps_dir.as_deref().map(|d| finished(d, "--lammps")).transpose()?;
+    let realized = lammps_done
+        .as_ref()
+        .and_then(|(_, s)| s.lammps.as_ref())
+        .and_then(|l| l.exact_wall.clone())
+        .zip(lammps_done.as_ref().and_then(|(_, s)| match s.scene.wall {
+            Some(crate::scene::Wall::Thermal { temperature }) => Some(temperature),
+            _ => None,
+        }))
+        // Recomputed from the stored energy out and hits, so runs written before the key
+        // existed have it too.
+        .map(|(w, t0)| w.with_realized_temperature(t0))
+        .map(|w| (w.realized_wall_temperature_over_t0, w.realized_wall_temperature_over_t0_error));
     if native_done.is_some() && a.seeds != 1 {
         crate::fail!(
             "--seeds = {} with --native: a finished native run is compared one against one (--seeds 1)",
@@ -444,6 +465,8 @@ pub fn cross_check(scene: &Scene, a: &CrossCheckOptions) -> Result<CrossCheckRep
                 typical_overlap_over_d: crate::lammps::deck::build(l).map_or(f64::NAN, |d| d.contact.typical_overlap),
                 native_production: scene.run.production,
                 lammps_production: l.run.production,
+                lammps_realized_wall_temperature_over_t0: realized.and_then(|r| r.0),
+                lammps_realized_wall_temperature_over_t0_error: realized.and_then(|r| r.1),
             }
         }),
     };

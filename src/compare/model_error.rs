@@ -264,7 +264,8 @@ pub fn derive(rows: &[Row], runs: &[WallRun], scene: &Scene, table: &str) -> Res
             let mut points = vec![(offset, offset_error)];
             points.extend(long.iter().map(|r| {
                 let x = r.typical_overlap_over_d;
-                (r.relative_difference - c * x, r.relative_difference_error.hypot(x * sc))
+                let (y, e) = r.stream_corrected();
+                (y - c * x, e.hypot(x * sc))
             }));
             let Some((m, e, chi2)) = wall_runs::pool(&points) else { continue };
             let mut ns: Vec<usize> = long.iter().map(|r| r.n).collect();
@@ -557,7 +558,8 @@ mod tests {
                     .filter(|r| r.lammps_wall == "exact" && r.quantity == "mean_temperature_over_T0")
                     .map(|r| {
                         let x = r.typical_overlap_over_d;
-                        (r.relative_difference - c * x, (r.relative_difference_error.powi(2) + (x * sc).powi(2)).sqrt())
+                        let (y, e) = r.stream_corrected();
+                        (y - c * x, (e.powi(2) + (x * sc).powi(2)).sqrt())
                     })
                     .collect();
                 assert!(long.len() >= 2, "the N = 1716 long runs: {long:?}");

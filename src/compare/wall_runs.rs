@@ -6,7 +6,12 @@
 //! (docs/tradeoff.md); a bound from one short run is its statistical reach. A cross-check of
 //! two long runs (many relaxation times each, so both error bars are reliable) measures the
 //! same offset far more precisely. Each such comparison gives, per quantity whose bars are
-//! reliable on both sides, y = q_LAMMPS/q_native − 1 with σ_y from both bars. With the
+//! reliable on both sides, y = q_LAMMPS/q_native − 1 with σ_y from both bars. The exact
+//! wall's random stream realises a temperature τ·T0 slightly off T0 over a finite run (its
+//! mean energy out over (3/2) T0, about ±0.4 % over 5·10⁴ re-draws), and a hard-disk steady
+//! state scales with the wall's temperature (`wall_temperature_exponent`), so y is taken with
+//! τ divided out (`WallRun::stream_corrected`); two LAMMPS runs of one seed share a stream,
+//! and without this their offsets are one draw counted twice. With the
 //! stiffness part c·δ of the run's own kn removed, every measurement of a wall estimates one
 //! offset (the wall at infinite stiffness); they are pooled by inverse-variance weights, the
 //! error scaled by the Birge ratio √(χ²/dof) when they scatter more than their bars allow
@@ -56,6 +61,45 @@ pub struct WallRun {
     pub relative_difference: f64,
     /// Its standard error, from both bars.
     pub relative_difference_error: f64,
+    /// The temperature the LAMMPS wall's random stream realised, in T0 (NaN: not known).
+    #[serde(rename = "lammps_realized_wall_temperature_over_T0")]
+    pub lammps_realized_wall_temperature_over_t0: f64,
+    /// Its standard error (NaN: not known).
+    #[serde(rename = "lammps_realized_wall_temperature_over_T0_error")]
+    pub lammps_realized_wall_temperature_over_t0_error: f64,
+}
+
+/// How a quantity scales with the wall temperature for hard disks with constant restitution:
+/// q ∝ T_w^p. Velocities scale as √T_w and times as 1/√T_w, so temperatures go as T_w (p = 1),
+/// the energy input rate (energy per time) as T_w^(3/2), the relaxation time as T_w^(−1/2),
+/// and densities, n_max/n_c and σ/R not at all (p = 0).
+pub fn wall_temperature_exponent(quantity: &str) -> f64 {
+    match quantity {
+        "mean_temperature_over_T0" => 1.0,
+        "energy_input_rate" => 1.5,
+        "relaxation_time" => -0.5,
+        _ => 0.0,
+    }
+}
+
+impl WallRun {
+    /// The relative difference with the LAMMPS wall's realised temperature τ divided out:
+    /// (1 + y)/τ^p − 1, its error the difference's and p·σ_τ/τ in quadrature (the stream's
+    /// own spread added, not assumed to cancel). A run whose τ is not known, or a quantity with
+    /// p = 0, is returned as it is. The native side's stream is not divided out: its spread
+    /// is in its own error bar.
+    pub fn stream_corrected(&self) -> (f64, f64) {
+        let p = wall_temperature_exponent(&self.quantity);
+        let (t, et) =
+            (self.lammps_realized_wall_temperature_over_t0, self.lammps_realized_wall_temperature_over_t0_error);
+        if p == 0.0 || !(t.is_finite() && et.is_finite() && t > 0.0) {
+            return (self.relative_difference, self.relative_difference_error);
+        }
+        let scale = t.powf(-p);
+        let y = (1.0 + self.relative_difference) * scale - 1.0;
+        let e = (self.relative_difference_error * scale).hypot((1.0 + y) * p * et / t);
+        (y, e)
+    }
 }
 
 /// y = b/a − 1 and its error from both bars (first-order propagation).
@@ -113,6 +157,12 @@ pub fn collect_one(dir: &Path) -> Result<Vec<WallRun>> {
                 lammps_error: v.b.error,
                 relative_difference: y,
                 relative_difference_error: e,
+                lammps_realized_wall_temperature_over_t0: c
+                    .lammps_realized_wall_temperature_over_t0
+                    .unwrap_or(f64::NAN),
+                lammps_realized_wall_temperature_over_t0_error: c
+                    .lammps_realized_wall_temperature_over_t0_error
+                    .unwrap_or(f64::NAN),
             }
         })
         .collect();
@@ -191,6 +241,29 @@ mod tests {
     }
 
     #[test]
+    fn the_stream_correction_divides_out_the_realised_wall_temperature() {
+        let run = |q: &str, y: f64, t: f64| WallRun {
+            quantity: q.into(),
+            relative_difference: y,
+            relative_difference_error: 0.005,
+            lammps_realized_wall_temperature_over_t0: t,
+            lammps_realized_wall_temperature_over_t0_error: 0.004,
+            ..WallRun::default()
+        };
+        // A stream 0.7 % cold: T 0.7 % low is no difference at all; the energy input rate
+        // (∝ T_w^(3/2)) 1.05 % low neither; n_max/n_c is untouched.
+        let (y, e) = run("mean_temperature_over_T0", 0.993 - 1.0, 0.993).stream_corrected();
+        assert!(y.abs() < 1e-12, "{y}");
+        approx::assert_relative_eq!(e, (0.005f64 / 0.993).hypot(0.004 / 0.993), max_relative = 1e-9);
+        let (y, e) = run("energy_input_rate", 0.993f64.powf(1.5) - 1.0, 0.993).stream_corrected();
+        assert!(y.abs() < 1e-12, "{y}");
+        approx::assert_relative_eq!(e, (0.005 * 0.993f64.powf(-1.5)).hypot(1.5 * 0.004 / 0.993), max_relative = 1e-9);
+        assert_eq!(run("n_max_over_nc", 0.02, 0.993).stream_corrected(), (0.02, 0.005));
+        // A run whose stream is not known is left as it is.
+        assert_eq!(run("mean_temperature_over_T0", -0.007, f64::NAN).stream_corrected(), (-0.007, 0.005));
+    }
+
+    #[test]
     fn the_relative_difference_carries_both_bars() {
         // b/a − 1 with a = 0.2 ± 0.001 and b = 0.198 ± 0.002: −1 %, error √(0.01² + 0.00495²).
         let (y, e) = relative_difference(0.2, 0.001, 0.198, 0.002);
@@ -210,6 +283,12 @@ mod tests {
             // δ/d = 1.33 √(T0/kn)/d (docs/physics.md §5) at m = d = T0 = 1.
             approx::assert_relative_eq!(r.typical_overlap_over_d, 1.33 / r.kn.sqrt(), max_relative = 0.05);
             assert!(r.lammps_production >= 10_000.0, "a long run: {r:?}");
+            // The exact wall's stream realises T0 up to its statistical spread (< 4σ).
+            if r.lammps_wall == "exact" {
+                let (t, e) =
+                    (r.lammps_realized_wall_temperature_over_t0, r.lammps_realized_wall_temperature_over_t0_error);
+                assert!((t - 1.0).abs() < 4.0 * e, "{r:?}");
+            }
         }
     }
 }

@@ -250,7 +250,9 @@ pub fn run_lammps(scene: &Scene, a: &LammpsRunOptions) -> Result<LammpsOutcome> 
             .flatten()
             .map(|w| {
                 let deps = crate::run::summary::read_departures(&dir.join(seg.file("wall_departures")));
-                let mut w = w.with_departures(&deps, d.wall_temperature, scene.particles.mass);
+                let mut w = w
+                    .with_departures(&deps, d.wall_temperature, scene.particles.mass)
+                    .with_realized_temperature(d.wall_temperature);
                 w.python_share_of_loop = w.python_seconds.zip(last_loop).map(|(p, l)| p / l);
                 w
             }),

@@ -115,6 +115,17 @@ pub struct ExactWallStats {
     /// Its share of that segment's LAMMPS loop time (run loops, "Loop time" in log.lammps).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub python_share_of_loop: Option<f64>,
+    /// The temperature the wall's random stream realised over the production run, in T0:
+    /// mean kinetic energy out / ((3/2) T0), the 2D flux-weighted Maxwellian's mean
+    /// (`with_realized_temperature`). A finite number of draws puts it off 1 by about its error.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(rename = "realized_wall_temperature_over_T0")]
+    pub realized_wall_temperature_over_t0: Option<f64>,
+    /// Its standard error, √(1/(1.5 hits)): the energy out of one re-draw has variance
+    /// (3/2) T0² (T0² from the normal part's exponential energy, T0²/2 from the tangential).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(rename = "realized_wall_temperature_over_T0_error")]
+    pub realized_wall_temperature_over_t0_error: Option<f64>,
 }
 
 fn nan() -> f64 {
@@ -158,6 +169,20 @@ impl ExactWallStats {
         self
     }
 
+    /// Adds the wall's realised temperature for a wall at `t0`: the mean energy a re-draw gave,
+    /// over the flux-weighted Maxwellian's (3/2) T0 (2D: normal energy exponential with mean
+    /// T0, tangential T0/2). For hard disks with constant restitution every temperature of the
+    /// steady state is proportional to the wall's (velocities scale as √T0, times as 1/√T0),
+    /// so a run's T/T0 carries this ratio: the cross-check's wall comparisons divide it out
+    /// (compare::wall_runs).
+    pub fn with_realized_temperature(mut self, t0: f64) -> ExactWallStats {
+        if self.hits > 0 && self.mean_kinetic_energy_out.is_finite() && t0 > 0.0 {
+            self.realized_wall_temperature_over_t0 = Some(self.mean_kinetic_energy_out / (1.5 * t0));
+            self.realized_wall_temperature_over_t0_error = Some((1.0 / (1.5 * self.hits as f64)).sqrt());
+        }
+        self
+    }
+
     /// Reads the deck's one-line JSON (keys calls, hits, ke_in, ke_out, over_sum, over_max,
     /// seconds, time); `None` when the file is missing or holds no production time.
     pub fn read(path: &std::path::Path) -> Option<ExactWallStats> {
@@ -180,6 +205,8 @@ impl ExactWallStats {
                 departing_tangential_ks_p_value: f64::NAN,
                 python_seconds: f("seconds"),
                 python_share_of_loop: None,
+                realized_wall_temperature_over_t0: None,
+                realized_wall_temperature_over_t0_error: None,
             }
         })
     }
@@ -472,7 +499,34 @@ mod tests {
             departing_tangential_ks_p_value: f64::NAN,
             python_seconds: None,
             python_share_of_loop: None,
+            realized_wall_temperature_over_t0: None,
+            realized_wall_temperature_over_t0_error: None,
         }
+    }
+
+    #[test]
+    fn the_realized_wall_temperature_is_the_mean_energy_out_over_three_halves_t0() {
+        // Re-draws at T0/m = 1 and at 1.3: the realised temperature is their mean energy over
+        // (3/2) T0, within 4 of its stated errors of the true one, and that error is the
+        // spread √(Var E / k)/(1.5 T0) with Var E = (3/2) T0² measured from the draws.
+        for (s2, t0) in [(1.0, 1.0), (1.3, 1.0), (2.0, 2.0)] {
+            let k = 20_000;
+            let d = draws(s2, k);
+            let e: Vec<f64> = d.iter().map(|(a, b)| 0.5 * (a * a + b * b)).collect();
+            let mean = e.iter().sum::<f64>() / k as f64;
+            let var = e.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (k - 1) as f64;
+            let mut w = stats();
+            w.hits = k as u64;
+            w.mean_kinetic_energy_out = mean;
+            let w = w.with_realized_temperature(t0);
+            let (t, err) =
+                (w.realized_wall_temperature_over_t0.unwrap(), w.realized_wall_temperature_over_t0_error.unwrap());
+            approx::assert_relative_eq!(t, mean / (1.5 * t0), max_relative = 1e-12);
+            assert!((t - s2 / t0).abs() < 4.0 * err, "{t} {err}");
+            approx::assert_relative_eq!(err, (var / k as f64).sqrt() / (1.5 * s2), max_relative = 0.05);
+        }
+        // No re-draws: nothing to say.
+        assert!(stats().with_realized_temperature(1.0).realized_wall_temperature_over_t0.is_none());
     }
 
     /// Draws from the flux-weighted Maxwellian at T0/m = `s2` by inversion, as the deck does.
