@@ -527,6 +527,44 @@ fn scalar_verdicts(native: &Side, lammps: &Side, z: f64, model: &ModelErrors) ->
     SCALARS.iter().map(|q| judged(q, native.scalars[*q], lammps.scalars[*q], z, model.relative(q))).collect()
 }
 
+/// What the LAMMPS wall's random stream realised, and the temperature and energy input with
+/// it divided out (compare::wall_runs), when the LAMMPS run had the exact wall.
+fn stream_paragraph(r: &CrossCheckReport) -> Option<String> {
+    let c = r.compared.as_ref()?;
+    let (t, et) = (c.lammps_realized_wall_temperature_over_t0?, c.lammps_realized_wall_temperature_over_t0_error?);
+    let mut m = format!(
+        "LAMMPS's exact wall: its random stream realised T_w = {t:.5} ± {et:.5} T0 over the production run (the mean energy out of a re-draw over (3/2) T0). A hard-disk steady state scales with the wall's temperature (T ∝ T_w, energy input ∝ T_w^(3/2)), so with T_w divided out:"
+    );
+    for v in &r.verdicts {
+        let p = super::wall_runs::wall_temperature_exponent(&v.quantity);
+        if p == 0.0 || v.a.value == 0.0 {
+            continue;
+        }
+        let (y, e) = super::wall_runs::relative_difference(v.a.value, v.a.error, v.b.value, v.b.error);
+        let w = super::wall_runs::WallRun {
+            quantity: v.quantity.clone(),
+            relative_difference: y,
+            relative_difference_error: e,
+            lammps_realized_wall_temperature_over_t0: t,
+            lammps_realized_wall_temperature_over_t0_error: et,
+            ..Default::default()
+        };
+        let (yc, ec) = w.stream_corrected();
+        let _ = write!(
+            m,
+            " {} {:+.2} % ± {:.2} % (as measured {:+.2} % ± {:.2} %);",
+            v.quantity,
+            100.0 * yc,
+            100.0 * ec,
+            100.0 * y,
+            100.0 * e
+        );
+    }
+    m.pop();
+    m.push_str(". The native engine's own stream is in its error bar.\n\n");
+    Some(m)
+}
+
 fn markdown(
     scene: &Scene,
     r: &CrossCheckReport,
@@ -627,6 +665,9 @@ fn markdown(
             r.native_wall_seconds_per_time_unit,
             r.lammps_wall_seconds_per_time_unit.unwrap_or(f64::NAN)
         );
+        if let Some(para) = stream_paragraph(r) {
+            m.push_str(&para);
+        }
     }
     let _ = writeln!(
         m,

@@ -175,6 +175,7 @@ fn thermal_wall_holds_t0(mode: &str) {
 /// - disks leave with the flux-weighted 2D Maxwellian's mean kinetic energy (3/2) T0, and
 ///   arrive, in equilibrium, with (3/2) T (its variance is (3/2) T², so 3σ is
 ///   3·1.2247·T/√hits);
+/// - the stream's realised temperature (summary key) is that mean energy over (3/2) T0;
 /// - they hit the wall at the effusion rate n_w √(T/(2π m)) · 2π(R − d/2), where n_w = Z n
 ///   is the contact density of a hard-disk fluid at a hard wall (contact theorem: p = n_w T)
 ///   and Z = (1 + φ²/8)/(1 − φ)² is Henderson's equation of state (Mol. Phys. 30, 971, 1975)
@@ -193,6 +194,18 @@ fn exact_wall_statistics(w: &serde_json::Value, t: f64) {
     let sd = 3.0 * 1.5f64.sqrt() / hits.sqrt();
     assert!((g("mean_kinetic_energy_out") - 1.5).abs() < sd, "out: {w}");
     assert!((g("mean_kinetic_energy_in") - 1.5 * t).abs() < sd * t, "in at T = {t}: {w}");
+    // The stream's realised temperature: the mean energy out over (3/2) T0, its error
+    // √(1/(1.5 hits)) (a re-draw's energy has variance (3/2) T0²).
+    approx::assert_relative_eq!(
+        g("realized_wall_temperature_over_T0"),
+        g("mean_kinetic_energy_out") / 1.5,
+        max_relative = 1e-12
+    );
+    approx::assert_relative_eq!(
+        g("realized_wall_temperature_over_T0_error"),
+        (1.0 / (1.5 * hits)).sqrt(),
+        max_relative = 1e-9
+    );
     let (n, r_c) = (60.0, 12.0 - 0.5);
     let dens = n / (std::f64::consts::PI * r_c * r_c);
     let phi = dens * std::f64::consts::PI / 4.0;
