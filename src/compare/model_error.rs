@@ -227,7 +227,13 @@ pub fn derive(rows: &[Row], runs: &[WallRun], scene: &Scene, table: &str) -> Res
         let Some((a, c, sa, sc, chi2)) = fit_line(&points) else { continue };
         let ref_err = reference_error(reference, value, error);
         let wall_bound = |r: &Row| -> Option<(f64, f64, f64)> {
-            let (y, e) = relative(r, reference, value, error)?;
+            // An exact-wall row that recorded its stream's realised temperature has it
+            // divided out, as the long runs do (compare::wall_runs).
+            let realized = (
+                num(r, "lammps_realized_wall_temperature_over_T0").unwrap_or(f64::NAN),
+                num(r, "lammps_realized_wall_temperature_over_T0_error").unwrap_or(f64::NAN),
+            );
+            let (y, e) = wall_runs::divide_out(name, relative(r, reference, value, error)?, realized);
             let x = num(r, "typical_overlap_over_d").unwrap_or(0.0);
             let off = y - c * x;
             let err = (e * e + (x * sc).powi(2) + ref_err * ref_err).sqrt();
@@ -447,6 +453,24 @@ mod tests {
         // Only T is in the synthetic table; every other quantity is left out, not invented.
         assert_eq!(soft.quantities.len(), 1);
         assert!(soft.notes.is_empty(), "{:?}", soft.notes);
+    }
+
+    #[test]
+    fn a_wall_row_with_its_streams_temperature_has_it_divided_out() {
+        // The exact row measured T 0.2 % off (after c·δ) with a stream that realised 0.99 T0:
+        // T scales with the wall's temperature, so its offset is (1 + y)/0.99 − 1, and the
+        // stream's error joins the row's in quadrature.
+        let mut rows = synthetic(-0.004, 0.5, 0.002);
+        let alone = derive(&rows, &[], &scene(1e5, true), "synthetic").unwrap().quantities[0].clone();
+        let exact = rows.iter_mut().find(|r| r["study"] == "wall").unwrap();
+        exact.insert("lammps_realized_wall_temperature_over_T0".into(), "0.99".into());
+        exact.insert("lammps_realized_wall_temperature_over_T0_error".into(), "0.003".into());
+        let t = derive(&rows, &[], &scene(1e5, true), "synthetic").unwrap().quantities[0].clone();
+        let d5 = 1.33 / 1e5f64.sqrt();
+        let y = 0.002 + 0.5 * d5;
+        let yc = (1.0 + y) / 0.99 - 1.0;
+        approx::assert_relative_eq!(t.wall_offset, yc - t.stiffness_slope_per_overlap * d5, max_relative = 1e-6);
+        assert!(t.wall_offset_error > alone.wall_offset_error, "{t:?} {alone:?}");
     }
 
     #[test]

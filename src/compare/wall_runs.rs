@@ -89,17 +89,25 @@ impl WallRun {
     /// p = 0, is returned as it is. The native side's stream is not divided out: its spread
     /// is in its own error bar.
     pub fn stream_corrected(&self) -> (f64, f64) {
-        let p = wall_temperature_exponent(&self.quantity);
-        let (t, et) =
-            (self.lammps_realized_wall_temperature_over_t0, self.lammps_realized_wall_temperature_over_t0_error);
-        if p == 0.0 || !(t.is_finite() && et.is_finite() && t > 0.0) {
-            return (self.relative_difference, self.relative_difference_error);
-        }
-        let scale = t.powf(-p);
-        let y = (1.0 + self.relative_difference) * scale - 1.0;
-        let e = (self.relative_difference_error * scale).hypot((1.0 + y) * p * et / t);
-        (y, e)
+        divide_out(
+            &self.quantity,
+            (self.relative_difference, self.relative_difference_error),
+            (self.lammps_realized_wall_temperature_over_t0, self.lammps_realized_wall_temperature_over_t0_error),
+        )
     }
+}
+
+/// A relative difference (y, σ_y) of `quantity` with a realised wall temperature (τ, σ_τ)
+/// divided out: (1 + y)/τ^p − 1, its error σ_y/τ^p and p·σ_τ/τ·(1 + y′) in quadrature
+/// (`WallRun::stream_corrected`). Unchanged for p = 0 or an unknown τ.
+pub fn divide_out(quantity: &str, (y, ey): (f64, f64), (t, et): (f64, f64)) -> (f64, f64) {
+    let p = wall_temperature_exponent(quantity);
+    if p == 0.0 || !(t.is_finite() && et.is_finite() && t > 0.0) {
+        return (y, ey);
+    }
+    let scale = t.powf(-p);
+    let yc = (1.0 + y) * scale - 1.0;
+    (yc, (ey * scale).hypot((1.0 + yc) * p * et / t))
 }
 
 /// y = b/a − 1 and its error from both bars (first-order propagation).

@@ -166,6 +166,8 @@ pub struct Entry {
     pub lammps_wall: Option<String>,
     /// Where a LAMMPS cost run started: `lattice`, or the final state it read.
     pub lammps_start: Option<String>,
+    /// The exact wall's realised temperature over T0 and its error (compare::wall_runs).
+    pub lammps_realized_wall_temperature: Option<(f64, f64)>,
     /// Error of the mean T/T0.
     pub mean_temperature_over_t0_error: Option<f64>,
     /// Relaxation time of the centre of mass, h/k, and its error.
@@ -266,6 +268,13 @@ pub struct TradeoffRow {
     /// Where a LAMMPS cost run started: `lattice`, or the final state it read.
     #[serde(default)]
     pub lammps_start: Option<String>,
+    /// The temperature an exact wall's random stream realised, in T0 (its mean energy out over
+    /// (3/2) T0): the model errors divide it out of the row's differences.
+    #[serde(rename = "lammps_realized_wall_temperature_over_T0", default)]
+    pub lammps_realized_wall_temperature_over_t0: Option<f64>,
+    /// Its error.
+    #[serde(rename = "lammps_realized_wall_temperature_over_T0_error", default)]
+    pub lammps_realized_wall_temperature_over_t0_error: Option<f64>,
 }
 
 impl From<&Entry> for TradeoffRow {
@@ -308,6 +317,8 @@ impl From<&Entry> for TradeoffRow {
             profile_mean_relative_shift: e.profile_mean_relative_shift.map(|p| p.0),
             profile_mean_relative_shift_error: e.profile_mean_relative_shift.map(|p| p.1),
             lammps_start: e.lammps_start.clone(),
+            lammps_realized_wall_temperature_over_t0: e.lammps_realized_wall_temperature.map(|p| p.0),
+            lammps_realized_wall_temperature_over_t0_error: e.lammps_realized_wall_temperature.map(|p| p.1),
         }
     }
 }

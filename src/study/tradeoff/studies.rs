@@ -94,6 +94,12 @@ pub(super) fn wall_study(cx: &Ctx, reference: &Analysis) -> Result<Vec<Entry>> {
             // The deck the run used recorded it in summary.json: no second deck to build.
             typical_overlap_over_d: o.summary.lammps.as_ref().map(|l| l.typical_overlap_over_d),
             lammps_wall: Some(scene.lammps.wall_name()),
+            lammps_realized_wall_temperature: o
+                .summary
+                .lammps
+                .as_ref()
+                .and_then(|l| l.exact_wall.as_ref())
+                .and_then(|w| w.realized_wall_temperature_over_t0.zip(w.realized_wall_temperature_over_t0_error)),
             ..Default::default()
         };
         accuracy(&mut e, &an, reference);
