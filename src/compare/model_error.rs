@@ -362,7 +362,10 @@ pub fn for_scene(scene: &Scene, table: Option<&Path>, wall_runs: Option<&Path>) 
         Some(p) => (wall_runs::read(p)?, p.display().to_string()),
         None => (wall_runs::embedded()?, wall_runs::EMBEDDED_WALL_RUNS_SOURCE.to_string()),
     };
-    derive(&rows, &runs, scene, &format!("{t} and {w}"))
+    // Errors name the trade-off table they are about; the report names both sources.
+    let mut me = derive(&rows, &runs, scene, &t)?;
+    me.table = format!("{t} and {w}");
+    Ok(me)
 }
 
 #[cfg(test)]
