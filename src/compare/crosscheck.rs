@@ -541,15 +541,7 @@ fn stream_paragraph(r: &CrossCheckReport) -> Option<String> {
             continue;
         }
         let (y, e) = super::wall_runs::relative_difference(v.a.value, v.a.error, v.b.value, v.b.error);
-        let w = super::wall_runs::WallRun {
-            quantity: v.quantity.clone(),
-            relative_difference: y,
-            relative_difference_error: e,
-            lammps_realized_wall_temperature_over_t0: t,
-            lammps_realized_wall_temperature_over_t0_error: et,
-            ..Default::default()
-        };
-        let (yc, ec) = w.stream_corrected();
+        let (yc, ec) = super::wall_runs::divide_out(&v.quantity, (y, e), (t, et));
         let _ = write!(
             m,
             " {} {:+.2} % ± {:.2} % (as measured {:+.2} % ± {:.2} %);",
