@@ -288,6 +288,29 @@ fn runs_of(
     results.into_iter().collect()
 }
 
+/// The temperature the LAMMPS runs' exact-wall streams realised, in T0, with its error: one
+/// run's own, or over K seeds the mean with √(Σ e²)/K. `None` unless every run had the exact
+/// wall and a thermal wall temperature. Recomputed from the stored energy out and hits, so
+/// runs written before the key existed have it too.
+fn realized_wall_temperature(runs: &[(Analysis, Summary)]) -> Option<(f64, f64)> {
+    let each: Option<Vec<(f64, f64)>> = runs
+        .iter()
+        .map(|(_, s)| {
+            let t0 = match s.scene.wall {
+                Some(crate::scene::Wall::Thermal { temperature }) => temperature,
+                _ => return None,
+            };
+            let w = s.lammps.as_ref()?.exact_wall.clone()?.with_realized_temperature(t0);
+            Some((w.realized_wall_temperature_over_t0?, w.realized_wall_temperature_over_t0_error?))
+        })
+        .collect();
+    let each = each.filter(|e| !e.is_empty())?;
+    let k = each.len() as f64;
+    let mean = each.iter().map(|e| e.0).sum::<f64>() / k;
+    let error = each.iter().map(|e| e.1 * e.1).sum::<f64>().sqrt() / k;
+    Some((mean, error))
+}
+
 /// A finished run directory as one side of the comparison (analysed afresh).
 fn finished(dir: &Path, flag: &str) -> Result<(Analysis, Summary)> {
     let summary = Summary::read(dir).with_context(|| format!("{flag} {}: not a finished run", dir.display()))?;
@@ -321,18 +344,6 @@ fn same_system(native: &Scene, other: &Scene, flag: &str, dir: &Path) -> Result<
 pub fn cross_check(scene: &Scene, a: &CrossCheckOptions) -> Result<CrossCheckReport> {
     let native_done = a.native_dir.as_deref().map(|d| finished(d, "--native")).transpose()?;
     let lammps_done = a.lammps_dir.as_deref().map(|d| finished(d, "--lammps")).transpose()?;
-    let realized = lammps_done
-        .as_ref()
-        .and_then(|(_, s)| s.lammps.as_ref())
-        .and_then(|l| l.exact_wall.clone())
-        .zip(lammps_done.as_ref().and_then(|(_, s)| match s.scene.wall {
-            Some(crate::scene::Wall::Thermal { temperature }) => Some(temperature),
-            _ => None,
-        }))
-        // Recomputed from the stored energy out and hits, so runs written before the key
-        // existed have it too.
-        .map(|(w, t0)| w.with_realized_temperature(t0))
-        .map(|w| (w.realized_wall_temperature_over_t0, w.realized_wall_temperature_over_t0_error));
     if native_done.is_some() && a.seeds != 1 {
         crate::fail!(
             "--seeds = {} with --native: a finished native run is compared one against one (--seeds 1)",
@@ -395,9 +406,8 @@ pub fn cross_check(scene: &Scene, a: &CrossCheckOptions) -> Result<CrossCheckRep
         None if same_start => side_with(runs_of(scene, &a.out.join("native"), a, &native_run)?, Bars::OneRunSpread),
         None => side(runs_of(scene, &a.out.join("native"), a, &native_run)?),
     };
-    let lammps: Option<Side> = match (&a.lmp, lammps_done) {
-        (_, Some(run)) if same_start => Some(side_with(vec![run], Bars::None)),
-        (_, Some(run)) => Some(side(vec![run])),
+    let lammps_runs: Option<Vec<(Analysis, Summary)>> = match (&a.lmp, lammps_done) {
+        (_, Some(run)) => Some(vec![run]),
         (None, None) => None,
         (Some(lmp), None) => {
             let lammps_run = |s: &Scene, d: &Path| -> Result<()> {
@@ -406,9 +416,12 @@ pub fn cross_check(scene: &Scene, a: &CrossCheckOptions) -> Result<CrossCheckRep
                 lo.progress = a.progress && a.seeds == 1;
                 run_lammps(s, &lo).map(|_| ())
             };
-            Some(side(runs_of(&lammps_scene, &a.out.join("lammps"), a, &lammps_run)?))
+            Some(runs_of(&lammps_scene, &a.out.join("lammps"), a, &lammps_run)?)
         }
     };
+    let realized = lammps_runs.as_deref().and_then(realized_wall_temperature);
+    let lammps: Option<Side> =
+        lammps_runs.map(|runs| if same_start { side_with(runs, Bars::None) } else { side(runs) });
     let nan = &native.first;
     // Theory on the bin centres.
     let f = crate::theory::mean_density_over_close_packing(scene.particles.n, radius, scene.particles.diameter);
@@ -465,8 +478,8 @@ pub fn cross_check(scene: &Scene, a: &CrossCheckOptions) -> Result<CrossCheckRep
                 typical_overlap_over_d: crate::lammps::deck::build(l).map_or(f64::NAN, |d| d.contact.typical_overlap),
                 native_production: scene.run.production,
                 lammps_production: l.run.production,
-                lammps_realized_wall_temperature_over_t0: realized.and_then(|r| r.0),
-                lammps_realized_wall_temperature_over_t0_error: realized.and_then(|r| r.1),
+                lammps_realized_wall_temperature_over_t0: realized.map(|r| r.0),
+                lammps_realized_wall_temperature_over_t0_error: realized.map(|r| r.1),
             }
         }),
     };
@@ -532,8 +545,16 @@ fn scalar_verdicts(native: &Side, lammps: &Side, z: f64, model: &ModelErrors) ->
 fn stream_paragraph(r: &CrossCheckReport) -> Option<String> {
     let c = r.compared.as_ref()?;
     let (t, et) = (c.lammps_realized_wall_temperature_over_t0?, c.lammps_realized_wall_temperature_over_t0_error?);
+    let over = if r.seeds > 1 && !r.same_start {
+        format!(
+            "its {} seeds' random streams realised a mean T_w = {t:.5} ± {et:.5} T0 over their production runs",
+            r.seeds
+        )
+    } else {
+        format!("its random stream realised T_w = {t:.5} ± {et:.5} T0 over the production run")
+    };
     let mut m = format!(
-        "LAMMPS's exact wall: its random stream realised T_w = {t:.5} ± {et:.5} T0 over the production run (the mean energy out of a re-draw over (3/2) T0). A hard-disk steady state scales with the wall's temperature (T ∝ T_w, energy input ∝ T_w^(3/2)), so with T_w divided out:"
+        "LAMMPS's exact wall: {over} (the mean energy out of a re-draw over (3/2) T0). A hard-disk steady state scales with the wall's temperature (T ∝ T_w, energy input ∝ T_w^(3/2)), so with T_w divided out:"
     );
     for v in &r.verdicts {
         let p = super::wall_runs::wall_temperature_exponent(&v.quantity);
@@ -553,7 +574,11 @@ fn stream_paragraph(r: &CrossCheckReport) -> Option<String> {
         );
     }
     m.pop();
-    m.push_str(". The native engine's own stream is in its error bar.\n\n");
+    m.push_str(". The native engine's own stream is in its error bar.");
+    if r.seeds > 1 && !r.same_start {
+        m.push_str(" The spread over seeds already holds each stream's noise, so the bars with T_w divided out count it twice (they are conservative).");
+    }
+    m.push_str("\n\n");
     Some(m)
 }
 

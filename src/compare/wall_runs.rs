@@ -67,6 +67,14 @@ pub struct WallRun {
     /// Its standard error (NaN: not known).
     #[serde(rename = "lammps_realized_wall_temperature_over_T0_error")]
     pub lammps_realized_wall_temperature_over_t0_error: f64,
+    /// Seeds per engine: 1 for a comparison of two runs, each judged by its own bars; K ≥ 4
+    /// for a comparison over K seeds, its values the means and its bars their spread (sd/√K).
+    #[serde(default = "one_seed")]
+    pub seeds: usize,
+}
+
+fn one_seed() -> usize {
+    1
 }
 
 /// How a quantity scales with the wall temperature for hard disks with constant restitution:
@@ -116,7 +124,9 @@ pub fn relative_difference(a: f64, ea: f64, b: f64, eb: f64) -> (f64, f64) {
 }
 
 /// The rows of one cross-check directory: every model-error quantity whose error bars are
-/// reliable on both sides.
+/// reliable on both sides. A comparison of two long runs (`cross-check --native A --lammps B`)
+/// or over K ≥ 4 seeds per engine (`cross-check --seeds K`) is collected; a same-start one
+/// (`--lammps DIR --seeds K`, one LAMMPS run over a short window) is refused.
 pub fn collect_one(dir: &Path) -> Result<Vec<WallRun>> {
     let path = dir.join("crosscheck.json");
     if !path.is_file() {
@@ -128,12 +138,11 @@ pub fn collect_one(dir: &Path) -> Result<Vec<WallRun>> {
     if !r.lammps {
         crate::fail!("{}: LAMMPS did not run in this cross-check: there is no wall to measure", dir.display());
     }
-    if r.same_start || r.seeds != 1 {
+    if r.same_start {
         crate::fail!(
-            "{}: a comparison over {} seeds{}: collect one-against-one comparisons of long runs (`cross-check --native A --lammps B`)",
+            "{}: a comparison over {} seeds from one start (a short window): collect one-against-one comparisons of long runs (`cross-check --native A --lammps B`) or comparisons over seeds (`cross-check --seeds K`)",
             dir.display(),
             r.seeds,
-            if r.same_start { " from one start (a short window)" } else { "" }
         );
     }
     let Some(c) = &r.compared else {
@@ -143,6 +152,11 @@ pub fn collect_one(dir: &Path) -> Result<Vec<WallRun>> {
         );
     };
     let names = super::model_error::QUANTITIES.map(|q| q.0);
+    let stream =
+        match (r.seeds, c.lammps_realized_wall_temperature_over_t0, c.lammps_realized_wall_temperature_over_t0_error) {
+            (1, Some(t), Some(e)) => (t, e),
+            _ => (f64::NAN, f64::NAN),
+        };
     let rows: Vec<WallRun> = r
         .verdicts
         .iter()
@@ -165,12 +179,11 @@ pub fn collect_one(dir: &Path) -> Result<Vec<WallRun>> {
                 lammps_error: v.b.error,
                 relative_difference: y,
                 relative_difference_error: e,
-                lammps_realized_wall_temperature_over_t0: c
-                    .lammps_realized_wall_temperature_over_t0
-                    .unwrap_or(f64::NAN),
-                lammps_realized_wall_temperature_over_t0_error: c
-                    .lammps_realized_wall_temperature_over_t0_error
-                    .unwrap_or(f64::NAN),
+                // Over K seeds each stream's realised temperature is part of the spread the
+                // bars come from, so it is not divided out (it would be counted twice).
+                lammps_realized_wall_temperature_over_t0: stream.0,
+                lammps_realized_wall_temperature_over_t0_error: stream.1,
+                seeds: r.seeds,
             }
         })
         .collect();
@@ -194,6 +207,15 @@ pub fn collect(dirs: &[PathBuf]) -> Result<Vec<WallRun>> {
 
 /// Parses a wall-runs table (the text of `wall_runs.csv`).
 pub fn parse(text: &str, origin: &str) -> Result<Vec<WallRun>> {
+    // Tables written before the `seeds` column (all of two-run comparisons) read as seeds = 1.
+    let legacy = crate::io::table::header::<WallRun>().strip_suffix(",seeds").map(str::to_string);
+    if legacy.as_deref() == text.lines().next().map(str::trim_end) {
+        let mut rd = csv::Reader::from_reader(text.as_bytes());
+        return rd
+            .deserialize::<WallRun>()
+            .collect::<std::result::Result<Vec<_>, _>>()
+            .with_context(|| format!("{origin}: not a wall-runs table"));
+    }
     Ok(crate::io::table::from_text(Path::new(origin), text)?)
 }
 
@@ -269,6 +291,31 @@ mod tests {
         assert_eq!(run("n_max_over_nc", 0.02, 0.993).stream_corrected(), (0.02, 0.005));
         // A run whose stream is not known is left as it is.
         assert_eq!(run("mean_temperature_over_T0", -0.007, f64::NAN).stream_corrected(), (-0.007, 0.005));
+    }
+
+    #[test]
+    fn a_table_from_before_the_seeds_column_reads_as_two_run_comparisons() {
+        let rows = vec![
+            WallRun {
+                cross_check: "a".into(),
+                n: 1716,
+                quantity: "mean_temperature_over_T0".into(),
+                seeds: 4,
+                ..Default::default()
+            },
+            WallRun { cross_check: "b".into(), n: 2761, relative_difference: 0.005, seeds: 1, ..Default::default() },
+        ];
+        let text = crate::io::table::to_text(&rows);
+        assert_eq!(parse(&text, "t.csv").unwrap(), rows);
+        // The same table without its last column, as granclust wrote it before.
+        let old: String = text.lines().map(|l| format!("{}\n", &l[..l.rfind(',').unwrap()])).collect();
+        let back = parse(&old, "t.csv").unwrap();
+        assert!(back.iter().all(|r| r.seeds == 1), "{back:?}");
+        assert_eq!(back[1].relative_difference, 0.005);
+        assert_eq!(back[0].n, 1716);
+        // Any other header is refused, naming the file.
+        let bad = parse("cross_check,n\na,1\n", "t.csv").unwrap_err().to_string();
+        assert!(bad.contains("t.csv") && bad.contains("unexpected header"), "{bad}");
     }
 
     #[test]

@@ -136,4 +136,49 @@ fn collected_wall_runs_are_the_cross_checks_own_differences() {
     assert!(!bad.exists());
     let o = bin().args(["model-errors", "--collect"]).arg(&out).output().unwrap();
     assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
+    // A comparison over K seeds per engine is collected, its streams' temperature not divided
+    // out (the spread over seeds holds it); a same-start one is refused. Both are this
+    // report with the keys a `--seeds` cross-check writes.
+    let as_seeds = |name: &str, same_start: bool| -> std::path::PathBuf {
+        let mut j = r.clone();
+        j["seeds"] = 4.into();
+        j["same_start"] = same_start.into();
+        j["compared"]["lammps_realized_wall_temperature_over_T0"] = 0.99.into();
+        j["compared"]["lammps_realized_wall_temperature_over_T0_error"] = 0.002.into();
+        for v in j["verdicts"].as_array_mut().unwrap() {
+            v["a"]["reliable"] = true.into();
+            v["b"]["reliable"] = true.into();
+        }
+        let d = root.join(name);
+        std::fs::create_dir_all(&d).unwrap();
+        std::fs::write(d.join("crosscheck.json"), serde_json::to_string(&j).unwrap()).unwrap();
+        d
+    };
+    let seeds_csv = root.join("seeds.csv");
+    let o = bin()
+        .args(["model-errors", "--set", "lammps.wall=exact", "--collect"])
+        .arg(as_seeds("seeds", false))
+        .arg("--out")
+        .arg(&seeds_csv)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let rows = csv_table(&seeds_csv);
+    assert_eq!(rows.len(), 5, "{rows:?}");
+    for row in &rows {
+        assert_eq!(row["seeds"], "4", "{row:?}");
+        assert!(row["lammps_realized_wall_temperature_over_T0"].parse::<f64>().unwrap().is_nan(), "{row:?}");
+    }
+    let same_csv = root.join("same.csv");
+    let o = bin()
+        .args(["model-errors", "--collect"])
+        .arg(as_seeds("same", true))
+        .arg("--out")
+        .arg(&same_csv)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("from one start (a short window)"), "{err}");
+    assert!(!same_csv.exists());
 }

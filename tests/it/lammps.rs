@@ -279,6 +279,18 @@ fn small_cross_check_agrees() {
     for f in ["crosscheck.md", "crosscheck.csv", "crosscheck_profile.png"] {
         assert!(dir.join(f).exists(), "{f}");
     }
+    // The run LAMMPS made here had the exact wall: the temperature its stream realised is
+    // recorded beside the comparison, as the run's own summary has it, and crosscheck.md
+    // divides it out.
+    let own: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("lammps/summary.json")).unwrap()).unwrap();
+    let w = &own["lammps"]["exact_wall"];
+    for key in ["realized_wall_temperature_over_T0", "realized_wall_temperature_over_T0_error"] {
+        let v = j["compared"][format!("lammps_{key}")].as_f64().unwrap_or_else(|| panic!("{key}: {}", j["compared"]));
+        approx::assert_relative_eq!(v, w[key].as_f64().unwrap(), max_relative = 1e-12);
+    }
+    let md = std::fs::read_to_string(dir.join("crosscheck.md")).unwrap();
+    assert!(md.contains("its random stream realised T_w = "), "{md}");
 }
 
 /// Without LAMMPS on PATH (and no --lmp) the cross-check says so and compares engine and
