@@ -52,9 +52,10 @@ pub struct CrossArgs {
     /// SCENE and --set are refused with it).
     #[arg(long, value_name = "DIR")]
     native: Option<PathBuf>,
-    /// Compare this finished LAMMPS run instead of running LAMMPS (`lmp` is then not needed).
-    #[arg(long, value_name = "DIR")]
-    lammps: Option<PathBuf>,
+    /// Compare this finished LAMMPS run instead of running LAMMPS (`lmp` is then not needed);
+    /// 4 or more runs of one scene at distinct seeds are judged by the spread over them.
+    #[arg(long, value_name = "DIR", num_args = 1..)]
+    lammps: Vec<PathBuf>,
     /// The native side: native (the scene as given), or auto (the native variant `granclust
     /// plan` picks for the scene's production: the plain engine, or the calibrated TC model
     /// where the plain one collapses or runs out of f64 precision). LAMMPS always runs too.
@@ -126,7 +127,7 @@ pub fn run(a: CrossArgs) -> Result<u8> {
             d.display()
         );
     }
-    if let Some(d) = &a.lammps
+    if let Some(d) = a.lammps.first()
         && a.seeds != 1
         && (a.scene.scene.is_some() || !a.scene.set.is_empty())
     {
@@ -145,7 +146,7 @@ pub fn run(a: CrossArgs) -> Result<u8> {
     // LAMMPS: an explicit --lmp that is missing or does not run is an error before any work;
     // only a missing `lmp` on PATH (no --lmp) skips the LAMMPS side.
     let lmp = match granclust::lammps::runner::find(a.lmp.as_deref()) {
-        _ if a.lammps.is_some() => None,
+        _ if !a.lammps.is_empty() => None,
         Ok(p) => Some(p),
         Err(e) if a.lmp.is_some() => return Err(e.into()),
         Err(e) => {
@@ -166,7 +167,7 @@ pub fn run(a: CrossArgs) -> Result<u8> {
         model_errors: a.model_errors,
         wall_runs: a.wall_runs,
         native_dir: a.native,
-        lammps_dir: a.lammps,
+        lammps_dirs: a.lammps,
         native_tc,
     };
     let r = cross_check(&scene, &opts)?;

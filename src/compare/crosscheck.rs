@@ -49,11 +49,14 @@ pub struct CrossCheckOptions {
     pub wall_runs: Option<PathBuf>,
     /// A finished native run to compare instead of running one (its scene is the scene).
     pub native_dir: Option<PathBuf>,
-    /// A finished LAMMPS run to compare instead of running one (its scene gives the model
-    /// errors: kn and the wall it ran with). With `seeds` ≥ 4 the native side is the same-start
-    /// ensemble: the native engine on the LAMMPS run's own scene (its start, warm-up,
-    /// production and intervals) at K seeds, against which the one LAMMPS run is judged.
-    pub lammps_dir: Option<PathBuf>,
+    /// Finished LAMMPS runs to compare instead of running LAMMPS (the first one's scene gives
+    /// the model errors: kn and the wall it ran with). One run is judged by its own bars; with
+    /// `seeds` ≥ 4 the native side is then the same-start ensemble: the native engine on the
+    /// LAMMPS run's own scene (its start, warm-up, production and intervals) at K seeds,
+    /// against which the one LAMMPS run is judged. K ≥ 4 runs of one scene at distinct seeds
+    /// are one side judged by the spread over them (sd/√K), against the native side's own
+    /// bars (e.g. one long native run against LAMMPS seeds run on a cluster).
+    pub lammps_dirs: Vec<PathBuf>,
     /// The TC model's t_c for the native side alone (`--engine auto` sets it where the plain
     /// engine cannot run the scene); LAMMPS always runs without it, as soft disks have no TC
     /// counterpart and cannot collapse.
@@ -98,9 +101,16 @@ pub struct CrossCheckReport {
     /// The finished native run compared (`--native`), when none was run.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub native_dir: Option<PathBuf>,
-    /// The finished LAMMPS run compared (`--lammps`), when none was run.
+    /// The finished LAMMPS run compared (`--lammps`), when none was run (the first of several).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub lammps_dir: Option<PathBuf>,
+    /// All the finished LAMMPS runs compared, when there were several (`--lammps A B C D`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub lammps_dirs: Vec<PathBuf>,
+    /// LAMMPS runs whose spread gives the LAMMPS side's bars: 1 when each run is judged by its
+    /// own bars (or one run stands against a same-start ensemble), else K.
+    #[serde(default = "one")]
+    pub lammps_seeds: usize,
     /// The native side's TC model t_c (Luding & McNamara 1998), when it ran with one; LAMMPS
     /// ran without.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -318,6 +328,37 @@ fn finished(dir: &Path, flag: &str) -> Result<(Analysis, Summary)> {
     Ok((an, summary))
 }
 
+/// Several finished LAMMPS runs are one ensemble only when they are one scene (system, deck,
+/// run lengths) at distinct seeds: anything else is refused naming the directory.
+fn one_lammps_scene(first: &Summary, runs: &[(Analysis, Summary)], dirs: &[PathBuf]) -> Result<()> {
+    let key = |s: &Summary| {
+        let mut c = s.scene.clone();
+        c.run.seed = 0;
+        (format!("{c:?}"), s.scene.run.seed)
+    };
+    let (want, _) = key(first);
+    let mut seen: Vec<(u64, &Path)> = vec![];
+    for ((_, s), d) in runs.iter().zip(dirs) {
+        let (k, seed) = key(s);
+        if k != want {
+            crate::fail!(
+                "--lammps {}: its scene differs from {}'s beyond run.seed: several LAMMPS runs are compared as seeds of one scene",
+                d.display(),
+                dirs[0].display()
+            );
+        }
+        if let Some((_, other)) = seen.iter().find(|(x, _)| *x == seed) {
+            crate::fail!(
+                "--lammps {}: run.seed = {seed} repeats {}'s: seeds of one scene must differ",
+                d.display(),
+                other.display()
+            );
+        }
+        seen.push((seed, d));
+    }
+    Ok(())
+}
+
 /// Refuses to compare runs of different systems: the same N, R, d, ε and wall.
 fn same_system(native: &Scene, other: &Scene, flag: &str, dir: &Path) -> Result<()> {
     let keys = [
@@ -343,7 +384,28 @@ fn same_system(native: &Scene, other: &Scene, flag: &str, dir: &Path) -> Result<
 /// writes the comparison files into `a.out`.
 pub fn cross_check(scene: &Scene, a: &CrossCheckOptions) -> Result<CrossCheckReport> {
     let native_done = a.native_dir.as_deref().map(|d| finished(d, "--native")).transpose()?;
-    let lammps_done = a.lammps_dir.as_deref().map(|d| finished(d, "--lammps")).transpose()?;
+    if a.lammps_dirs.len() > 1000 || (2..4).contains(&a.lammps_dirs.len()) {
+        crate::fail!(
+            "--lammps given {} runs: allowed: 1 (its own error bars) or 4 to 1000 runs of one scene at distinct seeds (the spread over them)",
+            a.lammps_dirs.len()
+        );
+    }
+    if a.lammps_dirs.len() > 1 && a.seeds != 1 {
+        crate::fail!(
+            "--seeds = {} with {} --lammps runs: the finished LAMMPS runs are the ensemble; the same-start comparison takes one (--seeds 1 here)",
+            a.seeds,
+            a.lammps_dirs.len()
+        );
+    }
+    let lammps_all: Vec<(Analysis, Summary)> =
+        a.lammps_dirs.iter().map(|d| finished(d, "--lammps")).collect::<Result<_>>()?;
+    if let Some((_, first)) = lammps_all.first() {
+        one_lammps_scene(first, &lammps_all, &a.lammps_dirs)?;
+    }
+    let lammps_seeds = if lammps_all.len() > 1 { lammps_all.len() } else { 1 };
+    let mut lammps_all = lammps_all.into_iter();
+    let lammps_done = lammps_all.next();
+    let lammps_rest: Vec<(Analysis, Summary)> = lammps_all.collect();
     if native_done.is_some() && a.seeds != 1 {
         crate::fail!(
             "--seeds = {} with --native: a finished native run is compared one against one (--seeds 1)",
@@ -370,7 +432,7 @@ pub fn cross_check(scene: &Scene, a: &CrossCheckOptions) -> Result<CrossCheckRep
     // no counterpart and cannot collapse).
     let mut lammps_scene = scene.clone();
     lammps_scene.collisions.tc = None;
-    if let (Some((_, l)), Some(d)) = (&lammps_done, &a.lammps_dir) {
+    if let (Some((_, l)), Some(d)) = (&lammps_done, a.lammps_dirs.first()) {
         same_system(scene, &l.scene, "--lammps", d)?;
     }
     let Container::Circle { radius } = scene.container else {
@@ -407,7 +469,7 @@ pub fn cross_check(scene: &Scene, a: &CrossCheckOptions) -> Result<CrossCheckRep
         None => side(runs_of(scene, &a.out.join("native"), a, &native_run)?),
     };
     let lammps_runs: Option<Vec<(Analysis, Summary)>> = match (&a.lmp, lammps_done) {
-        (_, Some(run)) => Some(vec![run]),
+        (_, Some(run)) => Some(std::iter::once(run).chain(lammps_rest).collect()),
         (None, None) => None,
         (Some(lmp), None) => {
             let lammps_run = |s: &Scene, d: &Path| -> Result<()> {
@@ -465,7 +527,9 @@ pub fn cross_check(scene: &Scene, a: &CrossCheckOptions) -> Result<CrossCheckRep
         production_needed,
         model_errors: Some(model),
         native_dir: a.native_dir.clone(),
-        lammps_dir: a.lammps_dir.clone(),
+        lammps_dir: a.lammps_dirs.first().cloned(),
+        lammps_dirs: if a.lammps_dirs.len() > 1 { a.lammps_dirs.clone() } else { vec![] },
+        lammps_seeds: if a.lammps_dirs.is_empty() && !same_start { a.seeds } else { lammps_seeds },
         native_tc: scene.collisions.tc,
         same_start,
         compared: lammps.is_some().then(|| {
@@ -545,10 +609,10 @@ fn scalar_verdicts(native: &Side, lammps: &Side, z: f64, model: &ModelErrors) ->
 fn stream_paragraph(r: &CrossCheckReport) -> Option<String> {
     let c = r.compared.as_ref()?;
     let (t, et) = (c.lammps_realized_wall_temperature_over_t0?, c.lammps_realized_wall_temperature_over_t0_error?);
-    let over = if r.seeds > 1 && !r.same_start {
+    let over = if r.lammps_seeds > 1 {
         format!(
             "its {} seeds' random streams realised a mean T_w = {t:.5} ± {et:.5} T0 over their production runs",
-            r.seeds
+            r.lammps_seeds
         )
     } else {
         format!("its random stream realised T_w = {t:.5} ± {et:.5} T0 over the production run")
@@ -575,7 +639,7 @@ fn stream_paragraph(r: &CrossCheckReport) -> Option<String> {
     }
     m.pop();
     m.push_str(". The native engine's own stream is in its error bar.");
-    if r.seeds > 1 && !r.same_start {
+    if r.lammps_seeds > 1 {
         m.push_str(" The spread over seeds already holds each stream's noise, so the bars with T_w divided out count it twice (they are conservative).");
     }
     m.push_str("\n\n");
@@ -595,7 +659,12 @@ fn markdown(
         scene.collisions.restitution,
         scene.run.seed,
         scene.run.production,
-        if r.seeds == 1 {
+        if r.seeds == 1 && r.lammps_seeds > 1 {
+            format!(
+                "the native run judged by its own error bars, LAMMPS by the spread over its {} seeds (sd/√K)",
+                r.lammps_seeds
+            )
+        } else if r.seeds == 1 {
             "one seed per engine, each judged by its own error bars".to_string()
         } else if r.same_start {
             format!("one LAMMPS run against {} native runs of its own scene (run.seed and up)", r.seeds)
@@ -603,7 +672,19 @@ fn markdown(
             format!("{} seeds per engine (run.seed and up), judged by the spread over them (sd/√K)", r.seeds)
         }
     );
+    if r.lammps_dirs.len() > 1 {
+        let list: Vec<String> = r.lammps_dirs.iter().map(|d| format!("`{}`", d.display())).collect();
+        let _ = writeln!(
+            m,
+            "The LAMMPS side is the {} finished runs in {} (not re-run; analysed afresh).\n",
+            list.len(),
+            list.join(", ")
+        );
+    }
     for (engine, dir) in [("native", &r.native_dir), ("LAMMPS", &r.lammps_dir)] {
+        if engine == "LAMMPS" && r.lammps_dirs.len() > 1 {
+            continue;
+        }
         if let Some(d) = dir {
             let _ = writeln!(
                 m,

@@ -152,11 +152,14 @@ pub fn collect_one(dir: &Path) -> Result<Vec<WallRun>> {
         );
     };
     let names = super::model_error::QUANTITIES.map(|q| q.0);
-    let stream =
-        match (r.seeds, c.lammps_realized_wall_temperature_over_t0, c.lammps_realized_wall_temperature_over_t0_error) {
-            (1, Some(t), Some(e)) => (t, e),
-            _ => (f64::NAN, f64::NAN),
-        };
+    let stream = match (
+        r.lammps_seeds,
+        c.lammps_realized_wall_temperature_over_t0,
+        c.lammps_realized_wall_temperature_over_t0_error,
+    ) {
+        (1, Some(t), Some(e)) => (t, e),
+        _ => (f64::NAN, f64::NAN),
+    };
     let rows: Vec<WallRun> = r
         .verdicts
         .iter()
@@ -183,7 +186,7 @@ pub fn collect_one(dir: &Path) -> Result<Vec<WallRun>> {
                 // bars come from, so it is not divided out (it would be counted twice).
                 lammps_realized_wall_temperature_over_t0: stream.0,
                 lammps_realized_wall_temperature_over_t0_error: stream.1,
-                seeds: r.seeds,
+                seeds: r.lammps_seeds,
             }
         })
         .collect();
@@ -337,9 +340,14 @@ mod tests {
             approx::assert_relative_eq!(r.relative_difference_error, e, max_relative = 1e-9);
             // δ/d = 1.33 √(T0/kn)/d (docs/physics.md §5) at m = d = T0 = 1.
             approx::assert_relative_eq!(r.typical_overlap_over_d, 1.33 / r.kn.sqrt(), max_relative = 0.05);
-            assert!(r.lammps_production >= 10_000.0, "a long run: {r:?}");
-            // The exact wall's stream realises T0 up to its statistical spread (< 4σ).
-            if r.lammps_wall == "exact" {
+            // Long runs, or seeds whose production adds up to as much.
+            assert!(r.lammps_production * r.seeds as f64 >= 10_000.0, "a long run: {r:?}");
+            // Over seeds the streams' draws are in the spread and are not divided out.
+            if r.seeds > 1 {
+                assert!(r.lammps_realized_wall_temperature_over_t0.is_nan(), "{r:?}");
+                assert_eq!(r.stream_corrected(), (r.relative_difference, r.relative_difference_error));
+            } else if r.lammps_wall == "exact" {
+                // The exact wall's stream realises T0 up to its statistical spread (< 4σ).
                 let (t, e) =
                     (r.lammps_realized_wall_temperature_over_t0, r.lammps_realized_wall_temperature_over_t0_error);
                 assert!((t - 1.0).abs() < 4.0 * e, "{r:?}");

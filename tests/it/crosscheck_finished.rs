@@ -72,6 +72,59 @@ fn finished_runs_are_compared_as_they_are() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("--set"));
 }
 
+/// Four finished LAMMPS runs of one scene at distinct seeds are one side, judged by the spread
+/// over them (mean, sd/√4), against the native run's own bars; two or three runs, a repeated
+/// seed, another scene, or `--seeds` with them are refused in one line.
+#[test]
+fn finished_lammps_seeds_are_judged_by_their_spread() {
+    let root = tmp_dir("cc-lammps-seeds");
+    let a = root.join("a");
+    run(&a, &["run.production=600"]);
+    // Native runs at other seeds stand in for LAMMPS's: the comparison reads directories only.
+    let seeds: Vec<std::path::PathBuf> = (4..8).map(|k| root.join(format!("l{k}"))).collect();
+    for (k, d) in (4..8).zip(&seeds) {
+        run(d, &["run.production=300", &format!("run.seed={k}")]);
+    }
+    let cc = |lammps: &[&std::path::Path], extra: &[&str], out: &str| {
+        let mut c = bin();
+        c.arg("cross-check").args(extra).arg("--native").arg(&a).arg("--lammps");
+        c.args(lammps).arg("--out").arg(root.join(out)).output().unwrap()
+    };
+    let all: Vec<&std::path::Path> = seeds.iter().map(|p| p.as_path()).collect();
+    let o = cc(&all, &[], "cc");
+    assert!(o.status.code() == Some(0) || o.status.code() == Some(1), "{}", String::from_utf8_lossy(&o.stderr));
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(root.join("cc/crosscheck.json")).unwrap()).unwrap();
+    assert_eq!(r["lammps_seeds"], 4, "{r}");
+    assert_eq!(r["lammps_dirs"].as_array().unwrap().len(), 4);
+    let v: Vec<f64> = seeds.iter().map(|d| analysis(d)["mean_temperature_over_T0"].as_f64().unwrap()).collect();
+    let mean = v.iter().sum::<f64>() / 4.0;
+    let sd = (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / 3.0).sqrt();
+    let t = r["verdicts"].as_array().unwrap().iter().find(|v| v["quantity"] == "mean_temperature_over_T0").unwrap();
+    approx::assert_relative_eq!(t["b"]["value"].as_f64().unwrap(), mean, max_relative = 1e-12);
+    approx::assert_relative_eq!(t["b"]["error"].as_f64().unwrap(), sd / 2.0, max_relative = 1e-12);
+    assert_eq!(t["b"]["reliable"], true);
+    // The native side keeps its own run's numbers.
+    assert_eq!(t["a"]["value"], analysis(&a)["mean_temperature_over_T0"]);
+    let md = std::fs::read_to_string(root.join("cc/crosscheck.md")).unwrap();
+    assert!(
+        md.contains("LAMMPS by the spread over its 4 seeds") && md.contains("The LAMMPS side is the 4 finished runs"),
+        "{md}"
+    );
+    // Refused, one line each, nothing written.
+    let refused = |o: std::process::Output, want: &str, out: &str| {
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{e}");
+        assert!(e.contains(want), "{want}: {e}");
+        assert_eq!(e.trim().lines().count(), 1, "{e}");
+        assert!(!root.join(out).exists(), "{out}");
+    };
+    refused(cc(&all[..3], &[], "c3"), "--lammps given 3 runs: allowed: 1", "c3");
+    refused(cc(&[all[0], all[1], all[2], all[0]], &[], "rep"), "repeats", "rep");
+    refused(cc(&[all[0], all[1], all[2], &a], &[], "other"), "differs", "other");
+    refused(cc(&all, &["--seeds", "4"], "s4"), "the finished LAMMPS runs are the ensemble", "s4");
+}
+
 /// `model-errors --collect`: a cross-check's differences with reliable bars become rows of a
 /// wall_runs.csv, recomputed here from crosscheck.json; what is not a one-against-one
 /// cross-check is refused in one line, and nothing is written.
@@ -142,6 +195,7 @@ fn collected_wall_runs_are_the_cross_checks_own_differences() {
     let as_seeds = |name: &str, same_start: bool| -> std::path::PathBuf {
         let mut j = r.clone();
         j["seeds"] = 4.into();
+        j["lammps_seeds"] = (if same_start { 1 } else { 4 }).into();
         j["same_start"] = same_start.into();
         j["compared"]["lammps_realized_wall_temperature_over_T0"] = 0.99.into();
         j["compared"]["lammps_realized_wall_temperature_over_T0_error"] = 0.002.into();

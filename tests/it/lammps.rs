@@ -34,7 +34,7 @@ fn one_seed_options(out: &std::path::Path, lmp: PathBuf) -> granclust::compare::
         model_errors: None,
         wall_runs: None,
         native_dir: None,
-        lammps_dir: None,
+        lammps_dirs: vec![],
         native_tc: None,
     }
 }
@@ -279,18 +279,11 @@ fn small_cross_check_agrees() {
     for f in ["crosscheck.md", "crosscheck.csv", "crosscheck_profile.png"] {
         assert!(dir.join(f).exists(), "{f}");
     }
-    // The run LAMMPS made here had the exact wall: the temperature its stream realised is
-    // recorded beside the comparison, as the run's own summary has it, and crosscheck.md
-    // divides it out.
-    let own: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("lammps/summary.json")).unwrap()).unwrap();
-    let w = &own["lammps"]["exact_wall"];
-    for key in ["realized_wall_temperature_over_T0", "realized_wall_temperature_over_T0_error"] {
-        let v = j["compared"][format!("lammps_{key}")].as_f64().unwrap_or_else(|| panic!("{key}: {}", j["compared"]));
-        approx::assert_relative_eq!(v, w[key].as_f64().unwrap(), max_relative = 1e-12);
-    }
+    // The layer wall has no random stream of its own to realise a temperature: nothing is
+    // recorded or divided out (the exact wall's case is tested below).
+    assert!(j["compared"].get("lammps_realized_wall_temperature_over_T0").is_none(), "{}", j["compared"]);
     let md = std::fs::read_to_string(dir.join("crosscheck.md")).unwrap();
-    assert!(md.contains("its random stream realised T_w = "), "{md}");
+    assert!(!md.contains("realised T_w"), "{md}");
 }
 
 /// Without LAMMPS on PATH (and no --lmp) the cross-check says so and compares engine and
@@ -385,9 +378,26 @@ fn a_short_cross_check_is_inconclusive_not_a_false_disagreement() {
     let mut scene = granclust::scene::Scene::parse(&text, &[]).unwrap();
     scene.run.warmup = 100.0;
     scene.run.production = 150.0;
+    scene.lammps.wall = granclust::scene::LammpsWall::Exact;
     let scene = scene.validated().unwrap();
     let opts = one_seed_options(&dir, lmp);
     let r = cross_check(&scene, &opts).unwrap();
+    // The LAMMPS run made here had the exact wall: the temperature its stream realised is
+    // recorded beside the comparison as the run's own summary has it, and divided out.
+    let own: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("lammps/summary.json")).unwrap()).unwrap();
+    let c = &r.compared.as_ref().expect("LAMMPS ran");
+    let w = &own["lammps"]["exact_wall"];
+    approx::assert_relative_eq!(
+        c.lammps_realized_wall_temperature_over_t0.expect("recorded"),
+        w["realized_wall_temperature_over_T0"].as_f64().unwrap(),
+        max_relative = 1e-12
+    );
+    approx::assert_relative_eq!(
+        c.lammps_realized_wall_temperature_over_t0_error.expect("recorded"),
+        w["realized_wall_temperature_over_T0_error"].as_f64().unwrap(),
+        max_relative = 1e-12
+    );
     let h = r.verdicts.iter().find(|v| v.quantity == "relaxation_time").unwrap();
     assert_eq!(h.outcome, Outcome::Inconclusive, "{h:?}");
     assert!(!h.a.reliable || !h.b.reliable);
@@ -396,6 +406,7 @@ fn a_short_cross_check_is_inconclusive_not_a_false_disagreement() {
     assert!(need > scene.run.production, "{need}");
     let md = std::fs::read_to_string(dir.join("crosscheck.md")).unwrap();
     assert!(md.contains("inconclusive") && md.contains("run at least"), "{md}");
+    assert!(md.contains("its random stream realised T_w = "), "{md}");
     // The same LAMMPS run against six native runs of its own scene: each native number is
     // their mean with the spread of one run, sd·√(1 + 1/K); the LAMMPS value stands alone.
     let same = tmp("crosscheck-same-start");
@@ -403,7 +414,7 @@ fn a_short_cross_check_is_inconclusive_not_a_false_disagreement() {
     o.lmp = None;
     o.seeds = 6;
     o.jobs = 2;
-    o.lammps_dir = Some(dir.join("lammps"));
+    o.lammps_dirs = vec![dir.join("lammps")];
     let other = granclust::scene::Scene::default_scene();
     let r = cross_check(&other, &o).unwrap();
     assert!(r.same_start && r.lammps && r.seeds == 6);
