@@ -90,7 +90,7 @@ pub struct CrossCheckReport {
     #[serde(default)]
     pub profile_bins_inconclusive: usize,
     /// Seeds per engine.
-    #[serde(default = "one")]
+    #[serde(default = "super::one_seed")]
     pub seeds: usize,
     /// When inconclusive: the production time that would make every bar reliable, if known.
     #[serde(default)]
@@ -109,7 +109,7 @@ pub struct CrossCheckReport {
     pub lammps_dirs: Vec<PathBuf>,
     /// LAMMPS runs whose spread gives the LAMMPS side's bars: 1 when each run is judged by its
     /// own bars (or one run stands against a same-start ensemble), else K.
-    #[serde(default = "one")]
+    #[serde(default = "super::one_seed")]
     pub lammps_seeds: usize,
     /// The native side's TC model t_c (Luding & McNamara 1998), when it ran with one; LAMMPS
     /// ran without.
@@ -151,10 +151,6 @@ pub struct Compared {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[serde(rename = "lammps_realized_wall_temperature_over_T0_error")]
     pub lammps_realized_wall_temperature_over_t0_error: Option<f64>,
-}
-
-fn one() -> usize {
-    1
 }
 
 /// One row of `crosscheck.csv`.
@@ -330,12 +326,13 @@ fn finished(dir: &Path, flag: &str) -> Result<(Analysis, Summary)> {
 
 /// Several finished LAMMPS runs are one ensemble only when they are one scene (system, deck,
 /// run lengths) at distinct seeds: anything else is refused naming the directory.
-fn one_lammps_scene(first: &Summary, runs: &[(Analysis, Summary)], dirs: &[PathBuf]) -> Result<()> {
+fn one_lammps_scene(runs: &[(Analysis, Summary)], dirs: &[PathBuf]) -> Result<()> {
     let key = |s: &Summary| {
         let mut c = s.scene.clone();
         c.run.seed = 0;
         (format!("{c:?}"), s.scene.run.seed)
     };
+    let Some((_, first)) = runs.first() else { return Ok(()) };
     let (want, _) = key(first);
     let mut seen: Vec<(u64, &Path)> = vec![];
     for ((_, s), d) in runs.iter().zip(dirs) {
@@ -399,10 +396,7 @@ pub fn cross_check(scene: &Scene, a: &CrossCheckOptions) -> Result<CrossCheckRep
     }
     let lammps_all: Vec<(Analysis, Summary)> =
         a.lammps_dirs.iter().map(|d| finished(d, "--lammps")).collect::<Result<_>>()?;
-    if let Some((_, first)) = lammps_all.first() {
-        one_lammps_scene(first, &lammps_all, &a.lammps_dirs)?;
-    }
-    let lammps_seeds = if lammps_all.len() > 1 { lammps_all.len() } else { 1 };
+    one_lammps_scene(&lammps_all, &a.lammps_dirs)?;
     let mut lammps_all = lammps_all.into_iter();
     let lammps_done = lammps_all.next();
     let lammps_rest: Vec<(Analysis, Summary)> = lammps_all.collect();
@@ -482,6 +476,12 @@ pub fn cross_check(scene: &Scene, a: &CrossCheckOptions) -> Result<CrossCheckRep
         }
     };
     let realized = lammps_runs.as_deref().and_then(realized_wall_temperature);
+    // The LAMMPS runs whose spread gives its bars (one run against a same-start ensemble
+    // stands alone).
+    let lammps_seeds = match &lammps_runs {
+        Some(runs) if !same_start => runs.len(),
+        _ => 1,
+    };
     let lammps: Option<Side> =
         lammps_runs.map(|runs| if same_start { side_with(runs, Bars::None) } else { side(runs) });
     let nan = &native.first;
@@ -529,7 +529,7 @@ pub fn cross_check(scene: &Scene, a: &CrossCheckOptions) -> Result<CrossCheckRep
         native_dir: a.native_dir.clone(),
         lammps_dir: a.lammps_dirs.first().cloned(),
         lammps_dirs: if a.lammps_dirs.len() > 1 { a.lammps_dirs.clone() } else { vec![] },
-        lammps_seeds: if a.lammps_dirs.is_empty() && !same_start { a.seeds } else { lammps_seeds },
+        lammps_seeds,
         native_tc: scene.collisions.tc,
         same_start,
         compared: lammps.is_some().then(|| {

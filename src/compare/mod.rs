@@ -7,6 +7,12 @@ pub mod crosscheck;
 pub mod model_error;
 pub mod wall_runs;
 
+/// One seed: the serde default of the reports' and tables' seed counts, for files written
+/// before they were recorded.
+pub(crate) fn one_seed() -> usize {
+    1
+}
+
 /// A measured number with its standard error (0 for exact or theory values), and whether
 /// that error bar can be trusted (see `observe::analysis::Reported`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

@@ -69,12 +69,8 @@ pub struct WallRun {
     pub lammps_realized_wall_temperature_over_t0_error: f64,
     /// Seeds per engine: 1 for a comparison of two runs, each judged by its own bars; K ≥ 4
     /// for a comparison over K seeds, its values the means and its bars their spread (sd/√K).
-    #[serde(default = "one_seed")]
+    #[serde(default = "super::one_seed")]
     pub seeds: usize,
-}
-
-fn one_seed() -> usize {
-    1
 }
 
 /// How a quantity scales with the wall temperature for hard disks with constant restitution:
