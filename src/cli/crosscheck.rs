@@ -49,9 +49,10 @@ pub struct CrossArgs {
     #[arg(long, value_name = "FILE")]
     wall_runs: Option<PathBuf>,
     /// Compare this finished native run instead of running one (its scene is the scene, so
-    /// SCENE and --set are refused with it).
-    #[arg(long, value_name = "DIR")]
-    native: Option<PathBuf>,
+    /// SCENE and --set are refused with it); 4 or more runs of one scene at distinct seeds are
+    /// judged by the spread over them.
+    #[arg(long, value_name = "DIR", num_args = 1..)]
+    native: Vec<PathBuf>,
     /// Compare this finished LAMMPS run instead of running LAMMPS (`lmp` is then not needed);
     /// 4 or more runs of one scene at distinct seeds are judged by the spread over them.
     #[arg(long, value_name = "DIR", num_args = 1..)]
@@ -119,7 +120,7 @@ pub fn model_errors(a: ModelErrorArgs) -> Result<u8> {
 }
 
 pub fn run(a: CrossArgs) -> Result<u8> {
-    if let Some(d) = &a.native
+    if let Some(d) = a.native.first()
         && (a.scene.scene.is_some() || !a.scene.set.is_empty())
     {
         anyhow::bail!(
@@ -166,7 +167,7 @@ pub fn run(a: CrossArgs) -> Result<u8> {
         jobs,
         model_errors: a.model_errors,
         wall_runs: a.wall_runs,
-        native_dir: a.native,
+        native_dirs: a.native,
         lammps_dirs: a.lammps,
         native_tc,
     };
@@ -208,7 +209,7 @@ pub fn run(a: CrossArgs) -> Result<u8> {
 /// `--engine auto`: the native variant the plan picks for the scene's production; returns the
 /// t_c to run it with when that is the TC model and the scene has none.
 fn native_side(scene: &granclust::scene::Scene, a: &CrossArgs) -> Result<Option<f64>> {
-    if let Some(d) = &a.native {
+    if let Some(d) = a.native.first() {
         anyhow::bail!("--engine auto with --native {}: the finished run is the native side", d.display());
     }
     let e = &super::plan::plan_scene_production(scene, &a.calibration)?;

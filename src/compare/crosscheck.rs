@@ -47,8 +47,10 @@ pub struct CrossCheckOptions {
     /// The long wall comparisons (`wall_runs.csv`) pooled into the wall terms; `None` uses the
     /// one shipped with granclust (docs/wall_runs.csv).
     pub wall_runs: Option<PathBuf>,
-    /// A finished native run to compare instead of running one (its scene is the scene).
-    pub native_dir: Option<PathBuf>,
+    /// Finished native runs to compare instead of running them (the first one's scene is the
+    /// scene): one run is judged by its own bars, K ≥ 4 runs of one scene at distinct seeds by
+    /// the spread over them (sd/√K), e.g. to re-judge a `--seeds K` cross-check's runs.
+    pub native_dirs: Vec<PathBuf>,
     /// Finished LAMMPS runs to compare instead of running LAMMPS (the first one's scene gives
     /// the model errors: kn and the wall it ran with). One run is judged by its own bars; with
     /// `seeds` ≥ 4 the native side is then the same-start ensemble: the native engine on the
@@ -98,9 +100,12 @@ pub struct CrossCheckReport {
     /// The model errors allowed, each derived from stored trade-off measurements.
     #[serde(default)]
     pub model_errors: Option<ModelErrors>,
-    /// The finished native run compared (`--native`), when none was run.
+    /// The finished native run compared (`--native`), when none was run (the first of several).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub native_dir: Option<PathBuf>,
+    /// All the finished native runs compared, when there were several (`--native A B C D`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub native_dirs: Vec<PathBuf>,
     /// The finished LAMMPS run compared (`--lammps`), when none was run (the first of several).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub lammps_dir: Option<PathBuf>,
@@ -175,6 +180,10 @@ pub struct ProfileComparisonRow {
     pub combined_error: Option<f64>,
     /// Allowed model difference.
     pub model_error: Option<f64>,
+    /// The multiple of `combined_error` allowed (z + the bins' margin, or Student's t of its
+    /// tail probability when a side's bars are a spread over few seeds).
+    #[serde(default)]
+    pub error_multiplier: Option<f64>,
     /// "true", "false", or "no_lammps".
     pub agree: String,
 }
@@ -204,12 +213,20 @@ struct Side {
     wall_per_time: f64,
 }
 
-/// Mean and spread error of values over seeds; reliable only with at least 4 seeds.
+/// Mean and spread error of values over seeds, with K − 1 degrees of freedom (the verdict's
+/// threshold is then Student's t, `compare::error_multiplier`); reliable only with at least 4
+/// seeds.
 fn over_seeds(v: &[f64]) -> Measured {
     let k = v.len();
     let m = crate::observe::stats::mean(v);
     let e = crate::observe::stats::standard_error_of_mean(v);
-    Measured { value: m, error: e, reliable: k >= 4 && m.is_finite() && e.is_finite(), production_needed: None }
+    Measured {
+        value: m,
+        error: e,
+        reliable: k >= 4 && m.is_finite() && e.is_finite(),
+        production_needed: None,
+        degrees_of_freedom: Some(k as f64 - 1.0),
+    }
 }
 
 /// Where one more run's value falls given K runs of the same scene: the mean with the
@@ -241,18 +258,31 @@ fn side_with(runs: Vec<(Analysis, Summary)>, bars: Bars) -> Side {
     let wall_per_time = runs[0].1.wall_seconds_per_time_unit.unwrap_or(f64::NAN);
     let scalar = |an: &Analysis, q: &str| -> Measured {
         an.estimates.get(q).map_or(
-            Measured { value: f64::NAN, error: f64::NAN, reliable: false, production_needed: None },
+            Measured {
+                value: f64::NAN,
+                error: f64::NAN,
+                reliable: false,
+                production_needed: None,
+                degrees_of_freedom: None,
+            },
             |r| Measured {
                 value: r.value,
                 error: r.error,
                 reliable: r.reliable,
                 production_needed: r.production_needed,
+                degrees_of_freedom: None,
             },
         )
     };
     let bin = |an: &Analysis, k: usize| -> Measured {
         let d = &an.profile[k].density_box;
-        Measured { value: d.value, error: d.error, reliable: d.reliable, production_needed: None }
+        Measured {
+            value: d.value,
+            error: d.error,
+            reliable: d.reliable,
+            production_needed: None,
+            degrees_of_freedom: None,
+        }
     };
     let nbins = runs[0].0.profile.len();
     let exact = |m: Measured| Measured { error: 0.0, reliable: m.value.is_finite(), production_needed: None, ..m };
@@ -324,9 +354,10 @@ fn finished(dir: &Path, flag: &str) -> Result<(Analysis, Summary)> {
     Ok((an, summary))
 }
 
-/// Several finished LAMMPS runs are one ensemble only when they are one scene (system, deck,
-/// run lengths) at distinct seeds: anything else is refused naming the directory.
-fn one_lammps_scene(runs: &[(Analysis, Summary)], dirs: &[PathBuf]) -> Result<()> {
+/// Several finished runs of one engine are one ensemble only when they are one scene (system,
+/// deck, run lengths) at distinct seeds: anything else is refused naming the directory and the
+/// flag (`--native` or `--lammps`).
+fn one_scene(runs: &[(Analysis, Summary)], dirs: &[PathBuf], flag: &str) -> Result<()> {
     let key = |s: &Summary| {
         let mut c = s.scene.clone();
         c.run.seed = 0;
@@ -339,14 +370,14 @@ fn one_lammps_scene(runs: &[(Analysis, Summary)], dirs: &[PathBuf]) -> Result<()
         let (k, seed) = key(s);
         if k != want {
             crate::fail!(
-                "--lammps {}: its scene differs from {}'s beyond run.seed: several LAMMPS runs are compared as seeds of one scene",
+                "{flag} {}: its scene differs from {}'s beyond run.seed: several runs of one engine are compared as seeds of one scene",
                 d.display(),
                 dirs[0].display()
             );
         }
         if let Some((_, other)) = seen.iter().find(|(x, _)| *x == seed) {
             crate::fail!(
-                "--lammps {}: run.seed = {seed} repeats {}'s: seeds of one scene must differ",
+                "{flag} {}: run.seed = {seed} repeats {}'s: seeds of one scene must differ",
                 d.display(),
                 other.display()
             );
@@ -377,16 +408,22 @@ fn same_system(native: &Scene, other: &Scene, flag: &str, dir: &Path) -> Result<
 }
 
 /// Runs the native engine (and LAMMPS when given) on the scene, or takes finished runs
-/// (`native_dir`, `lammps_dir`), and compares them with each other and with the theory;
+/// (`native_dirs`, `lammps_dirs`), and compares them with each other and with the theory;
 /// writes the comparison files into `a.out`.
 pub fn cross_check(scene: &Scene, a: &CrossCheckOptions) -> Result<CrossCheckReport> {
-    let native_done = a.native_dir.as_deref().map(|d| finished(d, "--native")).transpose()?;
-    if a.lammps_dirs.len() > 1000 || (2..4).contains(&a.lammps_dirs.len()) {
-        crate::fail!(
-            "--lammps given {} runs: allowed: 1 (its own error bars) or 4 to 1000 runs of one scene at distinct seeds (the spread over them)",
-            a.lammps_dirs.len()
-        );
+    for (flag, dirs) in [("--native", &a.native_dirs), ("--lammps", &a.lammps_dirs)] {
+        if dirs.len() > 1000 || (2..4).contains(&dirs.len()) {
+            crate::fail!(
+                "{flag} given {} runs: allowed: 1 (its own error bars) or 4 to 1000 runs of one scene at distinct seeds (the spread over them)",
+                dirs.len()
+            );
+        }
     }
+    let native_all: Vec<(Analysis, Summary)> =
+        a.native_dirs.iter().map(|d| finished(d, "--native")).collect::<Result<_>>()?;
+    one_scene(&native_all, &a.native_dirs, "--native")?;
+    let native_seeds = native_all.len().max(1);
+    let native_done = (!native_all.is_empty()).then_some(native_all);
     if a.lammps_dirs.len() > 1 && a.seeds != 1 {
         crate::fail!(
             "--seeds = {} with {} --lammps runs: the finished LAMMPS runs are the ensemble; the same-start comparison takes one (--seeds 1 here)",
@@ -396,13 +433,13 @@ pub fn cross_check(scene: &Scene, a: &CrossCheckOptions) -> Result<CrossCheckRep
     }
     let lammps_all: Vec<(Analysis, Summary)> =
         a.lammps_dirs.iter().map(|d| finished(d, "--lammps")).collect::<Result<_>>()?;
-    one_lammps_scene(&lammps_all, &a.lammps_dirs)?;
+    one_scene(&lammps_all, &a.lammps_dirs, "--lammps")?;
     let mut lammps_all = lammps_all.into_iter();
     let lammps_done = lammps_all.next();
     let lammps_rest: Vec<(Analysis, Summary)> = lammps_all.collect();
     if native_done.is_some() && a.seeds != 1 {
         crate::fail!(
-            "--seeds = {} with --native: a finished native run is compared one against one (--seeds 1)",
+            "--seeds = {} with --native: the finished native runs are the native side (--seeds 1; give 4 or more for the spread over them)",
             a.seeds
         );
     }
@@ -410,7 +447,7 @@ pub fn cross_check(scene: &Scene, a: &CrossCheckOptions) -> Result<CrossCheckRep
     let same_start = lammps_done.is_some() && a.seeds != 1;
     let native_scene = native_done
         .as_ref()
-        .map(|(_, s)| s.scene.clone())
+        .map(|runs| runs[0].1.scene.clone())
         .or_else(|| lammps_done.as_ref().filter(|_| same_start).map(|(_, s)| s.scene.clone()));
     if let (Some(t), Some(_)) = (a.native_tc, &native_scene) {
         crate::fail!(
@@ -458,7 +495,7 @@ pub fn cross_check(scene: &Scene, a: &CrossCheckOptions) -> Result<CrossCheckRep
         run_scene(s, &opts).map(|_| ())
     };
     let native = match native_done {
-        Some(run) => side(vec![run]),
+        Some(runs) => side(runs),
         None if same_start => side_with(runs_of(scene, &a.out.join("native"), a, &native_run)?, Bars::OneRunSpread),
         None => side(runs_of(scene, &a.out.join("native"), a, &native_run)?),
     };
@@ -523,10 +560,11 @@ pub fn cross_check(scene: &Scene, a: &CrossCheckOptions) -> Result<CrossCheckRep
             Outcome::Agree
         },
         profile_bins_inconclusive: bins_inconclusive,
-        seeds: a.seeds,
+        seeds: if a.native_dirs.is_empty() { a.seeds } else { native_seeds },
         production_needed,
         model_errors: Some(model),
-        native_dir: a.native_dir.clone(),
+        native_dir: a.native_dirs.first().cloned(),
+        native_dirs: if a.native_dirs.len() > 1 { a.native_dirs.clone() } else { vec![] },
         lammps_dir: a.lammps_dirs.first().cloned(),
         lammps_dirs: if a.lammps_dirs.len() > 1 { a.lammps_dirs.clone() } else { vec![] },
         lammps_seeds,
@@ -548,7 +586,10 @@ pub fn cross_check(scene: &Scene, a: &CrossCheckOptions) -> Result<CrossCheckRep
         }),
     };
     atomic::write(&a.out.join("crosscheck.json"), serde_json::to_string_pretty(&report)?.as_bytes())?;
-    atomic::write(&a.out.join("crosscheck.md"), markdown(scene, &report, nan, &theory, lammps.is_some()).as_bytes())?;
+    atomic::write(
+        &a.out.join("crosscheck.md"),
+        markdown(scene, &report, &rows, nan, &theory, lammps.is_some()).as_bytes(),
+    )?;
     plot(&a.out, &mids, nan, lammps.as_ref().map(|l| &l.first), &theory.density)?;
     Ok(report)
 }
@@ -587,6 +628,7 @@ fn compare_profiles(
             row.native_minus_lammps = Some(v.difference);
             row.combined_error = Some(v.combined_error);
             row.model_error = Some(v.model_error);
+            row.error_multiplier = Some(v.error_multiplier);
             row.agree = match v.outcome {
                 Outcome::Agree => "true",
                 Outcome::Disagree => "false",
@@ -649,6 +691,7 @@ fn stream_paragraph(r: &CrossCheckReport) -> Option<String> {
 fn markdown(
     scene: &Scene,
     r: &CrossCheckReport,
+    rows: &[ProfileComparisonRow],
     nan: &Analysis,
     theory: &hydrostatic::Profile,
     lammps: bool,
@@ -664,6 +707,16 @@ fn markdown(
                 "the native run judged by its own error bars, LAMMPS by the spread over its {} seeds (sd/√K)",
                 r.lammps_seeds
             )
+        } else if r.seeds > 1 && r.lammps_seeds == 1 && !r.same_start {
+            format!(
+                "the native side judged by the spread over its {} seeds (sd/√K), the LAMMPS run by its own error bars",
+                r.seeds
+            )
+        } else if r.seeds > 1 && r.lammps_seeds > 1 && r.seeds != r.lammps_seeds {
+            format!(
+                "{} native and {} LAMMPS seeds, each side judged by the spread over its seeds (sd/√K)",
+                r.seeds, r.lammps_seeds
+            )
         } else if r.seeds == 1 {
             "one seed per engine, each judged by its own error bars".to_string()
         } else if r.same_start {
@@ -672,17 +725,20 @@ fn markdown(
             format!("{} seeds per engine (run.seed and up), judged by the spread over them (sd/√K)", r.seeds)
         }
     );
-    if r.lammps_dirs.len() > 1 {
-        let list: Vec<String> = r.lammps_dirs.iter().map(|d| format!("`{}`", d.display())).collect();
-        let _ = writeln!(
-            m,
-            "The LAMMPS side is the {} finished runs in {} (not re-run; analysed afresh).\n",
-            list.len(),
-            list.join(", ")
-        );
+    for (engine, dirs) in [("native", &r.native_dirs), ("LAMMPS", &r.lammps_dirs)] {
+        if dirs.len() > 1 {
+            let list: Vec<String> = dirs.iter().map(|d| format!("`{}`", d.display())).collect();
+            let _ = writeln!(
+                m,
+                "The {engine} side is the {} finished runs in {} (not re-run; analysed afresh).\n",
+                list.len(),
+                list.join(", ")
+            );
+        }
     }
-    for (engine, dir) in [("native", &r.native_dir), ("LAMMPS", &r.lammps_dir)] {
-        if engine == "LAMMPS" && r.lammps_dirs.len() > 1 {
+    for (engine, dir, several) in [("native", &r.native_dir, &r.native_dirs), ("LAMMPS", &r.lammps_dir, &r.lammps_dirs)]
+    {
+        if several.len() > 1 {
             continue;
         }
         if let Some(d) = dir {
@@ -712,7 +768,7 @@ fn markdown(
         let _ = writeln!(
             m,
             "**Outcome: {}.**{}\n\n\
-             | quantity | native | LAMMPS | difference | z·combined error | model error | verdict |\n| --- | --- | --- | --- | --- | --- | --- |",
+             | quantity | native | LAMMPS | difference | allowed: multiplier × combined error | model error | verdict |\n| --- | --- | --- | --- | --- | --- | --- |",
             match r.outcome {
                 Outcome::Agree => "agree",
                 Outcome::Disagree => "disagree",
@@ -740,7 +796,7 @@ fn markdown(
                 v.b.error,
                 flag(&v.b),
                 v.difference,
-                v.z * v.combined_error,
+                v.error_multiplier * v.combined_error,
                 v.model_error,
                 match v.outcome {
                     Outcome::Agree => "agree",
@@ -749,9 +805,31 @@ fn markdown(
                 }
             );
         }
+        let t: Vec<String> = r
+            .verdicts
+            .iter()
+            .filter_map(|v| {
+                v.welch_degrees_of_freedom.map(|nu| format!("{} ν = {nu:.1}, {:.2}", v.quantity, v.error_multiplier))
+            })
+            .collect();
+        if !t.is_empty() {
+            let _ = writeln!(
+                m,
+                "\nA spread over K seeds is itself estimated from K − 1 degrees of freedom, so each multiplier is Student's t at the difference's Welch–Satterthwaite degrees of freedom, with the two-sided tail probability z = {} has under the normal (the false-alarm rate z promises): {}.",
+                r.z,
+                t.join("; ")
+            );
+        }
+        let bin_t: Vec<f64> = rows.iter().filter_map(|row| row.error_multiplier).filter(|t| t.is_finite()).collect();
+        let (t_lo, t_hi) = bin_t.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &t| (a.min(t), b.max(t)));
+        let bins_t = if t_hi > r.z + BIN_Z_MARGIN + 1e-9 {
+            format!(", as Student's t at each bin's Welch degrees of freedom: multipliers {t_lo:.2} to {t_hi:.2}")
+        } else {
+            String::new()
+        };
         let _ = writeln!(
             m,
-            "\nProfile: {} of {} radial bins disagree, {} inconclusive (z = {}, model error {}; bins use z + {BIN_Z_MARGIN}: among 50 bins of runs that agree, one beyond z = 3 turns up 13 % of the time, one beyond 3.5 only 2 %).\n\nCost: native {:.3e} s, LAMMPS {:.3e} s of wall clock per simulated time unit.\n",
+            "\nProfile: {} of {} radial bins disagree, {} inconclusive (z = {}{bins_t}, model error {}; bins use z + {BIN_Z_MARGIN}: among 50 bins of runs that agree, one beyond z = 3 turns up 13 % of the time, one beyond 3.5 only 2 %).\n\nCost: native {:.3e} s, LAMMPS {:.3e} s of wall clock per simulated time unit.\n",
             r.profile_bins_disagreeing,
             r.profile_bins,
             r.profile_bins_inconclusive,

@@ -431,23 +431,10 @@ pub fn ks_statistic_against(xs: &[f64], cdf: impl Fn(f64) -> f64) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// Standard normal CDF via erfc (Numerical Recipes `erfcc`, fractional error < 1.2e-7).
-/// Ten lines with a stated accuracy far below what a KS test on a few hundred effective
-/// samples can resolve; not worth a statistics crate (statrs) as a dependency.
+/// Standard normal CDF Φ(z) (statrs, via its erfc).
 pub fn normal_cdf(z: f64) -> f64 {
-    let x = z / std::f64::consts::SQRT_2;
-    let a = x.abs();
-    let t = 1.0 / (1.0 + 0.5 * a);
-    let erfc = t
-        * (-a * a - 1.26551223
-            + t * (1.00002368
-                + t * (0.37409196
-                    + t * (0.09678418
-                        + t * (-0.18628806
-                            + t * (0.27886807
-                                + t * (-1.13520398 + t * (1.48851587 + t * (-0.82215223 + t * 0.17087277)))))))))
-            .exp();
-    if x >= 0.0 { 1.0 - 0.5 * erfc } else { 0.5 * erfc }
+    use statrs::distribution::{ContinuousCDF, Normal};
+    Normal::standard().cdf(z)
 }
 
 /// Asymptotic Kolmogorov p-value Q(√n D) with Stephens' small-sample correction

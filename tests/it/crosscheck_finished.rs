@@ -106,9 +106,24 @@ fn finished_lammps_seeds_are_judged_by_their_spread() {
     assert_eq!(t["b"]["reliable"], true);
     // The native side keeps its own run's numbers.
     assert_eq!(t["a"]["value"], analysis(&a)["mean_temperature_over_T0"]);
+    // The spread has 3 degrees of freedom and the native bar none, so the difference has
+    // Welch's ν = (σ_a² + σ_b²)² / (σ_b⁴/3), and the threshold is Student's t there.
+    assert_eq!(t["b"]["degrees_of_freedom"], 3.0);
+    assert!(t["a"].get("degrees_of_freedom").is_none(), "{t}");
+    let (ea, eb) = (t["a"]["error"].as_f64().unwrap(), t["b"]["error"].as_f64().unwrap());
+    let nu = (ea * ea + eb * eb).powi(2) / (eb.powi(4) / 3.0);
+    approx::assert_relative_eq!(t["welch_degrees_of_freedom"].as_f64().unwrap(), nu, max_relative = 1e-12);
+    approx::assert_relative_eq!(
+        t["error_multiplier"].as_f64().unwrap(),
+        granclust::compare::error_multiplier(3.0, Some(nu)),
+        max_relative = 1e-12
+    );
+    assert!(t["error_multiplier"].as_f64().unwrap() > 3.0, "{t}");
     let md = std::fs::read_to_string(root.join("cc/crosscheck.md")).unwrap();
     assert!(
-        md.contains("LAMMPS by the spread over its 4 seeds") && md.contains("The LAMMPS side is the 4 finished runs"),
+        md.contains("LAMMPS by the spread over its 4 seeds")
+            && md.contains("The LAMMPS side is the 4 finished runs")
+            && md.contains("Student's t at the difference's Welch–Satterthwaite degrees of freedom"),
         "{md}"
     );
     // Refused, one line each, nothing written.
@@ -123,6 +138,32 @@ fn finished_lammps_seeds_are_judged_by_their_spread() {
     refused(cc(&[all[0], all[1], all[2], all[0]], &[], "rep"), "repeats", "rep");
     refused(cc(&[all[0], all[1], all[2], &a], &[], "other"), "differs", "other");
     refused(cc(&all, &["--seeds", "4"], "s4"), "the finished LAMMPS runs are the ensemble", "s4");
+    // The same four runs as the native side (how a `--seeds K` cross-check is re-judged):
+    // the native side is their spread with 3 degrees of freedom, LAMMPS (here `a`) its own bars.
+    let flip = |native: &[&std::path::Path], out: &str| {
+        let mut c = bin();
+        c.arg("cross-check").arg("--native").args(native).arg("--lammps").arg(&a);
+        c.arg("--out").arg(root.join(out)).output().unwrap()
+    };
+    let o = flip(&all, "flip");
+    assert!(o.status.code() == Some(0) || o.status.code() == Some(1), "{}", String::from_utf8_lossy(&o.stderr));
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(root.join("flip/crosscheck.json")).unwrap()).unwrap();
+    assert_eq!((r["seeds"].as_u64(), r["lammps_seeds"].as_u64()), (Some(4), Some(1)), "{r}");
+    assert_eq!(r["native_dirs"].as_array().unwrap().len(), 4);
+    let t = r["verdicts"].as_array().unwrap().iter().find(|v| v["quantity"] == "mean_temperature_over_T0").unwrap();
+    approx::assert_relative_eq!(t["a"]["value"].as_f64().unwrap(), mean, max_relative = 1e-12);
+    approx::assert_relative_eq!(t["a"]["error"].as_f64().unwrap(), sd / 2.0, max_relative = 1e-12);
+    let (ea, eb) = (t["a"]["error"].as_f64().unwrap(), t["b"]["error"].as_f64().unwrap());
+    let nu = (ea * ea + eb * eb).powi(2) / (ea.powi(4) / 3.0);
+    approx::assert_relative_eq!(t["welch_degrees_of_freedom"].as_f64().unwrap(), nu, max_relative = 1e-12);
+    let md = std::fs::read_to_string(root.join("flip/crosscheck.md")).unwrap();
+    assert!(
+        md.contains("the native side judged by the spread over its 4 seeds") && md.contains("The native side is the 4"),
+        "{md}"
+    );
+    refused(flip(&all[..3], "f3"), "--native given 3 runs: allowed: 1", "f3");
+    refused(flip(&[all[0], all[1], all[2], &a], "fother"), "its scene differs", "fother");
 }
 
 /// `model-errors --collect`: a cross-check's differences with reliable bars become rows of a

@@ -33,7 +33,7 @@ fn one_seed_options(out: &std::path::Path, lmp: PathBuf) -> granclust::compare::
         jobs: 1,
         model_errors: None,
         wall_runs: None,
-        native_dir: None,
+        native_dirs: vec![],
         lammps_dirs: vec![],
         native_tc: None,
     }
@@ -446,7 +446,7 @@ fn a_short_cross_check_is_inconclusive_not_a_false_disagreement() {
     let mut o = one_seed_options(&tmp("crosscheck-native-seeds"), PathBuf::from("/nonexistent/lmp"));
     o.lmp = None;
     o.seeds = 4;
-    o.native_dir = Some(dir.join("native"));
+    o.native_dirs = vec![dir.join("native")];
     let e = cross_check(&other, &o).unwrap_err().to_string();
     assert!(e.starts_with("--seeds = 4 with --native"), "{e}");
 }
