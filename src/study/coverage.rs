@@ -90,9 +90,9 @@ pub fn coverage_row(quantity: &str, v: &[(f64, f64, bool)]) -> CoverageRow {
     let me = mean(&es);
     let coverage = spread / me;
     let scale = if k > 1 { (k as f64 / (k - 1) as f64).sqrt() } else { f64::NAN };
-    let mut z: Vec<f64> = ok.iter().map(|p| (p.0 - m) / p.1 * scale).collect();
+    let z: Vec<f64> = ok.iter().map(|p| (p.0 - m) / p.1 * scale).collect();
     let z_rms = (z.iter().map(|v| v * v).sum::<f64>() / k.max(1) as f64).sqrt();
-    let z_ks_p = if k >= 4 { ks_p(&mut z) } else { f64::NAN };
+    let z_ks_p = if k >= 4 { ks_p(&z) } else { f64::NAN };
     let reliable_fraction = v.iter().filter(|p| p.2).count() as f64 / v.len().max(1) as f64;
     let inside = coverage >= COVERAGE_BAND.0 && coverage <= COVERAGE_BAND.1;
     let uncertainty = coverage / (2.0 * (k as f64 - 1.0)).sqrt();
@@ -123,18 +123,9 @@ pub fn coverage_row(quantity: &str, v: &[(f64, f64, bool)]) -> CoverageRow {
 
 /// KS p-value of z against N(0, 1) (asymptotic Kolmogorov distribution with Stephens'
 /// correction, as for the centre of mass).
-fn ks_p(z: &mut [f64]) -> f64 {
-    z.sort_by(f64::total_cmp);
-    let n = z.len() as f64;
-    let d = z
-        .iter()
-        .enumerate()
-        .map(|(k, &x)| {
-            let c = crate::observe::com::normal_cdf(x);
-            (c - k as f64 / n).abs().max(((k + 1) as f64 / n - c).abs())
-        })
-        .fold(0.0, f64::max);
-    crate::observe::com::ks_pvalue(d, n)
+fn ks_p(z: &[f64]) -> f64 {
+    use crate::observe::com::{ks_pvalue, ks_statistic_against, normal_cdf};
+    ks_pvalue(ks_statistic_against(z, normal_cdf), z.len() as f64)
 }
 
 /// Coverage of every quantity over a set of analyses of independent seeds.
