@@ -9,7 +9,7 @@ use crate::error::{Result, ResultExt};
 use crate::io::{atomic, table};
 use crate::lammps::run::{LammpsRunOptions, run_lammps};
 use crate::observe::analysis::Analysis;
-use crate::run::{DEFAULT_PROFILE_BINS, RunOptions, Summary, analyze_dir, run_scene};
+use crate::run::{DEFAULT_PROFILE_BINS, RunOptions, Summary, analyse_finished, analyze_dir, run_scene};
 use crate::scene::{Container, Scene};
 use crate::theory::constitutive::Grossman;
 use crate::theory::hydrostatic;
@@ -347,10 +347,11 @@ fn realized_wall_temperature(runs: &[(Analysis, Summary)]) -> Option<(f64, f64)>
     Some((mean, error))
 }
 
-/// A finished run directory as one side of the comparison (analysed afresh).
+/// A finished run directory as one side of the comparison (analysed afresh; nothing in it is
+/// written).
 fn finished(dir: &Path, flag: &str) -> Result<(Analysis, Summary)> {
     let summary = Summary::read(dir).with_context(|| format!("{flag} {}: not a finished run", dir.display()))?;
-    let an = analyze_dir(dir, DEFAULT_PROFILE_BINS).with_context(|| format!("{flag} {}", dir.display()))?;
+    let an = analyse_finished(dir, DEFAULT_PROFILE_BINS).with_context(|| format!("{flag} {}", dir.display()))?;
     Ok((an, summary))
 }
 

@@ -130,16 +130,33 @@ pub fn com_acf_rows(an: &Analysis) -> Vec<ComAcfRow> {
         .collect()
 }
 
-/// Analyses a finished run directory, writes the analysis outputs into it and records the
-/// analysis in its `summary.json`.
-pub fn analyze_dir(dir: &Path, bins: usize) -> Result<Analysis> {
-    let hint = format!(", or look at what it has written so far with `granclust analyze --live {}`", dir.display());
-    let _lock = crate::io::lock::lock_existing(dir, "analyze", &hint)?;
-    let data = RunDir::load(dir)?;
+/// How to look at a run another process is still writing.
+fn live_hint(dir: &Path) -> String {
+    format!(", or look at what it has written so far with `granclust analyze --live {}`", dir.display())
+}
+
+/// The analysis of a loaded run directory (a dropped partial frame noted among its warnings).
+fn analyse_loaded(data: &RunDir, bins: usize) -> Result<Analysis> {
     let mut an = analysis::analyse(&data.input(bins, f64::INFINITY))?;
     if data.truncated {
         an.warnings.push("snapshots.bin ended inside a frame (an interrupted writer); that frame was dropped".into());
     }
+    Ok(an)
+}
+
+/// Analyses a finished run directory without writing anything into it (a comparison reads
+/// the runs it compares; they may belong to someone else or sit on a read-only disk).
+pub fn analyse_finished(dir: &Path, bins: usize) -> Result<Analysis> {
+    crate::io::lock::refuse_in_progress(dir, &live_hint(dir))?;
+    analyse_loaded(&RunDir::load(dir)?, bins)
+}
+
+/// Analyses a finished run directory, writes the analysis outputs into it and records the
+/// analysis in its `summary.json`.
+pub fn analyze_dir(dir: &Path, bins: usize) -> Result<Analysis> {
+    let _lock = crate::io::lock::lock_existing(dir, "analyze", &live_hint(dir))?;
+    let data = RunDir::load(dir)?;
+    let an = analyse_loaded(&data, bins)?;
     table::write(&dir.join("profile.csv"), &profile_rows(&an))?;
     table::write(&dir.join("com_pdf.csv"), &com_pdf_rows(&an))?;
     table::write(&dir.join("com_acf.csv"), &com_acf_rows(&an))?;

@@ -30,7 +30,7 @@ pub mod readme;
 pub mod series;
 pub mod summary;
 
-pub use analyze::{DEFAULT_PROFILE_BINS, analyze_dir};
+pub use analyze::{DEFAULT_PROFILE_BINS, analyse_finished, analyze_dir};
 pub use checkpoint::RunCheckpoint;
 pub use dir::RunDir;
 pub use native::{Checkpointing, DEFAULT_CHECKPOINT_INTERVAL, RunOptions, RunReport, run_scene};

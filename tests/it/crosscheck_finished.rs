@@ -91,6 +91,19 @@ fn finished_lammps_seeds_are_judged_by_their_spread() {
         c.args(lammps).arg("--out").arg(root.join(out)).output().unwrap()
     };
     let all: Vec<&std::path::Path> = seeds.iter().map(|p| p.as_path()).collect();
+    // Every file of the runs compared, with its modification time: a comparison only reads.
+    let stamps = || -> Vec<(std::path::PathBuf, std::time::SystemTime)> {
+        let mut v = vec![];
+        for d in seeds.iter().chain([&a]) {
+            for e in std::fs::read_dir(d).unwrap() {
+                let e = e.unwrap();
+                v.push((e.path(), e.metadata().unwrap().modified().unwrap()));
+            }
+        }
+        v.sort();
+        v
+    };
+    let before = stamps();
     let o = cc(&all, &[], "cc");
     assert!(o.status.code() == Some(0) || o.status.code() == Some(1), "{}", String::from_utf8_lossy(&o.stderr));
     let r: serde_json::Value =
@@ -164,6 +177,7 @@ fn finished_lammps_seeds_are_judged_by_their_spread() {
     );
     refused(flip(&all[..3], "f3"), "--native given 3 runs: allowed: 1", "f3");
     refused(flip(&[all[0], all[1], all[2], &a], "fother"), "its scene differs", "fother");
+    assert_eq!(stamps(), before, "the finished runs compared were written to");
 }
 
 /// `model-errors --collect`: a cross-check's differences with reliable bars become rows of a
