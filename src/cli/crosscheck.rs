@@ -191,8 +191,14 @@ pub fn run(a: CrossArgs) -> Result<u8> {
             }
         );
     }
+    // Over seeds the thresholds are Student's t (crosscheck.md lists them).
+    let t = if r.verdicts.iter().any(|v| v.welch_degrees_of_freedom.is_some()) {
+        ", as Student's t on the seeds' Welch degrees of freedom; see crosscheck.md"
+    } else {
+        ""
+    };
     println!(
-        "profile: {} of {} bins disagree, {} inconclusive (z + {BIN_Z_MARGIN} per bin)",
+        "profile: {} of {} bins disagree, {} inconclusive (z + {BIN_Z_MARGIN} per bin{t})",
         r.profile_bins_disagreeing, r.profile_bins, r.profile_bins_inconclusive
     );
     if r.outcome == Outcome::Inconclusive {

@@ -106,6 +106,8 @@ fn finished_lammps_seeds_are_judged_by_their_spread() {
     let before = stamps();
     let o = cc(&all, &[], "cc");
     assert!(o.status.code() == Some(0) || o.status.code() == Some(1), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains("as Student's t on the seeds' Welch degrees of freedom"), "{stdout}");
     let r: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(root.join("cc/crosscheck.json")).unwrap()).unwrap();
     assert_eq!(r["lammps_seeds"], 4, "{r}");
