@@ -423,7 +423,6 @@ pub fn cross_check(scene: &Scene, a: &CrossCheckOptions) -> Result<CrossCheckRep
     let native_all: Vec<(Analysis, Summary)> =
         a.native_dirs.iter().map(|d| finished(d, "--native")).collect::<Result<_>>()?;
     one_scene(&native_all, &a.native_dirs, "--native")?;
-    let native_seeds = native_all.len().max(1);
     let native_done = (!native_all.is_empty()).then_some(native_all);
     if a.lammps_dirs.len() > 1 && a.seeds != 1 {
         crate::fail!(
@@ -561,7 +560,7 @@ pub fn cross_check(scene: &Scene, a: &CrossCheckOptions) -> Result<CrossCheckRep
             Outcome::Agree
         },
         profile_bins_inconclusive: bins_inconclusive,
-        seeds: if a.native_dirs.is_empty() { a.seeds } else { native_seeds },
+        seeds: if a.native_dirs.is_empty() { a.seeds } else { a.native_dirs.len() },
         production_needed,
         model_errors: Some(model),
         native_dir: a.native_dirs.first().cloned(),
