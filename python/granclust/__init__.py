@@ -2,8 +2,12 @@
 hydrostatic theory and marginal stability.
 
 A thin layer over the Rust library (``granclust._native``): every result is the library's,
-errors are :class:`GranclustError` with the command line's one-line messages, runs release the
-GIL, and Ctrl-C stops a run through its checkpoint (resume it with :func:`resume`).
+errors are subclasses of :class:`GranclustError`, one per kind (:class:`InputError`,
+:class:`FileSystemError`, :class:`DamagedDataError`, :class:`EngineError`,
+:class:`LammpsError` and :class:`LammpsNotFoundError`, :class:`InUseError`,
+:class:`FailedError`), with the library's one-line messages; runs release the GIL, and Ctrl-C
+stops a run through its checkpoint, raising :class:`RunInterrupted` (a ``KeyboardInterrupt``;
+resume the run with :func:`resume`).
 
 >>> import granclust
 >>> scene = granclust.Scene.default().set("particles.n", 300).set("container.radius", 20)
@@ -24,9 +28,38 @@ from typing import Any, Dict, List, Optional, Tuple, Union
 import numpy as np
 
 from . import _native
-from ._native import GranclustError
+from ._native import (
+    DamagedDataError,
+    EngineError,
+    FailedError,
+    FileSystemError,
+    GranclustError,
+    InputError,
+    InUseError,
+    LammpsError,
+    LammpsNotFoundError,
+    RunInterrupted,
+)
 
-__all__ = ["GranclustError", "RunDir", "Scene", "k_max", "resume", "run", "stability", "theory"]
+__all__ = [
+    "DamagedDataError",
+    "EngineError",
+    "FailedError",
+    "FileSystemError",
+    "GranclustError",
+    "InUseError",
+    "InputError",
+    "LammpsError",
+    "LammpsNotFoundError",
+    "RunDir",
+    "RunInterrupted",
+    "Scene",
+    "k_max",
+    "resume",
+    "run",
+    "stability",
+    "theory",
+]
 __version__: str = _native.__version__
 
 PathLike = Union[str, "os.PathLike[str]"]
@@ -129,7 +162,7 @@ class RunDir:
                 head = f.read(SNAPSHOT_HEADER_BYTES)
             magic, _version, precision, n = struct.unpack_from("<8sIIQ", head)
             if magic != b"GRANSNAP":
-                raise GranclustError(f"{path}: not a granclust snapshot file (bad magic)")
+                raise DamagedDataError(f"{path}: not a granclust snapshot file (bad magic)")
             dtype = np.dtype([("time", "<f8"), ("xv", f"<f{precision}", (n, 4))])
             frames = (path.stat().st_size - SNAPSHOT_HEADER_BYTES) // dtype.itemsize
             # Memory-mapped: a file of any size costs only the frames you touch.

@@ -5,7 +5,34 @@ from typing import List, Optional, Tuple
 __version__: str
 
 class GranclustError(Exception):
-    """A granclust error: the CLI's one-line message."""
+    """A granclust error: the library's one-line message."""
+
+class InputError(GranclustError):
+    """A scene key, an argument or a combination of them that cannot be run."""
+
+class FileSystemError(GranclustError):
+    """A file or directory that cannot be read or written."""
+
+class DamagedDataError(GranclustError):
+    """Data on disk that is damaged, incomplete or of another run."""
+
+class EngineError(GranclustError):
+    """The engine failed (inelastic collapse, a non-finite state, a violated invariant)."""
+
+class LammpsError(GranclustError):
+    """LAMMPS ran and failed."""
+
+class LammpsNotFoundError(LammpsError):
+    """LAMMPS is not installed, or the binary named does not run."""
+
+class InUseError(GranclustError):
+    """Another process holds the directory or is still writing it."""
+
+class FailedError(GranclustError):
+    """An outside tool (ffmpeg, sbatch) or a numerical solver failed."""
+
+class RunInterrupted(KeyboardInterrupt):
+    """Ctrl-C (or a stop request) ended a run after its checkpoint was written."""
 
 def default_scene_text() -> str: ...
 def resolve_scene(text: str, overrides: List[str]) -> str: ...

@@ -1,25 +1,83 @@
 //! `granclust._native`: the PyO3 layer under the `granclust` Python package. Every function is
 //! a library call; structured results cross as JSON text (the same keys as the files the CLI
 //! writes), arrays as flat lists that the Python side turns into numpy arrays. Errors are
-//! `granclust.GranclustError` with the library's one-line message. A run releases the GIL and
-//! turns Ctrl-C into the library's stop request, so it ends through the CLI's checkpoint path.
+//! subclasses of `granclust.GranclustError`, one per kind of the library's errors, with its
+//! one-line message (options spelt as Python keywords). A run releases the GIL and turns
+//! Ctrl-C into the library's stop request, so it ends through the CLI's checkpoint path.
 
-use granclust::error::Error;
-use granclust::run::{Checkpointing, RunCheckpoint, RunDir, RunOptions, analyze};
+use granclust::error::{Error, ErrorKind};
+use granclust::record::{RunCheckpoint, RunDir};
+use granclust::run::{Checkpointing, RunOptions, analyze};
 use granclust::scene::{Scene, SceneSource};
 use pyo3::exceptions::{PyException, PyKeyboardInterrupt};
 use pyo3::prelude::*;
 use std::path::PathBuf;
 use std::time::Duration;
 
-pyo3::create_exception!(_native, GranclustError, PyException, "A granclust error: the CLI's one-line message.");
+pyo3::create_exception!(_native, GranclustError, PyException, "A granclust error: the library's one-line message.");
+pyo3::create_exception!(
+    _native,
+    InputError,
+    GranclustError,
+    "A scene key, an argument or a combination of them that cannot be run."
+);
+pyo3::create_exception!(
+    _native,
+    FileSystemError,
+    GranclustError,
+    "A file or directory that cannot be read or written."
+);
+pyo3::create_exception!(
+    _native,
+    DamagedDataError,
+    GranclustError,
+    "Data on disk that is damaged, incomplete or of another run."
+);
+pyo3::create_exception!(
+    _native,
+    EngineError,
+    GranclustError,
+    "The engine failed (inelastic collapse, a non-finite state, a violated invariant)."
+);
+pyo3::create_exception!(_native, LammpsError, GranclustError, "LAMMPS ran and failed.");
+pyo3::create_exception!(
+    _native,
+    LammpsNotFoundError,
+    LammpsError,
+    "LAMMPS is not installed, or the binary named does not run."
+);
+pyo3::create_exception!(
+    _native,
+    InUseError,
+    GranclustError,
+    "Another process holds the directory or is still writing it."
+);
+pyo3::create_exception!(
+    _native,
+    FailedError,
+    GranclustError,
+    "An outside tool (ffmpeg, sbatch) or a numerical solver failed."
+);
+pyo3::create_exception!(
+    _native,
+    RunInterrupted,
+    PyKeyboardInterrupt,
+    "Ctrl-C (or a stop request) ended a run after its checkpoint was written."
+);
 
-/// The library's error as a Python exception (an interrupted run as KeyboardInterrupt).
+/// The library's error as the Python exception of its kind.
 fn py_err(e: Error) -> PyErr {
-    if e.is_interrupted() {
-        PyKeyboardInterrupt::new_err(e.to_string())
-    } else {
-        GranclustError::new_err(e.to_string())
+    let m = e.to_string();
+    match e.kind() {
+        ErrorKind::Input => InputError::new_err(m),
+        ErrorKind::Io => FileSystemError::new_err(m),
+        ErrorKind::Damaged => DamagedDataError::new_err(m),
+        ErrorKind::Engine => EngineError::new_err(m),
+        ErrorKind::LammpsMissing => LammpsNotFoundError::new_err(m),
+        ErrorKind::Lammps => LammpsError::new_err(m),
+        ErrorKind::Interrupted => RunInterrupted::new_err(m),
+        ErrorKind::InUse => InUseError::new_err(m),
+        ErrorKind::Failed => FailedError::new_err(m),
     }
 }
 
@@ -91,6 +149,7 @@ fn run(
         progress,
         report: None,
         checkpoints: Some(Checkpointing::every_default(source)),
+        predicted_wall_clock_seconds: granclust::plan::predict_native_seconds(&scene),
     };
     let report = detached(py, move || granclust::run::run_scene(&scene, &opts)).map_err(py_err)?;
     json(&report.summary)
@@ -111,6 +170,7 @@ fn resume(py: Python<'_>, out: PathBuf, progress: bool) -> PyResult<String> {
         progress,
         report: None,
         checkpoints: Some(Checkpointing { resume: Some(c), ..Checkpointing::every_default(source) }),
+        predicted_wall_clock_seconds: granclust::plan::predict_native_seconds(&scene),
     };
     let report = detached(py, move || granclust::run::run_scene(&scene, &opts)).map_err(py_err)?;
     json(&report.summary)
@@ -129,7 +189,7 @@ fn open_run(dir: PathBuf) -> PyResult<String> {
 #[pyo3(signature = (dir, bins = granclust::run::DEFAULT_PROFILE_BINS))]
 fn analysis(py: Python<'_>, dir: PathBuf, bins: usize) -> PyResult<(String, String, String)> {
     if !(2..=10_000).contains(&bins) {
-        return Err(GranclustError::new_err(format!("bins = {bins}: must be between 2 and 10000")));
+        return Err(InputError::new_err(format!("bins = {bins}: must be between 2 and 10000")));
     }
     let an = detached(py, move || -> granclust::error::Result<_> {
         let data = RunDir::load(&dir)?;
@@ -202,7 +262,19 @@ fn k_max(lambda_: f64, scan: usize) -> PyResult<Option<(f64, f64)>> {
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     // Ctrl-C stays Python's: the library never installs its own signal handler here.
     granclust::interrupt::leave_signals_to_host();
-    m.add("GranclustError", m.py().get_type::<GranclustError>())?;
+    // The library's messages spell options as Python keywords (`force=True`, `seeds`).
+    granclust::error::set_frontend(granclust::error::Frontend::Python);
+    let py = m.py();
+    m.add("GranclustError", py.get_type::<GranclustError>())?;
+    m.add("InputError", py.get_type::<InputError>())?;
+    m.add("FileSystemError", py.get_type::<FileSystemError>())?;
+    m.add("DamagedDataError", py.get_type::<DamagedDataError>())?;
+    m.add("EngineError", py.get_type::<EngineError>())?;
+    m.add("LammpsError", py.get_type::<LammpsError>())?;
+    m.add("LammpsNotFoundError", py.get_type::<LammpsNotFoundError>())?;
+    m.add("InUseError", py.get_type::<InUseError>())?;
+    m.add("FailedError", py.get_type::<FailedError>())?;
+    m.add("RunInterrupted", py.get_type::<RunInterrupted>())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_function(wrap_pyfunction!(default_scene_text, m)?)?;
     m.add_function(wrap_pyfunction!(resolve_scene, m)?)?;

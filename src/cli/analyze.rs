@@ -4,7 +4,8 @@
 use super::EXIT_OK;
 use anyhow::{Result, bail};
 use granclust::observe::analysis;
-use granclust::run::{DEFAULT_PROFILE_BINS, RunDir, analyze_dir};
+use granclust::record::RunDir;
+use granclust::run::{DEFAULT_PROFILE_BINS, analyze_dir};
 use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]

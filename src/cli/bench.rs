@@ -51,13 +51,11 @@ pub fn run(a: BenchArgs) -> Result<u8> {
             }
         };
         let target = events as u64;
-        let pb = indicatif::ProgressBar::with_draw_target(Some(target), indicatif::ProgressDrawTarget::stderr());
-        pb.set_style(
-            indicatif::ProgressStyle::with_template("long run {bar:30} {pos}/{len} events (eta {eta})")
-                .expect("static template"),
-        );
-        let r = granclust::bench::long_run(&name, &scene, target, 10_000_000, |k| pb.set_position(k.min(target)))?;
-        pb.finish_and_clear();
+        let progress = granclust::progress::Progress::new("granclust bench --long", "events", target as f64);
+        let r = granclust::bench::long_run(&name, &scene, target, 10_000_000, |k| {
+            progress.set(k.min(target) as f64, String::new)
+        })?;
+        progress.finish();
         println!(
             "long run, {} N = {}: {} events ({} collisions) over {:.4e} time units in {:.1} s: {:.3e} events/s, {:.3e} collisions/s, {:.1} time units/s; {} checks: max overlap {:.2e} d, max wall excess {:.2e} d, max energy budget residual {:.2e}; collisions/s by tenth of the run: {}",
             r.scene,

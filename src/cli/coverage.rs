@@ -40,7 +40,7 @@ pub fn run(a: CoverageArgs) -> Result<u8> {
         scene.run.warmup = t;
     }
     let scene = scene.validated()?;
-    let jobs = a.jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let jobs = a.jobs.unwrap_or_else(granclust::pool::cores);
     let rows =
         coverage(&CoverageOptions { scene, seeds: a.seeds, out: a.out.clone(), jobs, force: a.force, progress: true })?;
     for r in rows.iter().filter(|r| !r.quantity.starts_with("profile_")) {

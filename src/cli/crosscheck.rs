@@ -3,8 +3,8 @@
 
 use super::{EXIT_OK, SceneArgs, load_scene};
 use anyhow::Result;
-use granclust::compare::Outcome;
-use granclust::compare::crosscheck::{BIN_Z_MARGIN, CrossCheckOptions, cross_check};
+use granclust::crosscheck::{BIN_Z_MARGIN, CrossCheckOptions, NativeEngine, cross_check};
+use granclust::record::verdict::Outcome;
 use std::path::PathBuf;
 
 /// Exit code when the engines disagree.
@@ -41,11 +41,11 @@ pub struct CrossArgs {
     #[arg(long)]
     jobs: Option<usize>,
     /// Derive the model errors from this trade-off table (a tradeoff.csv written by
-    /// `granclust tradeoff --only lammps,wall`) instead of the one shipped (docs/tradeoff.csv).
+    /// `granclust tradeoff --only lammps,wall`) instead of the one shipped (data/tradeoff.csv).
     #[arg(long, value_name = "FILE")]
     model_errors: Option<PathBuf>,
     /// Pool these long wall comparisons (a wall_runs.csv written by `granclust model-errors
-    /// --collect`) into the wall terms instead of the ones shipped (docs/wall_runs.csv).
+    /// --collect`) into the wall terms instead of the ones shipped (data/wall_runs.csv).
     #[arg(long, value_name = "FILE")]
     wall_runs: Option<PathBuf>,
     /// Compare this finished native run instead of running one (its scene is the scene, so
@@ -71,11 +71,11 @@ pub struct CrossArgs {
 pub struct ModelErrorArgs {
     #[command(flatten)]
     scene: SceneArgs,
-    /// The trade-off table to derive them from (default: the one shipped, docs/tradeoff.csv).
+    /// The trade-off table to derive them from (default: the one shipped, data/tradeoff.csv).
     #[arg(long, value_name = "FILE")]
     table: Option<PathBuf>,
     /// The long wall comparisons pooled into the wall terms (default: the ones shipped,
-    /// docs/wall_runs.csv).
+    /// data/wall_runs.csv).
     #[arg(long, value_name = "FILE", conflicts_with = "collect")]
     wall_runs: Option<PathBuf>,
     /// Cross-check directories of long runs (`cross-check --native A --lammps B`): their
@@ -99,7 +99,7 @@ pub fn model_errors(a: ModelErrorArgs) -> Result<u8> {
     let written = match &a.out {
         Some(out) => {
             let rows = wall_runs::collect(&a.collect)?;
-            wall_runs::write(out, &rows)?;
+            granclust::record::wall_runs::write(out, &rows)?;
             eprintln!(
                 "granclust model-errors: {} rows from {} cross-checks written to {}",
                 rows.len(),
@@ -120,29 +120,11 @@ pub fn model_errors(a: ModelErrorArgs) -> Result<u8> {
 }
 
 pub fn run(a: CrossArgs) -> Result<u8> {
-    if let Some(d) = a.native.first()
-        && (a.scene.scene.is_some() || !a.scene.set.is_empty())
-    {
-        anyhow::bail!(
-            "--native {}: the finished run's own scene is compared; drop the SCENE argument and --set",
-            d.display()
-        );
-    }
-    if let Some(d) = a.lammps.first()
-        && a.seeds != 1
-        && (a.scene.scene.is_some() || !a.scene.set.is_empty())
-    {
-        anyhow::bail!(
-            "--lammps {} with --seeds {}: the native runs take the LAMMPS run's own scene; drop the SCENE argument and --set",
-            d.display(),
-            a.seeds
-        );
-    }
     let scene = load_scene(&a.scene)?;
-    let native_tc = match a.engine.as_str() {
-        "auto" => native_side(&scene, &a)?,
+    let native_engine = match a.engine.as_str() {
+        "auto" => NativeEngine::Auto { calibration: a.calibration.clone() },
         _ if !a.calibration.is_empty() => anyhow::bail!("--calibration chooses the engine: it needs --engine auto"),
-        _ => None,
+        _ => NativeEngine::AsGiven,
     };
     // LAMMPS: an explicit --lmp that is missing or does not run is an error before any work;
     // only a missing `lmp` on PATH (no --lmp) skips the LAMMPS side.
@@ -155,7 +137,7 @@ pub fn run(a: CrossArgs) -> Result<u8> {
             None
         }
     };
-    let jobs = a.jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let jobs = a.jobs.unwrap_or_else(granclust::pool::cores);
     let opts = CrossCheckOptions {
         out: a.out,
         lmp,
@@ -169,7 +151,8 @@ pub fn run(a: CrossArgs) -> Result<u8> {
         wall_runs: a.wall_runs,
         native_dirs: a.native,
         lammps_dirs: a.lammps,
-        native_tc,
+        native_engine,
+        scene_given: a.scene.scene.is_some() || !a.scene.set.is_empty(),
     };
     let r = cross_check(&scene, &opts)?;
     if !r.lammps {
@@ -210,27 +193,4 @@ pub fn run(a: CrossArgs) -> Result<u8> {
         }
     }
     Ok(if r.agree { EXIT_OK } else { EXIT_DISAGREE })
-}
-
-/// `--engine auto`: the native variant the plan picks for the scene's production; returns the
-/// t_c to run it with when that is the TC model and the scene has none.
-fn native_side(scene: &granclust::scene::Scene, a: &CrossArgs) -> Result<Option<f64>> {
-    if let Some(d) = a.native.first() {
-        anyhow::bail!("--engine auto with --native {}: the finished run is the native side", d.display());
-    }
-    let e = &super::plan::plan_scene_production(scene, &a.calibration)?;
-    let Some(p) = e.native_candidate() else {
-        anyhow::bail!(
-            "--engine auto: the native engine cannot run N = {}: {}; run `granclust lammps-run` and compare it with `granclust theory`",
-            e.n,
-            e.native_blockers()
-        );
-    };
-    eprintln!(
-        "granclust cross-check: --engine auto: native side: {} (predicted {}; the plan's cheapest engine: {})",
-        granclust::plan::label(p),
-        granclust::plan::hms(p.wall_clock_seconds.unwrap_or(f64::NAN)),
-        e.reason
-    );
-    Ok((p.tc > 0.0 && scene.collisions.tc.is_none()).then_some(p.tc))
 }

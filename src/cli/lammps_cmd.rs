@@ -115,6 +115,7 @@ pub fn run_cmd(a: RunArgs) -> Result<u8> {
         force: a.force,
         progress: true,
         report: None,
+        predicted_wall_clock_seconds: granclust::plan::predict_lammps_seconds(&scene, a.np),
     };
     let o = run_lammps(&scene, &opts)?;
     if let Some(l) = &o.summary.lammps {

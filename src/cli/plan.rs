@@ -47,30 +47,9 @@ pub struct PlanArgs {
     accuracy: Vec<PathBuf>,
 }
 
-/// The embedded calibration with the given files merged onto it.
-/// `--engine auto` of `run` and `cross-check`: the plan of the scene's own N and production on
-/// this machine's cores.
-pub fn plan_scene_production(
-    scene: &granclust::scene::Scene,
-    calibration: &[PathBuf],
-) -> Result<granclust::plan::PlanEntry> {
-    let cores = std::thread::available_parallelism().map_or(1, |n| n.get() as u32);
-    let opts = granclust::plan::PlanOptions {
-        ns: vec![scene.particles.n],
-        target: granclust::plan::Target::Production(scene.run.production),
-        cores,
-        calibration: load_calibration(calibration)?,
-    };
-    let mut plan = granclust::plan::plan(scene, &opts)?;
-    Ok(plan.entries.remove(0))
-}
-
-pub fn load_calibration(files: &[PathBuf]) -> Result<Calibration> {
-    let mut c = Calibration::embedded();
-    for f in files {
-        c = c.merged(Calibration::read(f)?, &f.display().to_string())?;
-    }
-    Ok(c)
+/// This machine's cores (LAMMPS may take up to this many ranks).
+pub fn cores_here() -> u32 {
+    granclust::pool::cores() as u32
 }
 
 pub fn run(a: PlanArgs) -> Result<u8> {
@@ -109,11 +88,11 @@ pub fn run(a: PlanArgs) -> Result<u8> {
         Some(t) => Target::parse(t)?,
         None => Target::Production(scene.run.production),
     };
-    let cores = a.cores.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get() as u32));
+    let cores = a.cores.unwrap_or_else(cores_here);
     if cores == 0 {
         anyhow::bail!("--cores = 0: allowed: 1 or more");
     }
-    let opts = PlanOptions { ns, target, cores, calibration: load_calibration(&a.calibration)? };
+    let opts = PlanOptions { ns, target, cores, calibration: Calibration::embedded_with(&a.calibration)? };
     let report = plan(&scene, &opts)?;
     let md = markdown(&report);
     print!("{md}");

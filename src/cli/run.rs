@@ -3,7 +3,8 @@
 
 use super::{EXIT_OK, SceneArgs, load_scene};
 use anyhow::{Result, bail};
-use granclust::run::{Checkpointing, DEFAULT_CHECKPOINT_INTERVAL, RunCheckpoint, RunOptions, RunReport, run_scene};
+use granclust::record::RunCheckpoint;
+use granclust::run::{Checkpointing, DEFAULT_CHECKPOINT_INTERVAL, RunOptions, RunReport, run_scene};
 use granclust::scene::Scene;
 use std::path::PathBuf;
 
@@ -55,16 +56,16 @@ pub fn run(a: RunArgs) -> Result<u8> {
             );
         }
         let scene = load_scene(&a.scene)?;
-        let e = &super::plan::plan_scene_production(&scene, &a.calibration)?;
-        eprintln!("granclust run: --engine auto: {}", e.reason);
-        if e.chosen == granclust::plan::Candidate::Lammps {
-            return super::lammps_cmd::run_planned(a.scene.clone(), a.out.clone(), e.chosen_ranks, a.force);
+        let calibration = granclust::plan::Calibration::embedded_with(&a.calibration)?;
+        let choice = granclust::plan::choose_for_scene(&scene, super::plan::cores_here(), calibration)?;
+        eprintln!("granclust run: --engine auto: {}", choice.reason);
+        if choice.engine == granclust::record::EngineKind::Lammps {
+            return super::lammps_cmd::run_planned(a.scene.clone(), a.out.clone(), choice.ranks, a.force);
         }
-        let chosen = e.candidates.iter().find(|p| p.chosen).expect("one chosen");
-        if chosen.tc > 0.0 && scene.collisions.tc.is_none() {
-            eprintln!("granclust run: --engine auto: with --set collisions.tc={:e}", chosen.tc);
+        if let Some(tc) = choice.tc {
+            eprintln!("granclust run: --engine auto: with --set collisions.tc={tc:e}");
             let mut a = a;
-            a.scene.set.push(format!("collisions.tc={:e}", chosen.tc));
+            a.scene.set.push(format!("collisions.tc={tc:e}"));
             a.engine = "native".into();
             return run(a);
         }
@@ -99,6 +100,7 @@ pub fn run(a: RunArgs) -> Result<u8> {
         progress: true,
         report: None,
         checkpoints: Some(Checkpointing { source, interval: a.checkpoint_interval, resume, stop_at: a.stop_at }),
+        predicted_wall_clock_seconds: granclust::plan::predict_native_seconds(&scene),
     };
     let r = run_scene(&scene, &opts)?;
     print_report(&r, &a.out);

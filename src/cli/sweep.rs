@@ -198,7 +198,7 @@ fn auto_engines(
     source: &granclust::scene::SceneSource,
     ns: &[usize],
 ) -> Result<(exec::EnginePerN, Option<u32>)> {
-    use granclust::plan::{Candidate, PlanOptions, Target};
+    use granclust::plan::{Calibration, Target};
     let mut first = source.clone();
     first.overrides.push(format!("particles.n={}", ns[0]));
     let scene = super::parse_source(&a.scene, &first)?;
@@ -206,39 +206,17 @@ fn auto_engines(
         Some(t) => Target::parse(t)?,
         None => Target::Production(scene.run.production),
     };
-    let cores = a.lmp_np.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get() as u32));
-    let opts =
-        PlanOptions { ns: ns.to_vec(), target, cores, calibration: super::plan::load_calibration(&a.calibration)? };
-    let report = granclust::plan::plan(&scene, &opts)?;
+    let cores = a.lmp_np.unwrap_or_else(super::plan::cores_here);
+    let (report, choices) =
+        granclust::plan::choose(&scene, ns, target, cores, Calibration::embedded_with(&a.calibration)?)?;
     let md = granclust::plan::markdown(&report);
     super::plan::write_plan(&a.out, &report, &md)?;
-    let mut ranks = None;
-    // The production the target needs, rounded up to whole snapshot intervals (as many
-    // snapshots as the scene's interval gives); none where it is the scene's own.
-    let interval = scene.run.snapshot_interval;
-    let production = |p: Option<f64>| {
-        p.filter(|p| p.is_finite() && *p > 0.0)
-            .map(|p| if interval > 0.0 { (p / interval).ceil() * interval } else { p })
-            .filter(|&p| p != scene.run.production)
-    };
-    let per_n = report
-        .entries
+    let ranks = choices.iter().filter(|c| c.engine == EngineKind::Lammps && c.ranks > 1).map(|c| c.ranks).max();
+    let per_n = choices
         .iter()
-        .map(|e| {
-            eprintln!("granclust sweep: --engine auto: N = {}: {}", e.n, e.reason);
-            let chosen = e.candidates.iter().find(|p| p.chosen).expect("one chosen");
-            let production = production(chosen.production);
-            match e.chosen {
-                Candidate::Native => exec::PlannedRun {
-                    engine: EngineKind::Native,
-                    tc: (chosen.tc > 0.0 && scene.collisions.tc.is_none()).then_some(chosen.tc),
-                    production,
-                },
-                Candidate::Lammps => {
-                    ranks = ranks.max(Some(e.chosen_ranks).filter(|&r| r > 1));
-                    exec::PlannedRun { engine: EngineKind::Lammps, tc: None, production }
-                }
-            }
+        .map(|c| {
+            eprintln!("granclust sweep: --engine auto: N = {}: {}", c.n, c.reason);
+            exec::PlannedRun { engine: c.engine, tc: c.tc, production: c.production }
         })
         .collect();
     eprintln!(
@@ -274,7 +252,7 @@ fn collect(dir: &Path) -> Result<u8> {
 }
 
 fn local(a: &SweepArgs, plan: Plan) -> Result<u8> {
-    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let cores = granclust::pool::cores();
     let ranks = plan.lmp_np.unwrap_or(1).max(1) as usize;
     let jobs = a.jobs.unwrap_or((cores / ranks).max(1));
     let o = exec::run_local(&a.out, &plan, jobs, a.force)?;

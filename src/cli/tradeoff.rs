@@ -48,7 +48,7 @@ pub fn run(a: TradeoffArgs) -> Result<u8> {
         Some(s) => Study::parse_list(s)?,
         None => Study::ALL.to_vec(),
     };
-    let jobs = a.jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let jobs = a.jobs.unwrap_or_else(granclust::pool::cores);
     let methods_n = match &a.methods_n {
         Some(s) => Some(
             granclust::sweep::parse_n_list(s)

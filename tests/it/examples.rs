@@ -1,10 +1,10 @@
-//! The programs in `examples/` run as part of the suite (their sources are compiled in here),
+//! The programs in `crates/granclust/examples/` run as part of the suite (their sources are compiled in here),
 //! and their numbers are checked against independent facts.
 
-#[path = "../../examples/run_and_report.rs"]
+#[path = "../../crates/granclust/examples/run_and_report.rs"]
 mod run_and_report;
 
-#[path = "../../examples/custom_observable.rs"]
+#[path = "../../crates/granclust/examples/custom_observable.rs"]
 mod custom_observable;
 
 use crate::common::tmp;
@@ -25,7 +25,7 @@ fn examples_run_a_scene_and_compute_a_custom_observable() {
     let mean = z.iter().map(|p| p.1).sum::<f64>() / z.len() as f64;
     assert!(mean > 1.5, "a cluster: many disks touch their neighbours, mean {mean}");
     // Cross-check against a brute-force O(N²) count on the last snapshot.
-    let d = granclust::run::RunDir::load(&out).unwrap();
+    let d = granclust::record::RunDir::load(&out).unwrap();
     let x = &d.frames.last().unwrap().0;
     let brute = (0..x.len())
         .map(|i| (0..x.len()).filter(|&j| j != i && (x[i][0] - x[j][0]).hypot(x[i][1] - x[j][1]) < 1.1).count())

@@ -183,7 +183,7 @@ fn close_packed_core_below_f64_resolution_is_warned_of() {
         if let Some(l) = line {
             assert!(l.contains("ulps") && l.contains("collisions.tc") && l.contains("--engine lammps"), "{l}");
         }
-        let s = granclust::run::Summary::read(&out).expect("summary");
+        let s = granclust::record::Summary::read(&out).expect("summary");
         let p = s.precision.expect("native runs record their precision");
         assert!(p.checks >= 1, "the row at t = 0 is always scanned: {p:?}");
         let predicted = p.predicted_core_gap_ulps.expect("the theory has a core");

@@ -21,8 +21,8 @@ fn lmp() -> Option<PathBuf> {
 }
 
 /// Cross-check options for one seed at z = 3 into `out`, with LAMMPS at `lmp`.
-fn one_seed_options(out: &std::path::Path, lmp: PathBuf) -> granclust::compare::crosscheck::CrossCheckOptions {
-    granclust::compare::crosscheck::CrossCheckOptions {
+fn one_seed_options(out: &std::path::Path, lmp: PathBuf) -> granclust::crosscheck::CrossCheckOptions {
+    granclust::crosscheck::CrossCheckOptions {
         out: out.to_path_buf(),
         lmp: Some(lmp),
         time_limit: None,
@@ -35,7 +35,8 @@ fn one_seed_options(out: &std::path::Path, lmp: PathBuf) -> granclust::compare::
         wall_runs: None,
         native_dirs: vec![],
         lammps_dirs: vec![],
-        native_tc: None,
+        native_engine: granclust::crosscheck::NativeEngine::AsGiven,
+        scene_given: false,
     }
 }
 
@@ -258,7 +259,7 @@ fn missing_or_failing_lammps_is_reported() {
 /// (through the library; the binary's part, arguments and exit codes, is tested below).
 #[test]
 fn small_cross_check_agrees() {
-    use granclust::compare::crosscheck::cross_check;
+    use granclust::crosscheck::cross_check;
     let Some(lmp) = lmp() else { return };
     let dir = tmp("crosscheck");
     let text = std::fs::read_to_string(golden("crosscheck_small.toml")).unwrap();
@@ -268,7 +269,7 @@ fn small_cross_check_agrees() {
     assert!(r.agree, "{r:?}");
     // The small scene runs long against its relaxation time: every bar is trusted, so the
     // engines agree outright rather than inconclusively.
-    assert_eq!(r.outcome, granclust::compare::Outcome::Agree, "{r:?}");
+    assert_eq!(r.outcome, granclust::record::verdict::Outcome::Agree, "{r:?}");
     assert_eq!(r.verdicts.len(), 5);
     assert_eq!(r.profile_bins, 50);
     // What the files say is what the report says.
@@ -359,7 +360,7 @@ fn a_chatty_lammps_does_not_block_on_its_stderr() {
     std::fs::write(dir.join("in.granclust"), "units lj\n").unwrap();
     let err = runner::run(&fake, &dir, None, Some(60.0), |_| {}).unwrap_err();
     match err {
-        runner::RunError::Failed { last_error, .. } => {
+        granclust::error::LammpsError::Failed { last_error, .. } => {
             assert_eq!(last_error, "ERROR: fake lammps ran out of luck")
         }
         other => panic!("expected the fake's failure, got {other}"),
@@ -370,8 +371,8 @@ fn a_chatty_lammps_does_not_block_on_its_stderr() {
 /// false disagreement: it exits 0 and says how long to run.
 #[test]
 fn a_short_cross_check_is_inconclusive_not_a_false_disagreement() {
-    use granclust::compare::Outcome;
-    use granclust::compare::crosscheck::cross_check;
+    use granclust::crosscheck::cross_check;
+    use granclust::record::verdict::Outcome;
     let Some(lmp) = lmp() else { return };
     let dir = tmp("crosscheck-short");
     let text = std::fs::read_to_string(golden("crosscheck_small.toml")).unwrap();

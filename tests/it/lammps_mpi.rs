@@ -4,8 +4,9 @@
 //! tests under scripts/test.sh (GRANCLUST_REQUIRE_LAMMPS=1).
 
 use crate::common::{bin, tmp};
-use granclust::compare::{Measured, Outcome, compare};
+use granclust::compare::compare;
 use granclust::observe::analysis::Analysis;
+use granclust::record::verdict::{Measured, Outcome};
 use std::path::Path;
 
 /// One multi-rank LAMMPS at a time in this test binary: two 2-rank runs on a 2-core machine

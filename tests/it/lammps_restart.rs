@@ -4,8 +4,9 @@
 //! statistics after it; and the refusals around an interrupted run.
 
 use crate::common::{bin, csv_table, rows_in, tmp, wait_for_rows};
-use granclust::compare::{Measured, Outcome, compare};
+use granclust::compare::compare;
 use granclust::io::snapshot;
+use granclust::record::verdict::{Measured, Outcome};
 use rand::Rng;
 use std::path::Path;
 use std::process::{Child, Stdio};

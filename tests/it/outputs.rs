@@ -66,7 +66,7 @@ fn every_summary_key_is_documented_and_the_readme_reads_from_python() {
     let got: Vec<f64> = text.split_whitespace().map(|w| w.parse().unwrap()).collect();
     let snaps = granclust::io::snapshot::read(&out.join("snapshots.bin")).unwrap();
     let last = snaps.frames.last().unwrap();
-    let series = granclust::run::series::read(&out.join("timeseries.csv")).unwrap();
+    let series = granclust::record::series::read(&out.join("timeseries.csv")).unwrap();
     let want = vec![snaps.frames.len() as f64, last.time, last.v[7][0], series.rows.last().unwrap().collisions as f64];
     // Exact: both read the same stored numbers (f32 widened to f64, shortest round-trip text).
     assert_eq!(got, want, "Python (README) against Rust: {text}");

@@ -325,7 +325,7 @@ fn run_engine_auto_runs_the_planned_engine() {
     }
     // A calibration that saw the TC model collapse too leaves LAMMPS, run into the same --out.
     let cal = root.join("cal.toml");
-    let mut text = granclust::plan::calibration::EMBEDDED_CALIBRATION.to_string();
+    let mut text = granclust::record::calibration::EMBEDDED_CALIBRATION.to_string();
     text.push_str("\n[[collapse]]\nn = 12000\ntc = 1e-4\ntime = 0.01\nsource = \"test\"\n");
     std::fs::write(&cal, text).unwrap();
     let o = bin()
@@ -351,7 +351,7 @@ fn run_engine_auto_runs_the_planned_engine() {
 fn cross_check_engine_auto_runs_the_native_variant_the_plan_picks() {
     let root = tmp_dir("cross-auto");
     let cal = root.join("cal.toml");
-    let mut text = granclust::plan::calibration::EMBEDDED_CALIBRATION.to_string();
+    let mut text = granclust::record::calibration::EMBEDDED_CALIBRATION.to_string();
     text.push_str("\n[[collapse]]\nn = 12000\ntc = 1e-4\ntime = 0.01\nsource = \"test\"\n");
     std::fs::write(&cal, text).unwrap();
     let large = ["--set", "particles.n=30000", "--set", "run.warmup=0", "--set", "run.production=0.4"];

@@ -3,7 +3,8 @@
 //! reads its directory back without the binary.
 
 use crate::common::tmp;
-use granclust::run::{RunDir, RunOptions, Status, Summary, run_scene};
+use granclust::record::{RunDir, Status, Summary};
+use granclust::run::{RunOptions, run_scene};
 use granclust::sweep::EngineKind;
 use std::path::Path;
 

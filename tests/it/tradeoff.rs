@@ -241,7 +241,7 @@ fn lammps_studies_quick() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let m: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     // Both stored sources are named: the table given and the shipped long wall cross-checks.
-    assert_eq!(m["table"], format!("{} and docs/wall_runs.csv", out.join("tradeoff.csv").display()));
+    assert_eq!(m["table"], format!("{} and data/wall_runs.csv", out.join("tradeoff.csv").display()));
     let qs = m["quantities"].as_array().unwrap();
     assert_eq!(qs.len(), 6, "{m}");
     for q in qs {

@@ -1,0 +1,709 @@
+//! The scene file: typed structs, validation, defaults and the embedded default scene.
+//! This is the only module that knows TOML.
+
+mod reader;
+
+use crate::error::SceneError;
+use reader::{Section, apply_override, check_sections, drop_inapplicable};
+use serde::{Deserialize, Serialize};
+use std::path::PathBuf;
+use toml::Table;
+
+/// The embedded default scene (the study's seed system at a modest N).
+pub const DEFAULT_SCENE: &str = include_str!("default.toml");
+
+/// The embedded scene of `granclust tradeoff`'s LAMMPS studies (N = 150, R = 20, ε = 0.95).
+pub const TRADEOFF_SCENE: &str = include_str!("tradeoff.toml");
+
+/// Everything a run needs, validated.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Scene {
+    /// The container.
+    pub container: Container,
+    /// The disks.
+    pub particles: Particles,
+    /// The collision rule.
+    pub collisions: Collisions,
+    /// The wall (circle only).
+    pub wall: Option<Wall>,
+    /// Run control.
+    pub run: RunControl,
+    /// Engine tuning.
+    pub engine: EngineOptions,
+    /// How the scene maps onto a LAMMPS soft-disk deck.
+    pub lammps: LammpsOptions,
+}
+
+/// How the thermal wall is represented in LAMMPS.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LammpsWall {
+    /// A Langevin-thermostatted annulus R − w < r < R inside an elastic wall.
+    Layer,
+    /// Re-drawn velocities at R − d/2 via fix python/invoke (needs the LAMMPS Python module).
+    Exact,
+}
+
+/// LAMMPS mapping: stiff Hookean disks standing in for hard ones (docs/physics.md §5).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct LammpsOptions {
+    /// Normal stiffness kn (force per length, units m T0 / d²).
+    pub kn: f64,
+    /// Time steps per binary contact, n_c: dt = t_c / n_c.
+    pub steps_per_contact: f64,
+    /// Thermal wall representation.
+    pub wall: LammpsWall,
+    /// Width w of the thermostatted annulus (layer mode), in d.
+    pub layer_width: f64,
+    /// Langevin damping time of the layer.
+    pub layer_damping: f64,
+}
+
+impl LammpsOptions {
+    /// The thermal wall as the trade-off's wall study labels it (its `lammps_wall` column):
+    /// `exact`, or `layer w=W damping=G`.
+    pub fn wall_name(&self) -> String {
+        match self.wall {
+            LammpsWall::Exact => "exact".into(),
+            LammpsWall::Layer => format!("layer w={} damping={}", self.layer_width, self.layer_damping),
+        }
+    }
+}
+
+pub use granclust_engine::Container;
+
+/// How the initial positions are made.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Placement {
+    /// Random insertion when dilute, lattice when dense.
+    Auto,
+    /// Random sequential insertion.
+    Random,
+    /// A random subset of a triangular lattice.
+    Lattice,
+    /// Loaded from a saved state file.
+    File(PathBuf),
+}
+
+/// The disks.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Particles {
+    /// N.
+    pub n: usize,
+    /// d.
+    pub diameter: f64,
+    /// m.
+    pub mass: f64,
+    /// Initial temperature (Maxwellian velocities).
+    pub temperature: f64,
+    /// Placement rule.
+    pub placement: Placement,
+}
+
+/// The collision rule.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Collisions {
+    /// Constant normal restitution ε in (0, 1].
+    pub restitution: f64,
+    /// TC model duration t_c (Luding & McNamara 1998); None = off.
+    pub tc: Option<f64>,
+}
+
+/// The circular wall.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Wall {
+    /// Re-draws the velocity of a disk that hits it from the flux-weighted Maxwellian at T0.
+    Thermal {
+        /// T0.
+        temperature: f64,
+    },
+    /// Specular elastic reflection.
+    Elastic,
+}
+
+/// Run control.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunControl {
+    /// RNG seed.
+    pub seed: u64,
+    /// Warm-up time (not sampled by snapshots).
+    pub warmup: f64,
+    /// Production time.
+    pub production: f64,
+    /// Snapshot interval during production.
+    pub snapshot_interval: f64,
+    /// Time-series interval over the whole run.
+    pub series_interval: f64,
+    /// Whether to write snapshots.
+    pub snapshots: bool,
+}
+
+/// Engine tuning knobs (defaults are measured choices).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct EngineOptions {
+    /// Minimum cell width in units of d (≥ 1).
+    pub cell_size: f64,
+    /// Simulated time between invariant checks (0 = never).
+    pub check_interval: f64,
+    /// Events per collapse-detection window (0 = automatic).
+    pub collapse_window: u64,
+    /// Minimum simulated time a window must advance.
+    pub collapse_min_advance: f64,
+    /// How a disk finds its collision candidates: scans of its 3×3 cells, or a Verlet
+    /// neighbour list (measured faster where nearly all collisions happen in a dense phase:
+    /// φ ≥ 0.85, a formed cluster at N ≳ 8000; slower in a gas; docs/performance.md).
+    #[serde(default)]
+    pub neighbours: Neighbours,
+    /// Shell half-width δ of the neighbour lists, in d: a disk rebuilds its list after moving
+    /// δ from where it was last built.
+    #[serde(default = "default_shell")]
+    pub shell: f64,
+}
+
+fn default_shell() -> f64 {
+    0.25
+}
+
+/// `engine.neighbours`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Neighbours {
+    /// Cell scans with cell-crossing events.
+    #[default]
+    Cells,
+    /// Verlet lists with shell-exit events.
+    Lists,
+}
+
+/// Where a scene came from: its TOML text and the `key=value` overrides applied to it (what
+/// checkpoints and sweep plans store, so a scene can be rebuilt exactly).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SceneSource {
+    /// The TOML text.
+    pub text: String,
+    /// The overrides, in order.
+    pub overrides: Vec<String>,
+}
+
+impl SceneSource {
+    /// The embedded default scene with overrides.
+    pub fn default_with(overrides: &[String]) -> SceneSource {
+        SceneSource { text: DEFAULT_SCENE.to_string(), overrides: overrides.to_vec() }
+    }
+
+    /// The source of a scene built in Rust: its TOML form, no overrides.
+    pub fn of(scene: &Scene) -> SceneSource {
+        SceneSource { text: scene.to_toml(), overrides: vec![] }
+    }
+
+    /// The scene, validated.
+    pub fn parse(&self) -> Result<Scene, SceneError> {
+        Scene::parse(&self.text, &self.overrides)
+    }
+}
+
+impl Scene {
+    /// The scene as TOML text in the input format: `Scene::parse(&s.to_toml(), &[])` gives
+    /// back `s` for every valid scene.
+    pub fn to_toml(&self) -> String {
+        use toml::Value;
+        let mut root = Table::new();
+        let table = |pairs: Vec<(&str, Value)>| -> Value {
+            Value::Table(pairs.into_iter().map(|(k, v)| (k.to_string(), v)).collect())
+        };
+        let f = Value::Float;
+        let int = |x: u64| Value::Integer(i64::try_from(x).unwrap_or(i64::MAX));
+        let s = |x: &str| Value::String(x.to_string());
+        root.insert(
+            "container".into(),
+            match self.container {
+                Container::Circle { radius } => table(vec![("kind", s("circle")), ("radius", f(radius))]),
+                Container::Periodic { side } => table(vec![("kind", s("periodic")), ("side", f(side))]),
+            },
+        );
+        let p = &self.particles;
+        let mut particles = vec![
+            ("n", int(p.n as u64)),
+            ("diameter", f(p.diameter)),
+            ("mass", f(p.mass)),
+            ("temperature", f(p.temperature)),
+        ];
+        match &p.placement {
+            Placement::Auto => particles.push(("placement", s("auto"))),
+            Placement::Random => particles.push(("placement", s("random"))),
+            Placement::Lattice => particles.push(("placement", s("lattice"))),
+            Placement::File(path) => {
+                particles.push(("placement", s("file")));
+                particles.push(("state", s(&path.display().to_string())));
+            }
+        }
+        root.insert("particles".into(), table(particles));
+        let mut collisions = vec![("restitution", f(self.collisions.restitution))];
+        if let Some(tc) = self.collisions.tc {
+            collisions.push(("tc", f(tc)));
+        }
+        root.insert("collisions".into(), table(collisions));
+        match self.wall {
+            Some(Wall::Thermal { temperature }) => {
+                root.insert("wall".into(), table(vec![("kind", s("thermal")), ("temperature", f(temperature))]));
+            }
+            Some(Wall::Elastic) => {
+                root.insert("wall".into(), table(vec![("kind", s("elastic"))]));
+            }
+            None => {}
+        }
+        let r = &self.run;
+        root.insert(
+            "run".into(),
+            table(vec![
+                ("seed", int(r.seed)),
+                ("warmup", f(r.warmup)),
+                ("production", f(r.production)),
+                ("snapshot_interval", f(r.snapshot_interval)),
+                ("series_interval", f(r.series_interval)),
+                ("snapshots", Value::Boolean(r.snapshots)),
+            ]),
+        );
+        let e = &self.engine;
+        root.insert(
+            "engine".into(),
+            table(vec![
+                ("cell_size", f(e.cell_size)),
+                ("check_interval", f(e.check_interval)),
+                ("collapse_window", int(e.collapse_window)),
+                ("collapse_min_advance", f(e.collapse_min_advance)),
+                (
+                    "neighbours",
+                    s(match e.neighbours {
+                        Neighbours::Cells => "cells",
+                        Neighbours::Lists => "lists",
+                    }),
+                ),
+                ("shell", f(e.shell)),
+            ]),
+        );
+        let l = &self.lammps;
+        root.insert(
+            "lammps".into(),
+            table(vec![
+                ("kn", f(l.kn)),
+                ("steps_per_contact", f(l.steps_per_contact)),
+                (
+                    "wall",
+                    s(match l.wall {
+                        LammpsWall::Layer => "layer",
+                        LammpsWall::Exact => "exact",
+                    }),
+                ),
+                ("layer_width", f(l.layer_width)),
+                ("layer_damping", f(l.layer_damping)),
+            ]),
+        );
+        toml::to_string(&root).unwrap_or_default()
+    }
+
+    /// Validates a scene built or changed in Rust with the same rules (and messages) as a scene
+    /// file: `let mut s = Scene::default_scene(); s.particles.n = 1716; let s = s.validated()?;`.
+    pub fn validated(self) -> Result<Scene, SceneError> {
+        if self.run.seed > i64::MAX as u64 || self.engine.collapse_window > i64::MAX as u64 {
+            return Err(SceneError::BadValue {
+                key: if self.run.seed > i64::MAX as u64 { "run.seed" } else { "engine.collapse_window" }.into(),
+                value: self.run.seed.max(self.engine.collapse_window).to_string(),
+                allowed: "must be at most 2^63 - 1".into(),
+            });
+        }
+        Scene::parse(&self.to_toml(), &[])
+    }
+
+    /// Parses the embedded default scene.
+    pub fn default_scene() -> Scene {
+        Scene::parse(DEFAULT_SCENE, &[]).expect("the embedded default scene is valid")
+    }
+
+    /// Parses TOML text, applies `key=value` overrides, validates.
+    pub fn parse(text: &str, overrides: &[String]) -> Result<Scene, SceneError> {
+        Scene::parse_noted(text, overrides).map(|(s, _)| s)
+    }
+
+    /// Like [`Scene::parse`], also returning a note for every key of the text that an override
+    /// made inapplicable and that was therefore dropped (e.g. `wall.temperature` after
+    /// `--set wall.kind="elastic"`).
+    pub fn parse_noted(text: &str, overrides: &[String]) -> Result<(Scene, Vec<String>), SceneError> {
+        let mut root: Table = text.parse::<Table>().map_err(|e| SceneError::Syntax(e.message().replace('\n', " ")))?;
+        let mut keys = vec![];
+        for o in overrides {
+            keys.push(apply_override(&mut root, o)?);
+        }
+        let notes = drop_inapplicable(&mut root, &keys);
+        Ok((Scene::from_table(&root)?, notes))
+    }
+
+    fn from_table(root: &Table) -> Result<Scene, SceneError> {
+        check_sections(root, &["container", "particles", "collisions", "wall", "run", "engine", "lammps"])?;
+        let container = read_container(root)?;
+        let particles = read_particles(root)?;
+        let collisions = read_collisions(root)?;
+        let wall = read_wall(root, &container)?;
+        let run = read_run(root)?;
+        let engine = read_engine(root)?;
+        let lammps = read_lammps(root, &particles)?;
+        let scene = Scene { container, particles, collisions, wall, run, engine, lammps };
+        scene.check_geometry()?;
+        Ok(scene)
+    }
+
+    /// Checks that the disks and cells fit in the container.
+    fn check_geometry(&self) -> Result<(), SceneError> {
+        let d = self.particles.diameter;
+        // Lengths are bounded so that lattice counts and cell grids stay finite work.
+        let (key, size) = match self.container {
+            Container::Circle { radius } => ("container.radius", radius),
+            Container::Periodic { side } => ("container.side", side),
+        };
+        if size > 1e6 * d {
+            return Err(SceneError::BadValue {
+                key: key.into(),
+                value: show_f64(size),
+                allowed: format!("must be at most 1e6 diameters (particles.diameter = {d})"),
+            });
+        }
+        match self.container {
+            Container::Circle { radius } => {
+                if radius < d {
+                    return Err(SceneError::BadValue {
+                        key: "container.radius".into(),
+                        value: radius.to_string(),
+                        allowed: format!("must be at least one diameter (particles.diameter = {d})"),
+                    });
+                }
+            }
+            Container::Periodic { side } => {
+                let lists = self.engine.neighbours == Neighbours::Lists;
+                let cell = if lists {
+                    self.engine.cell_size.max(1.0 + 2.0 * self.engine.shell)
+                } else {
+                    self.engine.cell_size
+                };
+                let min = 3.0 * d * cell * (1.0 + 1e-8);
+                if side < min && lists {
+                    return Err(SceneError::BadValue {
+                        key: "container.side".into(),
+                        value: side.to_string(),
+                        allowed: format!(
+                            "with engine.neighbours = \"lists\" must be at least 3 cells of (1 + 2 engine.shell) diameters: >= {min}; or use engine.neighbours = \"cells\""
+                        ),
+                    });
+                }
+                if side < min {
+                    return Err(SceneError::BadValue {
+                        key: "container.side".into(),
+                        value: side.to_string(),
+                        allowed: format!(
+                            "must be at least 3 cells wide: >= {min} (3 x engine.cell_size x particles.diameter)"
+                        ),
+                    });
+                }
+            }
+        }
+        let max = granclust_engine::placement::max_disks(&self.container, d);
+        if self.particles.n > max {
+            return Err(SceneError::BadValue {
+                key: "particles.n".into(),
+                value: self.particles.n.to_string(),
+                allowed: format!("at most {max} disks of diameter {d} fit in this container (triangular packing)"),
+            });
+        }
+        Ok(())
+    }
+
+    /// Area fraction covered by the disks (for the circle: of the area open to disk centres
+    /// plus the d/2 rim, i.e. of πR²).
+    pub fn area_fraction(&self) -> f64 {
+        let d = self.particles.diameter;
+        let a_disks = self.particles.n as f64 * std::f64::consts::PI * d * d / 4.0;
+        match self.container {
+            Container::Circle { radius } => a_disks / (std::f64::consts::PI * radius * radius),
+            Container::Periodic { side } => a_disks / (side * side),
+        }
+    }
+}
+
+/// `[container]`: a circle with a radius or a periodic square with a side.
+fn read_container(root: &Table) -> Result<Container, SceneError> {
+    let c = Section::open(root, "container", &["kind", "radius", "side"])?;
+    let kind = c.choice("kind", &["circle", "periodic"], Some("circle"))?;
+    let container = if kind == "circle" {
+        if c.raw("side").is_some() {
+            return Err(c.bad("side", "only a periodic container has a side; a circle has a radius"));
+        }
+        Container::Circle { radius: c.positive("radius", None, false)? }
+    } else {
+        if c.raw("radius").is_some() {
+            return Err(c.bad("radius", "only a circle has a radius; a periodic box has a side"));
+        }
+        Container::Periodic { side: c.positive("side", None, false)? }
+    };
+    Ok(container)
+}
+
+/// `[particles]`: N, d, m, the initial temperature and the placement.
+fn read_particles(root: &Table) -> Result<Particles, SceneError> {
+    let p = Section::open(root, "particles", &["n", "diameter", "mass", "temperature", "placement", "state"])?;
+    let n = p.u64("n", None, 1)?;
+    if n > u32::MAX as u64 / 2 {
+        return Err(p.bad("n", format!("must be at most {}", u32::MAX / 2)));
+    }
+    let diameter = p.positive("diameter", Some(1.0), false)?;
+    let mass = p.positive("mass", Some(1.0), false)?;
+    let temperature = p.positive("temperature", Some(1.0), false)?;
+    let placement = match p.choice("placement", &["auto", "random", "lattice", "file"], Some("auto"))?.as_str() {
+        "auto" => Placement::Auto,
+        "random" => Placement::Random,
+        "lattice" => Placement::Lattice,
+        _ => Placement::File(PathBuf::from(p.string_opt("state")?.ok_or_else(|| {
+            p.missing("state", "placement = \"file\" needs the path of a saved state (e.g. final_state.bin)")
+        })?)),
+    };
+    if p.raw("state").is_some() && !matches!(placement, Placement::File(_)) {
+        return Err(p.bad("state", "is only read with particles.placement = \"file\""));
+    }
+    let particles = Particles { n: n as usize, diameter, mass, temperature, placement };
+    Ok(particles)
+}
+
+/// `[collisions]`: the restitution and the optional TC model.
+fn read_collisions(root: &Table) -> Result<Collisions, SceneError> {
+    let k = Section::open(root, "collisions", &["restitution", "tc"])?;
+    let restitution = k.f64_opt("restitution")?.ok_or_else(|| k.missing("restitution", "must be in (0, 1]"))?;
+    if !(restitution > 0.0 && restitution <= 1.0) {
+        return Err(k.bad("restitution", "must be in (0, 1]"));
+    }
+    let tc = match k.f64_opt("tc").map_err(|_| k.bad("tc", "must be a finite number >= 0 (0 = TC model off)"))? {
+        None => None,
+        Some(0.0) => None,
+        Some(x) if x > 0.0 => Some(x),
+        Some(_) => return Err(k.bad("tc", "must be a finite number >= 0 (0 = TC model off)")),
+    };
+    if tc.is_some() && restitution == 1.0 {
+        return Err(
+            k.bad("tc", "the TC model only acts on inelastic collisions; with collisions.restitution = 1 remove it")
+        );
+    }
+    let collisions = Collisions { restitution, tc };
+    Ok(collisions)
+}
+
+/// `[wall]`: thermal or elastic (circle only; refused in a periodic box).
+fn read_wall(root: &Table, container: &Container) -> Result<Option<Wall>, SceneError> {
+    let w = Section::open(root, "wall", &["kind", "temperature"])?;
+    let wall = match container {
+        Container::Periodic { .. } => {
+            if w.present() {
+                return Err(SceneError::BadValue {
+                    key: "wall".into(),
+                    value: "[wall]".into(),
+                    allowed: "a periodic box has no wall; remove the [wall] section or use container.kind = \"circle\""
+                        .into(),
+                });
+            }
+            None
+        }
+        Container::Circle { .. } => match w.choice("kind", &["thermal", "elastic"], Some("thermal"))?.as_str() {
+            "thermal" => Some(Wall::Thermal { temperature: w.positive("temperature", Some(1.0), false)? }),
+            _ => {
+                if w.raw("temperature").is_some() {
+                    return Err(w.bad(
+                        "temperature",
+                        "an elastic wall has no temperature; remove it or use wall.kind = \"thermal\"",
+                    ));
+                }
+                Some(Wall::Elastic)
+            }
+        },
+    };
+    Ok(wall)
+}
+
+/// `[run]`: seed, warm-up, production and output intervals.
+fn read_run(root: &Table) -> Result<RunControl, SceneError> {
+    let r = Section::open(
+        root,
+        "run",
+        &["seed", "warmup", "production", "snapshot_interval", "series_interval", "snapshots"],
+    )?;
+    let run = RunControl {
+        seed: r.u64("seed", Some(1), 0)?,
+        warmup: r.positive("warmup", Some(0.0), true)?,
+        production: r.positive("production", None, false)?,
+        snapshot_interval: r.positive("snapshot_interval", Some(10.0), false)?,
+        series_interval: r.positive("series_interval", Some(1.0), false)?,
+        snapshots: r.bool("snapshots", true)?,
+    };
+    if run.warmup + run.production > 1e15 {
+        return Err(r.bad("production", "run.warmup + run.production must be below 1e15 time units"));
+    }
+    Ok(run)
+}
+
+/// `[engine]`: tuning knobs.
+fn read_engine(root: &Table) -> Result<EngineOptions, SceneError> {
+    let e = Section::open(
+        root,
+        "engine",
+        &["cell_size", "check_interval", "collapse_window", "collapse_min_advance", "neighbours", "shell"],
+    )?;
+    let cell_size = e.positive("cell_size", Some(1.0), false)?;
+    if cell_size < 1.0 {
+        return Err(e.bad("cell_size", "must be >= 1 (cells narrower than a diameter miss collisions)"));
+    }
+    let engine = EngineOptions {
+        cell_size,
+        check_interval: e.positive("check_interval", Some(0.0), true)?,
+        collapse_window: e.u64("collapse_window", Some(0), 0)?,
+        collapse_min_advance: e.positive("collapse_min_advance", Some(1e-9), false)?,
+        neighbours: match e.choice("neighbours", &["cells", "lists"], Some("cells"))?.as_str() {
+            "lists" => Neighbours::Lists,
+            _ => Neighbours::Cells,
+        },
+        shell: e.positive("shell", Some(default_shell()), false)?,
+    };
+    if engine.shell > 0.25 {
+        // Build centres then stay ≥ d/2 apart, which bounds a list's length (engine::LIST_CAP).
+        return Err(e.bad("shell", "must be in (0, 0.25] diameters"));
+    }
+    Ok(engine)
+}
+
+/// `[lammps]`: how the scene maps onto a soft-disk deck.
+fn read_lammps(root: &Table, particles: &Particles) -> Result<LammpsOptions, SceneError> {
+    let l = Section::open(root, "lammps", &["kn", "steps_per_contact", "wall", "layer_width", "layer_damping"])?;
+    let kn = l.positive("kn", Some(1e5), false)?;
+    if !(1e2..=1e8).contains(&kn) {
+        return Err(l.bad(
+            "kn",
+            "must be in [1e2, 1e8] (softer disks overlap by more than 10 %, stiffer ones need prohibitive time steps)",
+        ));
+    }
+    let steps_per_contact = l.positive("steps_per_contact", Some(50.0), false)?;
+    if steps_per_contact < 10.0 {
+        return Err(l.bad(
+            "steps_per_contact",
+            "must be >= 10: fewer steps per contact miss the target restitution by more than 1 % and approach the Verlet stability limit (2 steps per contact period)",
+        ));
+    }
+    let lwall = match l.choice("wall", &["layer", "exact"], Some("layer"))?.as_str() {
+        "layer" => LammpsWall::Layer,
+        _ => LammpsWall::Exact,
+    };
+    let layer_width = l.positive("layer_width", Some(2.0), false)?;
+    if layer_width < particles.diameter {
+        return Err(l.bad(
+            "layer_width",
+            format!(
+                "must be at least one diameter ({}): a thermostat layer thinner than a disk cannot hold it",
+                particles.diameter
+            ),
+        ));
+    }
+    let layer_damping = l.positive("layer_damping", Some(1.0), false)?;
+    let lammps = LammpsOptions { kn, steps_per_contact, wall: lwall, layer_width, layer_damping };
+    Ok(lammps)
+}
+
+/// A number as a person reads it: plain when moderate, scientific when huge or tiny.
+fn show_f64(x: f64) -> String {
+    if x != 0.0 && !(1e-6..1e15).contains(&x.abs()) { format!("{x:e}") } else { x.to_string() }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn err(overrides: &[&str]) -> String {
+        let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+        Scene::parse(DEFAULT_SCENE, &o).unwrap_err().to_string()
+    }
+
+    #[test]
+    fn default_scene_is_the_seed_system() {
+        let s = Scene::default_scene();
+        assert_eq!(s.container, Container::Circle { radius: 100.0 });
+        assert_eq!(s.collisions.restitution, 0.888);
+        assert_eq!(s.wall, Some(Wall::Thermal { temperature: 1.0 }));
+    }
+
+    #[test]
+    fn override_sets_a_key() {
+        let s = Scene::parse(DEFAULT_SCENE, &["particles.n=2761".into()]).unwrap();
+        assert_eq!(s.particles.n, 2761);
+    }
+
+    #[test]
+    fn bad_values_name_key_value_and_allowed() {
+        assert_eq!(err(&["collisions.restitution=0"]), "scene key `collisions.restitution` = 0: must be in (0, 1]");
+        assert_eq!(err(&["collisions.restitution=1.5"]), "scene key `collisions.restitution` = 1.5: must be in (0, 1]");
+        assert!(err(&["particles.foo=1"]).starts_with("scene key `particles.foo` is unknown"));
+        assert!(err(&["particles.n=100000000"]).contains("at most"));
+        assert!(err(&["container.radius=nan"]).contains("container.radius"));
+        assert!(err(&["run.production=-1"]).contains("run.production"));
+        assert!(err(&["collisions.restitution=1", "collisions.tc=1e-3"]).contains("collisions.tc"));
+        assert!(
+            err(&["container.kind=\"periodic\"", "container.side=20", "container.radius=5"])
+                .contains("container.radius")
+        );
+        assert!(err(&["particles.n=1.5"]).contains("must be an integer"));
+    }
+
+    #[test]
+    fn scenes_built_in_rust_validate_like_files() {
+        let mut s = Scene::default_scene();
+        s.particles.n = 1716;
+        s.collisions.tc = Some(1e-4);
+        s.lammps.wall = LammpsWall::Exact;
+        let v = s.clone().validated().unwrap();
+        assert_eq!(v, s);
+        // The TOML form round-trips for other kinds too.
+        for o in [
+            vec!["container.kind=periodic", "container.side=60", "particles.n=500"],
+            vec!["wall.kind=elastic", "particles.placement=lattice"],
+        ] {
+            let o: Vec<String> = o.iter().map(|x| x.to_string()).collect();
+            let s = Scene::parse(DEFAULT_SCENE, &o).unwrap();
+            assert_eq!(Scene::parse(&s.to_toml(), &[]).unwrap(), s);
+        }
+        // A bad value built in Rust gets the file's message.
+        let mut bad = Scene::default_scene();
+        bad.collisions.restitution = 1.5;
+        assert_eq!(
+            bad.validated().unwrap_err().to_string(),
+            "scene key `collisions.restitution` = 1.5: must be in (0, 1]"
+        );
+    }
+
+    #[test]
+    fn an_integer_may_be_written_as_an_exact_float() {
+        let s = Scene::parse(DEFAULT_SCENE, &["particles.n=1e3".into(), "run.seed=7.0".into()]).unwrap();
+        assert_eq!((s.particles.n, s.run.seed), (1000, 7));
+    }
+
+    #[test]
+    fn switching_a_kind_drops_the_other_kinds_keys_with_a_note() {
+        let parse = |o: &[&str]| {
+            let o: Vec<String> = o.iter().map(|s| s.to_string()).collect();
+            Scene::parse_noted(DEFAULT_SCENE, &o).unwrap()
+        };
+        let (s, notes) = parse(&["wall.kind=elastic"]);
+        assert_eq!(s.wall, Some(Wall::Elastic));
+        assert_eq!(notes, ["scene key `wall.temperature` = 1.0 dropped: an elastic wall has no temperature"]);
+        let (s, notes) = parse(&["container.kind=periodic", "container.side=60", "particles.n=500"]);
+        assert_eq!((s.container, s.wall), (Container::Periodic { side: 60.0 }, None));
+        assert_eq!(notes.len(), 2, "{notes:?}");
+        assert!(notes[0].contains("container.radius") && notes[1].contains("[wall]"), "{notes:?}");
+        // A contradiction typed on the command line is still refused.
+        assert!(err(&["wall.kind=elastic", "wall.temperature=2"]).contains("an elastic wall has no temperature"));
+        // Without a switch nothing is dropped.
+        assert!(parse(&["particles.n=100"]).1.is_empty());
+    }
+}

@@ -1,0 +1,370 @@
+//! Running a sweep: the plan made from typed options, each job run into its directory (a
+//! killed native run continued from its checkpoint, a killed LAMMPS run from its restart file), locally on worker threads with one shared
+//! progress display, or as one Slurm array task (the arrays themselves: [`super::slurm`]); `sweep.csv`
+//! and `sweep_by_n.csv` rewritten as runs finish.
+
+pub use super::slurm::{SlurmOutcome, submit_slurm};
+use super::{EngineKind, Job, PLAN_FILE, Plan, Row, RunState, run_state};
+use crate::error::{Result, ResultExt};
+use crate::io::atomic;
+use crate::io::lock::{self, DirLock, LockOptions};
+use crate::lammps::run::{LammpsRunOptions, run_lammps};
+use crate::progress::Progress;
+use crate::record::RunCheckpoint;
+use crate::run::{Checkpointing, DEFAULT_PROFILE_BINS, Report, RunOptions, analyze_dir, run_scene};
+use crate::scene::{Container, Scene, SceneSource};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+/// A failed analysis's message, kept in the run directory for `sweep.csv`.
+pub const ANALYSIS_ERROR: &str = "analysis_error.txt";
+
+/// What `--engine auto` planned for one N.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlannedRun {
+    /// The simulator.
+    pub engine: EngineKind,
+    /// The TC model's t_c where the native engine runs with it.
+    pub tc: Option<f64>,
+    /// The production the target needs (`run.production` of these runs), where it differs
+    /// from the scene's.
+    pub production: Option<f64>,
+}
+
+/// One planned run per N.
+pub type EnginePerN = Vec<PlannedRun>;
+
+/// What a sweep is asked to do.
+pub struct SweepOptions {
+    /// The scene text and the overrides applied to every run (before N and the seed).
+    pub source: SceneSource,
+    /// Where the scene came from ("(default)" or its path), for the record.
+    pub origin: String,
+    /// The N values.
+    pub ns: Vec<usize>,
+    /// Seeds per N: run.seed, run.seed + 1, …
+    pub seeds: u64,
+    /// Which simulators.
+    pub engines: Vec<EngineKind>,
+    /// One simulator per N instead (`--engine auto`: the planner's choice, with the TC model's
+    /// t_c where it chose the native engine with it), in the order of `ns`.
+    pub engine_per_n: Option<EnginePerN>,
+    /// The sweep directory.
+    pub out: PathBuf,
+    /// The LAMMPS binary, when LAMMPS runs are part of the sweep.
+    pub lmp: Option<PathBuf>,
+    /// MPI ranks of every LAMMPS run (`--lmp-np`).
+    pub lmp_np: Option<u32>,
+    /// Replace a stored plan of another scene and rerun every run.
+    pub force: bool,
+}
+
+/// The scene of one job.
+pub fn job_scene(plan: &Plan, j: &Job) -> Result<Scene> {
+    Ok(Scene::parse(&plan.scene_source, &plan.job_overrides(j))?)
+}
+
+/// Builds the requested plan, validates every run's scene (and LAMMPS deck), and merges it with
+/// a plan already stored in the directory; writes `sweep.json`.
+pub fn make_plan(o: &SweepOptions) -> Result<Plan> {
+    if o.ns.is_empty() {
+        crate::fail!("--n is required: the N values of the sweep, e.g. --n 150,315,480 (or --collect DIR)");
+    }
+    if !(1..=10_000).contains(&o.seeds) {
+        crate::fail!("--seeds = {}: allowed: 1 to 10000", o.seeds);
+    }
+    // The scene's own N may not fit where the sweep's do: check it with the sweep's first N.
+    let mut first = o.source.clone();
+    first.overrides.push(format!("particles.n={}", o.ns[0]));
+    let base = first.parse()?;
+    if !matches!(base.container, Container::Circle { .. }) {
+        crate::fail!(
+            "scene key `container.kind` = \"periodic\": a sweep measures radial profiles, it needs the circle"
+        );
+    }
+    let seeds: Vec<u64> = (0..o.seeds).map(|k| base.run.seed + k).collect();
+    let mut plan = match &o.engine_per_n {
+        None => {
+            Plan::new(o.source.text.clone(), o.origin.clone(), o.source.overrides.clone(), &o.engines, &o.ns, &seeds)
+        }
+        Some(per_n) => {
+            if per_n.len() != o.ns.len() {
+                crate::fail!("one engine per N: {} engines for {} N values", per_n.len(), o.ns.len());
+            }
+            let mut p =
+                Plan::new(o.source.text.clone(), o.origin.clone(), o.source.overrides.clone(), &[], &[], &seeds);
+            for (&n, r) in o.ns.iter().zip(per_n) {
+                p.jobs.extend(seeds.iter().map(|&s| {
+                    let mut j = match r.tc {
+                        Some(tc) => Job::with_tc(n, s, tc),
+                        None => Job::new(r.engine, n, s),
+                    };
+                    if let Some(t) = r.production {
+                        j.set.push(format!("run.production={t}"));
+                    }
+                    j
+                }));
+            }
+            p
+        }
+    };
+    let has_lammps = plan.jobs.iter().any(|j| j.engine == EngineKind::Lammps);
+    if has_lammps {
+        let Some(lmp) = &o.lmp else { crate::fail!("LAMMPS runs need the lmp binary") };
+        plan.lmp = Some(std::fs::canonicalize(lmp).unwrap_or_else(|_| lmp.clone()));
+    }
+    if let Some(k) = o.lmp_np {
+        crate::lammps::run::check_ranks("--lmp-np", Some(k))?;
+        if !has_lammps {
+            crate::fail!("--lmp-np = {k}: only LAMMPS runs take ranks; add --engine lammps or both");
+        }
+        plan.lmp_np = Some(k);
+    }
+    for j in &plan.jobs {
+        let s = job_scene(&plan, j).with_context(|| format!("run N = {}, seed {}", j.n, j.seed))?;
+        if j.engine == EngineKind::Lammps {
+            crate::lammps::deck::build(&s).map_err(|e| crate::err!("LAMMPS deck for N = {}: {e}", j.n))?;
+        }
+    }
+    std::fs::create_dir_all(&o.out).with_context(|| format!("cannot create {}", o.out.display()))?;
+    let stored = o.out.join(PLAN_FILE);
+    if stored.exists() && !o.force {
+        let mut old = Plan::read(&o.out)?;
+        let added = old.merge(&plan, &o.out)?;
+        if added > 0 {
+            eprintln!("granclust sweep: {added} runs added to the sweep in {}", o.out.display());
+        }
+        plan = old;
+    }
+    atomic::write(&stored, serde_json::to_string_pretty(&plan)?.as_bytes())?;
+    atomic::write(&o.out.join(crate::record::readme::FILE), crate::record::readme::sweep_readme().as_bytes())?;
+    Ok(plan)
+}
+
+/// Runs one job into its directory (restarting it cleanly when a killed run left files that
+/// cannot be continued) and analyses it. `report` gets the run's simulated time.
+pub fn run_job(dir: &Path, plan: &Plan, j: &Job, report: Option<Report>) -> Result<()> {
+    let scene = job_scene(plan, j)?;
+    let out = dir.join(&j.dir);
+    // This task's run directory is its own: another task or coordinator on it is refused here,
+    // before anything in it is cleared.
+    let _lock = DirLock::acquire(&out, "sweep run", false)?;
+    let mut resume = None;
+    let mut lammps_resume = false;
+    if run_state(&out) == RunState::Unfinished {
+        match j.engine {
+            EngineKind::Native => resume = RunCheckpoint::read(&out).ok(),
+            EngineKind::Lammps => lammps_resume = crate::lammps::run::can_resume(&out),
+        }
+        if resume.is_none() && !lammps_resume {
+            lock::clear_dir(&out).with_context(|| format!("cannot clear unfinished run {}", out.display()))?;
+        }
+    }
+    let _ = std::fs::remove_file(out.join(ANALYSIS_ERROR));
+    match j.engine {
+        EngineKind::Native => {
+            let mut cp = Checkpointing::every_default(SceneSource {
+                text: plan.scene_source.clone(),
+                overrides: plan.job_overrides(j),
+            });
+            cp.resume = resume;
+            run_scene(
+                &scene,
+                &RunOptions::quiet(out.clone(), report, Some(cp))
+                    .with_predicted_seconds(crate::plan::predict_native_seconds(&scene)),
+            )?;
+        }
+        EngineKind::Lammps => {
+            let Some(lmp) = &plan.lmp else { crate::fail!("{}: the plan names no LAMMPS binary", dir.display()) };
+            let mut lo = LammpsRunOptions::quiet(out.clone(), lmp.clone());
+            lo.report = report;
+            lo.np = plan.lmp_np;
+            lo.resume = lammps_resume;
+            lo.predicted_wall_clock_seconds = crate::plan::predict_lammps_seconds(&scene, lo.np);
+            lo.force = !lammps_resume;
+            run_lammps(&scene, &lo)?;
+        }
+    }
+    if scene.run.snapshots
+        && let Err(e) = analyze_dir(&out, DEFAULT_PROFILE_BINS)
+    {
+        atomic::write(&out.join(ANALYSIS_ERROR), format!("{e}\n").as_bytes())?;
+    }
+    Ok(())
+}
+
+/// Rows of every job, with analysis errors folded into the note.
+pub fn rows(dir: &Path, plan: &Plan) -> Result<Vec<Row>> {
+    plan.jobs
+        .iter()
+        .map(|j| {
+            let mut r = super::read_row(dir, j)?;
+            if let Ok(msg) = std::fs::read_to_string(dir.join(&j.dir).join(ANALYSIS_ERROR)) {
+                r.note = format!("analysis failed: {}", msg.trim().replace('\n', " "));
+            }
+            Ok(r)
+        })
+        .collect()
+}
+
+/// How long a writer of the tables waits for another (each rewrite takes well under a second).
+pub const TABLE_WAIT: Duration = Duration::from_secs(120);
+
+/// Writes `sweep.csv` and `sweep_by_n.csv` from every run's directory, under the sweep's table
+/// lock (coordinator threads, Slurm array tasks and `--collect` take turns); returns the rows.
+pub fn write_tables(dir: &Path, plan: &Plan) -> Result<Vec<Row>> {
+    let opts = LockOptions { wait: Some(TABLE_WAIT), ..LockOptions::default() };
+    let _lock = DirLock::acquire_file(dir, lock::TABLE_FILE, "sweep tables", &opts)?;
+    let rows = rows(dir, plan)?;
+    crate::io::table::write(&dir.join("sweep.csv"), &rows)?;
+    crate::io::table::write(&dir.join("sweep_by_n.csv"), &super::aggregate_rows(&super::aggregate(&rows)))?;
+    Ok(rows)
+}
+
+/// Jobs whose run directory holds no finished run (all with `force`).
+pub fn pending(dir: &Path, plan: &Plan, force: bool) -> Vec<usize> {
+    (0..plan.jobs.len()).filter(|&i| force || run_state(&dir.join(&plan.jobs[i].dir)) != RunState::Finished).collect()
+}
+
+/// How a local sweep ended.
+pub struct LocalOutcome {
+    /// The rows of every job.
+    pub rows: Vec<Row>,
+    /// Runs that failed, one line each.
+    pub failures: Vec<String>,
+    /// A signal stopped the sweep (the running runs wrote checkpoints).
+    pub interrupted: bool,
+}
+
+/// Runs the pending jobs of a plan on `jobs` worker threads, longest first, with one progress
+/// display over all of them and a line per finished run; rewrites the tables after each.
+pub fn run_local(dir: &Path, plan: &Plan, jobs: usize, force: bool) -> Result<LocalOutcome> {
+    crate::interrupt::install();
+    let mut todo = pending(dir, plan, force);
+    if !(1..=1024).contains(&jobs) {
+        crate::fail!("--jobs = {jobs}: allowed: 1 to 1024");
+    }
+    eprintln!(
+        "granclust sweep: {} runs, {} already finished (skipped), {} to run on {} workers",
+        plan.jobs.len(),
+        plan.jobs.len() - todo.len(),
+        todo.len(),
+        jobs.min(todo.len().max(1))
+    );
+    // Longest first (cost grows with N): the workers finish together.
+    todo.sort_by_key(|&i| std::cmp::Reverse((plan.jobs[i].engine == EngineKind::Lammps, plan.jobs[i].n)));
+    let scenes: Vec<Scene> = todo.iter().map(|&i| job_scene(plan, &plan.jobs[i])).collect::<Result<_>>()?;
+    let total: f64 = scenes.iter().map(|s| s.run.warmup + s.run.production).sum();
+    let pb = Progress::new("granclust sweep", "t", total);
+    let done_time = AtomicU64::new(0); // milli time units of finished runs
+    let running: Vec<Arc<AtomicU64>> = todo.iter().map(|_| Arc::new(AtomicU64::new(0))).collect();
+    let finished = AtomicUsize::new(0);
+    let table_lock = Mutex::new(());
+    let failures = Mutex::new(Vec::<String>::new());
+    let n_todo = todo.len();
+    let show = || {
+        let live: u64 = running.iter().map(|r| r.load(Ordering::Relaxed)).sum();
+        let t = (done_time.load(Ordering::Relaxed) + live) as f64 / 1000.0;
+        pb.set(t, || format!("{}/{} runs", finished.load(Ordering::Relaxed), n_todo));
+    };
+    show();
+    let run_one = |k: usize| {
+        // After a signal the runs in progress checkpoint and stop; no new one starts.
+        if crate::interrupt::requested() {
+            return;
+        }
+        let j = &plan.jobs[todo[k]];
+        let slot = Arc::clone(&running[k]);
+        let report: Report = Arc::new(move |t: f64| slot.store((t * 1000.0) as u64, Ordering::Relaxed));
+        let run_started = std::time::Instant::now();
+        let result = run_job(dir, plan, j, Some(report));
+        let s = &scenes[k];
+        running[k].store(0, Ordering::Relaxed);
+        done_time.fetch_add(((s.run.warmup + s.run.production) * 1000.0) as u64, Ordering::Relaxed);
+        let done = finished.fetch_add(1, Ordering::Relaxed) + 1;
+        // One line per finished run, printed also when stderr is a log file.
+        let line = match (&result, super::read_row(dir, j)) {
+            (Ok(()), Ok(r)) => format!(
+                "{}, n_max/n_c = {}, sigma/R = {}",
+                r.status,
+                r.n_max_over_nc
+                    .map_or("-".into(), |v| format!("{v:.4} ± {:.4}", r.n_max_over_nc_error.unwrap_or(f64::NAN))),
+                r.sigma_over_r
+                    .map_or("-".into(), |v| format!("{v:.4} ± {:.4}", r.sigma_over_r_error.unwrap_or(f64::NAN)))
+            ),
+            (Err(e), _) => e.to_string(),
+            (Ok(()), Err(e)) => e.to_string(),
+        };
+        pb.println(&format!(
+            "granclust sweep: [{done}/{n_todo}] {} N = {} seed {} ({:.0} s): {line}",
+            j.engine,
+            j.n,
+            j.seed,
+            run_started.elapsed().as_secs_f64()
+        ));
+        if let Err(e) = result
+            && !e.is_interrupted()
+        {
+            failures
+                .lock()
+                .unwrap_or_else(|p| p.into_inner())
+                .push(format!("{} N = {} seed {}: {e}", j.engine, j.n, j.seed));
+        }
+        {
+            let _g = table_lock.lock().unwrap_or_else(|p| p.into_inner());
+            if let Err(e) = write_tables(dir, plan) {
+                pb.println(&format!("granclust sweep: cannot update sweep.csv: {e}"));
+            }
+        }
+        show();
+    };
+    std::thread::scope(|sc| {
+        let workers = sc.spawn(|| crate::pool::pool(jobs, (0..n_todo).collect(), run_one));
+        // The display is refreshed from the runs' reports by this thread, twice a second.
+        while !workers.is_finished() {
+            show();
+            std::thread::sleep(std::time::Duration::from_millis(500));
+        }
+    });
+    pb.finish();
+    let rows = write_tables(dir, plan)?;
+    Ok(LocalOutcome {
+        rows,
+        failures: failures.into_inner().unwrap_or_else(|p| p.into_inner()),
+        interrupted: crate::interrupt::requested(),
+    })
+}
+
+/// What one Slurm array task did.
+pub enum TaskOutcome {
+    /// The run was already finished.
+    AlreadyFinished(String),
+    /// It ran, in this many seconds.
+    Ran(f64),
+}
+
+/// What each Slurm array task runs: job `i` of the plan in `dir`.
+pub fn run_task(dir: &Path, i: usize) -> Result<TaskOutcome> {
+    let plan = Plan::read(dir)?;
+    let Some(j) = plan.jobs.get(i) else {
+        crate::fail!(
+            "--task = {i}: the sweep in {} has jobs 0 to {}",
+            dir.display(),
+            plan.jobs.len().saturating_sub(1)
+        );
+    };
+    if run_state(&dir.join(&j.dir)) == RunState::Finished {
+        return Ok(TaskOutcome::AlreadyFinished(j.dir.clone()));
+    }
+    eprintln!("granclust sweep: task {i}: {} N = {} seed {} into {}", j.engine, j.n, j.seed, j.dir);
+    let started = std::time::Instant::now();
+    run_job(dir, &plan, j, Some(Arc::new(|_| {})))?;
+    // Every task rewrites the tables from all finished runs after its own: the last to take
+    // the table lock has seen every run finish, so the table ends whole.
+    if let Err(e) = write_tables(dir, &plan) {
+        eprintln!("granclust sweep: task {i}: sweep.csv left to `granclust sweep --collect {}`: {e}", dir.display());
+    }
+    Ok(TaskOutcome::Ran(started.elapsed().as_secs_f64()))
+}

@@ -1,0 +1,107 @@
+#!/usr/bin/env bash
+# The close-packed campaign behind docs/validation/close-packed.md: ensembles of the native
+# engine from formed clusters (the TC model's bias against t_c, reliable σ(N)) and runs from
+# the lattice (which t_c runs through the formation). Each entry below is one `granclust sweep`
+# into WORK/<group>/<name>: a sweep resumes its interrupted runs from their checkpoints and skips
+# finished ones, so running this script again continues where it stopped (on the same machine;
+# on a new one, finished ensembles are skipped through their copies in data/, the rest starts
+# over). Each finished ensemble's small results (sweep.csv, sweep_by_n.csv and every run's
+# summary.json) are copied into data/campaigns/close-packed/<name>/ of this checkout.
+#
+# Usage: scripts/campaign/close-packed.sh [WORK] [NAME-PATTERN]
+#   WORK          work directory (default: $HOME/granclust-campaign); formed starts, runs, logs
+#   NAME-PATTERN  run only entries whose name matches this shell pattern (default: all)
+#   GRANCLUST     the binary (default: target/release/granclust, copied into WORK/bin first so a
+#                 rebuild of the checkout does not change a running campaign)
+#   JOBS          runs at once (default 1: leaves the other core to the user)
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+repo=$PWD
+work=${1:-$HOME/granclust-campaign}
+pattern=${2:-*}
+jobs=${JOBS:-1}
+data=$repo/data/campaigns/close-packed
+mkdir -p "$work/bin" "$work/logs" "$data"
+src=${GRANCLUST:-$repo/target/release/granclust}
+[ -x "$src" ] || { echo "close-packed.sh: no binary at $src: cargo build --release first" >&2; exit 2; }
+version=$(git -C "$repo" rev-parse --short HEAD 2>/dev/null || echo unknown)
+bin=$work/bin/granclust-$version
+[ -x "$bin" ] || cp "$src" "$bin"
+say() { echo "$(date -Is) $*" | tee -a "$work/campaign.log" >&2; }
+
+# A formed cluster at N: 6000 time units from the lattice (the TC model where the plain engine
+# collapses during the formation: N >= 10 000), its final state the ensembles start from.
+start() {
+    local n=$1 dir=$work/start-n$1
+    [ -f "$dir/final_state.bin" ] && return 0
+    local tc=()
+    [ "$n" -ge 10000 ] && tc=(--set collisions.tc=1e-6)
+    say "formed start N = $n"
+    "$bin" run --force --no-analyze --out "$dir" --set particles.n="$n" --set run.warmup=6000 \
+        --set run.production=100 --set run.snapshot_interval=10 "${tc[@]}" >"$work/logs/start-n$n.log" 2>&1
+}
+
+# One ensemble: NAME GROUP N SEEDS WARMUP PRODUCTION TC (- for none) [FROM: formed|lattice].
+ensemble() {
+    local name=$1 group=$2 n=$3 seeds=$4 warmup=$5 production=$6 tc=$7 from=${8:-formed}
+    # shellcheck disable=SC2053
+    [[ $name == $pattern ]] || return 0
+    if [ -f "$data/$name/sweep_by_n.csv" ]; then
+        return 0
+    fi
+    local out=$work/$group/$name sets=()
+    if [ "$from" = formed ]; then
+        start "$n"
+        sets+=(--set particles.placement=file --set particles.state="$work/start-n$n/final_state.bin")
+    fi
+    sets+=(--set run.warmup="$warmup" --set run.production="$production")
+    [ "$tc" != - ] && sets+=(--set collisions.tc="$tc")
+    say "start $name"
+    local rc=0
+    "$bin" sweep --n "$n" --seeds "$seeds" --jobs "$jobs" --out "$out" "${sets[@]}" \
+        >"$work/logs/$name.log" 2>&1 || rc=$?
+    say "done $name rc=$rc"
+    # A collapse is a result (its summary says when); only a sweep with every run finished
+    # is copied.
+    if [ -f "$out/sweep_by_n.csv" ]; then
+        rm -rf "$data/$name.partial"
+        mkdir -p "$data/$name.partial/runs"
+        cp "$out/sweep.csv" "$out/sweep_by_n.csv" "$data/$name.partial/"
+        for r in "$out"/runs/*/; do
+            r=${r%/}
+            [ -f "$r/summary.json" ] || continue
+            mkdir -p "$data/$name.partial/runs/${r##*/}"
+            cp "$r/summary.json" "$data/$name.partial/runs/${r##*/}/"
+            [ -f "$r/profile.csv" ] && cp "$r/profile.csv" "$data/$name.partial/runs/${r##*/}/"
+        done
+        rm -rf "${data:?}/$name"
+        mv "$data/$name.partial" "$data/$name"
+    fi
+}
+
+# The TC model's bias as t_c -> 0: paired ensembles from one formed cluster per N, 8 seeds of
+# 2000 + 125 000 time units (the bias of σ to ~2 % per side). N = 2761 and 4300 (cheap, the
+# plain engine never collapses there), elastic fractions from 0.07 % to 23 %.
+for tc in - 1e-2 1e-1 1e-3 3e-2; do
+    ensemble "tc-n2761-${tc/-/plain}" tcbias 2761 8 2000 125000 "$tc"
+done
+for tc in - 1e-3 1e-2 1e-4; do
+    ensemble "tc-n4300-${tc/-/plain}" tcbias 4300 8 2000 125000 "$tc"
+done
+# σ to ±5 % where the core is close-packed: 8 seeds of 2000 + 12 500 time units from a formed
+# cluster (100 relaxation times in all), the plain engine where it runs through, t_c = 1e-6
+# (0.5 % of the collisions elastic) from N = 8000 on.
+ensemble sigma-n5055-plain sigma 5055 8 2000 12500 -
+ensemble sigma-n6000-plain sigma 6000 8 2000 12500 -
+ensemble sigma-n8000-tc1e-6 sigma 8000 8 2000 12500 1e-6
+ensemble sigma-n10000-tc1e-6 sigma 10000 8 2000 12500 1e-6
+# The law at a close-packed core: N = 6000, 4 seeds of 2000 + 50 000 per side.
+for tc in - 1e-4 1e-3; do
+    ensemble "tc-n6000-${tc/-/plain}" tcbias 6000 4 2000 50000 "$tc"
+done
+# Which t_c runs through the formation from the lattice, and its elastic fraction there.
+ensemble lattice-n15000-tc1e-6 lattice 15000 1 1500 500 1e-6 lattice
+ensemble lattice-n20000-tc1e-6 lattice 20000 1 1000 300 1e-6 lattice
+ensemble sigma-n12000-tc1e-6 sigma 12000 8 2000 12500 1e-6
+ensemble lattice-n30000-tc1e-6 lattice 30000 1 800 200 1e-6 lattice
+say "campaign: every entry matching '$pattern' done"
