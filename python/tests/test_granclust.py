@@ -103,16 +103,18 @@ def test_errors_carry_the_cli_messages(tmp):
         granclust.Scene.default().set("collisions.restitution", 1.5)
     assert str(e.value) == o.stderr.strip().removeprefix("granclust: error: ")
     # A directory that is not a run, and a run whose files were mixed, are refused.
-    with pytest.raises(granclust.GranclustError, match="does not exist"):
+    with pytest.raises(granclust.InputError, match="does not exist"):
         granclust.RunDir(tmp / "nothing")
     granclust.run(small_scene(), out=tmp / "a", analyze=False)
     granclust.run(small_scene(seed=2), out=tmp / "b", analyze=False)
     (tmp / "a" / "timeseries.csv").write_bytes((tmp / "b" / "timeseries.csv").read_bytes())
-    with pytest.raises(granclust.GranclustError, match="mixes runs: timeseries.csv"):
+    with pytest.raises(granclust.DamagedDataError, match="mixes runs: timeseries.csv"):
         granclust.RunDir(tmp / "a")
-    # A finished run is not overwritten without force.
-    with pytest.raises(granclust.GranclustError, match="--force"):
+    # A finished run is not overwritten without force; the message names the keyword, not the
+    # command line's flag.
+    with pytest.raises(granclust.InputError, match=r"pass force=True to replace it") as e:
         granclust.run(small_scene(), out=tmp / "b")
+    assert "--force" not in str(e.value) and "choose another out " in str(e.value)
 
 
 def test_theory_and_stability_are_the_cli_numbers(tmp):
@@ -194,8 +196,9 @@ def test_ctrl_c_stops_a_run_at_a_checkpoint_that_resumes_to_the_same_bytes(tmp):
     p.send_signal(signal.SIGINT)
     text, _ = p.communicate(timeout=60)
     assert p.returncode == 3, text
-    # The CLI's own message: where the checkpoint is and how to continue.
-    assert "checkpoint written to" in text and "--resume" in text, text
+    # Where the checkpoint is and how to continue, as Python says it (KeyboardInterrupt caught
+    # it: RunInterrupted is one).
+    assert "checkpoint written to" in text and f"granclust.resume({str(out)!r}" in text.replace('"', "'"), text
     assert (out / "checkpoint.bin").exists() and not (out / "summary.json").exists()
     # Python works on after the interrupt, and the resumed run is the uninterrupted one.
     summary = granclust.resume(out)

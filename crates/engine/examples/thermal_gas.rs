@@ -6,8 +6,7 @@
 
 use granclust_engine::wall::WallRule;
 use granclust_engine::{
-    Container, Control, Engine, EngineConfig, EngineError, Observer, RunRng, Schedule, maxwellian_velocities,
-    placement,
+    Container, Control, Engine, EngineConfig, EngineError, Observer, RunRng, Schedule, maxwellian_velocities, placement,
 };
 
 /// Mean kinetic energy per disk every `dt` of simulated time.

@@ -80,19 +80,13 @@ pub fn frontend() -> Frontend {
 /// `--name` on the command line, `name` in Python. `opt("seeds")` in a message reads
 /// "--seeds = 3: allowed …" or "seeds = 3: allowed …".
 pub fn opt(name: &str) -> String {
-    match frontend() {
-        Frontend::Cli => format!("--{}", name.replace('_', "-")),
-        Frontend::Python => name.replace('-', "_"),
-    }
+    opt_for(frontend(), name)
 }
 
 /// A yes/no option as the front end turns it on: `--force` on the command line, `force=True`
 /// in Python.
 pub fn switch(name: &str) -> String {
-    match frontend() {
-        Frontend::Cli => format!("--{}", name.replace('_', "-")),
-        Frontend::Python => format!("{}=True", name.replace('-', "_")),
-    }
+    switch_for(frontend(), name)
 }
 
 /// How to continue an interrupted native run in `dir`, as the front end says it.
@@ -108,6 +102,20 @@ pub fn resume_lammps_hint(dir: &str) -> String {
     match frontend() {
         Frontend::Cli => format!("`granclust lammps-run --resume --out {dir}`"),
         Frontend::Python => format!("`granclust.lammps_run(out={dir:?}, resume=True)`"),
+    }
+}
+
+fn opt_for(f: Frontend, name: &str) -> String {
+    match f {
+        Frontend::Cli => format!("--{}", name.replace('_', "-")),
+        Frontend::Python => name.replace('-', "_"),
+    }
+}
+
+fn switch_for(f: Frontend, name: &str) -> String {
+    match f {
+        Frontend::Cli => format!("--{}", name.replace('_', "-")),
+        Frontend::Python => format!("{}=True", name.replace('-', "_")),
     }
 }
 
@@ -217,7 +225,9 @@ pub enum SweepError {
     },
     /// The directory holds a sweep of another scene.
     #[error(
-        "{dir} holds a sweep of another scene (its sweep.json differs in {what}); choose another --out or pass --force to start afresh"
+        "{dir} holds a sweep of another scene (its sweep.json differs in {what}); choose another {} or pass {} to start afresh",
+        opt("out"),
+        switch("force")
     )]
     OtherScene {
         /// The directory.
@@ -255,14 +265,16 @@ pub enum SweepError {
 #[derive(Debug, thiserror::Error)]
 pub enum LammpsError {
     /// No binary.
-    #[error("LAMMPS not found: no `{0}` on PATH (install Debian's `lammps` package or pass --lmp PATH)")]
+    #[error("LAMMPS not found: no `{name}` on PATH (install Debian's `lammps` package or pass {lmp} PATH)", name = .0, lmp = opt("lmp"))]
     NotFound(String),
     /// The binary the user named is missing or does not run.
-    #[error("LAMMPS not found: --lmp {0}: {1}")]
+    #[error("LAMMPS not found: {lmp} {path}: {why}", lmp = opt("lmp"), path = .0, why = .1)]
     Explicit(String, String),
     /// `--np` above 1 without an MPI launcher.
     #[error(
-        "--np {0}: no `mpirun` on PATH (Debian: openmpi-bin, which the `lammps` package brings); use --np 1 for a serial run"
+        "{np} {k}: no `mpirun` on PATH (Debian: openmpi-bin, which the `lammps` package brings); use {np} 1 for a serial run",
+        np = opt("np"),
+        k = .0
     )]
     NoMpirun(u32),
     /// Could not start it.
@@ -510,4 +522,39 @@ macro_rules! failed {
     ($($arg:tt)*) => {
         $crate::error::Error::Failed(format!($($arg)*))
     };
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn options_are_spelt_as_each_front_end_takes_them() {
+        assert_eq!(opt_for(Frontend::Cli, "trail_frames"), "--trail-frames");
+        assert_eq!(opt_for(Frontend::Python, "trail_frames"), "trail_frames");
+        assert_eq!(switch_for(Frontend::Cli, "force"), "--force");
+        assert_eq!(switch_for(Frontend::Python, "force"), "force=True");
+        // The process default is the command line (the Python module switches it at import).
+        assert_eq!(frontend(), Frontend::Cli);
+        assert_eq!(opt("seeds"), "--seeds");
+    }
+
+    #[test]
+    fn every_error_has_the_kind_of_the_error_under_its_context() {
+        let e = Error::Context { what: "reading x".into(), inner: Box::new(Error::Damaged("bad".into())) };
+        assert_eq!(e.kind(), ErrorKind::Damaged);
+        assert_eq!(e.to_string(), "reading x: bad");
+        let io = Error::from(std::io::Error::new(std::io::ErrorKind::StorageFull, "disk full"));
+        assert_eq!(io.kind(), ErrorKind::Io);
+        assert_eq!(Error::from(SceneError::BadOverride("x".into())).kind(), ErrorKind::Input);
+        assert_eq!(Error::from(LammpsError::NotFound("lmp".into())).kind(), ErrorKind::LammpsMissing);
+        let failed = LammpsError::Failed { status: "1".into(), last_error: "ERROR".into() };
+        assert_eq!(Error::from(failed).kind(), ErrorKind::Lammps);
+        let stop = Error::Interrupted { time: 1.0, path: "c".into(), dir: "d".into() };
+        assert!(stop.is_interrupted() && stop.kind() == ErrorKind::Interrupted);
+        let collapse = EngineError::Collapse { time: 1.0, events: 10, advance: 0.0, threshold: 1e-9 };
+        assert_eq!(Error::from(collapse).kind(), ErrorKind::Engine);
+        let json: Result<serde_json::Value, _> = serde_json::from_str("{");
+        assert_eq!(Error::from(json.unwrap_err()).kind(), ErrorKind::Damaged);
+    }
 }

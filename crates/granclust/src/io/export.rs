@@ -28,7 +28,7 @@ impl Format {
         match s {
             "extxyz" => Ok(Format::ExtXyz),
             "lammps-dump" => Ok(Format::LammpsDump),
-            _ => crate::fail!("--format = {s:?}: allowed: extxyz or lammps-dump"),
+            _ => crate::fail!("{} = {s:?}: allowed: extxyz or lammps-dump", crate::error::opt("format")),
         }
     }
 
@@ -61,7 +61,8 @@ impl FrameRange {
     pub fn parse(s: &str) -> Result<FrameRange> {
         let bad = |why: &str| {
             crate::err!(
-                "--frames = {s:?}: {why}; allowed: K, or a:b:step with a < b and step ≥ 1 (parts may be empty, e.g. ::10)"
+                "{} = {s:?}: {why}; allowed: K, or a:b:step with a < b and step ≥ 1 (parts may be empty, e.g. ::10)",
+                crate::error::opt("frames")
             )
         };
         let num = |t: &str| -> Result<Option<usize>> {
@@ -97,7 +98,8 @@ impl FrameRange {
         let ix: Vec<usize> = (self.start..end).step_by(self.step).collect();
         if ix.is_empty() {
             crate::fail!(
-                "--frames {}:{}:{} selects no frame: the file holds {frames} (0 to {})",
+                "{} {}:{}:{} selects no frame: the file holds {frames} (0 to {})",
+                crate::error::opt("frames"),
                 self.start,
                 self.end.map_or(String::new(), |e| e.to_string()),
                 self.step,

@@ -257,14 +257,19 @@ impl DirLock {
                     h.command
                 ));
             } else if !o.force {
+                let force = crate::error::switch("force");
                 let hint = if here {
-                    " (this file system does not lock: if that process is not granclust, pass --force)"
+                    format!(" (this file system does not lock: if that process is not granclust, pass {force})")
                 } else {
-                    " (another host: if that process is gone, pass --force to take over)"
+                    format!(" (another host: if that process is gone, pass {force} to take over)")
                 };
-                return Err(in_use(dir, Some(h), hint));
+                return Err(in_use(dir, Some(h), &hint));
             } else {
-                note = Some(format!("granclust: note: {}: --force takes over the lock of {h}", dir.display()));
+                note = Some(format!(
+                    "granclust: note: {}: {} takes over the lock of {h}",
+                    dir.display(),
+                    crate::error::switch("force")
+                ));
             }
         }
         let me = Holder::me(command, o.run.clone());

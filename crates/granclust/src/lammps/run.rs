@@ -134,14 +134,17 @@ fn segments_for(scene: &Scene, a: &LammpsRunOptions) -> Result<SegmentLog> {
         let mut log = SegmentLog::read(dir)?;
         if let Some(k) = crate::record::checkpoint::first_difference(&log.scene, scene) {
             crate::fail!(
-                "{}: the interrupted run is of another scene (scene key `{k}`); resume without a scene or --set, or start afresh with --force",
-                dir.display()
+                "{}: the interrupted run is of another scene (scene key `{k}`); resume without a scene or {}, or start afresh with {}",
+                dir.display(),
+                crate::error::opt("set"),
+                crate::error::switch("force")
             );
         }
         let Some(step) = log.newest_complete_restart(dir)? else {
             crate::fail!(
-                "{}: no complete LAMMPS restart file (restart.granclust.STEP) to continue from; start afresh with --force",
-                dir.display()
+                "{}: no complete LAMMPS restart file (restart.granclust.STEP) to continue from; start afresh with {}",
+                dir.display(),
+                crate::error::switch("force")
             );
         };
         // Restart files after it are half-written or from a future that is redone.
@@ -152,16 +155,19 @@ fn segments_for(scene: &Scene, a: &LammpsRunOptions) -> Result<SegmentLog> {
     }
     if finished && !a.force {
         crate::fail!(
-            "{} already holds a run (summary.json); choose another --out or pass --force to replace it",
-            dir.display()
+            "{} already holds a run (summary.json); choose another {} or pass {} to replace it",
+            dir.display(),
+            crate::error::opt("out"),
+            crate::error::switch("force")
         );
     }
     if dir.join(segments::FILE).exists() && !finished && !a.force {
         crate::fail!(
-            "{} holds an interrupted LAMMPS run ({}, no summary.json): continue it with `granclust lammps-run --resume --out {}`, or pass --force to start afresh",
+            "{} holds an interrupted LAMMPS run ({}, no summary.json): continue it with {}, or pass {} to start afresh",
             dir.display(),
             segments::FILE,
-            dir.display()
+            crate::error::resume_lammps_hint(&dir.display().to_string()),
+            crate::error::switch("force")
         );
     }
     segments::clear(dir);
@@ -221,10 +227,10 @@ pub fn run_lammps(scene: &Scene, a: &LammpsRunOptions) -> Result<LammpsOutcome> 
                 });
             }
             e => crate::fail!(
-                "{e}. {} holds the output up to t = {} (restart file at t = {restart_time}); continue it with `granclust lammps-run --resume --out {}`",
+                "{e}. {} holds the output up to t = {} (restart file at t = {restart_time}); continue it with {}",
                 dir.display(),
                 converted.simulated_time,
-                dir.display()
+                crate::error::resume_lammps_hint(&dir.display().to_string())
             ),
         }
     }

@@ -40,7 +40,11 @@ impl Target {
         match path.extension().and_then(|e| e.to_str()) {
             Some("mp4") => Ok(Target::Mp4(path.to_path_buf())),
             Some("gif") => Ok(Target::Gif(path.to_path_buf())),
-            _ => crate::fail!("--out = {}: allowed: a file name ending in .mp4 or .gif", path.display()),
+            _ => crate::fail!(
+                "{} = {}: allowed: a file name ending in .mp4 or .gif",
+                crate::error::opt("out"),
+                path.display()
+            ),
         }
     }
 
@@ -119,10 +123,7 @@ impl Sink {
                     .stderr(Stdio::piped())
                     .spawn()
                     .map_err(|e| {
-                        crate::failed!(
-                            "cannot start {} ({e}): install ffmpeg (Debian: apt-get install ffmpeg), or write a GIF with --out movie.gif",
-                            ffmpeg_program()
-                        )
+                        crate::failed!("cannot start {} ({e}): install ffmpeg (Debian: apt-get install ffmpeg), or write a GIF with {} movie.gif", ffmpeg_program(), crate::error::opt("out"))
                     })?;
                 let stdin = child.stdin.take();
                 let mut err = child.stderr.take().expect("stderr piped");

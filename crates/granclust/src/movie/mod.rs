@@ -31,10 +31,10 @@ impl Look {
     /// Checks `--size` and `--trail-frames`.
     pub fn validated(self) -> Result<Look> {
         if !(100..=2400).contains(&self.size_px) {
-            crate::fail!("--size = {}: allowed: 100 to 2400 pixels", self.size_px);
+            crate::fail!("{} = {}: allowed: 100 to 2400 pixels", crate::error::opt("size"), self.size_px);
         }
         if self.trail_frames == Some(0) {
-            crate::fail!("--trail-frames = 0: allowed: 1 or more");
+            crate::fail!("{} = 0: allowed: 1 or more", crate::error::opt("trail_frames"));
         }
         Ok(self)
     }
@@ -118,7 +118,7 @@ fn mean(x: &[[f64; 2]]) -> [f64; 2] {
 /// Checks `--fps`.
 pub fn check_fps(fps: f64) -> Result<()> {
     if !(fps > 0.0 && fps <= 120.0) {
-        crate::fail!("--fps = {fps}: allowed: above 0, at most 120");
+        crate::fail!("{} = {fps}: allowed: above 0, at most 120", crate::error::opt("fps"));
     }
     Ok(())
 }
@@ -127,7 +127,11 @@ pub fn check_fps(fps: f64) -> Result<()> {
 pub fn check_picture_name(out: &Path) -> Result<()> {
     match out.extension().and_then(|e| e.to_str()) {
         Some("png" | "svg") => Ok(()),
-        _ => crate::fail!("--out = {}: allowed: a file name ending in .png or .svg", out.display()),
+        _ => crate::fail!(
+            "{} = {}: allowed: a file name ending in .png or .svg",
+            crate::error::opt("out"),
+            out.display()
+        ),
     }
 }
 
@@ -209,13 +213,18 @@ pub fn pick(snapshots: &Path, pick: Pick) -> Result<usize> {
     }
     match pick {
         Pick::Frame(k) if k < frames => Ok(k),
-        Pick::Frame(k) => crate::fail!("--frame = {k}: allowed: 0 to {} (the file holds {frames})", frames - 1),
+        Pick::Frame(k) => {
+            crate::fail!("{} = {k}: allowed: 0 to {} (the file holds {frames})", crate::error::opt("frame"), frames - 1)
+        }
         Pick::Time(t) => {
             let times = (0..frames).map(|k| r.time(k)).collect::<Result<Vec<f64>, _>>()?;
             let (first, last) = (times[0], times[frames - 1]);
             let half_step = if frames > 1 { 0.5 * (last - first) / (frames - 1) as f64 } else { 0.0 };
             if !t.is_finite() || t < first - half_step || t > last + half_step {
-                crate::fail!("--time = {t}: allowed: {first} to {last} (the times of the stored frames)");
+                crate::fail!(
+                    "{} = {t}: allowed: {first} to {last} (the times of the stored frames)",
+                    crate::error::opt("time")
+                );
             }
             let k = (0..frames).min_by(|&a, &b| (times[a] - t).abs().total_cmp(&(times[b] - t).abs()));
             Ok(k.expect("at least one frame"))
@@ -230,7 +239,7 @@ pub fn snapshot(snapshots: &Path, k: usize, look: &Look, out: &Path) -> Result<f
     check_picture_name(out)?;
     let mut src = Source::open(snapshots)?;
     if k >= src.reader.frames() {
-        crate::fail!("--frame = {k}: allowed: 0 to {}", src.reader.frames().saturating_sub(1));
+        crate::fail!("{} = {k}: allowed: 0 to {}", crate::error::opt("frame"), src.reader.frames().saturating_sub(1));
     }
     src.with_picture(k, &look, look.trail_frames.unwrap_or(0), |p| {
         crate::plot::one(out, p.size(), p).map_err(|e| crate::err!("{e}"))?;

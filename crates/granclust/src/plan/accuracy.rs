@@ -57,7 +57,7 @@ fn run_dirs(roots: &[PathBuf]) -> Vec<PathBuf> {
 pub fn accuracy(roots: &[PathBuf]) -> Result<Vec<AccuracyRow>> {
     for r in roots {
         if !r.is_dir() {
-            crate::fail!("--accuracy {}: not a directory", r.display());
+            crate::fail!("{} {}: not a directory", crate::error::opt("accuracy"), r.display());
         }
     }
     let mut rows = vec![];

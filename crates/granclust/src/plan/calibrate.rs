@@ -40,7 +40,7 @@ pub fn calibrate(scene: &Scene, o: &CalibrateOptions) -> Result<Calibration> {
         crate::fail!("the planner models a circle with a thermal wall; this scene has none to calibrate");
     };
     if !(o.production.is_finite() && o.production > 0.0) {
-        crate::fail!("--calibrate-time = {}: allowed: a positive time", o.production);
+        crate::fail!("{} = {}: allowed: a positive time", crate::error::opt("calibrate_time"), o.production);
     }
     let tc = scene.collisions.tc.unwrap_or(0.0);
     let mut cal = Calibration {

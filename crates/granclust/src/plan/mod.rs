@@ -76,7 +76,8 @@ impl Target {
     pub fn parse(s: &str) -> Result<Target> {
         let bad = || {
             crate::err!(
-                "--target = {s:?}: allowed: sigma:REL, nmax:REL (relative error, 0 < REL < 1) or production:T (time units > 0), e.g. sigma:0.05"
+                "{} = {s:?}: allowed: sigma:REL, nmax:REL (relative error, 0 < REL < 1) or production:T (time units > 0), e.g. sigma:0.05",
+                crate::error::opt("target")
             )
         };
         let (kind, v) = s.split_once(':').ok_or_else(bad)?;
@@ -314,11 +315,12 @@ pub fn plan(scene: &Scene, o: &PlanOptions) -> Result<PlanReport> {
     };
     if let Some((key, a, b)) = o.calibration.system.first_difference(&sys) {
         crate::fail!(
-            "scene key `{key}` = {b}: the calibration was measured at {key} = {a}; measure this system with `granclust plan --calibrate` and pass it as --calibration FILE"
+            "scene key `{key}` = {b}: the calibration was measured at {key} = {a}; measure this system with `granclust plan --calibrate` and pass it as {} FILE",
+            crate::error::opt("calibration")
         );
     }
     if o.ns.is_empty() {
-        crate::fail!("--n: no N given");
+        crate::fail!("{}: no N given", crate::error::opt("n"));
     }
     let cores = o.cores.max(1);
     let model = match o.target.quantity() {

@@ -59,7 +59,11 @@ impl RunCheckpoint {
                     dir.display()
                 );
             }
-            crate::fail!("{} has no {FILE}: nothing to resume (start a new run without --resume)", dir.display());
+            crate::fail!(
+                "{} has no {FILE}: nothing to resume (start a new run without {})",
+                dir.display(),
+                crate::error::switch("resume")
+            );
         }
         let payload = checkpoint::read(&path)?;
         decode(&payload).with_context(|| format!("{}: damaged checkpoint", path.display()))
@@ -75,8 +79,10 @@ impl RunCheckpoint {
     pub fn check_scene(&self, scene: &Scene, given: &Scene, dir: &Path) -> Result<()> {
         if let Some(d) = first_difference(scene, given) {
             crate::fail!(
-                "{}: the checkpoint was written for another scene (scene key `{d}`); resume without a scene or --set, or start afresh with --force",
-                dir.display()
+                "{}: the checkpoint was written for another scene (scene key `{d}`); resume without a scene or {}, or start afresh with {}",
+                dir.display(),
+                crate::error::opt("set"),
+                crate::error::switch("force")
             );
         }
         Ok(())

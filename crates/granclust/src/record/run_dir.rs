@@ -73,9 +73,9 @@ impl RunDir {
         let summary_path = dir.join(super::summary::FILE);
         if !summary_path.exists() && dir.join(super::checkpoint::FILE).exists() {
             return Err(not_a_run(format!(
-                "{} holds an interrupted run (checkpoint.bin, no summary.json): finish it with `granclust run --resume --out {}`",
+                "{} holds an interrupted run (checkpoint.bin, no summary.json): finish it with {}",
                 dir.display(),
-                dir.display()
+                crate::error::resume_run_hint(&dir.display().to_string())
             )));
         }
         if !summary_path.exists() {

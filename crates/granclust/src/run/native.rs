@@ -122,16 +122,19 @@ pub fn snapshot_header(s: &Scene, precision: u32) -> snapshot::Header {
 fn refuse_finished(dir: &Path, force: bool) -> Result<()> {
     if dir.join(crate::record::summary::FILE).exists() && !force {
         crate::fail!(
-            "{} already holds a run (summary.json); choose another --out or pass --force to replace it",
-            dir.display()
+            "{} already holds a run (summary.json); choose another {} or pass {} to replace it",
+            dir.display(),
+            crate::error::opt("out"),
+            crate::error::switch("force")
         );
     }
     if dir.join(checkpoint::FILE).exists() && !force {
         crate::fail!(
-            "{} holds an interrupted run ({}): continue it with `granclust run --resume --out {}`, or pass --force to start afresh",
+            "{} holds an interrupted run ({}): continue it with {}, or pass {} to start afresh",
             dir.display(),
             checkpoint::FILE,
-            dir.display()
+            crate::error::resume_run_hint(&dir.display().to_string()),
+            crate::error::switch("force")
         );
     }
     Ok(())

@@ -149,12 +149,18 @@ pub fn coverage_rows(analyses: &[Analysis]) -> Vec<CoverageRow> {
 /// Runs the K seeds and writes the coverage of every estimate; returns the rows.
 pub fn coverage(a: &CoverageOptions) -> Result<Vec<CoverageRow>> {
     if !(4..=10_000).contains(&a.seeds) {
-        crate::fail!("--seeds = {}: allowed: 4 to 10000 (the spread needs several seeds)", a.seeds);
+        crate::fail!(
+            "{} = {}: allowed: 4 to 10000 (the spread needs several seeds)",
+            crate::error::opt("seeds"),
+            a.seeds
+        );
     }
     if a.out.join("coverage.md").exists() && !a.force {
         crate::fail!(
-            "{} already holds a coverage study (coverage.md); choose another --out or pass --force",
-            a.out.display()
+            "{} already holds a coverage study (coverage.md); choose another {} or pass {}",
+            a.out.display(),
+            crate::error::opt("out"),
+            crate::error::switch("force")
         );
     }
     if !matches!(a.scene.container, crate::scene::Container::Circle { .. }) || !a.scene.run.snapshots {

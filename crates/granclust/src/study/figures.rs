@@ -166,7 +166,11 @@ fn same_system(a: &crate::scene::Scene, da: &Path, b: &crate::scene::Scene, db: 
 /// Draws every figure of the sweeps in `a.dirs`; returns the output directory.
 pub fn figures(a: &FiguresOptions) -> Result<PathBuf> {
     if !(3..=400).contains(&a.stability_points) || !(2..=40).contains(&a.kmax_points) {
-        crate::fail!("--stability-points must be in 3..=400 and --kmax-points in 2..=40");
+        crate::fail!(
+            "{} must be in 3..=400 and {} in 2..=40",
+            crate::error::opt("stability_points"),
+            crate::error::opt("kmax_points")
+        );
     }
     let [first_dir, ..] = a.dirs.as_slice() else { crate::fail!("figures: no sweep directory given") };
     let which = a.engine.map_or_else(|| "completed".to_string(), |e| format!("completed {e}"));
@@ -201,7 +205,7 @@ pub fn figures(a: &FiguresOptions) -> Result<PathBuf> {
     let runs = figure_runs::merge(per_sweep, a.engine);
     let ns: Vec<usize> = runs.iter().map(|r| r.n).collect();
     if let Some(bad) = a.profile_ns.iter().flatten().find(|n| !ns.contains(n)) {
-        crate::fail!("--profile-n = {bad}: allowed: the N with {which} runs, {ns:?}");
+        crate::fail!("{} = {bad}: allowed: the N with {which} runs, {ns:?}", crate::error::opt("profile_n"));
     }
     let crate::scene::Container::Circle { radius } = scene.container else {
         crate::fail!("a sweep is always in a circle");
@@ -209,7 +213,9 @@ pub fn figures(a: &FiguresOptions) -> Result<PathBuf> {
     let out = match (&a.out, a.dirs.len()) {
         (Some(o), _) => o.clone(),
         (None, 1) => first_dir.join("figures"),
-        (None, k) => crate::fail!("--out is required with several sweep directories ({k} given)"),
+        (None, k) => {
+            crate::fail!("{} is required with several sweep directories ({k} given)", crate::error::opt("out"))
+        }
     };
     let names: Vec<String> = a.dirs.iter().map(|d| d.display().to_string()).collect();
     let (what, sweep_col, sweep_sep) = if a.dirs.len() == 1 {

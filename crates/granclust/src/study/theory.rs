@@ -198,7 +198,7 @@ fn solve_rows<G>(
     before_solving: impl FnOnce() -> Result<G>,
 ) -> Result<(TheoryReport, Vec<Profile>, Vec<TheoryRow>, G)> {
     if !(10..=100_000).contains(&points) {
-        crate::fail!("--points = {}: must be between 10 and 100000", points);
+        crate::fail!("{} = {}: must be between 10 and 100000", crate::error::opt("points"), points);
     }
     let Container::Circle { radius } = scene.container else {
         crate::fail!("scene key `container.kind` = \"periodic\": the hydrostatic theory is for the circle");
@@ -212,10 +212,13 @@ fn solve_rows<G>(
     let (lambda, r_over_d) = match lambda {
         Some(l) => {
             if !(l.is_finite() && (0.0..=1e12).contains(&l)) {
-                crate::fail!("--lambda = {l}: must be a finite number in [0, 1e12]");
+                crate::fail!("{} = {l}: must be a finite number in [0, 1e12]", crate::error::opt("lambda"));
             }
             if eps == 1.0 && l > 0.0 {
-                crate::fail!("--lambda = {l} with collisions.restitution = 1: elastic disks have Λ = 0");
+                crate::fail!(
+                    "{} = {l} with collisions.restitution = 1: elastic disks have Λ = 0",
+                    crate::error::opt("lambda")
+                );
             }
             (l, if eps < 1.0 { (l / Grossman::lambda_per_area(eps)).sqrt() } else { radius / d })
         }

@@ -70,10 +70,15 @@ pub fn job_scene(plan: &Plan, j: &Job) -> Result<Scene> {
 /// a plan already stored in the directory; writes `sweep.json`.
 pub fn make_plan(o: &SweepOptions) -> Result<Plan> {
     if o.ns.is_empty() {
-        crate::fail!("--n is required: the N values of the sweep, e.g. --n 150,315,480 (or --collect DIR)");
+        crate::fail!(
+            "{} is required: the N values of the sweep, e.g. {} 150,315,480 (or {} DIR)",
+            crate::error::opt("n"),
+            crate::error::opt("n"),
+            crate::error::opt("collect")
+        );
     }
     if !(1..=10_000).contains(&o.seeds) {
-        crate::fail!("--seeds = {}: allowed: 1 to 10000", o.seeds);
+        crate::fail!("{} = {}: allowed: 1 to 10000", crate::error::opt("seeds"), o.seeds);
     }
     // The scene's own N may not fit where the sweep's do: check it with the sweep's first N.
     let mut first = o.source.clone();
@@ -118,7 +123,11 @@ pub fn make_plan(o: &SweepOptions) -> Result<Plan> {
     if let Some(k) = o.lmp_np {
         crate::lammps::run::check_ranks("--lmp-np", Some(k))?;
         if !has_lammps {
-            crate::fail!("--lmp-np = {k}: only LAMMPS runs take ranks; add --engine lammps or both");
+            crate::fail!(
+                "{} = {k}: only LAMMPS runs take ranks; add {} lammps or both",
+                crate::error::opt("lmp_np"),
+                crate::error::opt("engine")
+            );
         }
         plan.lmp_np = Some(k);
     }
@@ -244,7 +253,7 @@ pub fn run_local(dir: &Path, plan: &Plan, jobs: usize, force: bool) -> Result<Lo
     crate::interrupt::install();
     let mut todo = pending(dir, plan, force);
     if !(1..=1024).contains(&jobs) {
-        crate::fail!("--jobs = {jobs}: allowed: 1 to 1024");
+        crate::fail!("{} = {jobs}: allowed: 1 to 1024", crate::error::opt("jobs"));
     }
     eprintln!(
         "granclust sweep: {} runs, {} already finished (skipped), {} to run on {} workers",
@@ -350,7 +359,8 @@ pub fn run_task(dir: &Path, i: usize) -> Result<TaskOutcome> {
     let plan = Plan::read(dir)?;
     let Some(j) = plan.jobs.get(i) else {
         crate::fail!(
-            "--task = {i}: the sweep in {} has jobs 0 to {}",
+            "{} = {i}: the sweep in {} has jobs 0 to {}",
+            crate::error::opt("task"),
             dir.display(),
             plan.jobs.len().saturating_sub(1)
         );

@@ -277,7 +277,7 @@ pub fn submit_slurm(
         return Ok(SlurmOutcome::NothingToDo);
     }
     if res.cpus_per_task == 0 {
-        crate::fail!("--cpus-per-task = 0: allowed: 1 or more");
+        crate::fail!("{} = 0: allowed: 1 or more", crate::error::opt("cpus_per_task"));
     }
     let slurm = dir.join("slurm");
     std::fs::create_dir_all(&slurm).with_context(|| format!("cannot create {}", slurm.display()))?;

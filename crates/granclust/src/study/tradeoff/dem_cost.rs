@@ -52,13 +52,14 @@ pub(super) fn formed_clusters(dirs: &[PathBuf], container: &Container) -> Result
     let mut out = BTreeMap::new();
     for d in dirs {
         if !d.is_dir() {
-            crate::fail!("--dem-states {}: no such directory", d.display());
+            crate::fail!("{} {}: no such directory", crate::error::opt("dem_states"), d.display());
         }
         let mut found = vec![];
         walk(d, 3, container, &mut found);
         if found.is_empty() {
             crate::fail!(
-                "--dem-states {}: holds no finished run with a final_state.bin in the study's {} (allowed: run directories, or directories holding them)",
+                "{} {}: holds no finished run with a final_state.bin in the study's {} (allowed: run directories, or directories holding them)",
+                crate::error::opt("dem_states"),
                 d.display(),
                 match container {
                     Container::Circle { radius } => format!("circle of radius {radius}"),

@@ -64,7 +64,8 @@ impl Study {
             .map(|t| {
                 Study::ALL.into_iter().find(|k| k.name() == t).ok_or_else(|| {
                     crate::err!(
-                        "--only = {s:?}: `{t}` is not a study; allowed: {}",
+                        "{} = {s:?}: `{t}` is not a study; allowed: {}",
+                        crate::error::opt("only"),
                         Study::ALL.map(Study::name).join(", ")
                     )
                 })
@@ -457,19 +458,22 @@ impl Ctx {
 /// Refuses options the studies cannot run with, before any work.
 fn check(a: &TradeoffOptions) -> Result<()> {
     if !(1..=256).contains(&a.jobs) {
-        crate::fail!("--jobs = {}: allowed: 1 to 256", a.jobs);
+        crate::fail!("{} = {}: allowed: 1 to 256", crate::error::opt("jobs"), a.jobs);
     }
     if a.out.join("tradeoff.md").exists() && !a.force {
         crate::fail!(
-            "{} already holds a trade-off study (tradeoff.md); choose another --out or pass --force",
-            a.out.display()
+            "{} already holds a trade-off study (tradeoff.md); choose another {} or pass {}",
+            a.out.display(),
+            crate::error::opt("out"),
+            crate::error::switch("force")
         );
     }
     let needs_lammps =
         a.only.iter().any(|s| matches!(s, Study::Lammps | Study::Wall | Study::Methods | Study::DemCost));
     if needs_lammps && a.lmp.is_none() {
         crate::fail!(
-            "LAMMPS not found: the lammps, wall, methods and dem-cost studies need LAMMPS (or pass --only tc,production)"
+            "LAMMPS not found: the lammps, wall, methods and dem-cost studies need LAMMPS (or pass {} tc,production)",
+            crate::error::opt("only")
         );
     }
     if !matches!(a.scene.container, Container::Circle { .. }) {
