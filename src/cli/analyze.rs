@@ -1,11 +1,11 @@
 //! `granclust analyze DIR`: the arguments turned into a call of
-//! [`granclust::run::analyze_dir`], its result into text.
+//! [`granclust::run::analyze_and_record`], its result into text.
 
 use super::EXIT_OK;
 use anyhow::{Result, bail};
 use granclust::observe::analysis;
 use granclust::record::RunDir;
-use granclust::run::{DEFAULT_PROFILE_BINS, analyze_dir};
+use granclust::run::{DEFAULT_PROFILE_BINS, analyze_and_record};
 use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
@@ -40,7 +40,7 @@ pub fn run(a: AnalyzeArgs) -> Result<u8> {
         print_result(&an, "written so far; nothing saved");
         return Ok(EXIT_OK);
     }
-    let an = analyze_dir(&a.dir, a.bins)?;
+    let an = analyze_and_record(&a.dir, a.bins)?;
     print_result(&an, &format!("outputs in {}", a.dir.display()));
     Ok(EXIT_OK)
 }

@@ -23,12 +23,8 @@ pub struct ExportArgs {
 pub fn run(a: ExportArgs) -> Result<u8> {
     let format = Format::parse(&a.format)?;
     let range = a.frames.as_deref().map(FrameRange::parse).transpose()?.unwrap_or(FrameRange::ALL);
-    let snapshots = a.dir.join("snapshots.bin");
-    // A run in progress (or a --force rerun) is not exported as if finished.
-    granclust::io::lock::refuse_in_progress(&a.dir, "")?;
-    if !snapshots.is_file() {
-        anyhow::bail!("{}: no snapshots.bin (a run with run.snapshots = true writes it)", a.dir.display());
-    }
+    // A run in progress, unfinished, damaged or mixed is refused as `analyze` refuses it.
+    let snapshots = granclust::record::RunDir::verified_snapshots(&a.dir)?;
     let out = a.out.clone().unwrap_or_else(|| a.dir.join(format.default_name()));
     let out_dir = out.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(std::path::Path::new("."));
     let _lock = granclust::io::lock::DirLock::acquire(out_dir, "export", false)?;

@@ -5,7 +5,7 @@ use super::{EXIT_OK, SceneArgs, load_scene};
 use anyhow::Result;
 use granclust::lammps::run::{LammpsRunOptions, run_lammps, write_deck};
 use granclust::lammps::runner;
-use granclust::run::{DEFAULT_PROFILE_BINS, analyze_dir};
+use granclust::run::{DEFAULT_PROFILE_BINS, analyze_and_record};
 use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
@@ -143,7 +143,7 @@ pub fn run_cmd(a: RunArgs) -> Result<u8> {
         );
     }
     if matches!(scene.container, granclust::scene::Container::Circle { .. }) {
-        match analyze_dir(&a.out, DEFAULT_PROFILE_BINS) {
+        match analyze_and_record(&a.out, DEFAULT_PROFILE_BINS) {
             Ok(an) => eprintln!(
                 "granclust lammps-run: n_max/n_c = {:.4} ± {:.4}, sigma/R = {:.5} ± {:.5} (analysis.md)",
                 an.n_max_over_nc, an.n_max_over_nc_error, an.com.sigma_over_r, an.com.sigma_over_r_error

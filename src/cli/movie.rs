@@ -66,14 +66,10 @@ pub struct SnapshotArgs {
     look: LookArgs,
 }
 
-/// The run's snapshots.bin, refused while a writer is at work.
+/// The run's snapshots.bin, refused as `analyze` refuses it (in progress, unfinished, damaged
+/// or mixed).
 fn snapshots_of(dir: &Path) -> Result<PathBuf> {
-    granclust::io::lock::refuse_in_progress(dir, "")?;
-    let s = dir.join("snapshots.bin");
-    if !s.is_file() {
-        anyhow::bail!("{}: no snapshots.bin (a run with run.snapshots = true writes it)", dir.display());
-    }
-    Ok(s)
+    Ok(granclust::record::RunDir::verified_snapshots(dir)?)
 }
 
 /// The directory a file is written into ("." for a bare name).

@@ -4,7 +4,7 @@
 use super::{EXIT_OK, SceneArgs};
 use anyhow::{Context, Result, bail};
 use granclust::sweep::exec::{self, SweepOptions, TaskOutcome};
-use granclust::sweep::{self, EngineKind, Plan, SlurmOutcome, SlurmResources};
+use granclust::sweep::{self, EngineKind, SlurmOutcome, SlurmResources, SweepPlan};
 use std::path::{Path, PathBuf};
 
 /// Exit code when some run of the sweep did not complete.
@@ -123,7 +123,7 @@ pub fn run(a: SweepArgs) -> Result<u8> {
 }
 
 /// Builds the requested plan (see [`exec::make_plan`]).
-fn make_plan(a: &SweepArgs) -> Result<Plan> {
+fn make_plan(a: &SweepArgs) -> Result<SweepPlan> {
     let Some(n_text) = &a.n else {
         bail!("--n is required: the N values of the sweep, e.g. --n 150,315,480 (or --collect DIR)");
     };
@@ -246,12 +246,12 @@ fn say_arrays(dir: &Path, arrays: &[sweep::SlurmArray]) {
 }
 
 fn collect(dir: &Path) -> Result<u8> {
-    let plan = Plan::read(dir)?;
+    let plan = SweepPlan::read(dir)?;
     let rows = exec::write_tables(dir, &plan)?;
     Ok(print_summary(dir, &rows))
 }
 
-fn local(a: &SweepArgs, plan: Plan) -> Result<u8> {
+fn local(a: &SweepArgs, plan: SweepPlan) -> Result<u8> {
     let cores = granclust::pool::cores();
     let ranks = plan.lmp_np.unwrap_or(1).max(1) as usize;
     let jobs = a.jobs.unwrap_or((cores / ranks).max(1));
@@ -268,7 +268,7 @@ fn local(a: &SweepArgs, plan: Plan) -> Result<u8> {
     Ok(print_summary(&a.out, &o.rows))
 }
 
-fn slurm(a: &SweepArgs, plan: Plan) -> Result<u8> {
+fn slurm(a: &SweepArgs, plan: SweepPlan) -> Result<u8> {
     let dir = std::fs::canonicalize(&a.out).with_context(|| format!("cannot resolve {}", a.out.display()))?;
     let res = SlurmResources {
         partition: a.partition.clone(),

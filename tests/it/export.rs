@@ -150,3 +150,45 @@ fn bad_export_input_is_one_line() {
     let o = export(&root, &["--format", "extxyz"]);
     assert!(String::from_utf8_lossy(&o.stderr).contains("no snapshots.bin"));
 }
+
+/// Issue 37: `analyze` refused a `snapshots.bin` whose CRC-32 did not match the run's record,
+/// but `export`, `movie` and `snapshot` read the same damaged file and exited 0, writing the
+/// damaged positions. Every reader now goes through the record layer's verification: 64
+/// zeroed bytes in the middle of the file are refused by all four in one line, and nothing is
+/// written.
+#[test]
+fn issue_37_every_reader_refuses_a_damaged_snapshot_file() {
+    let root = tmp_dir("export-damaged");
+    let run = root.join("run");
+    short_run(&run);
+    let path = run.join("snapshots.bin");
+    let mut bytes = std::fs::read(&path).unwrap();
+    let mid = bytes.len() / 2;
+    bytes[mid..mid + 64].fill(0);
+    std::fs::write(&path, &bytes).unwrap();
+    let before: Vec<_> = std::fs::read_dir(&run).unwrap().map(|e| e.unwrap().file_name()).collect();
+    let out = root.join("elsewhere");
+    std::fs::create_dir_all(&out).unwrap();
+    for args in [
+        vec!["analyze".to_string(), run.display().to_string()],
+        vec!["export".into(), run.display().to_string(), "--format".into(), "extxyz".into()],
+        vec!["movie".into(), run.display().to_string(), "--out".into(), out.join("m.gif").display().to_string()],
+        vec![
+            "snapshot".into(),
+            run.display().to_string(),
+            "--frame".into(),
+            "0".into(),
+            "--out".into(),
+            out.join("s.png").display().to_string(),
+        ],
+    ] {
+        let o = bin().args(&args).output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains("mixes runs: snapshots.bin") && err.contains("CRC-32"), "{args:?}: {err}");
+        assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
+    }
+    let after: Vec<_> = std::fs::read_dir(&run).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert_eq!(before.len(), after.len(), "a refused reader wrote into the run: {after:?}");
+    assert_eq!(std::fs::read_dir(&out).unwrap().count(), 0, "a refused reader wrote its output");
+}

@@ -48,7 +48,7 @@ fn lammps_run(dir: &Path, ranks: u32, set: &[&str]) -> (Analysis, serde_json::Va
         "{ranks} rank(s): {}",
         err.lines().filter(|l| l.contains("rank(s)") || l.contains("time units in")).collect::<Vec<_>>().join("; ")
     );
-    let an = granclust::run::analyze_dir(dir, 50).unwrap();
+    let an = granclust::run::analyze_and_record(dir, 50).unwrap();
     let s: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
     assert_eq!(s["lammps"]["ranks"], ranks, "the summary records the ranks");

@@ -134,7 +134,10 @@ fn a_killed_and_a_stopped_lammps_run_continue_without_a_duplicated_or_missing_ro
     let upto = a.iter().take_while(|r| r["time"].parse::<f64>().unwrap() <= first_restart + 1e-9).count();
     assert!(upto >= 11, "at least one checkpoint interval before the kill");
     assert_eq!(a[..upto], b[..upto], "rows up to t = {first_restart} are the uninterrupted run's");
-    let (aa, ab) = (granclust::run::analyze_dir(&whole, 50).unwrap(), granclust::run::analyze_dir(&cut, 50).unwrap());
+    let (aa, ab) = (
+        granclust::run::analyze_and_record(&whole, 50).unwrap(),
+        granclust::run::analyze_and_record(&cut, 50).unwrap(),
+    );
     for (q, (va, ea), (vb, eb)) in [
         (
             "mean_temperature_over_t0",

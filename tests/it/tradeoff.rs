@@ -32,7 +32,7 @@ fn quick_from(
     dem_states: Vec<std::path::PathBuf>,
 ) -> Vec<granclust::study::tradeoff::Entry> {
     let opts = TradeoffOptions {
-        scene: granclust::study::tradeoff::default_scene(),
+        scene: granclust::scene::Scene::tradeoff_scene(),
         out: out.to_path_buf(),
         quick: true,
         only: only.to_vec(),

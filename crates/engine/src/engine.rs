@@ -75,7 +75,7 @@ pub struct EngineConfig {
     /// Minimum cell width in diameters.
     pub cell_size: f64,
     /// Verlet neighbour lists with this shell half-width δ (in diameters) instead of cell
-    /// scans, if set (see [`Lists`]).
+    /// scans, if set (Verlet lists: Smallenburg, EPJE 45, 22 (2022)).
     pub neighbour_shell: Option<f64>,
     /// Events per collapse window (0 = automatic).
     pub collapse_window: u64,

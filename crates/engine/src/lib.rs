@@ -78,3 +78,8 @@ pub fn maxwellian_velocities(n: usize, t_over_m: f64, remove_drift: bool, rng: &
     }
     v
 }
+
+/// The README's example, compiled and run as a doctest so it cannot rot.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;

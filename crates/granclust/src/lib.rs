@@ -29,10 +29,23 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 //!
-//! The layers, from the bottom: [`scene`] (the only module that knows TOML), [`edmd`] (the
-//! engine), [`observe`] (statistics), [`theory`] (hydrostatics, independent of the engine),
-//! [`run`] (a run and its directory), [`lammps`] (the soft-disk peer), [`compare`] (the
-//! cross-check), [`sweep`] and [`study`] (many runs), [`plot`] (figures).
+//! The layers, from the bottom; a module imports only from those below it (no cycle: the
+//! picture `farm-studio look` draws, or `cargo tree -p granclust` for the crates):
+//!
+//! 1. the engine crate [`granclust_engine`] (re-exported with the scene's constructors as
+//!    [`edmd`]), and [`error`], [`interrupt`], [`pool`], [`progress`], [`io`] (atomic files,
+//!    locks, the snapshot format, CSV tables);
+//! 2. [`scene`], the only module that knows TOML;
+//! 3. [`observe`] (statistics with error bars) and [`theory`] (hydrostatics and stability, no
+//!    engine);
+//! 4. [`record`]: every on-disk record as a typed read and write, verified on reading;
+//! 5. [`plot`] and [`movie`] (figures), [`run`] (the native driver: engine, observers,
+//!    checkpoints → a run directory), [`lammps`] (decks, runner, parsing → a run directory);
+//! 6. [`compare`] (verdicts, model errors, wall pooling);
+//! 7. [`plan`] (cost, the engine choice, the calibration it predicts from);
+//! 8. [`crosscheck`] (request → runs → verdicts → report) and [`sweep`] (many runs, here or on
+//!    Slurm);
+//! 9. [`study`] (figures of sweeps, the trade-off, coverage, theory tables) and [`mod@bench`].
 #![warn(missing_docs)]
 
 pub mod bench;

@@ -22,39 +22,13 @@
 //! Error bars are scaled by the Birge ratio √(χ²/dof) when the line fits worse than its bars.
 
 use super::wall_runs;
-use crate::error::{Result, ResultExt};
+use crate::error::Result;
 use crate::record::model_errors::{ModelError, ModelErrors, QUANTITIES};
+use crate::record::tradeoff::{self, TradeoffRow as Row};
 use crate::record::wall_runs::WallRun;
 use crate::scene::Scene;
-use std::collections::HashMap;
 use std::fmt::Write;
 use std::path::Path;
-
-/// The trade-off table shipped with granclust (the measurements in docs/tradeoff.md).
-pub const EMBEDDED_TRADEOFF_CSV: &str = include_str!("../../../../data/tradeoff.csv");
-
-/// Where the embedded table comes from, as reports cite it.
-pub const EMBEDDED_SOURCE: &str = "data/tradeoff.csv";
-
-type Row = HashMap<String, String>;
-
-fn num(r: &Row, k: &str) -> Option<f64> {
-    r.get(k).and_then(|v| v.trim().parse::<f64>().ok()).filter(|v| v.is_finite())
-}
-
-/// Parses a trade-off table (the text of `tradeoff.csv`).
-pub fn parse(text: &str, origin: &str) -> Result<Vec<Row>> {
-    let mut rd = csv::Reader::from_reader(text.as_bytes());
-    rd.deserialize::<Row>()
-        .collect::<std::result::Result<Vec<_>, _>>()
-        .with_context(|| format!("{origin}: not a trade-off table"))
-}
-
-/// Reads a trade-off table from a file.
-pub fn read(path: &Path) -> Result<Vec<Row>> {
-    let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
-    parse(&text, &path.display().to_string())
-}
 
 /// A weighted straight line y = a + c x: (a, c, σ_a, σ_c, χ²/dof), errors Birge-scaled.
 pub fn fit_line(points: &[(f64, f64, f64)]) -> Option<(f64, f64, f64, f64, f64)> {
@@ -85,9 +59,9 @@ pub fn fit_line(points: &[(f64, f64, f64)]) -> Option<(f64, f64, f64, f64, f64)>
 /// The relative difference of `row` from the reference for one quantity: (y, σ_y).
 fn relative(row: &Row, reference: &Row, value: &str, error: &str) -> Option<(f64, f64)> {
     if value == "profile_mean_relative_shift" {
-        return Some((num(row, value)?, num(row, error)?)).filter(|p| p.1 > 0.0);
+        return Some((row.value(value)?, row.value(error)?)).filter(|p| p.1 > 0.0);
     }
-    let (q, e, r) = (num(row, value)?, num(row, error)?, num(reference, value)?);
+    let (q, e, r) = (row.value(value)?, row.value(error)?, reference.value(value)?);
     (r != 0.0 && e > 0.0).then(|| (q / r - 1.0, e / r.abs()))
 }
 
@@ -97,157 +71,215 @@ fn reference_error(reference: &Row, value: &str, error: &str) -> f64 {
     if value == "profile_mean_relative_shift" {
         return 0.0;
     }
-    match (num(reference, value), num(reference, error)) {
+    match (reference.value(value), reference.value(error)) {
         (Some(r), Some(e)) if r != 0.0 => e / r.abs(),
         _ => 0.0,
+    }
+}
+
+/// The trade-off table's rows the derivation reads: the native reference, the LAMMPS grid over
+/// kn and n_c (one wall), and the wall study's rows.
+struct Measurements<'a> {
+    reference: &'a Row,
+    grid: Vec<&'a Row>,
+    walls: Vec<&'a Row>,
+    /// The grid's one wall.
+    grid_wall: String,
+}
+
+impl<'a> Measurements<'a> {
+    /// The rows of `rows`, refused (naming `table`) without a reference, with fewer than three
+    /// grid rows or a grid of several walls.
+    fn of(rows: &'a [Row], table: &str) -> Result<Measurements<'a>> {
+        let regenerate = "regenerate it with `granclust tradeoff --only lammps,wall`";
+        let reference = rows.iter().find(|r| r.study == "reference").ok_or_else(|| {
+            crate::err!(
+                "{table}: no `reference` row (the native run the LAMMPS rows are measured against); {regenerate}"
+            )
+        })?;
+        let grid: Vec<&Row> = rows.iter().filter(|r| r.study == "lammps").collect();
+        let walls: Vec<&Row> = rows.iter().filter(|r| r.study == "wall").collect();
+        if grid.len() < 3 {
+            crate::fail!(
+                "{table}: {} rows of the `lammps` study, at least 3 needed to fit the stiffness term; {regenerate}",
+                grid.len()
+            );
+        }
+        let grid_walls: std::collections::BTreeSet<&str> =
+            grid.iter().filter_map(|r| r.lammps_wall.as_deref()).collect();
+        if grid_walls.len() != 1 {
+            crate::fail!(
+                "{table}: the `lammps` rows must share one `lammps_wall` (found {:?}); {regenerate}",
+                grid_walls
+            );
+        }
+        let grid_wall = grid_walls.iter().next().copied().unwrap_or_default().to_string();
+        Ok(Measurements { reference, grid, walls, grid_wall })
+    }
+
+    /// Where the scene lies outside what was measured.
+    fn notes(&self, scene: &Scene, overlap: f64, want_wall: &str) -> Vec<String> {
+        let mut notes = vec![];
+        let kns: Vec<f64> = self.grid.iter().filter_map(|r| r.value("kn")).collect();
+        let (lo, hi) = kns.iter().fold((f64::INFINITY, 0.0f64), |(l, h), &k| (l.min(k), h.max(k)));
+        if scene.lammps.kn < lo || scene.lammps.kn > hi {
+            notes.push(format!(
+                "lammps.kn = {:e} lies outside the measured {lo:e} to {hi:e}: the stiffness term is the fitted line extrapolated to δ/d = {overlap:.4}",
+                scene.lammps.kn
+            ));
+        }
+        let ncs: Vec<f64> = self.grid.iter().filter_map(|r| r.value("steps_per_contact")).collect();
+        let nc_lo = ncs.iter().copied().fold(f64::INFINITY, f64::min);
+        if scene.lammps.steps_per_contact < nc_lo {
+            notes.push(format!(
+                "lammps.steps_per_contact = {} is below the smallest measured ({nc_lo}): time-step errors there are not in the model error",
+                scene.lammps.steps_per_contact
+            ));
+        }
+        if self.wall_row(want_wall).is_none() && self.grid_wall != want_wall {
+            notes.push(format!(
+                "no wall-study row for `{want_wall}`: the wall term is the largest over the measured walls of its kind"
+            ));
+        }
+        notes
+    }
+
+    /// The wall study's row of `wall`, if it measured it.
+    fn wall_row(&self, wall: &str) -> Option<&'a Row> {
+        self.walls.iter().copied().find(|r| r.lammps_wall.as_deref() == Some(wall))
     }
 }
 
 /// Derives every quantity's model error for `scene` from the trade-off rows and the long
 /// comparisons of walls (`runs`; none leaves the trade-off study's own wall offsets).
 pub fn derive(rows: &[Row], runs: &[WallRun], scene: &Scene, table: &str) -> Result<ModelErrors> {
-    let regenerate = "regenerate it with `granclust tradeoff --only lammps,wall`";
-    let reference = rows.iter().find(|r| r.get("study").map(String::as_str) == Some("reference")).ok_or_else(|| {
-        crate::err!("{table}: no `reference` row (the native run the LAMMPS rows are measured against); {regenerate}")
-    })?;
-    let grid: Vec<&Row> = rows.iter().filter(|r| r.get("study").map(String::as_str) == Some("lammps")).collect();
-    let walls: Vec<&Row> = rows.iter().filter(|r| r.get("study").map(String::as_str) == Some("wall")).collect();
-    if grid.len() < 3 {
-        crate::fail!(
-            "{table}: {} rows of the `lammps` study, at least 3 needed to fit the stiffness term; {regenerate}",
-            grid.len()
-        );
-    }
-    let grid_walls: std::collections::BTreeSet<&str> =
-        grid.iter().filter_map(|r| r.get("lammps_wall").map(String::as_str)).collect();
-    if grid_walls.len() != 1 {
-        crate::fail!("{table}: the `lammps` rows must share one `lammps_wall` (found {:?}); {regenerate}", grid_walls);
-    }
+    let m = Measurements::of(rows, table)?;
     let deck = crate::lammps::deck::build(scene).map_err(|e| crate::err!("{e}"))?;
     let overlap = deck.contact.typical_overlap;
     let want_wall = scene.lammps.wall_name();
-    let mut notes = vec![];
-    let kns: Vec<f64> = grid.iter().filter_map(|r| num(r, "kn")).collect();
-    let (lo, hi) = kns.iter().fold((f64::INFINITY, 0.0f64), |(l, h), &k| (l.min(k), h.max(k)));
-    if scene.lammps.kn < lo || scene.lammps.kn > hi {
-        notes.push(format!(
-            "lammps.kn = {:e} lies outside the measured {lo:e} to {hi:e}: the stiffness term is the fitted line extrapolated to δ/d = {overlap:.4}",
-            scene.lammps.kn
-        ));
-    }
-    let ncs: Vec<f64> = grid.iter().filter_map(|r| num(r, "steps_per_contact")).collect();
-    let nc_lo = ncs.iter().copied().fold(f64::INFINITY, f64::min);
-    if scene.lammps.steps_per_contact < nc_lo {
-        notes.push(format!(
-            "lammps.steps_per_contact = {} is below the smallest measured ({nc_lo}): time-step errors there are not in the model error",
-            scene.lammps.steps_per_contact
-        ));
-    }
-    let wall_row = walls.iter().find(|r| r.get("lammps_wall").map(String::as_str) == Some(want_wall.as_str()));
-    if wall_row.is_none() && !grid_walls.contains(want_wall.as_str()) {
-        notes.push(format!(
-            "no wall-study row for `{want_wall}`: the wall term is the largest over the measured walls of its kind"
-        ));
-    }
-    let mut quantities = vec![];
-    for (name, value, error) in QUANTITIES {
-        let points: Vec<(f64, f64, f64)> = grid
-            .iter()
-            .filter_map(|r| {
-                let (y, e) = relative(r, reference, value, error)?;
-                Some((num(r, "typical_overlap_over_d")?, y, e))
-            })
-            .collect();
-        let Some((a, c, sa, sc, chi2)) = fit_line(&points) else { continue };
-        let ref_err = reference_error(reference, value, error);
-        let wall_bound = |r: &Row| -> Option<(f64, f64, f64)> {
-            // An exact-wall row that recorded its stream's realised temperature has it
-            // divided out, as the long runs do (compare::wall_runs).
-            let realized = (
-                num(r, "lammps_realized_wall_temperature_over_T0").unwrap_or(f64::NAN),
-                num(r, "lammps_realized_wall_temperature_over_T0_error").unwrap_or(f64::NAN),
-            );
-            let (y, e) = wall_runs::divide_out(name, relative(r, reference, value, error)?, realized);
-            let x = num(r, "typical_overlap_over_d").unwrap_or(0.0);
-            let off = y - c * x;
-            let err = (e * e + (x * sc).powi(2) + ref_err * ref_err).sqrt();
-            Some((off, err, off.abs() + 2.0 * err))
-        };
-        // The grid's own wall is measured by every run of the grid: the line's intercept (the
-        // grid's wall at infinite stiffness) is its offset. Another wall is one run of the wall
-        // study, its stiffness part c·δ removed.
-        let grid_wall = grid_walls.iter().next().copied().unwrap_or_default();
-        let (row_label, wall) = if want_wall == grid_wall {
-            let err = (sa * sa + ref_err * ref_err).sqrt();
-            (format!("{want_wall}: intercept of the {} grid runs", points.len()), Some((a, err, a.abs() + 2.0 * err)))
-        } else {
-            match wall_row {
-                Some(r) => (r.get("label").cloned().unwrap_or_default(), wall_bound(r)),
-                None => {
-                    let kind = if want_wall == "exact" { "exact" } else { "layer" };
-                    walls
-                        .iter()
-                        .filter(|r| r.get("lammps_wall").is_some_and(|w| w.starts_with(kind)))
-                        .filter_map(|r| Some((r.get("label").cloned().unwrap_or_default(), wall_bound(r)?)))
-                        .max_by(|p, q| p.1.2.total_cmp(&q.1.2))
-                        .map_or((String::new(), None), |(l, b)| (l, Some(b)))
-                }
-            }
-        };
-        let Some((offset, offset_error, wall_term)) = wall else { continue };
-        // The long comparisons of this wall: each an offset once its own c·δ is removed, pooled
-        // with the trade-off study's (compare::wall_runs).
-        let long: Vec<&WallRun> = runs.iter().filter(|r| r.lammps_wall == want_wall && r.quantity == name).collect();
-        let (offset, offset_error, wall_term, row_label) = if long.is_empty() {
-            (offset, offset_error, wall_term, row_label)
-        } else {
-            let mut points = vec![(offset, offset_error)];
-            points.extend(long.iter().map(|r| {
-                let x = r.typical_overlap_over_d;
-                let (y, e) = r.stream_corrected();
-                (y - c * x, e.hypot(x * sc))
-            }));
-            let Some((m, e, chi2)) = wall_runs::pool(&points) else { continue };
-            let mut ns: Vec<usize> = long.iter().map(|r| r.n).collect();
-            ns.sort_unstable();
-            ns.dedup();
-            let ns: Vec<String> = ns.iter().map(|n| n.to_string()).collect();
-            let label = format!(
-                "{row_label} pooled with {} long run{} at N = {} (χ²/dof {chi2:.2})",
-                long.len(),
-                if long.len() == 1 { "" } else { "s" },
-                ns.join(", ")
-            );
-            (m, e, m.abs() + 2.0 * e, label)
-        };
-        let stiffness_term = (c.abs() + 2.0 * sc) * overlap;
-        let total = stiffness_term + wall_term;
-        quantities.push(ModelError {
-            quantity: name.into(),
-            model_error_relative: total,
-            stiffness_term,
-            stiffness_slope_per_overlap: c,
-            stiffness_slope_error: sc,
-            stiffness_intercept: a,
-            stiffness_fit_chi2_per_dof: chi2,
-            stiffness_runs: points.len(),
-            typical_overlap_over_d: overlap,
-            wall_term,
-            wall_row: row_label.clone(),
-            wall_offset: offset,
-            wall_offset_error: offset_error,
-            wall_runs: long.len(),
-            source: format!(
-                "stiffness: line through {} `lammps` rows, c = {c:+.3} ± {sc:.3} per unit δ/d (χ²/dof {chi2:.2}), (|c| + 2σ)·{overlap:.4} = {:.2} %; wall: row `{row_label}`, {:+.2} % ± {:.2} % after c·δ, |·| + 2σ = {:.2} %",
-                points.len(),
-                100.0 * stiffness_term,
-                100.0 * offset,
-                100.0 * offset_error,
-                100.0 * wall_term
-            ),
-        });
-    }
+    let notes = m.notes(scene, overlap, &want_wall);
+    let quantities = QUANTITIES
+        .iter()
+        .filter_map(|&(name, value, error)| quantity(&m, runs, (name, value, error), overlap, &want_wall))
+        .collect();
     Ok(ModelErrors { table: table.into(), quantities, notes })
+}
+
+/// One quantity's model error: the stiffness line through the grid, the wall's offset (the
+/// line's intercept for the grid's own wall, else the wall study's row with its stiffness part
+/// removed), pooled with the long comparisons of that wall; `None` where the table cannot
+/// constrain it.
+fn quantity(
+    m: &Measurements,
+    runs: &[WallRun],
+    (name, value, error): (&str, &str, &str),
+    overlap: f64,
+    want_wall: &str,
+) -> Option<ModelError> {
+    let reference = m.reference;
+    let points: Vec<(f64, f64, f64)> = m
+        .grid
+        .iter()
+        .filter_map(|r| {
+            let (y, e) = relative(r, reference, value, error)?;
+            Some((r.value("typical_overlap_over_d")?, y, e))
+        })
+        .collect();
+    let (a, c, sa, sc, chi2) = fit_line(&points)?;
+    let ref_err = reference_error(reference, value, error);
+    let wall_bound = |r: &Row| -> Option<(f64, f64, f64)> {
+        // An exact-wall row that recorded its stream's realised temperature has it divided
+        // out, as the long runs do (compare::wall_runs).
+        let realized = (
+            r.value("lammps_realized_wall_temperature_over_T0").unwrap_or(f64::NAN),
+            r.value("lammps_realized_wall_temperature_over_T0_error").unwrap_or(f64::NAN),
+        );
+        let (y, e) = wall_runs::divide_out(name, relative(r, reference, value, error)?, realized);
+        let x = r.value("typical_overlap_over_d").unwrap_or(0.0);
+        let off = y - c * x;
+        let err = (e * e + (x * sc).powi(2) + ref_err * ref_err).sqrt();
+        Some((off, err, off.abs() + 2.0 * err))
+    };
+    // The grid's own wall is measured by every run of the grid: the line's intercept (the
+    // grid's wall at infinite stiffness) is its offset. Another wall is one run of the wall
+    // study, its stiffness part c·δ removed.
+    let (row_label, wall) = if want_wall == m.grid_wall {
+        let err = (sa * sa + ref_err * ref_err).sqrt();
+        (format!("{want_wall}: intercept of the {} grid runs", points.len()), Some((a, err, a.abs() + 2.0 * err)))
+    } else {
+        match m.wall_row(want_wall) {
+            Some(r) => (r.label.clone(), wall_bound(r)),
+            None => {
+                let kind = if want_wall == "exact" { "exact" } else { "layer" };
+                m.walls
+                    .iter()
+                    .filter(|r| r.lammps_wall.as_deref().is_some_and(|w| w.starts_with(kind)))
+                    .filter_map(|r| Some((r.label.clone(), wall_bound(r)?)))
+                    .max_by(|p, q| p.1.2.total_cmp(&q.1.2))
+                    .map_or((String::new(), None), |(l, b)| (l, Some(b)))
+            }
+        }
+    };
+    let (offset, offset_error, wall_term) = wall?;
+    let long: Vec<&WallRun> = runs.iter().filter(|r| r.lammps_wall == want_wall && r.quantity == name).collect();
+    let (offset, offset_error, wall_term, row_label) = if long.is_empty() {
+        (offset, offset_error, wall_term, row_label)
+    } else {
+        pooled_with_long_runs(&long, (offset, offset_error), (c, sc), &row_label)?
+    };
+    let stiffness_term = (c.abs() + 2.0 * sc) * overlap;
+    Some(ModelError {
+        quantity: name.into(),
+        model_error_relative: stiffness_term + wall_term,
+        stiffness_term,
+        stiffness_slope_per_overlap: c,
+        stiffness_slope_error: sc,
+        stiffness_intercept: a,
+        stiffness_fit_chi2_per_dof: chi2,
+        stiffness_runs: points.len(),
+        typical_overlap_over_d: overlap,
+        wall_term,
+        wall_row: row_label.clone(),
+        wall_offset: offset,
+        wall_offset_error: offset_error,
+        wall_runs: long.len(),
+        source: format!(
+            "stiffness: line through {} `lammps` rows, c = {c:+.3} ± {sc:.3} per unit δ/d (χ²/dof {chi2:.2}), (|c| + 2σ)·{overlap:.4} = {:.2} %; wall: row `{row_label}`, {:+.2} % ± {:.2} % after c·δ, |·| + 2σ = {:.2} %",
+            points.len(),
+            100.0 * stiffness_term,
+            100.0 * offset,
+            100.0 * offset_error,
+            100.0 * wall_term
+        ),
+    })
+}
+
+/// The wall's offset pooled with the long comparisons of that wall (each an offset once its
+/// own c·δ is removed; compare::wall_runs): (offset, error, |offset| + 2σ, the row's label).
+fn pooled_with_long_runs(
+    long: &[&WallRun],
+    (offset, offset_error): (f64, f64),
+    (c, sc): (f64, f64),
+    row_label: &str,
+) -> Option<(f64, f64, f64, String)> {
+    let mut points = vec![(offset, offset_error)];
+    points.extend(long.iter().map(|r| {
+        let x = r.typical_overlap_over_d;
+        let (y, e) = r.stream_corrected();
+        (y - c * x, e.hypot(x * sc))
+    }));
+    let (mean, e, chi2) = wall_runs::pool(&points)?;
+    let mut ns: Vec<usize> = long.iter().map(|r| r.n).collect();
+    ns.sort_unstable();
+    ns.dedup();
+    let ns: Vec<String> = ns.iter().map(|n| n.to_string()).collect();
+    let label = format!(
+        "{row_label} pooled with {} long run{} at N = {} (χ²/dof {chi2:.2})",
+        long.len(),
+        if long.len() == 1 { "" } else { "s" },
+        ns.join(", ")
+    );
+    Some((mean, e, mean.abs() + 2.0 * e, label))
 }
 
 /// The model-error table: each allowed difference and the stored measurements it comes from.
@@ -289,8 +321,8 @@ pub fn markdown(me: &ModelErrors) -> String {
 /// wall_runs.csv), each the embedded one when not given.
 pub fn for_scene(scene: &Scene, table: Option<&Path>, wall_runs: Option<&Path>) -> Result<ModelErrors> {
     let (rows, t) = match table {
-        Some(p) => (read(p)?, p.display().to_string()),
-        None => (parse(EMBEDDED_TRADEOFF_CSV, EMBEDDED_SOURCE)?, EMBEDDED_SOURCE.to_string()),
+        Some(p) => (tradeoff::read(p)?, p.display().to_string()),
+        None => (tradeoff::embedded()?, tradeoff::EMBEDDED_SOURCE.to_string()),
     };
     let (runs, w) = match wall_runs {
         Some(p) => (crate::record::wall_runs::read(p)?, p.display().to_string()),
@@ -308,8 +340,11 @@ pub fn for_scene(scene: &Scene, table: Option<&Path>, wall_runs: Option<&Path>) 
 mod tests {
     use super::*;
 
+    /// A row with the given columns (the rest empty), read as the table's reader reads it.
     fn row(pairs: &[(&str, String)]) -> Row {
-        pairs.iter().map(|(k, v)| (k.to_string(), v.clone())).collect()
+        let head: Vec<&str> = pairs.iter().map(|p| p.0).collect();
+        let cells: Vec<&str> = pairs.iter().map(|p| p.1.as_str()).collect();
+        tradeoff::parse(&format!("{}\n{}\n", head.join(","), cells.join(",")), "test").unwrap().remove(0)
     }
 
     /// A synthetic table: LAMMPS T = T_ref (1 + a + c δ) exactly, errors `e`.
@@ -347,7 +382,7 @@ mod tests {
     }
 
     fn scene(kn: f64, exact: bool) -> Scene {
-        let mut s = crate::study::tradeoff::default_scene();
+        let mut s = crate::scene::Scene::tradeoff_scene();
         s.lammps.kn = kn;
         if exact {
             s.lammps.wall = crate::scene::LammpsWall::Exact;
@@ -401,9 +436,9 @@ mod tests {
         // stream's error joins the row's in quadrature.
         let mut rows = synthetic(-0.004, 0.5, 0.002);
         let alone = derive(&rows, &[], &scene(1e5, true), "synthetic").unwrap().quantities[0].clone();
-        let exact = rows.iter_mut().find(|r| r["study"] == "wall").unwrap();
-        exact.insert("lammps_realized_wall_temperature_over_T0".into(), "0.99".into());
-        exact.insert("lammps_realized_wall_temperature_over_T0_error".into(), "0.003".into());
+        let exact = rows.iter_mut().find(|r| r.study == "wall").unwrap();
+        exact.lammps_realized_wall_temperature_over_t0 = Some(0.99);
+        exact.lammps_realized_wall_temperature_over_t0_error = Some(0.003);
         let t = derive(&rows, &[], &scene(1e5, true), "synthetic").unwrap().quantities[0].clone();
         let d5 = 1.33 / 1e5f64.sqrt();
         let y = 0.002 + 0.5 * d5;
@@ -478,10 +513,10 @@ mod tests {
         assert!(m.notes.iter().any(|n| n.contains("outside the measured 1e3 to 1e6")), "{:?}", m.notes);
         assert!(m.notes.iter().any(|n| n.contains("no wall-study row for `layer w=3 damping=1`")), "{:?}", m.notes);
         assert!(m.quantities.is_empty(), "no layer row: nothing can be bounded");
-        let no_ref: Vec<Row> = rows.iter().filter(|r| r["study"] != "reference").cloned().collect();
+        let no_ref: Vec<Row> = rows.iter().filter(|r| r.study != "reference").cloned().collect();
         let e = derive(&no_ref, &[], &scene(1e5, true), "t.csv").unwrap_err().to_string();
         assert!(e.contains("t.csv: no `reference` row"), "{e}");
-        let grid_only = parse("study,label\nreference,native\nlammps,a\n", "short.csv").unwrap();
+        let grid_only = tradeoff::parse("study,label\nreference,native\nlammps,a\n", "short.csv").unwrap();
         let e = derive(&grid_only, &[], &scene(1e5, true), "short.csv").unwrap_err().to_string();
         assert!(e.contains("short.csv: 1 rows of the `lammps` study, at least 3 needed"), "{e}");
     }
@@ -502,9 +537,9 @@ mod tests {
             // The exact wall's T offset: its row's (T/T_ref − 1) less c·δ, recomputed here from
             // the CSV text; then pooled with the long runs of data/wall_runs.csv by weights 1/σ².
             if exact {
-                let rows = parse(EMBEDDED_TRADEOFF_CSV, "embedded").unwrap();
+                let rows = tradeoff::embedded().unwrap();
                 let get = |study: &str, label: &str, k: &str| -> f64 {
-                    rows.iter().find(|r| r["study"] == study && r["label"] == label).unwrap()[k].parse().unwrap()
+                    rows.iter().find(|r| r.study == study && r.label == label).unwrap().value(k).unwrap()
                 };
                 let alone = derive(&rows, &[], &scene(1e5, true), "embedded").unwrap();
                 let t0 = alone.quantities.iter().find(|q| q.quantity == "mean_temperature_over_T0").unwrap();

@@ -2,7 +2,7 @@
 //! on one scene, with verdicts under model errors derived from the trade-off study's
 //! measurements (`compare::model_error`); `crosscheck.md`, `crosscheck.csv`,
 //! `crosscheck.json`, `crosscheck_profile.png`. It validates the request ([`request`]), reads
-//! or runs each side ([`sides`]), judges them ([`judge`]) and writes the report ([`report`]).
+//! or runs each side (`sides`), judges them (`judge`) and writes the report (`report`).
 
 mod judge;
 mod report;

@@ -10,7 +10,7 @@ use crate::lammps::run::{LammpsRunOptions, run_lammps};
 use crate::observe::analysis::Analysis;
 use crate::record::Summary;
 use crate::record::verdict::Measured;
-use crate::run::{DEFAULT_PROFILE_BINS, RunOptions, analyse_finished, analyze_dir, run_scene};
+use crate::run::{DEFAULT_PROFILE_BINS, RunOptions, analyze_and_record, analyze_read_only, run_scene};
 use crate::scene::{Container, Scene};
 use std::path::{Path, PathBuf};
 
@@ -136,7 +136,7 @@ fn runs_of(
         s.run.seed = seed;
         let d = if a.seeds == 1 { dir.to_path_buf() } else { dir.join(format!("seed-{seed}")) };
         run(&s, &d)?;
-        let an = analyze_dir(&d, DEFAULT_PROFILE_BINS)?;
+        let an = analyze_and_record(&d, DEFAULT_PROFILE_BINS)?;
         Ok((an, Summary::read(&d)?))
     });
     results.into_iter().collect()
@@ -169,7 +169,7 @@ pub(super) fn realized_wall_temperature(runs: &[(Analysis, Summary)]) -> Option<
 /// written).
 fn finished(dir: &Path, flag: &str) -> Result<(Analysis, Summary)> {
     let summary = Summary::read(dir).with_context(|| format!("{flag} {}: not a finished run", dir.display()))?;
-    let an = analyse_finished(dir, DEFAULT_PROFILE_BINS).with_context(|| format!("{flag} {}", dir.display()))?;
+    let an = analyze_read_only(dir, DEFAULT_PROFILE_BINS).with_context(|| format!("{flag} {}", dir.display()))?;
     Ok((an, summary))
 }
 

@@ -241,13 +241,49 @@ pub fn run_lammps(scene: &Scene, a: &LammpsRunOptions) -> Result<LammpsOutcome> 
         result.as_ref().err().map(|e| e.to_string()),
     );
     summary.predicted_wall_clock_seconds = a.predicted_wall_clock_seconds;
-    // Loop seconds and steps over the segments (steps a continuation redid count too).
+    let (info, loop_seconds) = lammps_info(scene, a, &d, &log, &seg, ranks, total);
+    summary.lammps = Some(info);
+    summary.simulated_time = converted.simulated_time;
+    summary.snapshots_written = converted.frames;
+    summary.snapshots_truncated = converted.truncated;
+    summary.energy_injected = converted.injected;
+    summary.checks = Some(Checks { max_overlap_over_d: converted.max_overlap, ..Checks::default() });
+    summary.set_wall_clock(if result.is_ok() { log.wall_seconds() } else { f64::NAN });
+    summary.seal(dir, ranks)?;
+    summary.write(dir)?;
+    crate::record::readme::write_run_readme(dir, &summary)?;
+    let wall_seconds = result?;
+    // A finished run needs no restart files (a few MB each at large N).
+    segments::remove_restarts(dir, None);
+    Ok(LammpsOutcome {
+        summary,
+        deck_dt: d.dt,
+        wall_seconds: if log.segments.len() > 1 { log.wall_seconds() } else { wall_seconds },
+        max_overlap: converted.max_overlap,
+        injected: converted.injected,
+        simulated_time: converted.simulated_time,
+        loop_seconds,
+    })
+}
+
+/// What LAMMPS was asked to do and what it cost (`summary.json`'s `lammps`), and the seconds of
+/// its run loops over all segments (steps a continuation redid count too).
+fn lammps_info(
+    scene: &Scene,
+    a: &LammpsRunOptions,
+    d: &deck::Deck,
+    log: &SegmentLog,
+    seg: &deck::Segment,
+    ranks: u32,
+    total: u64,
+) -> (LammpsInfo, Option<f64>) {
+    let dir = &a.out;
     let per_segment: Vec<Option<(f64, u64)>> =
         log.segments.iter().map(|s| runner::loop_seconds(dir, &segments::segment_of(s).log())).collect();
     let last_loop = per_segment.last().copied().flatten().map(|l| l.0);
     let loops = per_segment.into_iter().flatten().reduce(|a, b| (a.0 + b.0, a.1 + b.1));
     let loop_seconds = loops.map(|l| l.0);
-    summary.lammps = Some(LammpsInfo {
+    let info = LammpsInfo {
         binary: a.lmp.display().to_string(),
         kn: d.contact.kn,
         gamma_n: d.contact.gamma_n,
@@ -274,28 +310,8 @@ pub fn run_lammps(scene: &Scene, a: &LammpsRunOptions) -> Result<LammpsOutcome> 
                 w.python_share_of_loop = w.python_seconds.zip(last_loop).map(|(p, l)| p / l);
                 w
             }),
-    });
-    summary.simulated_time = converted.simulated_time;
-    summary.snapshots_written = converted.frames;
-    summary.snapshots_truncated = converted.truncated;
-    summary.energy_injected = converted.injected;
-    summary.checks = Some(Checks { max_overlap_over_d: converted.max_overlap, ..Checks::default() });
-    summary.set_wall_clock(if result.is_ok() { log.wall_seconds() } else { f64::NAN });
-    summary.seal(dir, ranks)?;
-    summary.write(dir)?;
-    crate::record::readme::write_run_readme(dir, &summary)?;
-    let wall_seconds = result?;
-    // A finished run needs no restart files (a few MB each at large N).
-    segments::remove_restarts(dir, None);
-    Ok(LammpsOutcome {
-        summary,
-        deck_dt: d.dt,
-        wall_seconds: if log.segments.len() > 1 { log.wall_seconds() } else { wall_seconds },
-        max_overlap: converted.max_overlap,
-        injected: converted.injected,
-        simulated_time: converted.simulated_time,
-        loop_seconds,
-    })
+    };
+    (info, loop_seconds)
 }
 
 /// What the conversion of LAMMPS's files found.

@@ -167,6 +167,76 @@ enum Stop {
     TimeLimit(f64),
 }
 
+/// What LAMMPS printed on stdout, as far as the run loop keeps it: the last 50 lines (for an
+/// error message) and every `GRANCLUST_RESULT` line.
+#[derive(Default)]
+struct Output {
+    last_lines: Vec<String>,
+    results: Vec<String>,
+}
+
+impl Output {
+    fn take(&mut self, line: String) {
+        if line.starts_with("GRANCLUST_RESULT") {
+            self.results.push(line.clone());
+        }
+        self.last_lines.push(line);
+        if self.last_lines.len() > 50 {
+            self.last_lines.remove(0);
+        }
+    }
+
+    /// The line that says why LAMMPS failed: its last `ERROR` line (stdout, then stderr's
+    /// last lines), or its last line.
+    fn last_error(&self, err_lines: &[String]) -> String {
+        self.last_lines
+            .iter()
+            .chain(err_lines.iter())
+            .rev()
+            .find(|l| l.contains("ERROR"))
+            .cloned()
+            .or_else(|| self.last_lines.last().cloned())
+            .unwrap_or_else(|| "no output".into())
+    }
+}
+
+/// Threads that read the child's stdout into a channel and drain its stderr (a full pipe would
+/// block it for ever), keeping stderr's last 50 lines for the error message.
+type Readers = (std::sync::mpsc::Receiver<String>, std::thread::JoinHandle<()>, std::thread::JoinHandle<Vec<String>>);
+
+fn readers(child: &mut std::process::Child) -> Readers {
+    let stdout = child.stdout.take().expect("piped");
+    let stderr = child.stderr.take().expect("piped");
+    let err_reader = std::thread::spawn(move || {
+        let mut tail: std::collections::VecDeque<String> = std::collections::VecDeque::new();
+        for line in BufReader::new(stderr).lines().map_while(Result::ok) {
+            tail.push_back(line);
+            if tail.len() > 50 {
+                tail.pop_front();
+            }
+        }
+        tail.into_iter().collect::<Vec<String>>()
+    });
+    let (tx, rx) = std::sync::mpsc::channel::<String>();
+    let reader = std::thread::spawn(move || {
+        for line in BufReader::new(stdout).lines().map_while(Result::ok) {
+            if tx.send(line).is_err() {
+                break;
+            }
+        }
+    });
+    (rx, reader, err_reader)
+}
+
+/// Why the run should stop now, if it should: a signal, or the time limit passed.
+fn stop_reason(inv: &Invocation, started: Instant) -> Option<Stop> {
+    if crate::interrupt::requested() {
+        Some(Stop::Interrupt)
+    } else {
+        inv.time_limit.filter(|&l| started.elapsed().as_secs_f64() > l).map(Stop::TimeLimit)
+    }
+}
+
 /// Runs one invocation in `dir`; returns the wall-clock seconds and the lines LAMMPS printed
 /// that start with `GRANCLUST_RESULT`. On Ctrl-C, SIGTERM or the time limit a stoppable
 /// script is asked to stop (it writes a restart file and quits within about a series row),
@@ -187,31 +257,17 @@ pub fn run_input(
     detach(&mut cmd);
     let started = Instant::now();
     let mut child = cmd.spawn().map_err(|e| LammpsError::Spawn(lmp.display().to_string(), e))?;
-    let stdout = child.stdout.take().expect("piped");
-    // stderr is drained while LAMMPS runs (a full pipe would block it for ever); its last
-    // lines are kept for the error message.
-    let stderr = child.stderr.take().expect("piped");
-    let err_reader = std::thread::spawn(move || {
-        let mut tail: std::collections::VecDeque<String> = std::collections::VecDeque::new();
-        for line in BufReader::new(stderr).lines().map_while(Result::ok) {
-            tail.push_back(line);
-            if tail.len() > 50 {
-                tail.pop_front();
-            }
-        }
-        tail.into_iter().collect::<Vec<String>>()
-    });
-    let (tx, rx) = std::sync::mpsc::channel::<String>();
-    let reader = std::thread::spawn(move || {
-        for line in BufReader::new(stdout).lines().map_while(Result::ok) {
-            if tx.send(line).is_err() {
-                break;
-            }
-        }
-    });
-    let mut last_lines: Vec<String> = vec![];
-    let mut results: Vec<String> = vec![];
+    let (rx, reader, err_reader) = readers(&mut child);
+    let mut out = Output::default();
     let mut stopping: Option<(Stop, Instant)> = None;
+    // Kills the child when it cannot (or did not) stop by itself.
+    let kill = |child: &mut std::process::Child, err_reader: std::thread::JoinHandle<Vec<String>>, why: Stop| {
+        let _ = child.kill();
+        let _ = child.wait();
+        let _ = err_reader.join();
+        let _ = std::fs::remove_file(dir.join(STOP_FILE));
+        stopped(why, false)
+    };
     // `progress` hears of every thermo line and, between them, of the last step every 2 s
     // (so that its owner can tend the run directory while LAMMPS runs).
     let (mut last_step, mut last_call) = (0, Instant::now());
@@ -225,72 +281,41 @@ pub fn run_input(
                 progress(step);
                 (last_step, last_call) = (step, Instant::now());
             }
-            if line.starts_with("GRANCLUST_RESULT") {
-                results.push(line.clone());
-            }
-            last_lines.push(line);
-            if last_lines.len() > 50 {
-                last_lines.remove(0);
-            }
+            out.take(line);
         }
         if let Some(s) = child.try_wait().map_err(|e| LammpsError::Spawn(lmp.display().to_string(), e))? {
             break s;
         }
-        if stopping.is_none() {
-            let why = if crate::interrupt::requested() {
-                Some(Stop::Interrupt)
+        if stopping.is_none()
+            && let Some(why) = stop_reason(inv, started)
+        {
+            // A stoppable deck sees the file at its next series row; anything else is killed.
+            if inv.stoppable && std::fs::write(dir.join(STOP_FILE), b"stop\n").is_ok() {
+                stopping = Some((why, Instant::now()));
             } else {
-                inv.time_limit.filter(|&l| started.elapsed().as_secs_f64() > l).map(Stop::TimeLimit)
-            };
-            if let Some(why) = why {
-                // A stoppable deck sees the file at its next series row; anything else is killed.
-                if inv.stoppable && std::fs::write(dir.join(STOP_FILE), b"stop\n").is_ok() {
-                    stopping = Some((why, Instant::now()));
-                } else {
-                    let _ = child.kill();
-                    let _ = child.wait();
-                    let _ = err_reader.join();
-                    return Err(stopped(why, false));
-                }
+                return Err(kill(&mut child, err_reader, why));
             }
         }
         if let Some((why, since)) = stopping
             && since.elapsed().as_secs_f64() > STOP_GRACE_SECONDS
         {
-            let _ = child.kill();
-            let _ = child.wait();
-            let _ = err_reader.join();
-            let _ = std::fs::remove_file(dir.join(STOP_FILE));
-            return Err(stopped(why, false));
+            return Err(kill(&mut child, err_reader, why));
         }
         std::thread::sleep(Duration::from_millis(50));
     };
+    let _ = reader.join();
+    let err_lines = err_reader.join().unwrap_or_default();
     if let Some((why, _)) = stopping
         && !status.success()
     {
-        let _ = reader.join();
-        let _ = err_reader.join();
         let _ = std::fs::remove_file(dir.join(STOP_FILE));
         return Err(stopped(why, status.code() == Some(STOPPED_STATUS)));
     }
-    let _ = reader.join();
     while let Ok(line) = rx.try_recv() {
-        if line.starts_with("GRANCLUST_RESULT") {
-            results.push(line.clone());
-        }
-        last_lines.push(line);
+        out.take(line);
     }
-    let err_lines = err_reader.join().unwrap_or_default();
     if !status.success() {
-        let last_error = last_lines
-            .iter()
-            .chain(err_lines.iter())
-            .rev()
-            .find(|l| l.contains("ERROR"))
-            .cloned()
-            .or_else(|| last_lines.last().cloned())
-            .unwrap_or_else(|| "no output".into());
-        return Err(LammpsError::Failed { status: status.to_string(), last_error });
+        return Err(LammpsError::Failed { status: status.to_string(), last_error: out.last_error(&err_lines) });
     }
-    Ok((started.elapsed().as_secs_f64(), results))
+    Ok((started.elapsed().as_secs_f64(), out.results))
 }

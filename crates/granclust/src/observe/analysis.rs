@@ -132,15 +132,9 @@ pub struct Reported {
     pub production_needed: Option<f64>,
 }
 
-/// Analyses a trajectory.
-pub fn analyse(inp: &Input) -> Result<Analysis, AnalysisError> {
-    if inp.series_times.len() < 20 {
-        return Err(AnalysisError::TooShort(format!(
-            "the time series has {} rows; at least 20 are needed",
-            inp.series_times.len()
-        )));
-    }
-    // Transient: MSER-5 on KE and on r_m², the later of the two.
+/// Where the transient ends: MSER-5 on the kinetic energy and on r_m², the later of the two;
+/// (detected end, where the analysis starts, a warning when the warm-up was too short).
+fn transient(inp: &Input) -> (f64, f64, Vec<String>) {
     let r2: Vec<f64> = inp.series_com.iter().map(|c| c[0] * c[0] + c[1] * c[1]).collect();
     let d = mser5(inp.series_ke).max(mser5(&r2));
     let detected = inp.series_times[d.min(inp.series_times.len() - 1)];
@@ -152,6 +146,55 @@ pub fn analyse(inp: &Input) -> Result<Analysis, AnalysisError> {
             inp.warmup
         ));
     }
+    (detected, from, warnings)
+}
+
+/// Warnings about σ's statistics: too few independent samples, too few blocks.
+fn sigma_warnings(com: &ComStats) -> Vec<String> {
+    let mut warnings = vec![];
+    if com.independent_samples < 20.0 {
+        // Without a measured h/k there is no length to name: the wandering did not decorrelate.
+        let remedy = if com.relaxation_time.is_finite() {
+            format!("run at least {:.0} time units for 20", 40.0 * com.relaxation_time)
+        } else {
+            "h/k could not be measured (the centre of mass did not decorrelate within the production): run many times longer".to_string()
+        };
+        warnings.push(format!(
+            "run too short for sigma: only {:.1} independent samples of the centre of mass (production / 2 h/k); sigma/R = {:.4} ± {:.4} is a rough guide — {remedy}",
+            com.independent_samples, com.sigma_over_r, com.sigma_over_r_error,
+        ));
+    }
+    if !com.sigma2_over_r2.reliable {
+        warnings.push("the error bar of sigma^2 rests on fewer than 8 blocks of 10 correlation times".into());
+    }
+    warnings
+}
+
+/// A warning for each headline estimate whose bar is unreliable, with the production needed.
+fn reliability_warnings(e: &std::collections::BTreeMap<String, Reported>) -> Vec<String> {
+    ["n_max_over_nc", "sigma_over_R", "relaxation_time"]
+        .iter()
+        .filter_map(|key| {
+            let r = e.get(*key).filter(|r| !r.reliable)?;
+            Some(match r.production_needed {
+                Some(t) => format!(
+                    "{key}: error bar not reliable at this run length; run at least {t:.0} time units of production"
+                ),
+                None => format!("{key}: error bar not reliable (too few blocks or no relaxation time measured)"),
+            })
+        })
+        .collect()
+}
+
+/// Analyses a trajectory.
+pub fn analyse(inp: &Input) -> Result<Analysis, AnalysisError> {
+    if inp.series_times.len() < 20 {
+        return Err(AnalysisError::TooShort(format!(
+            "the time series has {} rows; at least 20 are needed",
+            inp.series_times.len()
+        )));
+    }
+    let (detected, from, mut warnings) = transient(inp);
     let s0 = inp.series_times.partition_point(|&t| t < from);
     let com_series = &inp.series_com[s0..];
     if com_series.len() < 20 {
@@ -192,21 +235,7 @@ pub fn analyse(inp: &Input) -> Result<Analysis, AnalysisError> {
     });
     let core_t = prof.iter().find(|b| b.temperature.is_finite()).map_or(f64::NAN, |b| b.temperature);
 
-    if com.independent_samples < 20.0 {
-        // Without a measured h/k there is no length to name: the wandering did not decorrelate.
-        let remedy = if com.relaxation_time.is_finite() {
-            format!("run at least {:.0} time units for 20", 40.0 * com.relaxation_time)
-        } else {
-            "h/k could not be measured (the centre of mass did not decorrelate within the production): run many times longer".to_string()
-        };
-        warnings.push(format!(
-            "run too short for sigma: only {:.1} independent samples of the centre of mass (production / 2 h/k); sigma/R = {:.4} ± {:.4} is a rough guide — {remedy}",
-            com.independent_samples, com.sigma_over_r, com.sigma_over_r_error,
-        ));
-    }
-    if !com.sigma2_over_r2.reliable {
-        warnings.push("the error bar of sigma^2 rests on fewer than 8 blocks of 10 correlation times".into());
-    }
+    warnings.extend(sigma_warnings(&com));
     Ok(Analysis {
         steady_state: SteadyState {
             warmup: inp.warmup,
@@ -229,14 +258,7 @@ pub fn analyse(inp: &Input) -> Result<Analysis, AnalysisError> {
         core_temperature_over_t0: core_t,
         estimates: {
             let e = estimates(&com, &peak, &peak_com, &mean_t, input_rate.as_ref(), t_analysed);
-            for key in ["n_max_over_nc", "sigma_over_R", "relaxation_time"] {
-                if let Some(r) = e.get(key).filter(|r| !r.reliable) {
-                    warnings.push(match r.production_needed {
-                        Some(t) => format!("{key}: error bar not reliable at this run length; run at least {t:.0} time units of production"),
-                        None => format!("{key}: error bar not reliable (too few blocks or no relaxation time measured)"),
-                    });
-                }
-            }
+            warnings.extend(reliability_warnings(&e));
             e
         },
         com,

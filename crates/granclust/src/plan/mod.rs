@@ -43,7 +43,6 @@ use candidates::{lammps, native, native_with_tc, statistics};
 
 use crate::error::Result;
 use crate::record::EngineKind;
-use crate::record::calibration;
 use crate::scene::Scene;
 use serde::{Deserialize, Serialize};
 

@@ -2,6 +2,7 @@
 //! published laws it rests on.
 
 use super::*;
+use crate::record::calibration;
 
 fn options(ns: &[usize], target: Target, cores: u32) -> PlanOptions {
     PlanOptions { ns: ns.to_vec(), target, cores, calibration: Calibration::embedded() }

@@ -13,6 +13,7 @@ pub mod readme;
 pub mod run_dir;
 pub mod series;
 pub mod summary;
+pub mod tradeoff;
 pub mod verdict;
 pub mod wall_runs;
 

@@ -96,6 +96,20 @@ impl RunDir {
         Ok(summary)
     }
 
+    /// The `snapshots.bin` of a finished run, after the checks of [`RunDir::finished_summary`]
+    /// (not in progress, finished, every data file the one the run recorded): what `export`,
+    /// `movie` and `snapshot` read, so a damaged or mixed file is refused as `analyze`
+    /// refuses it.
+    pub fn verified_snapshots(dir: &Path) -> Result<PathBuf> {
+        crate::io::lock::refuse_in_progress(dir, "")?;
+        let s = dir.join(SNAPSHOTS_FILE);
+        if !s.is_file() {
+            crate::fail!("{}: no snapshots.bin (a run with run.snapshots = true writes it)", dir.display());
+        }
+        RunDir::finished_summary(dir)?;
+        Ok(s)
+    }
+
     /// What a run still in progress (or killed) has written so far: the scene from its lock's
     /// record, the complete rows of `timeseries.csv.partial` and the complete frames of
     /// `snapshots.bin.partial` (their final names once committed). Reads only; a native run.

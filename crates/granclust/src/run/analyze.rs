@@ -146,14 +146,14 @@ fn analyse_loaded(data: &RunDir, bins: usize) -> Result<Analysis> {
 
 /// Analyses a finished run directory without writing anything into it (a comparison reads
 /// the runs it compares; they may belong to someone else or sit on a read-only disk).
-pub fn analyse_finished(dir: &Path, bins: usize) -> Result<Analysis> {
+pub fn analyze_read_only(dir: &Path, bins: usize) -> Result<Analysis> {
     crate::io::lock::refuse_in_progress(dir, &live_hint(dir))?;
     analyse_loaded(&RunDir::load(dir)?, bins)
 }
 
 /// Analyses a finished run directory, writes the analysis outputs into it and records the
 /// analysis in its `summary.json`.
-pub fn analyze_dir(dir: &Path, bins: usize) -> Result<Analysis> {
+pub fn analyze_and_record(dir: &Path, bins: usize) -> Result<Analysis> {
     let _lock = crate::io::lock::lock_existing(dir, "analyze", &live_hint(dir))?;
     let data = RunDir::load(dir)?;
     let an = analyse_loaded(&data, bins)?;
@@ -187,19 +187,15 @@ fn reliability(an: &Analysis, key: &str) -> String {
     }
 }
 
-/// `analysis.md`: the table a person reads.
-pub fn markdown(an: &Analysis) -> String {
+/// A row of `analysis.md`'s table: quantity, its `estimates` key (empty: no reliability
+/// verdict), value, error, unit, note.
+type TableRow = (&'static str, &'static str, f64, f64, &'static str, String);
+
+/// The rows of `analysis.md`'s table.
+fn table_rows(an: &Analysis) -> Vec<TableRow> {
     let c = &an.com;
-    let s = &an.steady_state;
-    let mut m = String::from(
-        "# Steady-state analysis\n\nUnits: lengths in d and R, times in d·√(m/T0), temperatures in T0; \
-         n_c = 2/(√3 d²) is the density of hexagonal close packing. \"Reliable\": the error bar covers \
-         (its coverage over independent seeds is within 0.8–1.25 for runs this long relative to h/k; \
-         docs/coverage.md); otherwise the production time that would make it so.\n\n\
-         | quantity | value | error | unit | reliable | note |\n| --- | --- | --- | --- | --- | --- |\n",
-    );
     let time = "d·√(m/T0)";
-    let rows: Vec<(&str, &str, f64, f64, &str, String)> = vec![
+    vec![
         (
             "n_max / n_c (box frame)",
             "n_max_over_nc",
@@ -286,8 +282,21 @@ pub fn markdown(an: &Analysis) -> String {
             format!("at t = {:.1}; an exponential stays ≥ 0", c.acf_minimum_lag),
         ),
         ("independent samples", "", c.independent_samples, f64::NAN, "1", "production / (2 h/k)".into()),
-    ];
-    for (q, key, v, e, unit, note) in rows {
+    ]
+}
+
+/// `analysis.md`: the table a person reads.
+pub fn markdown(an: &Analysis) -> String {
+    let c = &an.com;
+    let s = &an.steady_state;
+    let mut m = String::from(
+        "# Steady-state analysis\n\nUnits: lengths in d and R, times in d·√(m/T0), temperatures in T0; \
+         n_c = 2/(√3 d²) is the density of hexagonal close packing. \"Reliable\": the error bar covers \
+         (its coverage over independent seeds is within 0.8–1.25 for runs this long relative to h/k; \
+         docs/coverage.md); otherwise the production time that would make it so.\n\n\
+         | quantity | value | error | unit | reliable | note |\n| --- | --- | --- | --- | --- | --- |\n",
+    );
+    for (q, key, v, e, unit, note) in table_rows(an) {
         let rel = if key.is_empty() { "—".to_string() } else { reliability(an, key) };
         let _ = writeln!(m, "| {q} | {} | {} | {unit} | {rel} | {note} |", cell(v, 6), cell(e, 6));
     }

@@ -1,9 +1,10 @@
-//! A run as a library concept: a [`Run`] owns an engine and a schedule of [`Observer`]s (the
-//! time series, snapshots, invariant checks, progress, the checkpoint trigger), advances the
-//! engine from one wanted time to the next, and writes checkpoints from which it continues
-//! byte for byte. [`run_scene`] is what `granclust run`, sweeps and the studies call; the
-//! typed run directory ([`Summary`], [`series`], [`RunDir`]) is shared by native and LAMMPS
-//! runs.
+//! The native driver: a [`Run`] owns an engine and a schedule of [`RunObserver`]s (the time
+//! series, snapshots, invariant checks, progress, the checkpoint trigger), advances the engine
+//! from one wanted time to the next, and writes checkpoints from which it continues byte for
+//! byte. [`run_scene`] is what `granclust run`, sweeps and the studies call; what it writes is
+//! the engine-neutral run directory of [`crate::record`] ([`Summary`],
+//! [`series`](crate::record::series), [`RunDir`](crate::record::RunDir)), which LAMMPS runs
+//! write too.
 //!
 //! ```no_run
 //! use granclust::run::{RunOptions, run_scene};
@@ -25,7 +26,7 @@ pub mod observers;
 pub mod precision;
 pub mod series;
 
-pub use analyze::{DEFAULT_PROFILE_BINS, analyse_finished, analyze_dir};
+pub use analyze::{DEFAULT_PROFILE_BINS, analyze_and_record, analyze_read_only};
 pub use native::{Checkpointing, DEFAULT_CHECKPOINT_INTERVAL, RunOptions, RunReport, run_scene};
 pub use observer::{Control, Observer, RunObserver};
 

@@ -252,7 +252,7 @@ pub fn run_scene(scene: &Scene, a: &RunOptions) -> Result<RunReport> {
     }
     let mut report = RunReport { summary, analysis: None, analysis_error: None, wall_seconds: wall };
     if a.analyze && matches!(scene.container, Container::Circle { .. }) && scene.run.snapshots {
-        match super::analyze_dir(&a.out, super::DEFAULT_PROFILE_BINS) {
+        match super::analyze_and_record(&a.out, super::DEFAULT_PROFILE_BINS) {
             Ok(an) => {
                 report.summary.set_analysis(&an);
                 report.analysis = Some(an);

@@ -12,7 +12,7 @@ use crate::error::{Result, ResultExt};
 use crate::io::{atomic, table};
 use crate::observe::analysis::Analysis;
 use crate::observe::stats::mean;
-use crate::run::{DEFAULT_PROFILE_BINS, RunOptions, analyze_dir, run_scene};
+use crate::run::{DEFAULT_PROFILE_BINS, RunOptions, analyze_and_record, run_scene};
 use crate::scene::Scene;
 use serde::{Deserialize, Serialize};
 use std::fmt::Write;
@@ -190,7 +190,7 @@ pub fn coverage(a: &CoverageOptions) -> Result<Vec<CoverageRow>> {
                     .with_predicted_seconds(crate::plan::predict_native_seconds(&s)),
             )?;
         }
-        let an = analyze_dir(&dir, DEFAULT_PROFILE_BINS).with_context(|| format!("seed {seed}"))?;
+        let an = analyze_and_record(&dir, DEFAULT_PROFILE_BINS).with_context(|| format!("seed {seed}"))?;
         let k = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
         pb.set(k as f64, String::new);
         Ok(an)

@@ -4,7 +4,7 @@
 //! is drawn from when several sweeps are drawn together.
 
 use crate::error::Result;
-use crate::sweep::{self, EngineKind, Plan};
+use crate::sweep::{self, EngineKind, SweepPlan};
 use std::path::{Path, PathBuf};
 
 /// The kind of run a point of a figure comes from.
@@ -79,7 +79,7 @@ pub fn time_text(t: f64) -> String {
 /// only; `None` (auto): the native engine's runs where there are any, LAMMPS's elsewhere.
 /// Where one engine has runs of several kinds at an N (plain and TC), the most numerous kind
 /// is drawn (plain before TC on a tie) and the rest counted in `left_out`.
-pub fn select(dir: &Path, plan: &Plan, rows: &[sweep::Row], engine: Option<EngineKind>) -> Result<Vec<NRuns>> {
+pub fn select(dir: &Path, plan: &SweepPlan, rows: &[sweep::Row], engine: Option<EngineKind>) -> Result<Vec<NRuns>> {
     let mut ns: Vec<usize> = rows.iter().filter(|r| r.status == "completed").map(|r| r.n).collect();
     ns.sort_unstable();
     ns.dedup();
@@ -181,7 +181,7 @@ mod tests {
     #[test]
     fn each_n_draws_one_kind_and_auto_prefers_the_native_engine() {
         use crate::sweep::Job;
-        let mut plan = Plan::new(crate::scene::DEFAULT_SCENE.into(), "(default)".into(), vec![], &[], &[], &[1]);
+        let mut plan = SweepPlan::new(crate::scene::DEFAULT_SCENE.into(), "(default)".into(), vec![], &[], &[], &[1]);
         // N = 100: plain native ×1, TC ×2, LAMMPS ×1; N = 200: LAMMPS only; N = 300: one plain,
         // one TC (a tie: the plain engine); N = 400: planned, not completed.
         plan.jobs = vec![

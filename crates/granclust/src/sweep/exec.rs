@@ -1,17 +1,17 @@
 //! Running a sweep: the plan made from typed options, each job run into its directory (a
 //! killed native run continued from its checkpoint, a killed LAMMPS run from its restart file), locally on worker threads with one shared
-//! progress display, or as one Slurm array task (the arrays themselves: [`super::slurm`]); `sweep.csv`
+//! progress display, or as one Slurm array task (the arrays themselves: `sweep::slurm`); `sweep.csv`
 //! and `sweep_by_n.csv` rewritten as runs finish.
 
 pub use super::slurm::{SlurmOutcome, submit_slurm};
-use super::{EngineKind, Job, PLAN_FILE, Plan, Row, RunState, run_state};
+use super::{EngineKind, Job, PLAN_FILE, Row, RunState, SweepPlan, run_state};
 use crate::error::{Result, ResultExt};
 use crate::io::atomic;
 use crate::io::lock::{self, DirLock, LockOptions};
 use crate::lammps::run::{LammpsRunOptions, run_lammps};
 use crate::progress::Progress;
 use crate::record::RunCheckpoint;
-use crate::run::{Checkpointing, DEFAULT_PROFILE_BINS, Report, RunOptions, analyze_dir, run_scene};
+use crate::run::{Checkpointing, DEFAULT_PROFILE_BINS, Report, RunOptions, analyze_and_record, run_scene};
 use crate::scene::{Container, Scene, SceneSource};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
@@ -62,13 +62,13 @@ pub struct SweepOptions {
 }
 
 /// The scene of one job.
-pub fn job_scene(plan: &Plan, j: &Job) -> Result<Scene> {
+pub fn job_scene(plan: &SweepPlan, j: &Job) -> Result<Scene> {
     Ok(Scene::parse(&plan.scene_source, &plan.job_overrides(j))?)
 }
 
 /// Builds the requested plan, validates every run's scene (and LAMMPS deck), and merges it with
 /// a plan already stored in the directory; writes `sweep.json`.
-pub fn make_plan(o: &SweepOptions) -> Result<Plan> {
+pub fn make_plan(o: &SweepOptions) -> Result<SweepPlan> {
     if o.ns.is_empty() {
         crate::fail!(
             "{} is required: the N values of the sweep, e.g. {} 150,315,480 (or {} DIR)",
@@ -91,15 +91,20 @@ pub fn make_plan(o: &SweepOptions) -> Result<Plan> {
     }
     let seeds: Vec<u64> = (0..o.seeds).map(|k| base.run.seed + k).collect();
     let mut plan = match &o.engine_per_n {
-        None => {
-            Plan::new(o.source.text.clone(), o.origin.clone(), o.source.overrides.clone(), &o.engines, &o.ns, &seeds)
-        }
+        None => SweepPlan::new(
+            o.source.text.clone(),
+            o.origin.clone(),
+            o.source.overrides.clone(),
+            &o.engines,
+            &o.ns,
+            &seeds,
+        ),
         Some(per_n) => {
             if per_n.len() != o.ns.len() {
                 crate::fail!("one engine per N: {} engines for {} N values", per_n.len(), o.ns.len());
             }
             let mut p =
-                Plan::new(o.source.text.clone(), o.origin.clone(), o.source.overrides.clone(), &[], &[], &seeds);
+                SweepPlan::new(o.source.text.clone(), o.origin.clone(), o.source.overrides.clone(), &[], &[], &seeds);
             for (&n, r) in o.ns.iter().zip(per_n) {
                 p.jobs.extend(seeds.iter().map(|&s| {
                     let mut j = match r.tc {
@@ -140,7 +145,7 @@ pub fn make_plan(o: &SweepOptions) -> Result<Plan> {
     std::fs::create_dir_all(&o.out).with_context(|| format!("cannot create {}", o.out.display()))?;
     let stored = o.out.join(PLAN_FILE);
     if stored.exists() && !o.force {
-        let mut old = Plan::read(&o.out)?;
+        let mut old = SweepPlan::read(&o.out)?;
         let added = old.merge(&plan, &o.out)?;
         if added > 0 {
             eprintln!("granclust sweep: {added} runs added to the sweep in {}", o.out.display());
@@ -154,7 +159,7 @@ pub fn make_plan(o: &SweepOptions) -> Result<Plan> {
 
 /// Runs one job into its directory (restarting it cleanly when a killed run left files that
 /// cannot be continued) and analyses it. `report` gets the run's simulated time.
-pub fn run_job(dir: &Path, plan: &Plan, j: &Job, report: Option<Report>) -> Result<()> {
+pub fn run_job(dir: &Path, plan: &SweepPlan, j: &Job, report: Option<Report>) -> Result<()> {
     let scene = job_scene(plan, j)?;
     let out = dir.join(&j.dir);
     // This task's run directory is its own: another task or coordinator on it is refused here,
@@ -197,7 +202,7 @@ pub fn run_job(dir: &Path, plan: &Plan, j: &Job, report: Option<Report>) -> Resu
         }
     }
     if scene.run.snapshots
-        && let Err(e) = analyze_dir(&out, DEFAULT_PROFILE_BINS)
+        && let Err(e) = analyze_and_record(&out, DEFAULT_PROFILE_BINS)
     {
         atomic::write(&out.join(ANALYSIS_ERROR), format!("{e}\n").as_bytes())?;
     }
@@ -205,7 +210,7 @@ pub fn run_job(dir: &Path, plan: &Plan, j: &Job, report: Option<Report>) -> Resu
 }
 
 /// Rows of every job, with analysis errors folded into the note.
-pub fn rows(dir: &Path, plan: &Plan) -> Result<Vec<Row>> {
+pub fn rows(dir: &Path, plan: &SweepPlan) -> Result<Vec<Row>> {
     plan.jobs
         .iter()
         .map(|j| {
@@ -223,7 +228,7 @@ pub const TABLE_WAIT: Duration = Duration::from_secs(120);
 
 /// Writes `sweep.csv` and `sweep_by_n.csv` from every run's directory, under the sweep's table
 /// lock (coordinator threads, Slurm array tasks and `--collect` take turns); returns the rows.
-pub fn write_tables(dir: &Path, plan: &Plan) -> Result<Vec<Row>> {
+pub fn write_tables(dir: &Path, plan: &SweepPlan) -> Result<Vec<Row>> {
     let opts = LockOptions { wait: Some(TABLE_WAIT), ..LockOptions::default() };
     let _lock = DirLock::acquire_file(dir, lock::TABLE_FILE, "sweep tables", &opts)?;
     let rows = rows(dir, plan)?;
@@ -233,7 +238,7 @@ pub fn write_tables(dir: &Path, plan: &Plan) -> Result<Vec<Row>> {
 }
 
 /// Jobs whose run directory holds no finished run (all with `force`).
-pub fn pending(dir: &Path, plan: &Plan, force: bool) -> Vec<usize> {
+pub fn pending(dir: &Path, plan: &SweepPlan, force: bool) -> Vec<usize> {
     (0..plan.jobs.len()).filter(|&i| force || run_state(&dir.join(&plan.jobs[i].dir)) != RunState::Finished).collect()
 }
 
@@ -249,7 +254,7 @@ pub struct LocalOutcome {
 
 /// Runs the pending jobs of a plan on `jobs` worker threads, longest first, with one progress
 /// display over all of them and a line per finished run; rewrites the tables after each.
-pub fn run_local(dir: &Path, plan: &Plan, jobs: usize, force: bool) -> Result<LocalOutcome> {
+pub fn run_local(dir: &Path, plan: &SweepPlan, jobs: usize, force: bool) -> Result<LocalOutcome> {
     crate::interrupt::install();
     let mut todo = pending(dir, plan, force);
     if !(1..=1024).contains(&jobs) {
@@ -356,7 +361,7 @@ pub enum TaskOutcome {
 
 /// What each Slurm array task runs: job `i` of the plan in `dir`.
 pub fn run_task(dir: &Path, i: usize) -> Result<TaskOutcome> {
-    let plan = Plan::read(dir)?;
+    let plan = SweepPlan::read(dir)?;
     let Some(j) = plan.jobs.get(i) else {
         crate::fail!(
             "{} = {i}: the sweep in {} has jobs 0 to {}",

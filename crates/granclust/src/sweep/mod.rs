@@ -117,7 +117,7 @@ impl Job {
 /// The plan in `sweep.json`: the scene, the overrides, and the job list. Jobs are only ever
 /// appended, so a job's index (its Slurm array index) never changes.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Plan {
+pub struct SweepPlan {
     /// Always "granclust-sweep".
     pub format: String,
     /// Crate version that wrote the plan.
@@ -140,7 +140,7 @@ pub struct Plan {
 /// File name of the plan inside a sweep directory.
 pub const PLAN_FILE: &str = "sweep.json";
 
-impl Plan {
+impl SweepPlan {
     /// A new plan: jobs for every engine × N × seed, in that order.
     pub fn new(
         scene_source: String,
@@ -149,7 +149,7 @@ impl Plan {
         engines: &[EngineKind],
         ns: &[usize],
         seeds: &[u64],
-    ) -> Plan {
+    ) -> SweepPlan {
         let mut jobs = Vec::new();
         for &e in engines {
             for &n in ns {
@@ -158,7 +158,7 @@ impl Plan {
                 }
             }
         }
-        Plan {
+        SweepPlan {
             format: "granclust-sweep".into(),
             crate_version: env!("CARGO_PKG_VERSION").into(),
             scene_source,
@@ -171,7 +171,7 @@ impl Plan {
     }
 
     /// Reads `DIR/sweep.json`.
-    pub fn read(dir: &Path) -> Result<Plan, SweepError> {
+    pub fn read(dir: &Path) -> Result<SweepPlan, SweepError> {
         let path = dir.join(PLAN_FILE);
         let text = std::fs::read_to_string(&path).map_err(|e| {
             if e.kind() == std::io::ErrorKind::NotFound {
@@ -183,7 +183,7 @@ impl Plan {
                 SweepError::Io { path: path.display().to_string(), error: e }
             }
         })?;
-        let plan: Plan = serde_json::from_str(&text)
+        let plan: SweepPlan = serde_json::from_str(&text)
             .map_err(|e| SweepError::BadPlan { path: path.display().to_string(), why: e.to_string() })?;
         if plan.format != "granclust-sweep" {
             return Err(SweepError::BadPlan {
@@ -196,7 +196,7 @@ impl Plan {
 
     /// Merges a freshly requested plan into this stored one: the same scene and overrides
     /// are required; jobs not yet present are appended.
-    pub fn merge(&mut self, new: &Plan, dir: &Path) -> Result<usize, SweepError> {
+    pub fn merge(&mut self, new: &SweepPlan, dir: &Path) -> Result<usize, SweepError> {
         let what = if self.scene_source != new.scene_source {
             Some("the scene")
         } else if self.overrides != new.overrides {
@@ -280,8 +280,8 @@ mod tests {
     #[test]
     fn merge_appends_and_keeps_indices() {
         let e = [EngineKind::Native];
-        let mut a = Plan::new("s".into(), "x".into(), vec![], &e, &[10, 20], &[1]);
-        let b = Plan::new("s".into(), "x".into(), vec![], &e, &[20, 30], &[1, 2]);
+        let mut a = SweepPlan::new("s".into(), "x".into(), vec![], &e, &[10, 20], &[1]);
+        let b = SweepPlan::new("s".into(), "x".into(), vec![], &e, &[20, 30], &[1, 2]);
         assert_eq!(a.merge(&b, Path::new("d")).unwrap(), 3);
         let dirs: Vec<&str> = a.jobs.iter().map(|j| j.dir.as_str()).collect();
         assert_eq!(
@@ -294,7 +294,7 @@ mod tests {
                 "runs/native-n30-s2"
             ]
         );
-        let c = Plan::new("other".into(), "x".into(), vec![], &e, &[10], &[1]);
+        let c = SweepPlan::new("other".into(), "x".into(), vec![], &e, &[10], &[1]);
         assert!(a.merge(&c, Path::new("d")).unwrap_err().to_string().contains("the scene"));
     }
 }

@@ -3,7 +3,7 @@
 //! `sbatch` script per group with `submit.sh` over them, and their submission.
 
 use super::exec::{job_scene, pending};
-use super::{EngineKind, Plan};
+use super::{EngineKind, SweepPlan};
 use crate::error::{Result, ResultExt};
 use crate::io::atomic;
 use std::collections::BTreeMap;
@@ -150,7 +150,7 @@ pub struct SlurmArray {
 /// `predicted(i)` is the planner's wall-clock seconds for job i. With `user_time`, every array
 /// takes it and arrays differ only in engine and ranks.
 pub fn slurm_arrays(
-    plan: &Plan,
+    plan: &SweepPlan,
     todo: &[usize],
     user_time: Option<&str>,
     predicted: impl Fn(usize) -> Option<f64>,
@@ -220,7 +220,7 @@ fn about(a: &SlurmArray, user_time: bool) -> String {
 }
 
 /// The planner's wall-clock seconds for job `i` (its scene on its engine and ranks).
-fn predicted_seconds(plan: &Plan, i: usize) -> Option<f64> {
+fn predicted_seconds(plan: &SweepPlan, i: usize) -> Option<f64> {
     let j = &plan.jobs[i];
     let scene = job_scene(plan, j).ok()?;
     let ranks = match j.engine {
@@ -259,7 +259,7 @@ pub enum SlurmOutcome {
 /// `no_submit`), waiting for every array with `wait`; job ids are logged in `slurm/jobs.txt`.
 pub fn submit_slurm(
     dir: &Path,
-    plan: &Plan,
+    plan: &SweepPlan,
     res: &SlurmResources,
     exe: &Path,
     force: bool,
@@ -398,7 +398,7 @@ mod tests {
     #[test]
     fn arrays_split_by_engine_ranks_and_time_limit() {
         let e = [EngineKind::Native, EngineKind::Lammps];
-        let mut plan = Plan::new("".into(), "x".into(), vec![], &e, &[100, 8000], &[1]);
+        let mut plan = SweepPlan::new("".into(), "x".into(), vec![], &e, &[100, 8000], &[1]);
         plan.lmp_np = Some(4);
         let n: Vec<usize> = plan.jobs.iter().map(|j| j.n).collect();
         // Native N = 100 takes a minute, native N = 8000 five hours (limit 600 s × 4³ ≥ 2 × 5 h),

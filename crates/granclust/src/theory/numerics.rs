@@ -175,7 +175,7 @@ pub fn bracketed_root(mut f: impl FnMut(f64) -> f64, mut lo: f64, mut hi: f64, x
 }
 
 /// Solves a tridiagonal system (sub `a`, diagonal `b`, super `c`, right side `d`, all of
-/// length n; a[0] and c[n−1] unused) by the Thomas algorithm. Returns None if a pivot vanishes.
+/// length n; `a[0]` and `c[n−1]` unused) by the Thomas algorithm. Returns None if a pivot vanishes.
 /// (O(n) and a dozen lines; a dense or banded solver from nalgebra would be O(n²) storage for
 /// the 10⁵-node grids of the finite-difference checks.)
 pub fn tridiagonal(a: &[f64], b: &[f64], c: &[f64], d: &[f64]) -> Option<Vec<f64>> {

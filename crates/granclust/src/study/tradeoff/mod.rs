@@ -12,12 +12,12 @@ use crate::io::{atomic, table};
 use crate::lammps::run::{LammpsOutcome, LammpsRunOptions, run_lammps};
 use crate::observe::analysis::Analysis;
 use crate::record::Summary;
-use crate::run::{DEFAULT_PROFILE_BINS, RunOptions, analyze_dir, run_scene};
+use crate::record::tradeoff::TradeoffRow;
+use crate::run::{DEFAULT_PROFILE_BINS, RunOptions, analyze_and_record, run_scene};
 use crate::scene::{Container, Scene};
 use dem_cost::{dem_cost_md, dem_cost_study};
 use figures::figures;
 use report::{lammps_md, methods_md, production_md, tc_md, wall_md};
-use serde::{Deserialize, Serialize};
 use std::fmt::Write;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -104,11 +104,6 @@ pub struct TradeoffOptions {
 /// How many times longer than the LAMMPS runs the native reference runs.
 pub const REFERENCE_LENGTH: f64 = 20.0;
 
-/// The embedded scene of the LAMMPS studies (N = 150, R = 20, ε = 0.95).
-pub fn default_scene() -> Scene {
-    Scene::parse(crate::scene::TRADEOFF_SCENE, &[]).expect("the embedded trade-off scene is valid")
-}
-
 /// One measured configuration: a row of tradeoff.csv.
 #[derive(Debug, Clone, Default)]
 pub struct Entry {
@@ -179,104 +174,6 @@ pub struct Entry {
     /// Weighted mean over the profile's bins of Δn/n_ref (centre-of-mass frame) against the
     /// reference, and its error: the packing shift the model-error derivation fits.
     pub profile_mean_relative_shift: Option<(f64, f64)>,
-}
-
-/// A row of `tradeoff.csv` (empty cells where a study does not measure a column).
-#[derive(Debug, Clone, Default, Serialize, Deserialize)]
-pub struct TradeoffRow {
-    /// Which study.
-    pub study: String,
-    /// The configuration.
-    pub label: String,
-    /// LAMMPS stiffness.
-    pub kn: Option<f64>,
-    /// LAMMPS steps per contact.
-    pub steps_per_contact: Option<f64>,
-    /// TC duration.
-    pub tc: Option<f64>,
-    /// N.
-    pub n: Option<usize>,
-    /// Production time.
-    pub production: Option<f64>,
-    /// LAMMPS time steps per time unit (deterministic: 1/dt).
-    pub steps_per_time_unit: Option<f64>,
-    /// Measured cost.
-    pub wall_seconds_per_time_unit: Option<f64>,
-    /// Native speed.
-    pub collisions_per_second: Option<f64>,
-    /// Native collision rate (deterministic for a seed).
-    pub collisions_per_time_unit: Option<f64>,
-    /// Target restitution.
-    pub restitution_target: Option<f64>,
-    /// Restitution LAMMPS achieved in a two-disk collision.
-    pub restitution_achieved: Option<f64>,
-    /// Largest overlap seen.
-    pub max_overlap_over_d: Option<f64>,
-    /// Typical (rms) peak overlap.
-    pub typical_overlap_over_d: Option<f64>,
-    /// Profile χ² per bin against the reference.
-    pub profile_chi2_per_bin: Option<f64>,
-    /// Largest |Δ n/n_c| of any bin.
-    pub profile_max_abs_deviation: Option<f64>,
-    /// n_max/n_c (centre-of-mass frame).
-    pub n_max_over_nc: Option<f64>,
-    /// Its error.
-    pub n_max_over_nc_error: Option<f64>,
-    /// z-score of n_max against the reference.
-    pub n_max_z: Option<f64>,
-    /// σ/R.
-    #[serde(rename = "sigma_over_R")]
-    pub sigma_over_r: Option<f64>,
-    /// Its error.
-    #[serde(rename = "sigma_over_R_error")]
-    pub sigma_over_r_error: Option<f64>,
-    /// z-score of σ against the reference.
-    pub sigma_z: Option<f64>,
-    /// Mean T/T0.
-    #[serde(rename = "mean_temperature_over_T0")]
-    pub mean_temperature_over_t0: Option<f64>,
-    /// Fraction of collisions the TC model made elastic.
-    pub elastic_fraction: Option<f64>,
-    /// MPI ranks of a LAMMPS run.
-    pub ranks: Option<u32>,
-    /// LAMMPS wall-clock nanoseconds per atom-step (run loops only).
-    pub ns_per_atom_step: Option<f64>,
-    /// The same times the ranks (core time).
-    pub core_ns_per_atom_step: Option<f64>,
-    /// The thermal wall of a LAMMPS run: `exact` or `layer w=… damping=…`.
-    #[serde(default)]
-    pub lammps_wall: Option<String>,
-    /// Error of the mean T/T0.
-    #[serde(rename = "mean_temperature_over_T0_error", default)]
-    pub mean_temperature_over_t0_error: Option<f64>,
-    /// Relaxation time h/k of the centre of mass.
-    #[serde(default)]
-    pub relaxation_time: Option<f64>,
-    /// Its error.
-    #[serde(default)]
-    pub relaxation_time_error: Option<f64>,
-    /// Energy injected by the wall per time unit.
-    #[serde(default)]
-    pub energy_input_rate: Option<f64>,
-    /// Its error.
-    #[serde(default)]
-    pub energy_input_rate_error: Option<f64>,
-    /// Weighted mean over the bins of Δn/n_ref against the reference (centre-of-mass frame).
-    #[serde(default)]
-    pub profile_mean_relative_shift: Option<f64>,
-    /// Its error.
-    #[serde(default)]
-    pub profile_mean_relative_shift_error: Option<f64>,
-    /// Where a LAMMPS cost run started: `lattice`, or the final state it read.
-    #[serde(default)]
-    pub lammps_start: Option<String>,
-    /// The temperature an exact wall's random stream realised, in T0 (its mean energy out over
-    /// (3/2) T0): the model errors divide it out of the row's differences.
-    #[serde(rename = "lammps_realized_wall_temperature_over_T0", default)]
-    pub lammps_realized_wall_temperature_over_t0: Option<f64>,
-    /// Its error.
-    #[serde(rename = "lammps_realized_wall_temperature_over_T0_error", default)]
-    pub lammps_realized_wall_temperature_over_t0_error: Option<f64>,
 }
 
 impl From<&Entry> for TradeoffRow {
@@ -433,7 +330,7 @@ impl Ctx {
         let opts = RunOptions::quiet(dir.clone(), None, None)
             .with_predicted_seconds(crate::plan::predict_native_seconds(scene));
         let r = run_scene(scene, &opts)?;
-        let an = analyze_dir(&dir, DEFAULT_PROFILE_BINS)?;
+        let an = analyze_and_record(&dir, DEFAULT_PROFILE_BINS)?;
         Ok((an, r.summary))
     }
 
@@ -444,7 +341,7 @@ impl Ctx {
         let opts = LammpsRunOptions::quiet(dir.clone(), lmp)
             .with_predicted_seconds(crate::plan::predict_lammps_seconds(scene, None));
         let o = run_lammps(scene, &opts)?;
-        let an = analyze_dir(&dir, DEFAULT_PROFILE_BINS)?;
+        let an = analyze_and_record(&dir, DEFAULT_PROFILE_BINS)?;
         Ok((an, o))
     }
 
@@ -484,20 +381,41 @@ fn check(a: &TradeoffOptions) -> Result<()> {
     Ok(())
 }
 
+/// The native reference of the LAMMPS and wall studies on `base`. The native engine is cheap
+/// at this N: a reference [`REFERENCE_LENGTH`] times longer than the LAMMPS runs makes its error
+/// bars negligible beside theirs, so a difference measures LAMMPS's model and statistics, not
+/// the reference's noise.
+fn reference_run(cx: &Ctx, base: &Scene) -> Result<(Analysis, Entry)> {
+    let mut long = base.clone();
+    long.run.production *= REFERENCE_LENGTH;
+    cx.say(&format!("native reference run on the LAMMPS-study scene ({} time units)", long.run.production));
+    let an = cx.native(&long, "native-reference")?.0;
+    let mut e = Entry {
+        study: "reference",
+        label: "native engine (reference)".into(),
+        n: Some(long.particles.n),
+        production: Some(long.run.production),
+        ..Default::default()
+    };
+    measured(&mut e, &an);
+    Ok((an, e))
+}
+
+/// The study's N values: the user's, or the defaults (smaller with `quick`).
+fn study_ns(given: &Option<Vec<usize>>, quick: bool, quick_ns: &[usize], full_ns: &[usize]) -> Vec<usize> {
+    match given {
+        Some(v) => v.clone(),
+        None if quick => quick_ns.to_vec(),
+        None => full_ns.to_vec(),
+    }
+}
+
 /// Runs the chosen studies; writes `tradeoff.md`, `tradeoff.csv` and the figures into
 /// `a.out`, and returns the measured configurations.
 pub fn tradeoff(a: &TradeoffOptions) -> Result<Vec<Entry>> {
     check(a)?;
-    let methods_n = match &a.methods_n {
-        Some(v) => v.clone(),
-        None if a.quick => vec![100, 300],
-        None => vec![500, 1000, 2000, 2761, 4000],
-    };
-    let dem_n = match &a.dem_n {
-        Some(v) => v.clone(),
-        None if a.quick => vec![300],
-        None => vec![6000, 8000, 10_000, 15_000, 20_000, 30_000],
-    };
+    let methods_n = study_ns(&a.methods_n, a.quick, &[100, 300], &[500, 1000, 2000, 2761, 4000]);
+    let dem_n = study_ns(&a.dem_n, a.quick, &[300], &[6000, 8000, 10_000, 15_000, 20_000, 30_000]);
     let mut cx = Ctx {
         out: a.out.clone(),
         jobs: a.jobs,
@@ -538,21 +456,7 @@ pub fn tradeoff(a: &TradeoffOptions) -> Result<Vec<Entry>> {
         pb.set(studies_done, String::new);
     };
     let reference = if want(Study::Lammps) || want(Study::Wall) {
-        // The native engine is cheap at this N: a reference REFERENCE_LENGTH times longer than
-        // the LAMMPS runs makes its error bars negligible beside theirs, so a difference
-        // measures LAMMPS's model and statistics, not the reference's noise.
-        let mut long = base.clone();
-        long.run.production *= REFERENCE_LENGTH;
-        cx.say(&format!("native reference run on the LAMMPS-study scene ({} time units)", long.run.production));
-        let an = cx.native(&long, "native-reference")?.0;
-        let mut e = Entry {
-            study: "reference",
-            label: "native engine (reference)".into(),
-            n: Some(long.particles.n),
-            production: Some(long.run.production),
-            ..Default::default()
-        };
-        measured(&mut e, &an);
+        let (an, e) = reference_run(&cx, &base)?;
         entries.push(e.clone());
         Some((an, e))
     } else {

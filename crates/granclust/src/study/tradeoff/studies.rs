@@ -8,7 +8,7 @@ use crate::lammps::run::{LammpsRunOptions, run_lammps};
 use crate::observe::analysis::{self, Analysis};
 use crate::pool::pool;
 use crate::record::{RunDir, Summary};
-use crate::run::{DEFAULT_PROFILE_BINS, RunOptions, analyze_dir, run_scene};
+use crate::run::{DEFAULT_PROFILE_BINS, RunOptions, analyze_and_record, run_scene};
 use crate::scene::{Container, LammpsWall, Placement, Scene};
 use std::time::Instant;
 
@@ -168,7 +168,7 @@ pub(super) fn production_study(cx: &Ctx) -> Result<Vec<Entry>> {
         RunOptions::quiet(dir.clone(), None, None).with_predicted_seconds(crate::plan::predict_native_seconds(&scene));
     let wall = run_scene(&scene, &opts)?.wall_seconds;
     // The whole run is analysed as `analyze` would (summary.json, figures); prefixes below.
-    analyze_dir(&dir, DEFAULT_PROFILE_BINS)?;
+    analyze_and_record(&dir, DEFAULT_PROFILE_BINS)?;
     let data = RunDir::load(&dir)?;
     let per_unit = wall / (scene.run.warmup + scene.run.production);
     let mut out = vec![];

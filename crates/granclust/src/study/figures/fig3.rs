@@ -1,0 +1,246 @@
+//! Fig. 3: n_max/n_c and σ/R against N, with the theories' n_max and the independent-disk
+//! guide to σ.
+
+use super::*;
+
+/// A row of `fig3_nmax_sigma.csv`: one N, combined over seeds, with both theories and the
+/// independent-disk guide.
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+pub struct Fig3Row {
+    /// N.
+    pub n: usize,
+    /// Mean density over close packing.
+    pub f: f64,
+    /// n_max/n_c about the box centre.
+    pub n_max_over_nc_box: f64,
+    /// Its error (the larger of propagated and seed-to-seed).
+    pub n_max_over_nc_box_error: f64,
+    /// n_max/n_c about the centre of mass.
+    pub n_max_over_nc_com: f64,
+    /// Its error.
+    pub n_max_over_nc_com_error: f64,
+    /// Grossman's n_max/n_c.
+    pub n_max_over_nc_grossman: f64,
+    /// Enskog-type n_max/n_c.
+    pub n_max_over_nc_enskog: f64,
+    /// σ/R.
+    #[serde(rename = "sigma_over_R")]
+    pub sigma_over_r: f64,
+    /// Its error.
+    #[serde(rename = "sigma_over_R_error")]
+    pub sigma_over_r_error: f64,
+    /// (R_w/R)/√(2N) of independent disks.
+    #[serde(rename = "sigma_over_R_independent")]
+    pub sigma_over_r_independent: f64,
+    /// The runs' kind: native, native_tc or lammps.
+    pub engine: String,
+    /// The TC model's t_c of native_tc runs.
+    pub tc: Option<f64>,
+    /// Runs combined.
+    pub runs: usize,
+    /// Production (sampled simulated time) of each run: the bars' length of sampling.
+    pub production_per_run: f64,
+}
+
+/// Fig. 3: n_max/n_c and σ/R versus N.
+/// The rows of fig3_nmax_sigma.csv: each N's combined numbers with both theories and the
+/// independent-disk guide.
+pub(super) fn fig3_rows(cx: &Ctx, aggs: &[sweep::Aggregate]) -> Result<Vec<Fig3Row>> {
+    let g = Grossman::from_system(cx.radius / cx.diameter, cx.eps);
+    let e = Enskog::from_system(cx.radius / cx.diameter, cx.eps);
+    // Independent disks uniform in the disk of radius R_w = R − d/2: ⟨r_m²⟩ = R_w²/(2N).
+    let rw = (cx.radius - 0.5 * cx.diameter) / cx.radius;
+    let mut csv = vec![];
+    for a in aggs {
+        let (Some(b), Some(c), Some(s)) = (a.n_max_over_nc, a.n_max_over_nc_com, a.sigma_over_r) else { continue };
+        let f = cx.f_of(a.n);
+        let at = cx.at(a.n);
+        csv.push(Fig3Row {
+            n: a.n,
+            f,
+            n_max_over_nc_box: b.mean,
+            n_max_over_nc_box_error: honest(&b),
+            n_max_over_nc_com: c.mean,
+            n_max_over_nc_com_error: honest(&c),
+            n_max_over_nc_grossman: hydrostatic::shoot(&g, f, &[0.0])?.n_max_over_nc,
+            n_max_over_nc_enskog: hydrostatic::shoot(&e, f, &[0.0])?.n_max_over_nc,
+            sigma_over_r: s.mean,
+            sigma_over_r_error: honest(&s),
+            sigma_over_r_independent: rw / (2.0 * a.n as f64).sqrt(),
+            engine: at.kind.key().into(),
+            tc: at.kind.tc(),
+            runs: at.dirs.len(),
+            production_per_run: at.production,
+        });
+    }
+    Ok(csv)
+}
+
+/// 60 N over the axis (geometric on a log axis) where the box is below close packing
+/// (`f(N)` < 0.98).
+pub(super) fn theory_grid(xlo: f64, xhi: f64, log: bool, f: impl Fn(usize) -> f64) -> Vec<f64> {
+    (1..=60)
+        .map(|i| if log { xlo * (xhi / xlo).powf(i as f64 / 60.0) } else { xhi * i as f64 / 60.0 })
+        .filter(|&n| f(n as usize) < 0.98)
+        .collect()
+}
+
+/// Grossman's and Enskog's n_max/n_c at each N of `ns`.
+pub(super) fn theory_n_max(cx: &Ctx, ns: &[f64]) -> Result<(Vec<f64>, Vec<f64>)> {
+    let g = Grossman::from_system(cx.radius / cx.diameter, cx.eps);
+    let e = Enskog::from_system(cx.radius / cx.diameter, cx.eps);
+    let at = |c: &dyn Fn(f64) -> Result<f64>| ns.iter().map(|&n| c(n)).collect::<Result<Vec<f64>>>();
+    let tg = at(&|n| Ok(hydrostatic::shoot(&g, cx.f_of(n as usize), &[0.0])?.n_max_over_nc))?;
+    let te = at(&|n| Ok(hydrostatic::shoot(&e, cx.f_of(n as usize), &[0.0])?.n_max_over_nc))?;
+    Ok((tg, te))
+}
+
+pub(super) fn fig3(cx: &mut Ctx, aggs: &[sweep::Aggregate]) -> Result<()> {
+    let csv = fig3_rows(cx, aggs)?;
+    let rw = (cx.radius - 0.5 * cx.diameter) / cx.radius;
+    let col = |f: fn(&Fig3Row) -> f64| csv.iter().map(f).collect::<Vec<f64>>();
+    let nx = col(|r| r.n as f64);
+    let (nb, nbe) = (col(|r| r.n_max_over_nc_box), col(|r| r.n_max_over_nc_box_error));
+    let (ncm, nce) = (col(|r| r.n_max_over_nc_com), col(|r| r.n_max_over_nc_com_error));
+    let (sg, sge) = (col(|r| r.sigma_over_r), col(|r| r.sigma_over_r_error));
+    // One series per kind of run (engine, TC model), each in its own colour.
+    let mut kinds: Vec<RunKind> = vec![];
+    for r in &csv {
+        let k = cx.at(r.n).kind;
+        if !kinds.contains(&k) {
+            kinds.push(k);
+        }
+    }
+    struct Group {
+        label_com: String,
+        label_sigma: String,
+        color: RGBColor,
+        x: Vec<f64>,
+        ncm: Vec<f64>,
+        nce: Vec<f64>,
+        sg: Vec<f64>,
+        sge: Vec<f64>,
+    }
+    let groups: Vec<Group> = kinds
+        .iter()
+        .map(|&k| {
+            let rows: Vec<&Fig3Row> = csv.iter().filter(|r| cx.at(r.n).kind == k).collect();
+            let c = |f: fn(&Fig3Row) -> f64| rows.iter().map(|r| f(r)).collect::<Vec<f64>>();
+            Group {
+                label_com: format!("{}, about the centre of mass", k.label()),
+                label_sigma: k.label(),
+                color: kind_color(k),
+                x: c(|r| r.n as f64),
+                ncm: c(|r| r.n_max_over_nc_com),
+                nce: c(|r| r.n_max_over_nc_com_error),
+                sg: c(|r| r.sigma_over_r),
+                sge: c(|r| r.sigma_over_r_error),
+            }
+        })
+        .collect();
+    let log = spans_decades(&nx);
+    let (xlo, xhi) = n_range(&nx, log);
+    // Theory curves on a grid that suits the axis (geometric on a log axis), short of the
+    // box's close packing (f < 1: the hydrostatic problem has no solution there), which the
+    // axis's padding passes when the largest N is near it.
+    let tn = theory_grid(xlo, xhi, log, |n| cx.f_of(n));
+    let (tg, te) = theory_n_max(cx, &tn)?;
+    let nmin = nx.iter().cloned().fold(f64::INFINITY, f64::min);
+    let guide_n: Vec<f64> = tn.iter().cloned().filter(|&n| n >= 2.0 && n >= 0.7 * nmin).collect();
+    let guide: Vec<f64> = guide_n.iter().map(|n| rw / (2.0 * n).sqrt()).collect();
+    // Autoscaled with padding: the data with their bars and the theory over the data's N.
+    let (lo1, hi1) = crate::plot::padded_range(
+        nb.iter()
+            .zip(&nbe)
+            .flat_map(|(v, e)| [v - e, v + e])
+            .chain(ncm.iter().zip(&nce).flat_map(|(v, e)| [v - e, v + e]))
+            .chain(tg.iter().cloned())
+            .chain(te.iter().cloned()),
+        0.0,
+    );
+    let pad1 = 0.08 * (hi1 - lo1).max(1e-3);
+    let smax = sg.iter().zip(&sge).map(|(s, e)| s + e).chain(guide.iter().take(1).cloned()).fold(0.0, f64::max) * 1.15;
+    let figs = vec![
+        XyFigure {
+            axes: Axes {
+                title: "Peak density versus N",
+                x_label: "N",
+                y_label: "n_max / n_c",
+                x: (xlo, xhi),
+                y: ((lo1 - pad1).max(0.0), hi1 + pad1),
+            },
+            series: groups
+                .iter()
+                .map(|g| Series {
+                    label: &g.label_com,
+                    x: &g.x,
+                    y: &g.ncm,
+                    err: &g.nce,
+                    color: g.color,
+                    style: Style::Points,
+                })
+                .chain([
+                    Series {
+                        label: "about the box centre",
+                        x: &nx,
+                        y: &nb,
+                        err: &nbe,
+                        color: COLORS[3],
+                        style: Style::Points,
+                    },
+                    Series { label: "Grossman", x: &tn, y: &tg, err: &[], color: COLORS[1], style: Style::Line },
+                    Series { label: "Enskog-type", x: &tn, y: &te, err: &[], color: COLORS[2], style: Style::Dashed },
+                ])
+                .collect(),
+            hlines: vec![1.0],
+            vlines: vec![],
+            log_x: log,
+            legend: Legend::Below,
+        },
+        XyFigure {
+            axes: Axes {
+                title: "Centre-of-mass spread versus N",
+                x_label: "N",
+                y_label: "σ / R",
+                x: (xlo, xhi),
+                y: (0.0, smax.max(1e-3)),
+            },
+            series: groups
+                .iter()
+                .map(|g| Series {
+                    label: &g.label_sigma,
+                    x: &g.x,
+                    y: &g.sg,
+                    err: &g.sge,
+                    color: g.color,
+                    style: Style::Points,
+                })
+                .chain([Series {
+                    label: "independent disks, (R_w/R)/√(2N)",
+                    x: &guide_n,
+                    y: &guide,
+                    err: &[],
+                    color: COLORS[1],
+                    style: Style::Dashed,
+                }])
+                .collect(),
+            hlines: vec![],
+            vlines: vec![],
+            log_x: log,
+            legend: Legend::Below,
+        },
+    ];
+    both(&cx.out, "fig3_nmax_sigma", (1300, 520), &Panels { panels: figs })?;
+    table::write(&cx.out.join("fig3_nmax_sigma.csv"), &csv)?;
+    cx.entry(
+        "fig3_nmax_sigma",
+        "fig3_nmax_sigma.csv",
+        "Fig. 3: (a) n_max/n_c versus N from the runs (about the centre of mass, one colour per engine: \
+         native blue, native with the TC model orange, LAMMPS black; about the box centre purple) \
+         and from Grossman and Enskog-type hydrostatics; (b) σ/R versus N with the N^(-1/2) guide of \
+         independent disks, ⟨r_m²⟩ = R_w²/(2N). Error bars: the larger of the propagated error and the \
+         seed-to-seed standard error; the CSV gives each point's engine, runs and production per run \
+         (the table above), which set how far the bars can be trusted (docs/coverage.md)",
+    );
+    Ok(())
+}
