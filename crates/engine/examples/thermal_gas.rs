@@ -35,18 +35,7 @@ impl Observer<EngineError> for Temperature {
 /// over the second half, in units of T0.
 pub fn mean_energy_per_disk(n: usize, radius: f64, t_end: f64) -> Result<f64, EngineError> {
     let container = Container::Circle { radius };
-    let cfg = EngineConfig {
-        container,
-        diameter: 1.0,
-        mass: 1.0,
-        restitution: 1.0,
-        tc: None,
-        wall: Some(WallRule::Thermal { t_over_m: 1.0 }),
-        cell_size: 1.0,
-        neighbour_shell: None,
-        collapse_window: 0,
-        collapse_min_advance: 1e-9,
-    };
+    let cfg = EngineConfig::new(container, 1.0, Some(WallRule::Thermal { t_over_m: 1.0 }));
     let mut rng = RunRng::from_seed(7);
     let x = placement::random(&container, n, 1.0, &mut rng)?;
     let v = maxwellian_velocities(n, 0.2, false, &mut rng);

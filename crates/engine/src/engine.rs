@@ -83,6 +83,26 @@ pub struct EngineConfig {
     pub collapse_min_advance: f64,
 }
 
+impl EngineConfig {
+    /// Disks of diameter and mass 1 in `container` with restitution `restitution` and `wall`
+    /// (a circle's), with the default tuning: cells one diameter wide, no neighbour lists, an
+    /// automatic collapse window and a minimum advance of 10⁻⁹ per window, no TC model.
+    pub fn new(container: Container, restitution: f64, wall: Option<WallRule>) -> EngineConfig {
+        EngineConfig {
+            container,
+            diameter: 1.0,
+            mass: 1.0,
+            restitution,
+            tc: None,
+            wall,
+            cell_size: 1.0,
+            neighbour_shell: None,
+            collapse_window: 0,
+            collapse_min_advance: 1e-9,
+        }
+    }
+}
+
 /// Minimum image of a separation in a periodic box of side `l` (one fold suffices: every
 /// separation the engine forms is within 1.5 l).
 #[inline]

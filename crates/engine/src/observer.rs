@@ -136,18 +136,7 @@ mod tests {
 
     #[test]
     fn observers_are_served_at_their_times_and_requests_return_early() {
-        let cfg = EngineConfig {
-            container: Container::Circle { radius: 10.0 },
-            diameter: 1.0,
-            mass: 1.0,
-            restitution: 0.9,
-            tc: None,
-            wall: Some(WallRule::Elastic),
-            cell_size: 1.0,
-            neighbour_shell: None,
-            collapse_window: 0,
-            collapse_min_advance: 1e-9,
-        };
+        let cfg = EngineConfig::new(Container::Circle { radius: 10.0 }, 0.9, Some(WallRule::Elastic));
         let mut engine = Engine::new(&cfg, &[[0.0, 0.0], [3.0, 0.0]], &[[1.0, 0.0], [-1.0, 0.0]], RunRng::from_seed(1))
             .expect("two disks fit");
         let mut s: Schedule<Every> = Schedule::new();

@@ -40,18 +40,8 @@ mod tests {
 
     fn engine(x: &[[f64; 2]]) -> Engine {
         // The study's seed system: R = 100, ε = 0.888, a thermal wall at T0 = m = 1.
-        let cfg = EngineConfig {
-            container: Container::Circle { radius: 100.0 },
-            diameter: 1.0,
-            mass: 1.0,
-            restitution: 0.888,
-            tc: None,
-            wall: Some(WallRule::Thermal { t_over_m: 1.0 }),
-            cell_size: 1.0,
-            neighbour_shell: None,
-            collapse_window: 0,
-            collapse_min_advance: 1e-9,
-        };
+        let cfg =
+            EngineConfig::new(Container::Circle { radius: 100.0 }, 0.888, Some(WallRule::Thermal { t_over_m: 1.0 }));
         let v = vec![[0.0, 0.0]; x.len()];
         Engine::new(&cfg, x, &v, RunRng::from_seed(1)).expect("placed")
     }
