@@ -120,11 +120,21 @@ class Scene:
         return f"Scene(overrides={self.overrides!r})"
 
 
-def run(scene: Scene, out: PathLike, progress: bool = False, force: bool = False, analyze: bool = True) -> Dict[str, Any]:
+def run(
+    scene: Scene,
+    out: PathLike,
+    progress: bool = False,
+    force: bool = False,
+    analyze: bool = True,
+    max_hours: Optional[float] = 2.0,
+) -> Dict[str, Any]:
     """Runs ``scene`` with the native engine into ``out`` exactly as ``granclust run`` does (same
-    seed, same bytes) and returns ``summary.json`` as a dict. Ctrl-C writes a checkpoint and
-    raises KeyboardInterrupt naming it; continue with :func:`resume`."""
-    return json.loads(_native.run(scene.text, scene.overrides, os.fspath(out), progress, force, analyze))
+    seed, same bytes) and returns ``summary.json`` as a dict. A run the planner predicts to take
+    longer than ``max_hours`` is refused before it starts (``None``: no limit). Ctrl-C writes a
+    checkpoint and raises :class:`RunInterrupted` naming it; continue with :func:`resume`."""
+    return json.loads(
+        _native.run(scene.text, scene.overrides, os.fspath(out), progress, force, analyze, max_hours)
+    )
 
 
 def resume(out: PathLike, progress: bool = False) -> Dict[str, Any]:

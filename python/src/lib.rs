@@ -129,7 +129,8 @@ fn detached<T: Send + 'static>(py: Python<'_>, work: impl FnOnce() -> T + Send +
 /// Runs the scene into `out` as `granclust run` does (checkpoints every 300 s and on Ctrl-C,
 /// the analysis at the end unless `analyze` is false); `summary.json` as JSON.
 #[pyfunction]
-#[pyo3(signature = (text, overrides, out, progress = false, force = false, analyze = true))]
+#[pyo3(signature = (text, overrides, out, progress = false, force = false, analyze = true, max_hours = Some(granclust::cost::DEFAULT_MAX_HOURS)))]
+#[allow(clippy::too_many_arguments)]
 fn run(
     py: Python<'_>,
     text: String,
@@ -138,6 +139,7 @@ fn run(
     progress: bool,
     force: bool,
     analyze: bool,
+    max_hours: Option<f64>,
 ) -> PyResult<String> {
     let scene = Scene::parse(&text, &overrides).map_err(|e| py_err(e.into()))?;
     let source = SceneSource { text, overrides };
@@ -150,6 +152,7 @@ fn run(
         report: None,
         checkpoints: Some(Checkpointing::every_default(source)),
         predicted_wall_clock_seconds: granclust::plan::predict_native_seconds(&scene),
+        pricing: granclust::cost::Pricing::top_level(max_hours),
     };
     let report = detached(py, move || granclust::run::run_scene(&scene, &opts)).map_err(py_err)?;
     json(&report.summary)
@@ -171,6 +174,7 @@ fn resume(py: Python<'_>, out: PathBuf, progress: bool) -> PyResult<String> {
         report: None,
         checkpoints: Some(Checkpointing { resume: Some(c), ..Checkpointing::every_default(source) }),
         predicted_wall_clock_seconds: granclust::plan::predict_native_seconds(&scene),
+        pricing: granclust::cost::Pricing::Inside,
     };
     let report = detached(py, move || granclust::run::run_scene(&scene, &opts)).map_err(py_err)?;
     json(&report.summary)

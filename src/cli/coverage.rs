@@ -11,6 +11,8 @@ use std::path::PathBuf;
 pub struct CoverageArgs {
     #[command(flatten)]
     scene: SceneArgs,
+    #[command(flatten)]
+    price: super::PriceArgs,
     /// Independent seeds: run.seed, run.seed + 1, …
     #[arg(long, default_value_t = 16)]
     seeds: usize,
@@ -41,8 +43,15 @@ pub fn run(a: CoverageArgs) -> Result<u8> {
     }
     let scene = scene.validated()?;
     let jobs = a.jobs.unwrap_or_else(granclust::pool::cores);
-    let rows =
-        coverage(&CoverageOptions { scene, seeds: a.seeds, out: a.out.clone(), jobs, force: a.force, progress: true })?;
+    let rows = coverage(&CoverageOptions {
+        scene,
+        seeds: a.seeds,
+        out: a.out.clone(),
+        jobs,
+        force: a.force,
+        progress: true,
+        pricing: a.price.pricing()?,
+    })?;
     for r in rows.iter().filter(|r| !r.quantity.starts_with("profile_")) {
         eprintln!(
             "granclust coverage: {:<28} coverage {:.2} ± {:.2}, reliable in {:.0} % of runs: {}",

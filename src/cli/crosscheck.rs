@@ -15,6 +15,8 @@ pub const EXIT_DISAGREE: u8 = 1;
 pub struct CrossArgs {
     #[command(flatten)]
     scene: SceneArgs,
+    #[command(flatten)]
+    price: super::PriceArgs,
     /// Output directory (native/, lammps/ and the comparison files).
     #[arg(long, default_value = "granclust-crosscheck")]
     out: PathBuf,
@@ -153,6 +155,7 @@ pub fn run(a: CrossArgs) -> Result<u8> {
         lammps_dirs: a.lammps,
         native_engine,
         scene_given: a.scene.scene.is_some() || !a.scene.set.is_empty(),
+        pricing: a.price.pricing()?,
     };
     let r = cross_check(&scene, &opts)?;
     if !r.lammps {

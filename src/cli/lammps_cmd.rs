@@ -42,6 +42,8 @@ pub fn deck_cmd(a: DeckArgs) -> Result<u8> {
 pub struct RunArgs {
     #[command(flatten)]
     scene: SceneArgs,
+    #[command(flatten)]
+    price: super::PriceArgs,
     /// Output directory (deck, LAMMPS files, and the native-format outputs).
     #[arg(long, default_value = "granclust-lammps")]
     out: PathBuf,
@@ -85,9 +87,10 @@ fn run_scene(a: &RunArgs) -> Result<granclust::scene::Scene> {
 
 /// `run --engine auto` when the plan picks LAMMPS: `lammps-run` of the same scene into `out`
 /// on `np` ranks, with its default restart interval.
-pub fn run_planned(scene: SceneArgs, out: PathBuf, np: u32, force: bool) -> Result<u8> {
+pub fn run_planned(scene: SceneArgs, out: PathBuf, np: u32, force: bool, price: super::PriceArgs) -> Result<u8> {
     run_cmd(RunArgs {
         scene,
+        price,
         out,
         lmp: None,
         np: (np > 1).then_some(np),
@@ -99,7 +102,7 @@ pub fn run_planned(scene: SceneArgs, out: PathBuf, np: u32, force: bool) -> Resu
 }
 
 pub fn run_cmd(a: RunArgs) -> Result<u8> {
-    granclust::lammps::run::check_ranks("--np", a.np)?;
+    granclust::lammps::run::check_ranks(&granclust::error::opt("np"), a.np)?;
     if a.resume && a.force {
         anyhow::bail!("--resume and --force: choose one (--force starts afresh, --resume continues)");
     }
@@ -116,6 +119,7 @@ pub fn run_cmd(a: RunArgs) -> Result<u8> {
         progress: true,
         report: None,
         predicted_wall_clock_seconds: granclust::plan::predict_lammps_seconds(&scene, a.np),
+        pricing: a.price.pricing()?,
     };
     let o = run_lammps(&scene, &opts)?;
     if let Some(l) = &o.summary.lammps {

@@ -3,16 +3,17 @@
 
 use super::{EXIT_OK, SceneArgs, load_scene};
 use anyhow::Result;
-use granclust::io::atomic;
-use granclust::plan::calibrate::{CalibrateOptions, calibrate};
-use granclust::plan::{Calibration, PlanOptions, PlanReport, Target, markdown, plan};
-use std::path::{Path, PathBuf};
+use granclust::plan::calibrate::{CalibrateOptions, calibrate_into};
+use granclust::plan::{Calibration, PlanOptions, Target, markdown, plan};
+use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
 #[command(allow_negative_numbers = true)]
 pub struct PlanArgs {
     #[command(flatten)]
     scene: SceneArgs,
+    #[command(flatten)]
+    price: super::PriceArgs,
     /// N values: comma-separated, or ranges START:END:STEP.
     #[arg(long, required_unless_present = "accuracy")]
     n: Option<String>,
@@ -58,9 +59,7 @@ pub fn run(a: PlanArgs) -> Result<u8> {
         let md = granclust::plan::accuracy::markdown(&rows);
         print!("{md}");
         if let Some(out) = &a.out {
-            std::fs::create_dir_all(out).map_err(|e| anyhow::anyhow!("{}: {e}", out.display()))?;
-            atomic::write(&out.join("accuracy.json"), serde_json::to_string_pretty(&rows)?.as_bytes())?;
-            atomic::write(&out.join("accuracy.md"), md.as_bytes())?;
+            granclust::plan::accuracy::write(out, &rows)?;
         }
         return Ok(EXIT_OK);
     }
@@ -75,12 +74,16 @@ pub fn run(a: PlanArgs) -> Result<u8> {
         if a.lammps && granclust::lammps::runner::on_path("mpirun").is_some() {
             ranks.push(2);
         }
-        let opts =
-            CalibrateOptions { ns, production: a.calibrate_time, runs: out.join("runs"), lmp, ranks, progress: true };
-        let _lock = granclust::io::lock::DirLock::acquire(out, "plan --calibrate", false)?;
-        let cal = calibrate(&scene, &opts)?;
-        let file = out.join("calibration.toml");
-        atomic::write(&file, cal.to_toml().as_bytes())?;
+        let opts = CalibrateOptions {
+            ns,
+            production: a.calibrate_time,
+            runs: out.join("runs"),
+            lmp,
+            ranks,
+            progress: true,
+            pricing: a.price.pricing()?,
+        };
+        let file = calibrate_into(&scene, out, &opts)?;
         eprintln!("granclust plan: calibration in {} (use it with --calibration {})", file.display(), file.display());
         return Ok(EXIT_OK);
     }
@@ -97,15 +100,8 @@ pub fn run(a: PlanArgs) -> Result<u8> {
     let md = markdown(&report);
     print!("{md}");
     if let Some(out) = &a.out {
-        write_plan(out, &report, &md)?;
+        granclust::plan::write(out, &report)?;
         eprintln!("granclust plan: plan.json and plan.md in {}", out.display());
     }
     Ok(EXIT_OK)
-}
-
-pub fn write_plan(out: &Path, r: &PlanReport, md: &str) -> Result<()> {
-    let _lock = granclust::io::lock::DirLock::acquire(out, "plan", false)?;
-    atomic::write(&out.join("plan.json"), serde_json::to_string_pretty(r)?.as_bytes())?;
-    atomic::write(&out.join("plan.md"), md.as_bytes())?;
-    Ok(())
 }

@@ -13,6 +13,8 @@ use std::path::PathBuf;
 pub struct RunArgs {
     #[command(flatten)]
     scene: SceneArgs,
+    #[command(flatten)]
+    price: super::PriceArgs,
     /// Output directory.
     #[arg(long, default_value = "granclust-out")]
     out: PathBuf,
@@ -60,7 +62,13 @@ pub fn run(a: RunArgs) -> Result<u8> {
         let choice = granclust::plan::choose_for_scene(&scene, super::plan::cores_here(), calibration)?;
         eprintln!("granclust run: --engine auto: {}", choice.reason);
         if choice.engine == granclust::record::EngineKind::Lammps {
-            return super::lammps_cmd::run_planned(a.scene.clone(), a.out.clone(), choice.ranks, a.force);
+            return super::lammps_cmd::run_planned(
+                a.scene.clone(),
+                a.out.clone(),
+                choice.ranks,
+                a.force,
+                a.price.clone(),
+            );
         }
         if let Some(tc) = choice.tc {
             eprintln!("granclust run: --engine auto: with --set collisions.tc={tc:e}");
@@ -101,6 +109,7 @@ pub fn run(a: RunArgs) -> Result<u8> {
         report: None,
         checkpoints: Some(Checkpointing { source, interval: a.checkpoint_interval, resume, stop_at: a.stop_at }),
         predicted_wall_clock_seconds: granclust::plan::predict_native_seconds(&scene),
+        pricing: a.price.pricing()?,
     };
     let r = run_scene(&scene, &opts)?;
     print_report(&r, &a.out);

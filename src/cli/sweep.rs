@@ -15,6 +15,8 @@ const EXIT_INCOMPLETE: u8 = 1;
 pub struct SweepArgs {
     #[command(flatten)]
     scene: SceneArgs,
+    #[command(flatten)]
+    price: super::PriceArgs,
     /// N values: comma-separated, or ranges START:END:STEP (e.g. 150,315,480 or 150:5055:165).
     #[arg(long)]
     n: Option<String>,
@@ -209,8 +211,7 @@ fn auto_engines(
     let cores = a.lmp_np.unwrap_or_else(super::plan::cores_here);
     let (report, choices) =
         granclust::plan::choose(&scene, ns, target, cores, Calibration::embedded_with(&a.calibration)?)?;
-    let md = granclust::plan::markdown(&report);
-    super::plan::write_plan(&a.out, &report, &md)?;
+    granclust::plan::write(&a.out, &report)?;
     let ranks = choices.iter().filter(|c| c.engine == EngineKind::Lammps && c.ranks > 1).map(|c| c.ranks).max();
     let per_n = choices
         .iter()
@@ -255,7 +256,7 @@ fn local(a: &SweepArgs, plan: SweepPlan) -> Result<u8> {
     let cores = granclust::pool::cores();
     let ranks = plan.lmp_np.unwrap_or(1).max(1) as usize;
     let jobs = a.jobs.unwrap_or((cores / ranks).max(1));
-    let o = exec::run_local(&a.out, &plan, jobs, a.force)?;
+    let o = exec::run_local(&a.out, &plan, jobs, a.force, a.price.pricing()?)?;
     if o.interrupted {
         eprintln!(
             "granclust sweep: interrupted; running runs wrote checkpoints. Rerun the same command to continue the sweep"

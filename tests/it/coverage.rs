@@ -20,9 +20,16 @@ fn error_bars_cover_the_spread_over_seeds() {
     let scene = scene.validated().unwrap();
     let out = tmp("coverage");
     let k = 32;
-    let rows =
-        coverage(&CoverageOptions { scene, seeds: k, out: out.to_path_buf(), jobs: 2, force: false, progress: false })
-            .unwrap();
+    let rows = coverage(&CoverageOptions {
+        scene,
+        seeds: k,
+        out: out.to_path_buf(),
+        jobs: 2,
+        force: false,
+        progress: false,
+        pricing: granclust::cost::Pricing::Inside,
+    })
+    .unwrap();
     let half = 2.5 / (2.0 * (k as f64 - 1.0)).sqrt();
     let row = |q: &str| rows.iter().find(|r| r.quantity == q).unwrap_or_else(|| panic!("no row {q}"));
     for q in [

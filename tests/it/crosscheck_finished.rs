@@ -3,7 +3,7 @@
 
 use crate::common::{bin, csv_table, tmp_dir};
 
-const SCENE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/golden/crosscheck_small.toml");
+const SCENE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/crosscheck-small.toml");
 
 fn run(dir: &std::path::Path, sets: &[&str]) {
     let mut c = bin();
@@ -195,6 +195,9 @@ fn collected_wall_runs_are_the_cross_checks_own_differences() {
     assert!(o.status.code() == Some(0) || o.status.code() == Some(1), "{}", String::from_utf8_lossy(&o.stderr));
     let r: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("crosscheck.json")).unwrap()).unwrap();
+    // Every key of the report, its verdicts and its model errors is in the reference.
+    let undocumented = crate::outputs::undocumented_keys(&r);
+    assert!(undocumented.is_empty(), "crosscheck.json keys not in docs/reference/outputs.md: {undocumented:?}");
     let c = &r["compared"];
     assert_eq!(c["n"], 150, "{c}");
     assert_eq!(c["lammps_kn"], 1e4, "{c}");

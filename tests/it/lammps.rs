@@ -9,6 +9,11 @@ fn golden(name: &str) -> PathBuf {
     std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden").join(name)
 }
 
+/// A ready scene of `scenes/` (the small cross-check scene the README runs).
+fn ready_scene(name: &str) -> PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes").join(name)
+}
+
 fn lmp() -> Option<PathBuf> {
     match runner::find(None) {
         Ok(p) => Some(p),
@@ -37,6 +42,7 @@ fn one_seed_options(out: &std::path::Path, lmp: PathBuf) -> granclust::crosschec
         lammps_dirs: vec![],
         native_engine: granclust::crosscheck::NativeEngine::AsGiven,
         scene_given: false,
+        pricing: granclust::cost::Pricing::Inside,
     }
 }
 
@@ -262,7 +268,7 @@ fn small_cross_check_agrees() {
     use granclust::crosscheck::cross_check;
     let Some(lmp) = lmp() else { return };
     let dir = tmp("crosscheck");
-    let text = std::fs::read_to_string(golden("crosscheck_small.toml")).unwrap();
+    let text = std::fs::read_to_string(ready_scene("crosscheck-small.toml")).unwrap();
     let scene = granclust::scene::Scene::parse(&text, &[]).unwrap();
     let opts = one_seed_options(&dir, lmp);
     let r = cross_check(&scene, &opts).unwrap();
@@ -334,7 +340,7 @@ fn native_engine_matches_stored_reference_values() {
     let r: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(golden("native_reference.json")).unwrap()).unwrap();
     let dir = tmp("reference");
-    let text = std::fs::read_to_string(golden("crosscheck_small.toml")).unwrap();
+    let text = std::fs::read_to_string(ready_scene("crosscheck-small.toml")).unwrap();
     let scene = granclust::scene::Scene::parse(&text, &[]).unwrap();
     let s = granclust::run::run_scene(&scene, &granclust::run::RunOptions::new(&*dir)).unwrap().summary;
     let k = r["tolerance_in_errors"].as_f64().unwrap();
@@ -375,7 +381,7 @@ fn a_short_cross_check_is_inconclusive_not_a_false_disagreement() {
     use granclust::record::verdict::Outcome;
     let Some(lmp) = lmp() else { return };
     let dir = tmp("crosscheck-short");
-    let text = std::fs::read_to_string(golden("crosscheck_small.toml")).unwrap();
+    let text = std::fs::read_to_string(ready_scene("crosscheck-small.toml")).unwrap();
     let mut scene = granclust::scene::Scene::parse(&text, &[]).unwrap();
     scene.run.warmup = 100.0;
     scene.run.production = 150.0;

@@ -54,3 +54,57 @@ fn overrides_are_validated() {
     let s = Scene::parse(base, &["particles.n=500".into(), "collisions.tc=1e-4".into()]).unwrap();
     assert_eq!((s.particles.n, s.collisions.tc), (500, Some(1e-4)));
 }
+
+/// The ready scenes of `scenes/` (named in the README and the guide) are valid, and
+/// `scenes/seed-n2761.toml` is the embedded default scene, key for key.
+#[test]
+fn the_ready_scenes_parse_and_the_seed_scene_is_the_default() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
+    let mut names = vec![];
+    for e in std::fs::read_dir(&dir).unwrap() {
+        let p = e.unwrap().path();
+        let text = std::fs::read_to_string(&p).unwrap();
+        let s = Scene::parse(&text, &[]).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+        names.push(p.file_name().unwrap().to_string_lossy().to_string());
+        if let Some(n) = names.last().unwrap().strip_prefix("seed-n").and_then(|r| r.strip_suffix(".toml")) {
+            assert_eq!(s.particles.n.to_string(), n, "{}", p.display());
+            assert_eq!(s.collisions.restitution, 0.888, "{}", p.display());
+        }
+    }
+    names.sort();
+    assert_eq!(
+        names,
+        [
+            "crosscheck-small.toml",
+            "periodic-gas.toml",
+            "seed-n1716.toml",
+            "seed-n2761.toml",
+            "seed-n5055.toml",
+            "seed-n700.toml"
+        ]
+    );
+    let seed = std::fs::read_to_string(dir.join("seed-n2761.toml")).unwrap();
+    assert_eq!(Scene::parse(&seed, &[]).unwrap(), Scene::default_scene());
+}
+
+/// Every key a scene file may hold is in docs/reference/scene.md, and the reference names no
+/// key the reader does not take.
+#[test]
+fn every_scene_key_is_in_the_reference_and_only_those() {
+    let doc = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/reference/scene.md")).unwrap();
+    let mut keys = vec![];
+    for (section, names) in granclust::scene::KEYS {
+        for k in names {
+            let key = format!("{section}.{k}");
+            assert!(doc.contains(&format!("| `{key}` |")), "docs/reference/scene.md lacks a row for `{key}`");
+            keys.push(key);
+        }
+    }
+    let rows = doc.lines().filter_map(|l| l.strip_prefix("| `")?.split('`').next()).filter(|k| k.contains('.'));
+    for r in rows {
+        assert!(
+            keys.iter().any(|k| k == r) || r.ends_with(".toml"),
+            "docs/reference/scene.md documents `{r}`, which no scene takes"
+        );
+    }
+}

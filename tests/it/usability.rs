@@ -104,3 +104,20 @@ fn theory_names_what_lies_above_close_packing_and_where_it_wrote() {
     assert!(!e.contains("NaN"), "{e}");
     assert!(e.contains(&format!("outputs in {}", out.display())), "{e}");
 }
+
+/// The command-line reference in docs/ is what the clap definitions generate: a flag added,
+/// renamed or documented differently fails here until `granclust reference >
+/// docs/reference/cli.md` regenerates it.
+#[test]
+fn the_cli_reference_is_generated_from_the_definitions() {
+    let o = bin().arg("reference").output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let docs = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/reference/cli.md");
+    let stored = std::fs::read_to_string(&docs).unwrap();
+    let generated = String::from_utf8(o.stdout).unwrap();
+    assert!(generated.contains("## `granclust cross-check`") && generated.contains("--max-hours"), "{generated}");
+    assert!(
+        stored == generated,
+        "docs/reference/cli.md is stale: regenerate it with `granclust reference > docs/reference/cli.md`"
+    );
+}

@@ -50,6 +50,7 @@
 
 pub mod bench;
 pub mod compare;
+pub mod cost;
 pub mod crosscheck;
 pub mod edmd;
 pub mod error;

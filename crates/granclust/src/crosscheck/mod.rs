@@ -68,6 +68,9 @@ pub struct CrossCheckOptions {
     /// Whether the caller chose the scene (a file or overrides) rather than taking the
     /// default: refused where a finished run's own scene is the native side's.
     pub scene_given: bool,
+    /// How the job is priced before it starts (the command line's is a limit of
+    /// [`crate::cost::DEFAULT_MAX_HOURS`]).
+    pub pricing: crate::cost::Pricing,
 }
 
 /// How the native side of a cross-check runs.
@@ -98,6 +101,51 @@ impl CrossCheckOptions {
     }
 }
 
+/// The price of the runs a cross-check makes: the native side's seeds, then LAMMPS's, each on
+/// the `jobs` workers (finished runs cost nothing).
+fn price(plan: &RunPlan, scenes: &Scenes, a: &CrossCheckOptions) -> crate::cost::Price {
+    let (native_runs, lammps_runs) = (
+        match plan.native {
+            NativeSide::Finished { .. } => 0,
+            NativeSide::RunScene { seeds } | NativeSide::RunLammpsScene { seeds } => seeds,
+        },
+        match (plan.lammps, &a.lmp) {
+            (LammpsSide::Run { seeds }, Some(_)) => seeds,
+            _ => 0,
+        },
+    );
+    let native = crate::plan::predict_native_seconds(&scenes.native);
+    let lammps = crate::plan::predict_lammps_seconds(&scenes.lammps, None);
+    let side = |runs: usize, each: Option<f64>| {
+        if runs == 0 { Some(0.0) } else { crate::cost::on_workers(&vec![each; runs], a.jobs) }
+    };
+    let (n, l) = (side(native_runs, native), side(lammps_runs, lammps));
+    let part = |what: &str, runs: usize, s: Option<f64>| {
+        (runs > 0).then(|| match s {
+            Some(s) => format!("{what} {} × {runs}", crate::cost::duration(s)),
+            None => format!("{what} × {runs}"),
+        })
+    };
+    let parts: Vec<String> =
+        [part("native", native_runs, native), part("LAMMPS", lammps_runs, lammps)].into_iter().flatten().collect();
+    let s = &scenes.native;
+    crate::cost::Price {
+        job: "cross-check".into(),
+        what: format!(
+            "N = {}, {} time units; {}",
+            s.particles.n,
+            s.run.warmup + s.run.production,
+            if parts.is_empty() { "finished runs only".to_string() } else { parts.join(", ") }
+        ),
+        seconds: n.zip(l).map(|(n, l)| n + l),
+        cheaper: format!(
+            "cross-check a small scene (`granclust cross-check scenes/crosscheck-small.toml` takes a few minutes), shorten the scene key run.production, or compare runs finished elsewhere ({} DIR, {} DIR)",
+            crate::error::opt("native"),
+            crate::error::opt("lammps")
+        ),
+    }
+}
+
 /// Runs the native engine (and LAMMPS when given) on the scene, or takes finished runs
 /// (`native_dirs`, `lammps_dirs`), and compares them with each other and with the theory;
 /// writes the comparison files into `a.out`. `scene` is the scene given (ignored where a
@@ -106,6 +154,7 @@ pub fn cross_check(scene: &Scene, a: &CrossCheckOptions) -> Result<CrossCheckRep
     let plan = request::plan(&a.request())?;
     let given = Given::load(a)?;
     let scenes = Scenes::of(scene, a, &plan, &given)?;
+    price(&plan, &scenes, a).apply(a.pricing)?;
     if a.out.join("crosscheck.md").exists() && !a.force {
         crate::fail!(
             "{} already holds a cross-check; choose another {} or pass {}",
@@ -136,5 +185,6 @@ pub fn cross_check(scene: &Scene, a: &CrossCheckOptions) -> Result<CrossCheckRep
     let j = judge::judge(&scenes, &native, lammps.as_ref(), a.z, &model)?;
     let (r, j) = judge::report(a, &plan, &scenes, &native, &facts, j, model);
     report::write(&a.out, &scenes.native, &r, &j, &native.first, lammps.as_ref().map(|l| &l.first))?;
+    crate::record::readme::write_dir_readme(&a.out, crate::record::readme::DirKind::CrossCheck)?;
     Ok(r)
 }

@@ -6,7 +6,7 @@
 //! The lock file stays in the directory; an empty file means free. Deleting it would let two
 //! processes lock two different files of the same name, so nothing here ever does.
 //!
-//! Rules (docs/outputs.md, "Concurrency"):
+//! Rules (docs/reference/outputs.md, "Concurrency"):
 //! - `flock` held by another open file → refused (even with `force`: a live process on this
 //!   host holds it, and taking it over would mix two runs);
 //! - `flock` taken but the record names a process → that process died without releasing

@@ -43,6 +43,9 @@ pub struct LammpsRunOptions {
     /// The planner's prediction of the run's wall-clock seconds, recorded in `summary.json`
     /// (`plan::predict_run_seconds`; the caller above the planner passes it in).
     pub predicted_wall_clock_seconds: Option<f64>,
+    /// How a fresh run is priced before it starts (`Inside` for a run of a larger job; the
+    /// command line's is a limit of [`crate::cost::DEFAULT_MAX_HOURS`]).
+    pub pricing: crate::cost::Pricing,
 }
 
 impl LammpsRunOptions {
@@ -65,6 +68,7 @@ impl LammpsRunOptions {
             checkpoint_interval: None,
             resume: false,
             predicted_wall_clock_seconds: None,
+            pricing: crate::cost::Pricing::Inside,
         }
     }
 }
@@ -176,14 +180,33 @@ fn segments_for(scene: &Scene, a: &LammpsRunOptions) -> Result<SegmentLog> {
     Ok(SegmentLog::fresh(scene))
 }
 
+/// A LAMMPS run's price: its predicted seconds and what would make it cheaper.
+pub fn price(scene: &Scene, ranks: u32, seconds: Option<f64>) -> crate::cost::Price {
+    crate::cost::Price {
+        job: "lammps-run".into(),
+        what: format!(
+            "N = {}, {} time units at kn = {:e} on {ranks} rank{}",
+            scene.particles.n,
+            scene.run.warmup + scene.run.production,
+            scene.lammps.kn,
+            if ranks == 1 { "" } else { "s" }
+        ),
+        seconds,
+        cheaper: "shorten the scene key run.production, lower lammps.kn (its cost grows as √kn; the model errors say what it costs in accuracy), run it on more ranks (np), or use the native engine".into(),
+    }
+}
+
 /// Writes the deck, runs LAMMPS, converts its output into `snapshots.bin`, `timeseries.csv`
 /// and `summary.json` in `a.out`. On failure the partial output is still converted, then the
 /// error is returned. A run stopped by a signal or the time limit, or killed, writes no
 /// summary when a restart file lets it continue: `--resume` (`a.resume`) does.
 pub fn run_lammps(scene: &Scene, a: &LammpsRunOptions) -> Result<LammpsOutcome> {
     let dir = &a.out;
-    check_ranks("--np", a.np)?;
+    check_ranks(&crate::error::opt("np"), a.np)?;
     let ranks = a.np.unwrap_or(1).max(1);
+    if !a.resume {
+        price(scene, ranks, a.predicted_wall_clock_seconds).apply(a.pricing)?;
+    }
     let mut lock = crate::io::lock::DirLock::acquire_run(dir, "lammps-run", a.force, None)?;
     let mut log = segments_for(scene, a)?;
     lock.announce();

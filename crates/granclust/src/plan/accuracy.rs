@@ -124,3 +124,11 @@ pub fn markdown(rows: &[AccuracyRow]) -> String {
     );
     s
 }
+
+/// Writes `accuracy.json`, `accuracy.md` and the directory's README into `out`.
+pub fn write(out: &std::path::Path, rows: &[AccuracyRow]) -> Result<()> {
+    std::fs::create_dir_all(out).map_err(|e| crate::error::FormatError::Io { path: out.to_path_buf(), error: e })?;
+    crate::io::atomic::write(&out.join("accuracy.json"), serde_json::to_string_pretty(rows)?.as_bytes())?;
+    crate::io::atomic::write(&out.join("accuracy.md"), markdown(rows).as_bytes())?;
+    crate::record::readme::write_dir_readme(out, crate::record::readme::DirKind::Plan)
+}

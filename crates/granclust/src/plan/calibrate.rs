@@ -34,6 +34,33 @@ pub struct CalibrateOptions {
     pub ranks: Vec<u32>,
     /// Progress lines on stderr.
     pub progress: bool,
+    /// How the job is priced before it starts (the command line's is a limit of
+    /// [`crate::cost::DEFAULT_MAX_HOURS`]).
+    pub pricing: crate::cost::Pricing,
+}
+
+/// The price of a calibration: per N the warm-up and the timed run, and the LAMMPS probes.
+fn price(scene: &Scene, o: &CalibrateOptions) -> crate::cost::Price {
+    let mut total = Some(0.0);
+    for &n in &o.ns {
+        let mut s = scene.clone();
+        s.particles.n = n;
+        s.run.production = o.production;
+        let native = super::predict_native_seconds(&s);
+        let lammps = o.lmp.as_ref().map_or(Some(0.0), |_| {
+            let mut p = s.clone();
+            p.run.warmup = 0.0;
+            p.run.production = LAMMPS_TIME;
+            o.ranks.iter().map(|&np| super::predict_lammps_seconds(&p, Some(np))).sum()
+        });
+        total = total.zip(native).zip(lammps).map(|((t, a), b)| t + a + b);
+    }
+    crate::cost::Price {
+        job: "plan --calibrate".into(),
+        what: format!("N = {:?}, {} time units of warm-up and {} timed each", o.ns, scene.run.warmup, o.production),
+        seconds: total,
+        cheaper: "fewer N, a shorter calibrate_time, or a shorter run.warmup".into(),
+    }
 }
 
 /// Measures a calibration of `scene`'s system (see the module docs).
@@ -44,6 +71,7 @@ pub fn calibrate(scene: &Scene, o: &CalibrateOptions) -> Result<Calibration> {
     if !(o.production.is_finite() && o.production > 0.0) {
         crate::fail!("{} = {}: allowed: a positive time", crate::error::opt("calibrate_time"), o.production);
     }
+    price(scene, o).apply(o.pricing)?;
     let tc = scene.collisions.tc.unwrap_or(0.0);
     let mut cal = Calibration {
         format: FORMAT.into(),
@@ -200,4 +228,15 @@ fn lammps_point(
         ns_per_atom_step: ns_per,
         source: format!("plan --calibrate: {LAMMPS_TIME} time units from {from}"),
     })
+}
+
+/// Measures a calibration into `out` (under its lock): the runs in `out/runs`,
+/// `out/calibration.toml` and the directory's README; returns the file's path.
+pub fn calibrate_into(scene: &Scene, out: &std::path::Path, o: &CalibrateOptions) -> Result<PathBuf> {
+    let _lock = crate::io::lock::DirLock::acquire(out, "plan --calibrate", false)?;
+    let cal = calibrate(scene, o)?;
+    let file = out.join("calibration.toml");
+    crate::io::atomic::write(&file, cal.to_toml().as_bytes())?;
+    crate::record::readme::write_dir_readme(out, crate::record::readme::DirKind::Calibration)?;
+    Ok(file)
 }

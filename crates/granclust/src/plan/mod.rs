@@ -394,6 +394,14 @@ pub fn plan(scene: &Scene, o: &PlanOptions) -> Result<PlanReport> {
 
 /// The wall-clock seconds the embedded calibration predicts for a run of `scene` (its warm-up
 /// and production) on `engine` with `ranks` ranks; `None` where the planner has no model.
+/// Writes `plan.json`, `plan.md` and the directory's README into `out` (under its lock).
+pub fn write(out: &std::path::Path, r: &PlanReport) -> Result<()> {
+    let _lock = crate::io::lock::DirLock::acquire(out, "plan", false)?;
+    crate::io::atomic::write(&out.join("plan.json"), serde_json::to_string_pretty(r)?.as_bytes())?;
+    crate::io::atomic::write(&out.join("plan.md"), markdown(r).as_bytes())?;
+    crate::record::readme::write_dir_readme(out, crate::record::readme::DirKind::Plan)
+}
+
 /// The predicted wall-clock seconds of a native run of `scene` (what `summary.json` records
 /// as `predicted_wall_clock_seconds`).
 pub fn predict_native_seconds(scene: &Scene) -> Option<f64> {

@@ -57,6 +57,9 @@ pub struct RunOptions {
     /// The planner's prediction of the run's wall-clock seconds, recorded in `summary.json`
     /// (`plan::predict_run_seconds`; the caller above the planner passes it in).
     pub predicted_wall_clock_seconds: Option<f64>,
+    /// How a fresh run is priced before it starts (`Inside` for a run of a larger job; the
+    /// command line's is a limit of [`crate::cost::DEFAULT_MAX_HOURS`]).
+    pub pricing: crate::cost::Pricing,
 }
 
 impl RunOptions {
@@ -77,6 +80,7 @@ impl RunOptions {
             report: None,
             checkpoints: None,
             predicted_wall_clock_seconds: None,
+            pricing: crate::cost::Pricing::Inside,
         }
     }
 
@@ -92,6 +96,7 @@ impl RunOptions {
             report,
             checkpoints,
             predicted_wall_clock_seconds: None,
+            pricing: crate::cost::Pricing::Inside,
         }
     }
 }
@@ -116,6 +121,16 @@ pub fn snapshot_header(s: &Scene, precision: u32) -> snapshot::Header {
     };
     let run_tag = crate::record::identity::tag(&crate::record::identity::run_id(EngineKind::Native, 1, s));
     snapshot::Header { precision, n: s.particles.n as u64, diameter: s.particles.diameter, periodic, size, run_tag }
+}
+
+/// A native run's price: its predicted seconds and what would make it cheaper.
+pub fn price(scene: &Scene, seconds: Option<f64>) -> crate::cost::Price {
+    crate::cost::Price {
+        job: "run".into(),
+        what: format!("N = {}, {} time units", scene.particles.n, scene.run.warmup + scene.run.production),
+        seconds,
+        cheaper: "shorten the scene key run.production (σ/R to 5 % needs about 100 relaxation times, `granclust plan --target sigma:0.05` says how long), or run seeds in parallel on Slurm (`granclust sweep --executor slurm`)".into(),
+    }
 }
 
 /// Refuses to overwrite a finished or interrupted run without `force`.
@@ -174,6 +189,7 @@ pub fn run_scene(scene: &Scene, a: &RunOptions) -> Result<RunReport> {
     let resume = a.checkpoints.as_ref().and_then(|c| c.resume.as_ref());
     if resume.is_none() {
         refuse_finished(&a.out, a.force)?;
+        price(scene, a.predicted_wall_clock_seconds).apply(a.pricing)?;
     }
     // The engine is built (a state file read, the disks placed) before the output directory
     // exists, so bad inputs leave nothing behind.

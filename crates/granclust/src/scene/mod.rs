@@ -17,6 +17,23 @@ pub const DEFAULT_SCENE: &str = include_str!("default.toml");
 /// The embedded scene of `granclust tradeoff`'s LAMMPS studies (N = 150, R = 20, ε = 0.95).
 pub const TRADEOFF_SCENE: &str = include_str!("tradeoff.toml");
 
+/// Every section of a scene file and the keys it may hold (the reference,
+/// docs/reference/scene.md, documents each; a test holds it to this list).
+pub const KEYS: [(&str, &[&str]); 7] = [
+    ("container", &["kind", "radius", "side"]),
+    ("particles", &["n", "diameter", "mass", "temperature", "placement", "state"]),
+    ("collisions", &["restitution", "tc"]),
+    ("wall", &["kind", "temperature"]),
+    ("run", &["seed", "warmup", "production", "snapshot_interval", "series_interval", "snapshots"]),
+    ("engine", &["cell_size", "check_interval", "collapse_window", "collapse_min_advance", "neighbours", "shell"]),
+    ("lammps", &["kn", "steps_per_contact", "wall", "layer_width", "layer_damping"]),
+];
+
+/// The keys section `section` may hold.
+fn keys(section: &str) -> &'static [&'static str] {
+    KEYS.iter().find(|(s, _)| *s == section).map_or(&[], |(_, k)| k)
+}
+
 /// Everything a run needs, validated.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Scene {
@@ -349,7 +366,7 @@ impl Scene {
     }
 
     fn from_table(root: &Table) -> Result<Scene, SceneError> {
-        check_sections(root, &["container", "particles", "collisions", "wall", "run", "engine", "lammps"])?;
+        check_sections(root, &KEYS.map(|(s, _)| s))?;
         let container = read_container(root)?;
         let particles = read_particles(root)?;
         let collisions = read_collisions(root)?;

@@ -2,6 +2,7 @@
 //! `[particles]`, `[collisions]`, `[wall]`, `[run]`, `[engine]`, `[lammps]`): each names the
 //! key, the value and what is allowed when it refuses one.
 
+use super::keys;
 use super::reader::Section;
 use super::{
     Collisions, Container, EngineOptions, LammpsOptions, LammpsWall, Neighbours, Particles, Placement, RunControl,
@@ -13,7 +14,7 @@ use toml::Table;
 
 /// `[container]`: a circle with a radius or a periodic square with a side.
 pub(super) fn read_container(root: &Table) -> Result<Container, SceneError> {
-    let c = Section::open(root, "container", &["kind", "radius", "side"])?;
+    let c = Section::open(root, "container", keys("container"))?;
     let kind = c.choice("kind", &["circle", "periodic"], Some("circle"))?;
     let container = if kind == "circle" {
         if c.raw("side").is_some() {
@@ -31,7 +32,7 @@ pub(super) fn read_container(root: &Table) -> Result<Container, SceneError> {
 
 /// `[particles]`: N, d, m, the initial temperature and the placement.
 pub(super) fn read_particles(root: &Table) -> Result<Particles, SceneError> {
-    let p = Section::open(root, "particles", &["n", "diameter", "mass", "temperature", "placement", "state"])?;
+    let p = Section::open(root, "particles", keys("particles"))?;
     let n = p.u64("n", None, 1)?;
     if n > u32::MAX as u64 / 2 {
         return Err(p.bad("n", format!("must be at most {}", u32::MAX / 2)));
@@ -56,7 +57,7 @@ pub(super) fn read_particles(root: &Table) -> Result<Particles, SceneError> {
 
 /// `[collisions]`: the restitution and the optional TC model.
 pub(super) fn read_collisions(root: &Table) -> Result<Collisions, SceneError> {
-    let k = Section::open(root, "collisions", &["restitution", "tc"])?;
+    let k = Section::open(root, "collisions", keys("collisions"))?;
     let restitution = k.f64_opt("restitution")?.ok_or_else(|| k.missing("restitution", "must be in (0, 1]"))?;
     if !(restitution > 0.0 && restitution <= 1.0) {
         return Err(k.bad("restitution", "must be in (0, 1]"));
@@ -78,7 +79,7 @@ pub(super) fn read_collisions(root: &Table) -> Result<Collisions, SceneError> {
 
 /// `[wall]`: thermal or elastic (circle only; refused in a periodic box).
 pub(super) fn read_wall(root: &Table, container: &Container) -> Result<Option<Wall>, SceneError> {
-    let w = Section::open(root, "wall", &["kind", "temperature"])?;
+    let w = Section::open(root, "wall", keys("wall"))?;
     let wall = match container {
         Container::Periodic { .. } => {
             if w.present() {
@@ -109,11 +110,7 @@ pub(super) fn read_wall(root: &Table, container: &Container) -> Result<Option<Wa
 
 /// `[run]`: seed, warm-up, production and output intervals.
 pub(super) fn read_run(root: &Table) -> Result<RunControl, SceneError> {
-    let r = Section::open(
-        root,
-        "run",
-        &["seed", "warmup", "production", "snapshot_interval", "series_interval", "snapshots"],
-    )?;
+    let r = Section::open(root, "run", keys("run"))?;
     let run = RunControl {
         seed: r.u64("seed", Some(1), 0)?,
         warmup: r.positive("warmup", Some(0.0), true)?,
@@ -130,11 +127,7 @@ pub(super) fn read_run(root: &Table) -> Result<RunControl, SceneError> {
 
 /// `[engine]`: tuning knobs.
 pub(super) fn read_engine(root: &Table) -> Result<EngineOptions, SceneError> {
-    let e = Section::open(
-        root,
-        "engine",
-        &["cell_size", "check_interval", "collapse_window", "collapse_min_advance", "neighbours", "shell"],
-    )?;
+    let e = Section::open(root, "engine", keys("engine"))?;
     let cell_size = e.positive("cell_size", Some(1.0), false)?;
     if cell_size < 1.0 {
         return Err(e.bad("cell_size", "must be >= 1 (cells narrower than a diameter miss collisions)"));
@@ -159,7 +152,7 @@ pub(super) fn read_engine(root: &Table) -> Result<EngineOptions, SceneError> {
 
 /// `[lammps]`: how the scene maps onto a soft-disk deck.
 pub(super) fn read_lammps(root: &Table, particles: &Particles) -> Result<LammpsOptions, SceneError> {
-    let l = Section::open(root, "lammps", &["kn", "steps_per_contact", "wall", "layer_width", "layer_damping"])?;
+    let l = Section::open(root, "lammps", keys("lammps"))?;
     let kn = l.positive("kn", Some(1e5), false)?;
     if !(1e2..=1e8).contains(&kn) {
         return Err(l.bad(

@@ -35,6 +35,9 @@ pub struct CoverageOptions {
     pub force: bool,
     /// Progress lines on stderr.
     pub progress: bool,
+    /// How the job is priced before it starts (the command line's is a limit of
+    /// [`crate::cost::DEFAULT_MAX_HOURS`]).
+    pub pricing: crate::cost::Pricing,
 }
 
 /// One row of `coverage.csv`: one estimate over the K seeds.
@@ -167,6 +170,20 @@ pub fn coverage(a: &CoverageOptions) -> Result<Vec<CoverageRow>> {
         crate::fail!("the coverage study analyses radial profiles: it needs a circle with run.snapshots = true");
     }
     let _lock = crate::io::lock::DirLock::acquire(&a.out, "coverage", a.force)?;
+    let each = crate::plan::predict_native_seconds(&a.scene);
+    crate::cost::Price {
+        job: "coverage".into(),
+        what: format!(
+            "{} seeds of N = {}, {} time units, on {} workers",
+            a.seeds,
+            a.scene.particles.n,
+            a.scene.run.warmup + a.scene.run.production,
+            a.jobs
+        ),
+        seconds: crate::cost::on_workers(&vec![each; a.seeds], a.jobs),
+        cheaper: "fewer seeds (24 resolve a coverage outside 0.63–1.37, docs/validation/coverage.md), a shorter run.production, or the seeds as a Slurm sweep (`granclust sweep --seeds K --executor slurm`) analysed here afterwards".into(),
+    }
+    .apply(a.pricing)?;
     std::fs::create_dir_all(a.out.join("runs")).with_context(|| format!("cannot create {}", a.out.display()))?;
     let seeds: Vec<u64> = (0..a.seeds as u64).map(|k| a.scene.run.seed + k).collect();
     let done = std::sync::atomic::AtomicUsize::new(0);
@@ -200,6 +217,7 @@ pub fn coverage(a: &CoverageOptions) -> Result<Vec<CoverageRow>> {
     let rows = coverage_rows(&analyses);
     table::write(&a.out.join("coverage.csv"), &rows)?;
     atomic::write(&a.out.join("coverage.md"), markdown(&a.scene, a.seeds, &analyses, &rows).as_bytes())?;
+    crate::record::readme::write_dir_readme(&a.out, crate::record::readme::DirKind::Coverage)?;
     Ok(rows)
 }
 

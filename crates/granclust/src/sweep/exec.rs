@@ -126,7 +126,7 @@ pub fn make_plan(o: &SweepOptions) -> Result<SweepPlan> {
         plan.lmp = Some(std::fs::canonicalize(lmp).unwrap_or_else(|_| lmp.clone()));
     }
     if let Some(k) = o.lmp_np {
-        crate::lammps::run::check_ranks("--lmp-np", Some(k))?;
+        crate::lammps::run::check_ranks(&crate::error::opt("lmp_np"), Some(k))?;
         if !has_lammps {
             crate::fail!(
                 "{} = {k}: only LAMMPS runs take ranks; add {} lammps or both",
@@ -242,6 +242,17 @@ pub fn pending(dir: &Path, plan: &SweepPlan, force: bool) -> Vec<usize> {
     (0..plan.jobs.len()).filter(|&i| force || run_state(&dir.join(&plan.jobs[i].dir)) != RunState::Finished).collect()
 }
 
+/// The price of the runs left in a sweep on `jobs` workers.
+pub fn price(plan: &SweepPlan, todo: &[usize], jobs: usize) -> crate::cost::Price {
+    let each: Vec<Option<f64>> = todo.iter().map(|&i| super::slurm::predicted_seconds(plan, i)).collect();
+    crate::cost::Price {
+        job: "sweep".into(),
+        what: format!("{} runs on {} workers", todo.len(), jobs.min(todo.len().max(1))),
+        seconds: crate::cost::on_workers(&each, jobs),
+        cheaper: "run it on Slurm (executor slurm), or fewer N, seeds or a shorter run.production".into(),
+    }
+}
+
 /// How a local sweep ended.
 pub struct LocalOutcome {
     /// The rows of every job.
@@ -254,12 +265,19 @@ pub struct LocalOutcome {
 
 /// Runs the pending jobs of a plan on `jobs` worker threads, longest first, with one progress
 /// display over all of them and a line per finished run; rewrites the tables after each.
-pub fn run_local(dir: &Path, plan: &SweepPlan, jobs: usize, force: bool) -> Result<LocalOutcome> {
+pub fn run_local(
+    dir: &Path,
+    plan: &SweepPlan,
+    jobs: usize,
+    force: bool,
+    pricing: crate::cost::Pricing,
+) -> Result<LocalOutcome> {
     crate::interrupt::install();
     let mut todo = pending(dir, plan, force);
     if !(1..=1024).contains(&jobs) {
         crate::fail!("{} = {jobs}: allowed: 1 to 1024", crate::error::opt("jobs"));
     }
+    price(plan, &todo, jobs).apply(pricing)?;
     eprintln!(
         "granclust sweep: {} runs, {} already finished (skipped), {} to run on {} workers",
         plan.jobs.len(),

@@ -220,7 +220,7 @@ fn about(a: &SlurmArray, user_time: bool) -> String {
 }
 
 /// The planner's wall-clock seconds for job `i` (its scene on its engine and ranks).
-fn predicted_seconds(plan: &SweepPlan, i: usize) -> Option<f64> {
+pub(super) fn predicted_seconds(plan: &SweepPlan, i: usize) -> Option<f64> {
     let j = &plan.jobs[i];
     let scene = job_scene(plan, j).ok()?;
     let ranks = match j.engine {

@@ -333,5 +333,6 @@ pub fn figures(a: &FiguresOptions) -> Result<PathBuf> {
         step();
     }
     atomic::write(&cx.out.join("figures.md"), cx.index.as_bytes())?;
+    crate::record::readme::write_dir_readme(&cx.out, crate::record::readme::DirKind::Figures)?;
     Ok(cx.out)
 }

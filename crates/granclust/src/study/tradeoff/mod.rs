@@ -504,6 +504,7 @@ pub fn tradeoff(a: &TradeoffOptions) -> Result<Vec<Entry>> {
     table::write(&cx.out.join("tradeoff.csv"), &rows)?;
     let _ = writeln!(md, "\nTotal wall-clock time of the study: {:.0} s.", started.elapsed().as_secs_f64());
     atomic::write(&cx.out.join("tradeoff.md"), md.as_bytes())?;
+    crate::record::readme::write_dir_readme(&cx.out, crate::record::readme::DirKind::Tradeoff)?;
     cx.say(&format!(
         "{} configurations in {:.0} s; {}/tradeoff.md",
         entries.len(),
