@@ -54,7 +54,13 @@ def main() -> None:
     print(f"sigma/R: numpy mean over {counts.sum()} rows = {sigma:.6f}, granclust block estimate = {mine:.6f}")
     if a.no_plot:
         return
-    import matplotlib
+    try:
+        import matplotlib
+    except ModuleNotFoundError:
+        raise SystemExit(
+            "com_pdf.py: drawing needs matplotlib (pip install matplotlib, or pip install '.[examples]'); "
+            "--no-plot prints the numbers without it"
+        ) from None
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt

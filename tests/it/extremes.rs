@@ -181,7 +181,7 @@ fn close_packed_core_below_f64_resolution_is_warned_of() {
         let line = err.lines().find(|l| l.contains("predicts a steady core"));
         assert_eq!(line.is_some(), warned, "N = {n}: {err}");
         if let Some(l) = line {
-            assert!(l.contains("ulps") && l.contains("collisions.tc") && l.contains("--engine lammps"), "{l}");
+            assert!(l.contains("ulps") && l.contains("collisions.tc") && l.contains("granclust lammps-run"), "{l}");
         }
         let s = granclust::record::Summary::read(&out).expect("summary");
         let p = s.precision.expect("native runs record their precision");

@@ -84,7 +84,9 @@ fn two_runs_started_together_on_one_directory_leave_one_whole_run() {
         msg.contains("is in use by granclust pid ") || msg.contains("already holds a run"),
         "the refusal says why: {msg}"
     );
-    assert_eq!(msg.trim().lines().count(), 1, "one line: {msg}");
+    // The price line ("granclust run: predicted ...") may come first; the refusal is one line.
+    let refusal: Vec<&str> = msg.trim().lines().filter(|l| !l.contains(": predicted ")).collect();
+    assert_eq!(refusal.len(), 1, "one line: {msg}");
     whole_run_of(&out, winner_seed);
 }
 

@@ -56,7 +56,8 @@ fn overrides_are_validated() {
 }
 
 /// The ready scenes of `scenes/` (named in the README and the guide) are valid, and
-/// `scenes/seed-n2761.toml` is the embedded default scene, key for key.
+/// `scenes/seed-n2761.toml` is the embedded default scene and `scenes/tradeoff-n150.toml` the
+/// trade-off study's, key for key.
 #[test]
 fn the_ready_scenes_parse_and_the_seed_scene_is_the_default() {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
@@ -80,11 +81,14 @@ fn the_ready_scenes_parse_and_the_seed_scene_is_the_default() {
             "seed-n1716.toml",
             "seed-n2761.toml",
             "seed-n5055.toml",
-            "seed-n700.toml"
+            "seed-n700.toml",
+            "tradeoff-n150.toml"
         ]
     );
     let seed = std::fs::read_to_string(dir.join("seed-n2761.toml")).unwrap();
     assert_eq!(Scene::parse(&seed, &[]).unwrap(), Scene::default_scene());
+    let tradeoff = std::fs::read_to_string(dir.join("tradeoff-n150.toml")).unwrap();
+    assert_eq!(Scene::parse(&tradeoff, &[]).unwrap(), Scene::tradeoff_scene());
 }
 
 /// Every key a scene file may hold is in docs/reference/scene.md, and the reference names no

@@ -3,7 +3,7 @@
 //! wall's model-error term (`model_error`).
 //!
 //! The trade-off study measures each LAMMPS wall once, at N = 150 and 1500 time units
-//! (docs/tradeoff.md); a bound from one short run is its statistical reach. A cross-check of
+//! (docs/validation/tradeoff.md); a bound from one short run is its statistical reach. A cross-check of
 //! two long runs (many relaxation times each, so both error bars are reliable) measures the
 //! same offset far more precisely. Each such comparison gives, per quantity whose bars are
 //! reliable on both sides, y = q_LAMMPS/q_native − 1 with σ_y from both bars. The exact

@@ -175,7 +175,7 @@ fn sides_paragraphs(r: &CrossCheckReport) -> String {
     if let Some(t) = r.native_tc {
         let _ = writeln!(
             m,
-            "The native engine ran with the TC model at t_c = {t:e} (Luding & McNamara, Granular Matter 1, 113 (1998)); LAMMPS ran without it (soft disks have no counterpart). The comparison includes the TC model's accuracy cost (docs/tradeoff.md).\n"
+            "The native engine ran with the TC model at t_c = {t:e} (Luding & McNamara, Granular Matter 1, 113 (1998)); LAMMPS ran without it (soft disks have no counterpart). The comparison includes the TC model's accuracy cost (docs/validation/tradeoff.md).\n"
         );
     }
     m
@@ -192,7 +192,7 @@ fn verdict_table(r: &CrossCheckReport) -> String {
         outcome_word(r.outcome),
         match (r.outcome, r.production_needed) {
             (Outcome::Inconclusive, Some(t)) => format!(
-                " Some error bars are unreliable at this run length (see docs/coverage.md): run at least {t:.0} time units of production, or use {seeds}."
+                " Some error bars are unreliable at this run length (see docs/validation/coverage.md): run at least {t:.0} time units of production, or use {seeds}."
             ),
             (Outcome::Inconclusive, None) =>
                 format!(" Some error bars are unreliable at this run length: run longer, or use {seeds}."),

@@ -157,7 +157,22 @@ fn segments_for(scene: &Scene, a: &LammpsRunOptions) -> Result<SegmentLog> {
         log.segments.push(SegmentRecord { index, restart_step: step, wall_seconds: 0.0 });
         return Ok(log);
     }
-    if finished && !a.force {
+    refuse_occupied(dir, a.force)?;
+    segments::clear(dir);
+    // The run it replaces is no longer finished (readers see an unfinished directory).
+    let _ = std::fs::remove_file(dir.join(crate::record::summary::FILE));
+    Ok(SegmentLog::fresh(scene))
+}
+
+/// Refuses a fresh run into a directory that holds a finished or an interrupted LAMMPS run,
+/// unless `force`. Checked before the price (the more specific reason comes first) and again
+/// under the directory's lock.
+fn refuse_occupied(dir: &std::path::Path, force: bool) -> Result<()> {
+    if force {
+        return Ok(());
+    }
+    let finished = dir.join(crate::record::summary::FILE).exists();
+    if finished {
         crate::fail!(
             "{} already holds a run (summary.json); choose another {} or pass {} to replace it",
             dir.display(),
@@ -165,7 +180,7 @@ fn segments_for(scene: &Scene, a: &LammpsRunOptions) -> Result<SegmentLog> {
             crate::error::switch("force")
         );
     }
-    if dir.join(segments::FILE).exists() && !finished && !a.force {
+    if dir.join(segments::FILE).exists() {
         crate::fail!(
             "{} holds an interrupted LAMMPS run ({}, no summary.json): continue it with {}, or pass {} to start afresh",
             dir.display(),
@@ -174,10 +189,7 @@ fn segments_for(scene: &Scene, a: &LammpsRunOptions) -> Result<SegmentLog> {
             crate::error::switch("force")
         );
     }
-    segments::clear(dir);
-    // The run it replaces is no longer finished (readers see an unfinished directory).
-    let _ = std::fs::remove_file(dir.join(crate::record::summary::FILE));
-    Ok(SegmentLog::fresh(scene))
+    Ok(())
 }
 
 /// A LAMMPS run's price: its predicted seconds and what would make it cheaper.
@@ -205,6 +217,7 @@ pub fn run_lammps(scene: &Scene, a: &LammpsRunOptions) -> Result<LammpsOutcome> 
     check_ranks(&crate::error::opt("np"), a.np)?;
     let ranks = a.np.unwrap_or(1).max(1);
     if !a.resume {
+        refuse_occupied(dir, a.force)?;
         price(scene, ranks, a.predicted_wall_clock_seconds).apply(a.pricing)?;
     }
     let mut lock = crate::io::lock::DirLock::acquire_run(dir, "lammps-run", a.force, None)?;

@@ -117,7 +117,7 @@ fn nan() -> f64 {
 
 /// A reported estimate: value, standard error, and whether that error is trustworthy at this
 /// run length (its coverage over seeds was measured in 0.8–1.25 for runs like this one; see
-/// docs/coverage.md), with the production time that would make it so when it is not.
+/// docs/validation/coverage.md), with the production time that would make it so when it is not.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Reported {
     /// The estimate.
@@ -271,7 +271,7 @@ pub fn analyse(inp: &Input) -> Result<Analysis, AnalysisError> {
 pub const RELAXATION_MIN_T_OVER_TAU: f64 = 30.0;
 /// Production σ and its slope fit need, in relaxation times h/k (at N = 2761 near close
 /// packing their bars covered 1.3–1.4 at 50 h/k and 1.1–1.2 at 95: a slower structural mode
-/// of the core than the wandering; docs/coverage.md).
+/// of the core than the wandering; docs/validation/coverage.md).
 pub const SIGMA_MIN_T_OVER_TAU: f64 = 80.0;
 /// Production the kurtosis needs, in relaxation times h/k (1.3–1.5 at N = 2761 up to 95 h/k).
 pub const KURTOSIS_MIN_T_OVER_TAU: f64 = 150.0;
@@ -281,7 +281,7 @@ pub const N_MAX_MIN_T_OVER_TAU: f64 = 80.0;
 /// The table of reported estimates with their reliability at this production time `t`: each
 /// needs its block criteria (8 blocks of 10 correlation times of its own series) and, for
 /// what the cluster's wandering moves, `t` of at least a multiple of the relaxation time h/k
-/// (the constants above, from the coverage study in docs/coverage.md).
+/// (the constants above, from the coverage study in docs/validation/coverage.md).
 fn estimates(
     com: &ComStats,
     peak: &super::stats::Estimate,

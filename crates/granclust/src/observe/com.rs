@@ -249,7 +249,7 @@ fn relaxation(xs: &[f64], ys: &[f64], dt: f64) -> Relaxation {
     // window (lags in ≤ 24 groups, as for the fit).
     // (Bartlett's sum holds the window W fixed; W itself moves with the noise, which this
     // misses when a jump of W crosses a negative lobe of ρ: the coverage of the integrated time
-    // is the least certain of the three, see docs/coverage.md.)
+    // is the least certain of the three, see docs/validation/coverage.md.)
     let tau_error = sum_error(&acf, &(1..=w.max(1)).map(|k| (k, 1.0)).collect::<Vec<_>>(), samples);
     let (fit_time, fit_time_error) = exp_fit(&acf, dt, samples);
     let (efold_time, efold_time_error) = match efold(&acf) {
@@ -258,7 +258,7 @@ fn relaxation(xs: &[f64], ys: &[f64], dt: f64) -> Relaxation {
     };
     // Bartlett's formula is asymptotic: on OU series of known τ its delta-method bars for the
     // e-folding and fitted times cover 1.44/1.52 times too little at T/τ = 10, 1.21/1.29 at 30
-    // and 1.00/1.01 at 100 (400 replicas each; docs/coverage.md). The finite-length factor
+    // and 1.00/1.01 at 100 (400 replicas each; docs/validation/coverage.md). The finite-length factor
     // 1 + 5τ/T brings both within 0.8–1.25 at every length (tested below). The integrated
     // time's Bartlett bar covers 1.11, 1.05, 1.21 uncorrected and is left as it is.
     let finite = |t: f64| 1.0 + FINITE_LENGTH_FACTOR * t / (n as f64 * dt);

@@ -3,7 +3,7 @@
 //! run, then a timed run from its final state), the wandering's relaxation time and error
 //! bars when the timed run is long enough for them to be reliable, and optionally LAMMPS's
 //! ns per atom-step at the scene's kn and n_c, timed over [`LAMMPS_TIME`] from the same formed
-//! cluster (docs/dem_cost.md, "Against production runs": a step from the lattice costs 0.7
+//! cluster (docs/validation/dem-cost.md, "Against production runs": a step from the lattice costs 0.7
 //! times one from a formed cluster, and probes of a few time units scatter by 1.5 times).
 
 use crate::error::{EngineError, Error, Result};

@@ -232,7 +232,7 @@ pub(super) fn native_with_tc(scene: &Scene, n: usize, o: &PlanOptions) -> Option
     let Some(q) = o.target.quantity() else { return Some(p) };
     // The measured accuracy cost at this t_c and quantity, taken from the smallest measured N
     // at or above N: the core gets denser and the share of elastic collisions grows with N
-    // (6.7 % at N = 8000, 9.4 % at 10 000, docs/close_packed.md), so a cost measured at a
+    // (6.7 % at N = 8000, 9.4 % at 10 000, docs/validation/close-packed.md), so a cost measured at a
     // larger N is the cautious bound, and none is carried to an N beyond the measured ones.
     let pts: Vec<&calibration::TcAccuracyPoint> =
         o.calibration.tc_accuracy.iter().filter(|a| a.tc == tc && a.quantity == q).collect();

@@ -10,7 +10,7 @@
 //!   eq. 2.20), so each measured run gives a coefficient c = e·√(T/τ) (≈ 0.5 for σ, the
 //!   Ornstein–Uhlenbeck value for a 2D variance), and the target e* needs T = τ (c/e*)², at
 //!   least the multiple of τ the analysis asks before it calls a bar reliable
-//!   (docs/coverage.md);
+//!   (docs/validation/coverage.md);
 //! - **native cost**: collisions per time unit of the formed cluster, read off the measured N
 //!   (beyond the largest, the law rate ∝ (1 − n_max/n_c)^(−1/2) of the Grossman core that
 //!   the lattice-started runs at N = 5055–10 000 follow roughly), over the engine's

@@ -182,9 +182,8 @@ impl Calibration {
         static EMBEDDED: std::sync::OnceLock<Calibration> = std::sync::OnceLock::new();
         EMBEDDED
             .get_or_init(|| {
-                // Every LAMMPS point is a run of 10 time units from a formed cluster; the
-                // 3000-step lattice probes of docs/dem_cost.csv overstate a run's cost by up to
-                // 2.4 times (docs/dem_cost.md) and are no longer read.
+                // Every LAMMPS point is a run of 10 time units from a formed cluster
+                // (docs/validation/dem-cost.md, "Why runs of 10 time units").
                 Calibration::parse(EMBEDDED_CALIBRATION, "the embedded calibration")
                     .expect("valid embedded calibration")
             })
@@ -320,7 +319,7 @@ mod tests {
         let l = c.lammps.iter().find(|p| (p.n, p.kn, p.steps_per_contact, p.ranks) == (30000, 1e4, 25.0, 2)).unwrap();
         approx::assert_relative_eq!(l.ns_per_atom_step, 15.38e9 / (30000.0 * 11250.0), max_relative = 1e-3);
         // The TC model at N = 12 000 and 15 000 from the lattice, past the plain engine's
-        // collapse (docs/close_packed.md): the formed cluster's collision rate over the run's
+        // collapse (docs/validation/close-packed.md): the formed cluster's collision rate over the run's
         // collisions per second (1.840e6 and 1.8074e6 s⁻¹).
         let tc = c.native.iter().find(|p| p.n == 12000 && p.tc == 1e-4).unwrap();
         assert_eq!((tc.collisions_per_time_unit, tc.wall_seconds_per_time_unit), (290704.3, Some(0.1580)));
@@ -337,7 +336,7 @@ mod tests {
         assert_eq!((tc.collisions_per_time_unit, tc.wall_seconds_per_time_unit), (5.6371e6, Some(4.7056)));
         approx::assert_relative_eq!(5.6371e6 / 1.198e6, 4.7056, max_relative = 1e-3);
         assert!(c.collapse.iter().any(|p| p.n == 12000 && p.tc == 0.0 && p.time == 1088.6));
-        // The long same-start pair at N = 8000 (docs/close_packed.md): the plain run collapsed
+        // The long same-start pair at N = 8000 (docs/validation/close-packed.md): the plain run collapsed
         // 17 355 time units from the lattice (2000 + 15 355), and the TC model's cost is
         // (TC − plain)/plain: σ/R 0.0456 against 0.0503, n_max/n_c 0.9914 against 0.9993.
         assert!(c.collapse.iter().any(|p| p.n == 8000 && p.tc == 0.0 && p.time == 2000.0 + 15355.0));

@@ -6,7 +6,7 @@ use crate::error::{Result, ResultExt};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
-/// The trade-off table shipped with granclust (the measurements in docs/tradeoff.md).
+/// The trade-off table shipped with granclust (the measurements in docs/validation/tradeoff.md).
 pub const EMBEDDED_TRADEOFF_CSV: &str = include_str!("../../../../data/tradeoff.csv");
 
 /// Where the embedded table comes from, as reports cite it.

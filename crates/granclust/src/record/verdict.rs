@@ -26,7 +26,7 @@ pub struct Measured {
     pub production_needed: Option<f64>,
     /// Degrees of freedom of the error estimate when it is a spread over few runs (K − 1 over
     /// K seeds); `None` when it is known well enough to treat as exact (a run's own bar, whose
-    /// coverage docs/coverage.md measures, or a theory value).
+    /// coverage docs/validation/coverage.md measures, or a theory value).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub degrees_of_freedom: Option<f64>,
 }

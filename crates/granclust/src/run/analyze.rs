@@ -293,7 +293,7 @@ pub fn markdown(an: &Analysis) -> String {
         "# Steady-state analysis\n\nUnits: lengths in d and R, times in d·√(m/T0), temperatures in T0; \
          n_c = 2/(√3 d²) is the density of hexagonal close packing. \"Reliable\": the error bar covers \
          (its coverage over independent seeds is within 0.8–1.25 for runs this long relative to h/k; \
-         docs/coverage.md); otherwise the production time that would make it so.\n\n\
+         docs/validation/coverage.md); otherwise the production time that would make it so.\n\n\
          | quantity | value | error | unit | reliable | note |\n| --- | --- | --- | --- | --- | --- |\n",
     );
     for (q, key, v, e, unit, note) in table_rows(an) {

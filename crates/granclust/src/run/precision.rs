@@ -114,7 +114,7 @@ impl PrecisionObserver {
             "granclust: warning: {}: the hydrostatic theory (Grossman) predicts a steady core with 1 - n_max/n_c = {:.1e}: \
              gaps of {:.1e} d between neighbours, {:.2} ulps of f64 positions at the core's radius {:.0} d (contact times lose \
              precision below {WARN_GAP_ULPS:.0} ulps, disks overlap near 1); the run is exact only until its core gets there: use the \
-             TC model (collisions.tc) or LAMMPS (--engine lammps) for the steady state",
+             TC model (collisions.tc) or LAMMPS (`granclust lammps-run`) for the steady state",
             self.label, c.one_minus_n_max_over_nc, c.gap_over_d, c.gap_ulps, c.core_radius_over_d
         ))
     }
@@ -170,7 +170,7 @@ impl Observer<Error> for PrecisionObserver {
             eprintln!(
                 "granclust: warning: {}: at t = {}, 1 % of the disks are within {:.0} ulps of a neighbour (smallest gap {:.1} ulps): \
                  f64 positions no longer resolve the close-packed core (contact times lose precision below {WARN_GAP_ULPS:.0} ulps, \
-                 disks overlap near 1); {remedy}, or run LAMMPS (--engine lammps)",
+                 disks overlap near 1); {remedy}, or run LAMMPS (`granclust lammps-run`)",
                 self.label,
                 e.now(),
                 pct,

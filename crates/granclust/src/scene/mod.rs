@@ -172,7 +172,7 @@ pub struct EngineOptions {
     pub collapse_min_advance: f64,
     /// How a disk finds its collision candidates: scans of its 3×3 cells, or a Verlet
     /// neighbour list (measured faster where nearly all collisions happen in a dense phase:
-    /// φ ≥ 0.85, a formed cluster at N ≳ 8000; slower in a gas; docs/performance.md).
+    /// φ ≥ 0.85, a formed cluster at N ≳ 8000; slower in a gas; docs/validation/performance.md).
     #[serde(default)]
     pub neighbours: Neighbours,
     /// Shell half-width δ of the neighbour lists, in d: a disk rebuilds its list after moving

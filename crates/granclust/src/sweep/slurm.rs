@@ -98,7 +98,7 @@ pub fn shell_quote(s: &str) -> String {
 /// tables and leave.
 pub const MIN_TIME_LIMIT_SECONDS: f64 = 600.0;
 /// Margin on the planner's prediction: the prediction's goal is to be within a factor 1.5 of
-/// the actual cost (docs/plan.md), so twice the prediction covers it with room for a slower node.
+/// the actual cost (docs/validation/planner.md), so twice the prediction covers it with room for a slower node.
 pub const TIME_LIMIT_MARGIN: f64 = 2.0;
 /// Each time limit is four times the one before (10 min, 40 min, 2 h 40 min, 10 h 40 min, ...),
 /// so no task asks for more than 4 × 2 times its predicted time and arrays stay few.

@@ -240,7 +240,7 @@ pub(super) fn fig3(cx: &mut Ctx, aggs: &[sweep::Aggregate]) -> Result<()> {
          and from Grossman and Enskog-type hydrostatics; (b) σ/R versus N with the N^(-1/2) guide of \
          independent disks, ⟨r_m²⟩ = R_w²/(2N). Error bars: the larger of the propagated error and the \
          seed-to-seed standard error; the CSV gives each point's engine, runs and production per run \
-         (the table above), which set how far the bars can be trusted (docs/coverage.md)",
+         (the table above), which set how far the bars can be trusted (docs/validation/coverage.md)",
     );
     Ok(())
 }

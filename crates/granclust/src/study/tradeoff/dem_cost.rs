@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 
 /// Simulated time of each timed run (a thirtieth in quick mode). A step from a formed cluster
 /// costs 1.4 times one from the lattice, and runs of 2 time units overstate a run's cost by
-/// about 1.5 times against 20 and 120 (docs/dem_cost.md, "Against production runs").
+/// about 1.5 times against 20 and 120 (docs/validation/dem-cost.md, "Against production runs").
 const TIME: f64 = 10.0;
 
 /// The grid: (kn, n_c) pairs and rank counts (quick: kn = 10⁵ at both n_c, one rank).
