@@ -29,11 +29,21 @@ pub struct BenchArgs {
     /// `scripts/bench-compare.sh`.
     #[arg(long, value_name = "DIR")]
     peer_config: Option<PathBuf>,
+    /// Instead of running: print the standard cases' names, one per line (for scripts such as
+    /// `scripts/callgrind.sh`).
+    #[arg(long)]
+    list: bool,
 }
 
 pub fn run(a: BenchArgs) -> Result<u8> {
     if !(a.scale > 0.0 && a.scale <= 100.0) {
         anyhow::bail!("--scale = {}: must be in (0, 100]", a.scale);
+    }
+    if a.list {
+        for case in standard_cases(a.scale) {
+            println!("{}", case.name);
+        }
+        return Ok(EXIT_OK);
     }
     if let Some(events) = a.long {
         if !(events.is_finite() && (1e3..=1e13).contains(&events)) {

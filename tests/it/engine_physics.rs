@@ -3,7 +3,7 @@
 
 use crate::common::{batch_mean, engine, engine_with, ks_normal, sample, scene};
 use approx::assert_relative_eq;
-use granclust::edmd::{Calendar, Engine, Executed, ReferenceQueue, TournamentTree};
+use granclust::edmd::{Calendar, Engine, Executed, QuadTree, ReferenceQueue, TournamentTree};
 use granclust::error::EngineError;
 
 /// Elastic disks and an elastic circular wall: kinetic energy is an exact invariant. Over 10⁶
@@ -54,7 +54,7 @@ fn elastic_periodic_dense_conserves_energy_and_momentum() {
     assert!(p[0].abs() < 1e-9 && p[1].abs() < 1e-9, "{p:?}");
 }
 
-/// The engine's calendar (the four-way tree), the binary tournament tree and the slow
+/// The engine's calendar (the bucket calendar), the four-way and binary tournament trees and the slow
 /// linear-scan reference queue give the identical event sequence (times bit for bit, kinds and particles) on a small inelastic thermal-wall system
 /// (`extra` appended to the scene). Returns the events by kind: pair, wall, cell crossing,
 /// list rebuild, stale.
@@ -64,6 +64,7 @@ pub fn queues_agree(extra: &str) -> [usize; 5] {
     ));
     let mut fast = engine_with::<Calendar>(&s);
     let mut binary = engine_with::<TournamentTree>(&s);
+    let mut quad = engine_with::<QuadTree>(&s);
     let mut slow = engine_with::<ReferenceQueue>(&s);
     let mut kinds = [0usize; 5];
     for k in 0..100_000 {
@@ -71,6 +72,7 @@ pub fn queues_agree(extra: &str) -> [usize; 5] {
         let b = slow.step().unwrap().unwrap();
         assert_eq!(a, b, "event {k} differs");
         assert_eq!(binary.step().unwrap().unwrap(), b, "event {k} differs on the binary tree");
+        assert_eq!(quad.step().unwrap().unwrap(), b, "event {k} differs on the four-way tree");
         kinds[match a {
             Executed::Pair { .. } => 0,
             Executed::Wall { .. } => 1,
@@ -123,9 +125,11 @@ pub fn audit_calendar(extra: &str) -> Vec<Engine> {
     engines
 }
 
+/// Cell mode (both scenes are dense enough for `auto` to take lists; tests/it/neighbour_lists.rs
+/// audits those).
 #[test]
 fn calendar_misses_no_pair_by_brute_force() {
-    for e in audit_calendar("") {
+    for e in audit_calendar("[engine]\nneighbours = \"cells\"\n") {
         let c = e.counts();
         assert!(c.stale_events > 1000 && c.cell_crossings > 1000, "{c:?}");
     }

@@ -10,13 +10,13 @@
 
 mod check;
 mod checkpoint;
-mod hits;
 mod lists;
+mod pair;
 mod precision;
 
 pub use check::CheckReport;
-use hits::{HITS_CAP, Hits};
 use lists::{LIST_CAP, Lists};
+use pair::Earliest;
 
 pub use precision::ulp;
 
@@ -208,6 +208,7 @@ impl<Q: EventQueue> Engine<Q> {
                 len: vec![0; n],
                 nb: vec![NONE; n * LIST_CAP],
                 rebuilds: 0,
+                wrap: vec![false; n],
             }),
             p,
             diameter: d,
@@ -389,31 +390,16 @@ impl<Q: EventQueue> Engine<Q> {
         fold(self.periodic, dx, dy)
     }
 
-    /// Pass 1 of the pair test over one cell: for every disk j in cell `c` (other than i,
-    /// which is at `xi` now, already shifted to the periodic image nearest the cell, with
-    /// velocity `vi`), the discriminant and the approach test without a branch, the hits
-    /// compacted into `hits` without a branch either. Whether a candidate approaches is a coin
-    /// flip the branch predictor cannot learn; the square root and the division are left to
-    /// pass 2 ([`Hits::best_into`]) and paid only by the hits.
-    #[inline]
-    fn scan_cell(&self, c: usize, i: usize, xi: [f64; 2], vi: [f64; 2], hits: &mut Hits, best: &mut Event) {
-        let now = self.now;
+    /// Tests every disk of cell `c` against disk i, which is at `xi` now (already shifted to
+    /// the periodic image nearest the cell) with velocity `vi` ([`Earliest::test`]; i itself
+    /// is rejected there, as it does not approach itself).
+    #[inline(always)]
+    fn scan_cell(&self, c: usize, xi: [f64; 2], vi: [f64; 2], best: &mut Earliest) {
         let mut j = self.grid.head[c];
         while j != NONE {
-            let ju = j as usize;
             // SAFETY: cell lists only ever hold indices of existing particles (link/unlink).
-            let q = unsafe { self.p.get_unchecked(ju) };
-            let dtj = now - q.t;
-            let (dx, dy) = (xi[0] - (q.x[0] + q.v[0] * dtj), xi[1] - (q.x[1] + q.v[1] * dtj));
-            let (dvx, dvy) = (vi[0] - q.v[0], vi[1] - q.v[1]);
-            let b = dx * dvx + dy * dvy;
-            let cc = dx * dx + dy * dy - self.d2;
-            let a = dvx * dvx + dvy * dvy;
-            let disc = b * b - a * cc;
-            hits.push(j, q.count, b, cc, disc, b < 0.0 && disc >= 0.0 && ju != i);
-            if hits.n == HITS_CAP {
-                hits.best_into(now, best);
-            }
+            let q = unsafe { self.p.get_unchecked(j as usize) };
+            best.test::<false>(j, q, xi, vi, self.now, self.d2, None);
             j = q.next;
         }
     }
@@ -431,8 +417,9 @@ impl<Q: EventQueue> Engine<Q> {
         let cols = self.grid.span_shifted(q.cx as usize);
         let rows = self.grid.span_shifted(q.cy as usize);
         let m = self.grid.m;
-        let mut best = Event::NEVER;
-        let mut hits = Hits::new();
+        // The best pair is kept whole (no bound but the pairs found): a cell crossing keeps it
+        // and scans only the cells that join the neighbourhood.
+        let mut best = Earliest::within(f64::INFINITY);
         for &(r, sy) in &rows {
             if r == usize::MAX {
                 continue;
@@ -440,11 +427,11 @@ impl<Q: EventQueue> Engine<Q> {
             for &(c, sx) in &cols {
                 if c != usize::MAX {
                     // The image offset of the whole cell replaces a per-pair minimum image.
-                    self.scan_cell(r * m + c, i, [xi[0] + sx, xi[1] + sy], q.v, &mut hits, &mut best);
+                    self.scan_cell(r * m + c, [xi[0] + sx, xi[1] + sy], q.v, &mut best);
                 }
             }
         }
-        hits.best_into(self.now, &mut best);
+        let best = best.event(self.now);
         self.best[i] = best;
         self.schedule(i);
     }
@@ -461,9 +448,6 @@ impl<Q: EventQueue> Engine<Q> {
     /// Chooses particle i's earliest event among its best pair, its cell crossing and (in a
     /// wall cell) the wall, and files it in the calendar.
     fn schedule(&mut self, i: usize) {
-        if self.lists.is_some() {
-            return self.schedule_list(i);
-        }
         let mut e = self.best[i];
         let q = self.p[i];
         let lo = self.grid.lower(q.cx as usize, q.cy as usize);
@@ -511,16 +495,29 @@ impl<Q: EventQueue> Engine<Q> {
         q.t = self.now;
     }
 
-    /// Executes the earliest event. Returns None when nothing will ever happen.
+    /// Executes the earliest event and says what it was. Returns None when nothing will ever
+    /// happen.
     pub fn step(&mut self) -> Result<Option<Executed>, EngineError> {
         let (i, t) = self.queue.min();
         if t == f64::INFINITY {
             return Ok(None);
         }
-        self.execute(i, t).map(Some)
+        let record = match self.ev[i].target {
+            Target::Pair { partner, partner_count } => {
+                let j = partner as usize;
+                if self.p[j].count != partner_count { Executed::Stale { t, i } } else { Executed::Pair { t, i, j } }
+            }
+            Target::Wall => Executed::Wall { t, i },
+            Target::Cross(_) => Executed::Cross { t, i },
+            Target::Rebuild => Executed::Rebuild { t, i },
+            Target::Never => unreachable!("a never-event is filed at +inf and never popped"),
+        };
+        self.execute(i, t)?;
+        Ok(Some(record))
     }
 
-    fn execute(&mut self, i: usize, t: f64) -> Result<Executed, EngineError> {
+    /// Executes particle i's event, due at `t` (the calendar's earliest).
+    fn execute(&mut self, i: usize, t: f64) -> Result<(), EngineError> {
         debug_assert!(t >= self.now);
         self.now = t;
         self.since_mark += 1;
@@ -537,30 +534,19 @@ impl<Q: EventQueue> Engine<Q> {
             self.mark_time = t;
             self.since_mark = 0;
         }
-        let e = self.ev[i];
-        match e.target {
+        match self.ev[i].target {
             Target::Pair { partner, partner_count } => {
                 let j = partner as usize;
                 if self.p[j].count != partner_count {
                     self.counts.stale_events += 1;
                     self.predict(i);
-                    return Ok(Executed::Stale { t, i });
+                    return Ok(());
                 }
-                self.collide(i, j)?;
-                Ok(Executed::Pair { t, i, j })
+                self.collide(i, j)
             }
-            Target::Wall => {
-                self.hit_wall(i)?;
-                Ok(Executed::Wall { t, i })
-            }
-            Target::Cross(dir) => {
-                self.cross(i, dir)?;
-                Ok(Executed::Cross { t, i })
-            }
-            Target::Rebuild => {
-                self.rebuild(i)?;
-                Ok(Executed::Rebuild { t, i })
-            }
+            Target::Wall => self.hit_wall(i),
+            Target::Cross(dir) => self.cross(i, dir),
+            Target::Rebuild => self.rebuild(i),
             Target::Never => unreachable!("a never-event is filed at +inf and never popped"),
         }
     }
@@ -638,18 +624,17 @@ impl<Q: EventQueue> Engine<Q> {
             // The old neighbourhood's best candidate still stands: scan only the new cells.
             let xi = self.pos_at(i, self.now);
             let vi = self.p[i].v;
-            let mut best = b;
-            let mut hits = Hits::new();
+            let mut best = Earliest::from_event(b, self.now);
             let cols = self.grid.span_shifted(nx);
             let rows = self.grid.span_shifted(ny);
             for (dx, dy) in dir.new_neighbours() {
                 let (c, sx) = cols[(dx + 1) as usize];
                 let (r, sy) = rows[(dy + 1) as usize];
                 if c != usize::MAX && r != usize::MAX {
-                    self.scan_cell(r * m + c, i, [xi[0] + sx, xi[1] + sy], vi, &mut hits, &mut best);
+                    self.scan_cell(r * m + c, [xi[0] + sx, xi[1] + sy], vi, &mut best);
                 }
             }
-            hits.best_into(self.now, &mut best);
+            let best = best.event(self.now);
             self.best[i] = best;
             self.schedule(i);
         } else {
@@ -677,9 +662,11 @@ impl<Q: EventQueue> Engine<Q> {
     pub fn advance_collisions(&mut self, k: u64) -> Result<(), EngineError> {
         let target = self.counts.pair_collisions + k;
         while self.counts.pair_collisions < target {
-            if self.step()?.is_none() {
+            let (i, t) = self.queue.min();
+            if t == f64::INFINITY {
                 break;
             }
+            self.execute(i, t)?;
         }
         Ok(())
     }

@@ -21,7 +21,7 @@ pub use observer::{Control, Observer, Schedule};
 
 pub use engine::{CheckReport, Engine, EngineConfig, Particle};
 pub use event::{EventCounts, Executed};
-pub use queue::{Calendar, EventQueue, QuadTree, ReferenceQueue, TournamentTree};
+pub use queue::{BucketCalendar, Calendar, EventQueue, QuadTree, ReferenceQueue, TournamentTree};
 
 use rand::{RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;

@@ -3,7 +3,7 @@
 
 use crate::edmd::{self, Calendar, Engine, EventCounts};
 use crate::error::EngineError;
-use crate::scene::Scene;
+use crate::scene::{Neighbours, Scene};
 use serde::Serialize;
 use std::time::Instant;
 
@@ -38,6 +38,8 @@ pub struct CaseResult {
     pub n: usize,
     /// Area fraction.
     pub area_fraction: f64,
+    /// How the engine found neighbours (`cells` or `lists`: an `auto` case's choice).
+    pub neighbours: &'static str,
     /// Events in the timed stretch, by kind.
     pub events: EventCounts,
     /// Wall-clock seconds of the timed stretch.
@@ -63,9 +65,8 @@ pub struct CaseResult {
     pub temperature: f64,
 }
 
-fn periodic_scene(n: usize, phi: f64, seed: u64, lists: bool) -> Scene {
+fn periodic_scene(n: usize, phi: f64, seed: u64, neighbours: &str) -> Scene {
     let side = (n as f64 * std::f64::consts::PI / 4.0 / phi).sqrt();
-    let neighbours = if lists { "lists" } else { "cells" };
     let text = format!(
         "[container]\nkind = \"periodic\"\nside = {side}\n[particles]\nn = {n}\nplacement = \"lattice\"\n\
          [collisions]\nrestitution = 1.0\n[run]\nseed = {seed}\nproduction = 1.0\n[engine]\nneighbours = \"{neighbours}\"\n"
@@ -73,50 +74,43 @@ fn periodic_scene(n: usize, phi: f64, seed: u64, lists: bool) -> Scene {
     Scene::parse(&text, &[]).expect("benchmark scene is valid")
 }
 
-/// The standard cases of the engine issue; `scale` < 1 shortens them (for a quick look).
+/// The ways of finding neighbours every standard case runs in: the engine's own choice and
+/// both fixed modes, so that `auto` is measured against the better of the two.
+pub const MODES: [&str; 3] = ["auto", "cells", "lists"];
+
+/// The standard cases of the engine issue, each in every one of [`MODES`] (the name ends in
+/// the mode); `scale` < 1 shortens them (for a quick look).
 pub fn standard_cases(scale: f64) -> Vec<Case> {
     let c = |x: f64| ((x * scale) as u64).max(1000);
-    let seed_scene = Scene::parse(crate::scene::DEFAULT_SCENE, &["particles.n=2761".into()]).expect("valid");
-    let clustered = |lists: bool| {
-        let mode = if lists { "lists" } else { "cells" };
-        Case {
-            name: format!("clustered seed scene N=8000 {mode}"),
-            scene: Scene::parse(
-                crate::scene::DEFAULT_SCENE,
-                &["particles.n=8000".into(), format!("engine.neighbours={mode}")],
-            )
-            .expect("valid"),
-            warmup: Span::Time(1000.0 * scale.max(0.1)),
-            measure: Span::Collisions(c(2e7)),
-        }
+    let circle = |n: usize, mode: &str, name: String, warmup: f64, measure: Span| Case {
+        name,
+        scene: Scene::parse(
+            crate::scene::DEFAULT_SCENE,
+            &[format!("particles.n={n}"), format!("engine.neighbours={mode}")],
+        )
+        .expect("valid"),
+        warmup: Span::Time(warmup),
+        measure,
     };
-    let periodic = |phi: f64, n: usize, lists: bool| Case {
-        name: format!(
-            "periodic elastic phi={phi} N=1e{} {}",
-            (n as f64).log10().round(),
-            if lists { "lists" } else { "cells" }
-        ),
-        scene: periodic_scene(n, phi, 1, lists),
+    let periodic = |phi: f64, n: usize, mode: &str| Case {
+        name: format!("periodic elastic phi={phi} N=1e{} {mode}", (n as f64).log10().round()),
+        scene: periodic_scene(n, phi, 1, mode),
         warmup: Span::Collisions(c(if n > 10_000 { 1e7 } else { 2e6 })),
         measure: Span::Collisions(c(if n > 10_000 { 3e7 } else { 2e7 })),
     };
-    vec![
-        periodic(0.5, 10_000, false),
-        periodic(0.7, 10_000, false),
-        periodic(0.7, 10_000, true),
-        periodic(0.85, 10_000, false),
-        periodic(0.85, 10_000, true),
-        periodic(0.7, 100_000, false),
-        periodic(0.7, 100_000, true),
-        clustered(false),
-        clustered(true),
-        Case {
-            name: "seed scene N=2761 steady state".into(),
-            scene: seed_scene,
-            warmup: Span::Time(3000.0 * scale.max(0.1)),
-            measure: Span::Time(5000.0 * scale.max(0.02)),
-        },
-    ]
+    let mut cases = Vec::new();
+    for (phi, n) in [(0.5, 10_000), (0.7, 10_000), (0.85, 10_000), (0.7, 100_000)] {
+        cases.extend(MODES.map(|m| periodic(phi, n, m)));
+    }
+    cases.extend(MODES.map(|m| {
+        let name = format!("clustered seed scene N=8000 {m}");
+        circle(8000, m, name, 1000.0 * scale.max(0.1), Span::Collisions(c(2e7)))
+    }));
+    cases.extend(MODES.map(|m| {
+        let name = format!("seed scene N=2761 steady state {m}");
+        circle(2761, m, name, 3000.0 * scale.max(0.1), Span::Time(5000.0 * scale.max(0.02)))
+    }));
+    cases
 }
 
 /// Height of the quasi-2D slab handed to a 3D hard-sphere code: every centre at z = 0.5 with
@@ -149,6 +143,14 @@ fn advance(e: &mut Engine<Calendar>, span: Span) -> Result<(), EngineError> {
     }
 }
 
+/// The timed stretch of a case, out of line under a name of its own, so that callgrind can
+/// count exactly its instructions (`valgrind --tool=callgrind --collect-atstart=no
+/// --toggle-collect='*timed_stretch*'`; `scripts/callgrind.sh`).
+#[inline(never)]
+pub fn timed_stretch(e: &mut Engine<Calendar>, span: Span) -> Result<(), EngineError> {
+    advance(e, span)
+}
+
 /// Runs one case.
 pub fn run_case(case: &Case) -> Result<CaseResult, EngineError> {
     let t0 = Instant::now();
@@ -159,7 +161,7 @@ pub fn run_case(case: &Case) -> Result<CaseResult, EngineError> {
     let rebuilds0 = e.list_rebuilds();
     let sim0 = e.now();
     let t1 = Instant::now();
-    advance(&mut e, case.measure)?;
+    timed_stretch(&mut e, case.measure)?;
     let wall = t1.elapsed().as_secs_f64();
     let after = e.counts();
     let events = EventCounts {
@@ -171,6 +173,7 @@ pub fn run_case(case: &Case) -> Result<CaseResult, EngineError> {
     let sim = e.now() - sim0;
     Ok(CaseResult {
         name: case.name.clone(),
+        neighbours: if case.scene.neighbours() == Neighbours::Lists { "lists" } else { "cells" },
         n: case.scene.particles.n,
         area_fraction: case.scene.area_fraction(),
         events,

@@ -20,7 +20,7 @@ pub fn config(s: &Scene) -> EngineConfig {
             Wall::Elastic => WallRule::Elastic,
         }),
         cell_size: s.engine.cell_size,
-        neighbour_shell: (s.engine.neighbours == Neighbours::Lists).then_some(s.engine.shell),
+        neighbour_shell: (s.neighbours() == Neighbours::Lists).then_some(s.engine.shell),
         collapse_window: s.engine.collapse_window,
         collapse_min_advance: s.engine.collapse_min_advance,
     }

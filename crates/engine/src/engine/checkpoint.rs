@@ -132,7 +132,10 @@ impl<Q: EventQueue> Engine<Q> {
         let rng = read_rng(r)?;
         let f: Vec<f64> = (0..5).map(|_| r.f64("sums")).collect::<Result<_, _>>().map_err(bad)?;
         let k: Vec<u64> = (0..5).map(|_| r.u64("counters")).collect::<Result<_, _>>().map_err(bad)?;
-        let lists = read_lists(r, n, self.lists.as_ref())?;
+        let mut lists = read_lists(r, n, self.lists.as_ref())?;
+        if let Some(l) = lists.as_mut() {
+            l.set_wrap_flags(self.periodic, self.diameter);
+        }
         self.p = p;
         self.ev = ev;
         self.best = best;

@@ -1,8 +1,8 @@
 //! Verlet neighbour lists for the engine: the lists themselves, and the engine's list-mode
 //! prediction, rebuild and scheduling.
 
-use super::hits::HITS_CAP;
-use super::{Engine, Hits, fold};
+use super::pair::Earliest;
+use super::{Engine, fold};
 use crate::EngineError;
 use crate::cells::NONE;
 use crate::event::{Event, Target};
@@ -32,6 +32,12 @@ pub(super) struct Lists {
     /// `LIST_CAP` slots per disk.
     pub(super) nb: Vec<u32>,
     pub(super) rebuilds: u64,
+    /// Whether a pair of disk i's list may need the periodic minimum image (their build
+    /// centres' plain difference is within 1 d of half the box on an axis). A disk stays
+    /// within δ ≤ d/4 of its centre, so a pair without the flag never needs the image: most
+    /// predictions skip the fold. Set when a pair is linked, cleared when i's list is rebuilt;
+    /// it changes the speed only, never a result (the fold is the identity where not needed).
+    pub(super) wrap: Vec<bool>,
 }
 
 impl Lists {
@@ -48,6 +54,19 @@ impl Lists {
         Ok(())
     }
 
+    /// Every disk's `wrap` flag from the lists as they are (after a checkpoint is read).
+    pub(super) fn set_wrap_flags(&mut self, periodic: Option<f64>, d: f64) {
+        for i in 0..self.len.len() {
+            let (ri, base) = (self.centre[i], i * LIST_CAP);
+            self.wrap[i] = periodic.is_some_and(|side| {
+                self.nb[base..base + self.len[i] as usize].iter().any(|&j| {
+                    let rj = self.centre[j as usize];
+                    (ri[0] - rj[0]).abs().max((ri[1] - rj[1]).abs()) > 0.5 * side - d
+                })
+            });
+        }
+    }
+
     pub(super) fn remove(&mut self, i: usize, j: u32) {
         let base = i * LIST_CAP;
         let n = self.len[i] as usize;
@@ -59,37 +78,68 @@ impl Lists {
 }
 
 impl<Q: EventQueue> Engine<Q> {
-    /// Re-predicts particle i against the disks of its neighbour list (pass 1 and 2 as in
-    /// [`Engine::scan_cell`], the minimum image taken per pair).
+    /// Re-predicts particle i in list mode and files its earliest event: the shell exit and
+    /// (near the wall) the wall first, then the pairs of its neighbour list, each rejected as
+    /// soon as it cannot come before the earliest event known ([`Earliest::test`]). The
+    /// earliest pair is found in list order, first on a tie, and a pair wins a tie with the
+    /// shell exit or the wall.
     pub(super) fn predict_list(&mut self, i: usize) {
         let now = self.now;
-        let xi = self.pos_at(i, now);
-        let vi = self.p[i].v;
+        let q = self.p[i];
         let l = self.lists.as_ref().expect("list mode");
-        let base = i * LIST_CAP;
-        let mut best = Event::NEVER;
-        let mut hits = Hits::new();
-        for k in 0..l.len[i] as usize {
-            let j = l.nb[base + k];
-            // SAFETY: lists only ever hold indices of existing particles.
-            let q = unsafe { self.p.get_unchecked(j as usize) };
-            let dtj = now - q.t;
-            let (dx, dy) = fold(self.periodic, xi[0] - (q.x[0] + q.v[0] * dtj), xi[1] - (q.x[1] + q.v[1] * dtj));
-            // The same pass 1 as `scan_cell`, written out: a shared helper measured 6.5 % slower
-            // on cells (interleaved A/B at φ = 0.85), its inlining changing the loop's code.
-            let (dvx, dvy) = (vi[0] - q.v[0], vi[1] - q.v[1]);
-            let b = dx * dvx + dy * dvy;
-            let cc = dx * dx + dy * dy - self.d2;
-            let a = dvx * dvx + dvy * dvy;
-            let disc = b * b - a * cc;
-            hits.push(j, q.count, b, cc, disc, b < 0.0 && disc >= 0.0);
-            if hits.n == HITS_CAP {
-                hits.best_into(now, &mut best);
+        // The shell exit and the wall, as times after `now`.
+        let xi = [q.x[0] + q.v[0] * (now - q.t), q.x[1] + q.v[1] * (now - q.t)];
+        let r0 = l.centre[i];
+        let (rx, ry) = (xi[0] - r0[0], xi[1] - r0[1]);
+        let a = q.v[0] * q.v[0] + q.v[1] * q.v[1];
+        let mut other = Event::NEVER;
+        if a > 0.0 {
+            // |r + v t| = δ, the root ahead; written without cancellation for either sign of b.
+            let b = rx * q.v[0] + ry * q.v[1];
+            let c = rx * rx + ry * ry - l.delta * l.delta;
+            let s = (b * b - a * c).max(0.0).sqrt();
+            let dt = if c >= 0.0 {
+                0.0
+            } else if b > 0.0 {
+                -c / (b + s)
+            } else {
+                (s - b) / a
+            };
+            other = Event { time: now + dt, target: Target::Rebuild };
+        }
+        // Near the wall: the build centre within δ of the circle open to centres (as squares:
+        // no call to `hypot` on every prediction).
+        let reach = self.rw * (1.0 - 1e-12) - l.delta;
+        if self.wall.is_some() && (reach <= 0.0 || r0[0] * r0[0] + r0[1] * r0[1] > reach * reach) {
+            let tw = (q.t + time_to_wall(q.x, q.v, self.rw)).max(now);
+            if tw < other.time {
+                other = Event { time: tw, target: Target::Wall };
             }
         }
-        hits.best_into(now, &mut best);
-        self.best[i] = best;
-        self.schedule(i);
+        let list = &l.nb[i * LIST_CAP..i * LIST_CAP + l.len[i] as usize];
+        let pair = if l.wrap[i] {
+            self.earliest_pair::<true>(list, xi, q.v, other.time - now)
+        } else {
+            self.earliest_pair::<false>(list, xi, q.v, other.time - now)
+        };
+        // (`best` is read in cell mode only: a cell crossing keeps the old cells' candidate.)
+        let e = if pair.time <= other.time { pair } else { other };
+        self.ev[i] = e;
+        self.queue.update(i, e.time);
+    }
+
+    /// The earliest collision of a disk at `xi` now with velocity `vi` against the disks of
+    /// `list`, if one comes no later than `bound` after now (a pair collision event, or
+    /// [`Event::NEVER`]). `WRAP`: take the periodic minimum image of each separation.
+    #[inline(always)]
+    fn earliest_pair<const WRAP: bool>(&self, list: &[u32], xi: [f64; 2], vi: [f64; 2], bound: f64) -> Event {
+        let mut best = Earliest::within(bound);
+        for &j in list {
+            // SAFETY: lists only ever hold indices of existing particles.
+            let q = unsafe { self.p.get_unchecked(j as usize) };
+            best.test::<WRAP>(j, q, xi, vi, self.now, self.d2, self.periodic);
+        }
+        best.event(self.now)
     }
 
     /// Every disk's list from scratch (the build centres set): each pair found once.
@@ -107,7 +157,7 @@ impl<Q: EventQueue> Engine<Q> {
     // faster on cells at φ = 0.85 than letting it inline into the event loop.
     #[inline(never)]
     pub(super) fn link_list(&mut self, i: usize, only_higher: bool) -> Result<(), EngineError> {
-        let (periodic, now) = (self.periodic, self.now);
+        let (periodic, now, d) = (self.periodic, self.now, self.diameter);
         let c = self.grid.coords_to_cell(self.p[i].cx as usize, self.p[i].cy as usize);
         let l = self.lists.as_mut().expect("list mode");
         let ri = l.centre[i];
@@ -117,10 +167,15 @@ impl<Q: EventQueue> Engine<Q> {
                 while j != NONE {
                     let ju = j as usize;
                     if ju > i || (!only_higher && ju != i) {
-                        let (rx, ry) = fold(periodic, ri[0] - l.centre[ju][0], ri[1] - l.centre[ju][1]);
+                        let (px, py) = (ri[0] - l.centre[ju][0], ri[1] - l.centre[ju][1]);
+                        let (rx, ry) = fold(periodic, px, py);
                         if rx * rx + ry * ry < l.rc2 {
                             l.push(i, j, now)?;
                             l.push(ju, i as u32, now)?;
+                            if periodic.is_some_and(|side| px.abs().max(py.abs()) > 0.5 * side - d) {
+                                l.wrap[i] = true;
+                                l.wrap[ju] = true;
+                            }
                         }
                     }
                     j = self.p[ju].next;
@@ -155,45 +210,11 @@ impl<Q: EventQueue> Engine<Q> {
             l.remove(j as usize, i as u32);
         }
         l.len[i] = 0;
+        l.wrap[i] = false;
         l.centre[i] = x;
         l.rebuilds += 1;
         self.link_list(i, false)?;
         self.predict_list(i);
         Ok(())
-    }
-
-    /// List mode: the earliest of i's best pair, its shell exit and (near the wall) the wall.
-    pub(super) fn schedule_list(&mut self, i: usize) {
-        let mut e = self.best[i];
-        let q = self.p[i];
-        let l = self.lists.as_ref().expect("list mode");
-        let r0 = l.centre[i];
-        let (rx, ry) = (q.x[0] - r0[0], q.x[1] - r0[1]);
-        let a = q.v[0] * q.v[0] + q.v[1] * q.v[1];
-        if a > 0.0 {
-            // |r + v t| = δ, the root ahead; written without cancellation for either sign of b.
-            let b = rx * q.v[0] + ry * q.v[1];
-            let c = rx * rx + ry * ry - l.delta * l.delta;
-            let s = (b * b - a * c).max(0.0).sqrt();
-            let dt = if c >= 0.0 {
-                0.0
-            } else if b > 0.0 {
-                -c / (b + s)
-            } else {
-                (s - b) / a
-            };
-            let ts = (q.t + dt).max(self.now);
-            if ts < e.time {
-                e = Event { time: ts, target: Target::Rebuild };
-            }
-        }
-        if self.wall.is_some() && r0[0].hypot(r0[1]) + l.delta > self.rw * (1.0 - 1e-12) {
-            let tw = (q.t + time_to_wall(q.x, q.v, self.rw)).max(self.now);
-            if tw < e.time {
-                e = Event { time: tw, target: Target::Wall };
-            }
-        }
-        self.ev[i] = e;
-        self.queue.update(i, e.time);
     }
 }

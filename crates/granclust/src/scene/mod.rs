@@ -170,9 +170,9 @@ pub struct EngineOptions {
     pub collapse_window: u64,
     /// Minimum simulated time a window must advance.
     pub collapse_min_advance: f64,
-    /// How a disk finds its collision candidates: scans of its 3×3 cells, or a Verlet
-    /// neighbour list (measured faster where nearly all collisions happen in a dense phase:
-    /// φ ≥ 0.85, a formed cluster at N ≳ 8000; slower in a gas; docs/validation/performance.md).
+    /// How a disk finds its collision candidates: scans of its 3×3 cells, a Verlet neighbour
+    /// list, or (`auto`, the default) whichever the scene's area fraction favours
+    /// ([`Scene::neighbours`]; measured in docs/validation/performance.md).
     #[serde(default)]
     pub neighbours: Neighbours,
     /// Shell half-width δ of the neighbour lists, in d: a disk rebuilds its list after moving
@@ -180,6 +180,11 @@ pub struct EngineOptions {
     #[serde(default = "default_shell")]
     pub shell: f64,
 }
+
+/// The area fraction from which `engine.neighbours = "auto"` takes Verlet lists: measured
+/// between φ = 0.5 (cells fewer instructions per collision) and φ = 0.7 (lists fewer), in
+/// docs/validation/performance.md.
+pub const AUTO_LISTS_FROM: f64 = 0.6;
 
 fn default_shell() -> f64 {
     0.25
@@ -189,8 +194,10 @@ fn default_shell() -> f64 {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Neighbours {
-    /// Cell scans with cell-crossing events.
+    /// Chosen per scene ([`Scene::neighbours`]).
     #[default]
+    Auto,
+    /// Cell scans with cell-crossing events.
     Cells,
     /// Verlet lists with shell-exit events.
     Lists,
@@ -296,6 +303,7 @@ impl Scene {
                 (
                     "neighbours",
                     s(match e.neighbours {
+                        Neighbours::Auto => "auto",
                         Neighbours::Cells => "cells",
                         Neighbours::Lists => "lists",
                     }),
@@ -405,6 +413,7 @@ impl Scene {
                 }
             }
             Container::Periodic { side } => {
+                // (`auto` never picks lists for a box too small for them.)
                 let lists = self.engine.neighbours == Neighbours::Lists;
                 let cell = if lists {
                     self.engine.cell_size.max(1.0 + 2.0 * self.engine.shell)
@@ -441,6 +450,28 @@ impl Scene {
             });
         }
         Ok(())
+    }
+
+    /// How the engine finds collision candidates for this scene: `engine.neighbours` when it
+    /// names a mode; for `auto`, Verlet lists from an area fraction of
+    /// [`AUTO_LISTS_FROM`] on (where nearly every event is a collision in a dense phase, so
+    /// a list is scanned many times per rebuild), cell scans below it (a gas, and a cluster
+    /// in a mostly empty box, where disks leave their shells often), and cell scans in a
+    /// periodic box under 3 list cells wide, which cannot hold lists.
+    pub fn neighbours(&self) -> Neighbours {
+        match self.engine.neighbours {
+            Neighbours::Auto => {
+                let fits = match self.container {
+                    Container::Periodic { side } => {
+                        let cell = self.engine.cell_size.max(1.0 + 2.0 * self.engine.shell);
+                        side >= 3.0 * self.particles.diameter * cell * (1.0 + 1e-8)
+                    }
+                    Container::Circle { .. } => true,
+                };
+                if fits && self.area_fraction() >= AUTO_LISTS_FROM { Neighbours::Lists } else { Neighbours::Cells }
+            }
+            fixed => fixed,
+        }
     }
 
     /// Area fraction covered by the disks (for the circle: of the area open to disk centres
@@ -481,6 +512,40 @@ mod tests {
     fn override_sets_a_key() {
         let s = Scene::parse(DEFAULT_SCENE, &["particles.n=2761".into()]).unwrap();
         assert_eq!(s.particles.n, 2761);
+    }
+
+    fn periodic_text(n: usize, side: f64, mode: &str) -> String {
+        format!(
+            "[container]\nkind = \"periodic\"\nside = {side}\n[particles]\nn = {n}\n[collisions]\nrestitution = 1.0\n\
+             [run]\nproduction = 1.0\n[engine]\nneighbours = \"{mode}\"\n"
+        )
+    }
+
+    fn periodic(n: usize, side: f64, mode: &str) -> Scene {
+        Scene::parse(&periodic_text(n, side, mode), &[]).unwrap()
+    }
+
+    #[test]
+    fn auto_neighbours_take_lists_from_the_threshold_area_fraction() {
+        // φ = N π/4 / L²: L = 100 holds φ = 0.5 at N = 6366 and φ = 0.7 at N = 8913.
+        let gas = periodic(6366, 100.0, "auto");
+        let dense = periodic(8913, 100.0, "auto");
+        assert!((gas.area_fraction() - 0.5).abs() < 1e-4 && (dense.area_fraction() - 0.7).abs() < 1e-4);
+        assert_eq!(Scene::default_scene().engine.neighbours, Neighbours::Auto);
+        assert_eq!(gas.neighbours(), Neighbours::Cells);
+        assert_eq!(dense.neighbours(), Neighbours::Lists);
+        // A fixed mode is kept whatever the density.
+        assert_eq!(periodic(8913, 100.0, "cells").neighbours(), Neighbours::Cells);
+        assert_eq!(periodic(6366, 100.0, "lists").neighbours(), Neighbours::Lists);
+        // The seed system's default scene is a gas in a mostly empty circle: cells.
+        assert_eq!(Scene::default_scene().neighbours(), Neighbours::Cells);
+        // A dense box under 3 list cells (3 × 1.5 d) wide cannot hold lists: auto takes cells
+        // where an explicit "lists" is refused.
+        assert_eq!(periodic(14, 4.4, "auto").neighbours(), Neighbours::Cells);
+        let refused = Scene::parse(&periodic_text(14, 4.4, "lists"), &[]).unwrap_err().to_string();
+        assert!(refused.contains("container.side"), "{refused}");
+        // Written back as it was given.
+        assert!(Scene::default_scene().to_toml().contains("neighbours = \"auto\""));
     }
 
     #[test]

@@ -137,9 +137,10 @@ pub(super) fn read_engine(root: &Table) -> Result<EngineOptions, SceneError> {
         check_interval: e.positive("check_interval", Some(0.0), true)?,
         collapse_window: e.u64("collapse_window", Some(0), 0)?,
         collapse_min_advance: e.positive("collapse_min_advance", Some(1e-9), false)?,
-        neighbours: match e.choice("neighbours", &["cells", "lists"], Some("cells"))?.as_str() {
+        neighbours: match e.choice("neighbours", &["auto", "cells", "lists"], Some("auto"))?.as_str() {
             "lists" => Neighbours::Lists,
-            _ => Neighbours::Cells,
+            "cells" => Neighbours::Cells,
+            _ => Neighbours::Auto,
         },
         shell: e.positive("shell", Some(default_shell()), false)?,
     };
