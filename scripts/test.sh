@@ -64,9 +64,14 @@ export PYTHONDONTWRITEBYTECODE=1
 py_env=target/python-env
 [ -x "$py_env/bin/python" ] || "$sys_py" -m venv "$py_env"
 start=$SECONDS
-"$py_env/bin/pip" install --quiet --disable-pip-version-check . pytest
-echo "scripts/test.sh: pip install . took $((SECONDS - start)) s"
-GRANCLUST_BIN="$PWD/target/release/granclust" "$py_env/bin/python" -m pytest -q -p no:cacheprovider python/tests
+# The readers the exports are tested by (ASE, gsd.hoomd), freud for the hexatic order, and
+# mypy for the type stubs: the versions the tests were written against.
+"$py_env/bin/pip" install --quiet --disable-pip-version-check . pytest ase==3.30.0 gsd==5.0.1 \
+    freud-analysis==3.4.0 mypy==1.13.0
+echo "scripts/test.sh: pip install took $((SECONDS - start)) s"
+"$py_env/bin/python" -m mypy --strict --no-incremental --cache-dir=/dev/null python/granclust
+GRANCLUST_BIN="$PWD/target/release/granclust" GRANCLUST_REQUIRE_READERS=1 "$py_env/bin/python" -m pytest -q \
+    -p no:cacheprovider python/tests
 
 left_in_checkout=$(find . \( -path ./target -o -path ./.git \) -prune -o -newer "$marker" -print | grep -v '^\.$' || true)
 left_in_tmp=$(find "$tmp_root" -maxdepth 1 -name 'granclust-it-*' -newer "$marker" -print || true)

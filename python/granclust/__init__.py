@@ -107,7 +107,8 @@ class Scene:
 
     def to_dict(self) -> Dict[str, Any]:
         """The resolved scene (every key, defaults filled in) as ``granclust scene check`` prints it."""
-        return json.loads(json.dumps(self._resolved))
+        out: Dict[str, Any] = json.loads(json.dumps(self._resolved))
+        return out
 
     def __getitem__(self, key: str) -> Any:
         """A resolved value by its dotted key: ``scene["particles.n"]``."""
@@ -132,14 +133,16 @@ def run(
     seed, same bytes) and returns ``summary.json`` as a dict. A run the planner predicts to take
     longer than ``max_hours`` is refused before it starts (``None``: no limit). Ctrl-C writes a
     checkpoint and raises :class:`RunInterrupted` naming it; continue with :func:`resume`."""
-    return json.loads(
+    summary: Dict[str, Any] = json.loads(
         _native.run(scene.text, scene.overrides, os.fspath(out), progress, force, analyze, max_hours)
     )
+    return summary
 
 
 def resume(out: PathLike, progress: bool = False) -> Dict[str, Any]:
     """Continues the interrupted run in ``out`` (``granclust run --resume``); its summary."""
-    return json.loads(_native.resume(os.fspath(out), progress))
+    summary: Dict[str, Any] = json.loads(_native.resume(os.fspath(out), progress))
+    return summary
 
 
 def _columns(rows: List[Dict[str, Any]]) -> Dict[str, np.ndarray]:
@@ -193,7 +196,8 @@ class RunDir:
     def analysis(self, bins: Optional[int] = None) -> Dict[str, Any]:
         """The steady-state analysis (the keys of ``summary.json``'s ``analysis``), computed afresh
         with ``bins`` radial bins, writing nothing."""
-        return json.loads(self._analysed(bins)[0])
+        an: Dict[str, Any] = json.loads(self._analysed(bins)[0])
+        return an
 
     def profile(self, bins: Optional[int] = None) -> Dict[str, np.ndarray]:
         """The radial profile: the columns of ``profile.csv`` as numpy arrays."""
@@ -202,6 +206,31 @@ class RunDir:
     def com_pdf(self, bins: Optional[int] = None) -> Dict[str, np.ndarray]:
         """The centre-of-mass PDF against its Gaussian: the columns of ``com_pdf.csv``."""
         return _columns(json.loads(self._analysed(bins)[2]))
+
+    def hexatic(self, frame: int = -1, cutoff: Optional[float] = None) -> np.ndarray:
+        """The local hexatic order ψ₆ of every disk at snapshot ``frame`` (complex, shape (N,)):
+        ψ₆(j) = (1/n_j) Σ_k exp(6iθ_jk) over the disks closer than ``cutoff`` (default
+        1.4 d, the rule of ``analysis.md``), 0 for a disk without neighbours; the same numbers
+        as ``freud.order.Hexatic(k=6)`` on that neighbour list."""
+        scene = self.summary["scene"]
+        d = scene["particles"]["diameter"]
+        periodic = scene["container"].get("side") if scene["container"]["kind"] == "periodic" else None
+        x = np.ascontiguousarray(self.snapshots[frame][:, :2], dtype=np.float64).ravel().tolist()
+        flat = np.array(_native.psi6(x, 1.4 * d if cutoff is None else cutoff, periodic))
+        return flat[0::2] + 1j * flat[1::2]
+
+    def export(self, format: str, out: Optional[PathLike] = None, frames: Optional[str] = None) -> Path:
+        """``granclust export``: the snapshots as ``extxyz`` (ASE, OVITO), ``lammps-dump`` or
+        ``gsd`` (gsd.hoomd, freud, OVITO), ``frames`` a Python slice as a string ("::10");
+        written atomically into ``out`` (default: the CLI's name in the run directory)."""
+        names = {"extxyz": "trajectory.extxyz", "lammps-dump": "trajectory.lammpstrj", "gsd": "trajectory.gsd"}
+        path = Path(out) if out is not None else self.path / names.get(format, "trajectory")
+        _native.export(os.fspath(self.path), os.fspath(path), format, frames)
+        return path
+
+    def to_gsd(self, out: Optional[PathLike] = None, frames: Optional[str] = None) -> Path:
+        """The snapshots as GSD (HOOMD schema; see :meth:`export`): the path written."""
+        return self.export("gsd", out, frames)
 
     def _analysed(self, bins: Optional[int]) -> Tuple[str, str, str]:
         if bins is None:

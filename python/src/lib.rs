@@ -212,6 +212,36 @@ fn read_frame(path: PathBuf, k: usize) -> PyResult<(f64, Vec<f64>)> {
     Ok((f.time, f.x.iter().zip(&f.v).flat_map(|(x, v)| [x[0], x[1], v[0], v[1]]).collect()))
 }
 
+/// ψ₆ of every disk of one frame (positions flattened x, y, …), neighbours closer than
+/// `cutoff`, by the minimum image in a periodic box of side `periodic`: [re, im] flattened.
+#[pyfunction]
+#[pyo3(signature = (x, cutoff, periodic = None))]
+fn psi6(x: Vec<f64>, cutoff: f64, periodic: Option<f64>) -> PyResult<Vec<f64>> {
+    if x.len() % 2 != 0
+        || !(cutoff.is_finite() && cutoff > 0.0)
+        || periodic.is_some_and(|l| !(l.is_finite() && l > 0.0))
+    {
+        return Err(py_err(granclust::err!(
+            "psi6: positions must come in (x, y) pairs, cutoff = {cutoff} and periodic = {periodic:?} finite and > 0"
+        )));
+    }
+    let pts: Vec<[f64; 2]> = x.chunks_exact(2).map(|c| [c[0], c[1]]).collect();
+    let (psi, _) = granclust::observe::hexatic::psi6(&pts, cutoff, periodic);
+    Ok(psi.iter().flat_map(|z| [z.re, z.im]).collect())
+}
+
+/// `granclust export`: the snapshots of run directory `dir` as `format` (extxyz, lammps-dump,
+/// gsd) into `out`, frames as a Python slice string ("" for all): the number of frames written.
+#[pyfunction]
+#[pyo3(signature = (dir, out, format, frames = None))]
+fn export(dir: PathBuf, out: PathBuf, format: &str, frames: Option<&str>) -> PyResult<usize> {
+    use granclust::io::export::{self, Format, FrameRange};
+    let format = Format::parse(format).map_err(py_err)?;
+    let range = frames.map(FrameRange::parse).transpose().map_err(py_err)?.unwrap_or(FrameRange::ALL);
+    let snapshots = RunDir::verified_snapshots(&dir).map_err(py_err)?;
+    Ok(export::export(&snapshots, &out, format, range, |_, _| {}).map_err(py_err)?.frames)
+}
+
 /// The hydrostatic profiles for the scene (or the given Λ, f): JSON of the theory report and,
 /// per relation, `r_over_R`, `n_over_nc`, `T_over_T0`.
 #[pyfunction]
@@ -287,6 +317,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(open_run, m)?)?;
     m.add_function(wrap_pyfunction!(analysis, m)?)?;
     m.add_function(wrap_pyfunction!(read_frame, m)?)?;
+    m.add_function(wrap_pyfunction!(psi6, m)?)?;
+    m.add_function(wrap_pyfunction!(export, m)?)?;
     m.add_function(wrap_pyfunction!(theory, m)?)?;
     m.add_function(wrap_pyfunction!(marginal_k, m)?)?;
     m.add_function(wrap_pyfunction!(k_max, m)?)?;

@@ -1,4 +1,4 @@
-//! `granclust export`: a run directory's snapshots as extended XYZ or a LAMMPS text dump.
+//! `granclust export`: a run directory's snapshots as extended XYZ, a LAMMPS text dump or GSD.
 
 use super::EXIT_OK;
 use anyhow::Result;
@@ -9,13 +9,14 @@ use std::path::PathBuf;
 pub struct ExportArgs {
     /// A run directory (native or LAMMPS) holding snapshots.bin.
     dir: PathBuf,
-    /// extxyz (OVITO, ASE) or lammps-dump (LAMMPS text dump).
+    /// extxyz (ASE, OVITO), lammps-dump (LAMMPS text dump with radius) or gsd (HOOMD schema:
+    /// gsd.hoomd, freud, OVITO).
     #[arg(long)]
     format: String,
     /// Frames: K, or a:b:step as a Python slice (default: all).
     #[arg(long)]
     frames: Option<String>,
-    /// Output file (default: DIR/trajectory.extxyz or DIR/trajectory.lammpstrj).
+    /// Output file (default: DIR/trajectory.extxyz, DIR/trajectory.lammpstrj or DIR/trajectory.gsd).
     #[arg(long)]
     out: Option<PathBuf>,
 }

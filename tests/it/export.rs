@@ -37,7 +37,7 @@ fn read_extxyz(text: &str, n: usize) -> Vec<(f64, Vec<[f32; 4]>)> {
         let rows = (0..n)
             .map(|_| {
                 let f: Vec<&str> = lines.next().unwrap().split(' ').collect();
-                assert_eq!((f[0], f[3], f[6], f[7]), ("D", "0", "0", "0.5"));
+                assert_eq!((f[0], f[3], f[6], f[7]), ("X", "0", "0", "0.5"));
                 [f[1], f[2], f[4], f[5]].map(|t| t.parse::<f32>().unwrap())
             })
             .collect();
@@ -93,9 +93,13 @@ fn lammps_reads_the_dump_back_as_the_snapshot() {
     let text = std::fs::read_to_string(run.join("trajectory.lammpstrj")).unwrap();
     assert_eq!(text.matches("ITEM: TIMESTEP\n").count(), snaps.frames.len());
     assert!(text.starts_with(&format!(
-        "ITEM: TIME\n{}\nITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n200\nITEM: BOX BOUNDS ff ff ff\n-100 100\n-100 100\n-0.5 0.5\nITEM: ATOMS id type x y z vx vy vz\n",
+        "ITEM: TIME\n{}\nITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n200\nITEM: BOX BOUNDS ff ff ff\n-100 100\n-100 100\n-0.5 0.5\nITEM: ATOMS id type x y z vx vy vz radius\n",
         snaps.frames[0].time
     )));
+    // Every atom row ends in its radius, d/2 (`atom_style sphere`'s column, OVITO's Radius).
+    let rows = text.lines().filter(|l| l.split(' ').count() == 9);
+    assert_eq!(rows.clone().count(), 200 * snaps.frames.len());
+    assert!(rows.into_iter().all(|l| l.ends_with(" 0.5")));
     if !have_lammps() {
         return;
     }
@@ -134,7 +138,7 @@ fn bad_export_input_is_one_line() {
     let run = root.join("run");
     short_run(&run);
     for (args, want) in [
-        (vec!["--format", "pdb"], "granclust: error: --format = \"pdb\": allowed: extxyz or lammps-dump"),
+        (vec!["--format", "pdb"], "granclust: error: --format = \"pdb\": allowed: extxyz, lammps-dump or gsd"),
         (vec!["--format", "extxyz", "--frames", "3:1"], "granclust: error: --frames = \"3:1\": an empty range"),
         (
             vec!["--format", "extxyz", "--frames", "500:"],

@@ -106,6 +106,8 @@ fn every_csv_header_the_code_writes_is_in_the_reference() {
         ("profile.csv", header::<granclust::run::analyze::ProfileRow>()),
         ("com_pdf.csv", header::<granclust::run::analyze::ComPdfRow>()),
         ("com_acf.csv", header::<granclust::run::analyze::ComAcfRow>()),
+        ("hexatic.csv", header::<granclust::run::analyze::HexaticRow>()),
+        ("hexatic_series.csv", header::<granclust::run::analyze::HexaticSeriesRow>()),
         ("sweep.csv", header::<granclust::sweep::Row>()),
         ("sweep_by_n.csv", header::<granclust::sweep::AggregateRow>()),
         ("crosscheck.csv", header::<granclust::record::crosscheck::ProfileComparisonRow>()),
@@ -122,6 +124,7 @@ fn every_csv_header_the_code_writes_is_in_the_reference() {
         ("fig3_nmax_sigma.csv", header::<granclust::study::figures::Fig3Row>()),
         ("fig4_com_pdf.csv", header::<granclust::study::figures::Fig4Row>()),
         ("fig_relaxation_time.csv", header::<granclust::study::figures::FigHkRow>()),
+        ("fig_hexatic_order.csv", header::<granclust::study::figures::FigOrderRow>()),
     ];
     let missing: Vec<String> = headers
         .iter()

@@ -246,9 +246,15 @@ fn figures_from_a_sweep() {
     assert!(o.status.success(), "{}", stderr(&o));
     let figs = out.join("figures");
     let index = std::fs::read_to_string(figs.join("figures.md")).unwrap();
-    for stem in
-        ["fig1_snapshots", "fig2_profiles", "fig2b_marginal", "fig3_nmax_sigma", "fig4_com_pdf", "fig_relaxation_time"]
-    {
+    for stem in [
+        "fig1_snapshots",
+        "fig2_profiles",
+        "fig2b_marginal",
+        "fig3_nmax_sigma",
+        "fig4_com_pdf",
+        "fig_relaxation_time",
+        "fig_hexatic_order",
+    ] {
         for ext in ["png", "svg"] {
             let p = figs.join(format!("{stem}.{ext}"));
             assert!(std::fs::metadata(&p).map(|m| m.len() > 1000).unwrap_or(false), "{} missing or empty", p.display());

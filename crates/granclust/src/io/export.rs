@@ -1,10 +1,12 @@
 //! Trajectories out: a run's `snapshots.bin` streamed, one frame at a time, to extended XYZ
-//! (OVITO, ASE) or a LAMMPS text dump, so native and LAMMPS trajectories open in the same
-//! tools. Every number is written in its shortest round-trip form at the file's own precision
-//! (f32 snapshots as f32, f64 states as f64): reading the text back gives the stored values
-//! bit for bit, so the text adds no round-off.
+//! (ASE, OVITO), a LAMMPS text dump (LAMMPS, OVITO, ASE) or GSD (`gsd.hoomd`, freud, OVITO,
+//! HOOMD-blue; [`super::gsd`]), so native and LAMMPS trajectories open in the same tools.
+//! In the text formats every number is written in its shortest round-trip form at the file's
+//! own precision (f32 snapshots as f32, f64 states as f64): reading the text back gives the
+//! stored values bit for bit, so the text adds no round-off.
 
 use super::atomic::AtomicFile;
+use super::gsd::GsdWriter;
 use super::snapshot::{Frame, Header, SnapshotReader};
 use crate::error::Result;
 use std::io::Write;
@@ -14,12 +16,16 @@ use std::path::Path;
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Format {
     /// Extended XYZ: `Lattice`, `Origin`, `Properties=species:S:1:pos:R:3:velo:R:3:radius:R:1`,
-    /// `Time`, `pbc`.
+    /// `Time`, `pbc`; the species `X` (ASE's dummy atom: ASE accepts only chemical symbols,
+    /// OVITO any name).
     ExtXyz,
     /// LAMMPS text dump: `ITEM: TIME`, `ITEM: TIMESTEP`, `ITEM: NUMBER OF ATOMS`,
-    /// `ITEM: BOX BOUNDS`, `ITEM: ATOMS id type x y z vx vy vz` (all of type 1: LAMMPS's own
-    /// `read_dump` needs the type column to add atoms).
+    /// `ITEM: BOX BOUNDS`, `ITEM: ATOMS id type x y z vx vy vz radius` (all of type 1: LAMMPS's
+    /// own `read_dump` needs the type column to add atoms; `radius` as `atom_style sphere`
+    /// and `pair gran` dumps carry it, which OVITO draws disks by).
     LammpsDump,
+    /// GSD, HOOMD schema ([`super::gsd`]): positions and velocities as f32 in the centred box.
+    Gsd,
 }
 
 impl Format {
@@ -28,7 +34,8 @@ impl Format {
         match s {
             "extxyz" => Ok(Format::ExtXyz),
             "lammps-dump" => Ok(Format::LammpsDump),
-            _ => crate::fail!("{} = {s:?}: allowed: extxyz or lammps-dump", crate::error::opt("format")),
+            "gsd" => Ok(Format::Gsd),
+            _ => crate::fail!("{} = {s:?}: allowed: extxyz, lammps-dump or gsd", crate::error::opt("format")),
         }
     }
 
@@ -37,6 +44,7 @@ impl Format {
         match self {
             Format::ExtXyz => "trajectory.extxyz",
             Format::LammpsDump => "trajectory.lammpstrj",
+            Format::Gsd => "trajectory.gsd",
         }
     }
 }
@@ -134,7 +142,7 @@ fn write_frame(out: &mut impl Write, format: Format, h: &Header, f: &Frame, inde
             )?;
             let r = d / 2.0;
             for (x, v) in f.x.iter().zip(&f.v) {
-                writeln!(out, "D {} {} 0 {} {} 0 {r}", num(x[0], p), num(x[1], p), num(v[0], p), num(v[1], p))?;
+                writeln!(out, "X {} {} 0 {} {} 0 {r}", num(x[0], p), num(x[1], p), num(v[0], p), num(v[1], p))?;
             }
         }
         Format::LammpsDump => {
@@ -143,11 +151,15 @@ fn write_frame(out: &mut impl Write, format: Format, h: &Header, f: &Frame, inde
             writeln!(out, "ITEM: NUMBER OF ATOMS\n{}", h.n)?;
             let b = if h.periodic { "pp pp ff" } else { "ff ff ff" };
             writeln!(out, "ITEM: BOX BOUNDS {b}\n{lo} {hi}\n{lo} {hi}\n{} {}", -d / 2.0, d / 2.0)?;
-            writeln!(out, "ITEM: ATOMS id type x y z vx vy vz")?;
+            writeln!(out, "ITEM: ATOMS id type x y z vx vy vz radius")?;
+            let r = d / 2.0;
             for (i, (x, v)) in f.x.iter().zip(&f.v).enumerate() {
-                writeln!(out, "{} 1 {} {} 0 {} {} 0", i + 1, num(x[0], p), num(x[1], p), num(v[0], p), num(v[1], p))?;
+                let (x0, x1, v0, v1) = (num(x[0], p), num(x[1], p), num(v[0], p), num(v[1], p));
+                writeln!(out, "{} 1 {x0} {x1} 0 {v0} {v1} 0 {r}", i + 1)?;
             }
         }
+        // (GSD is binary with an index ahead of the data: `export` writes it with a GsdWriter.)
+        Format::Gsd => {}
     }
     Ok(())
 }
@@ -177,9 +189,16 @@ pub fn export(
     let mut f = AtomicFile::create(out)?;
     let header = r.header;
     let io = |e: std::io::Error| crate::err!("{}: {e}", out.display());
+    let gsd = match format {
+        Format::Gsd => Some(GsdWriter::start(&mut f, &header, ix.len()).map_err(io)?),
+        _ => None,
+    };
     for (done, &k) in ix.iter().enumerate() {
         let frame = r.frame(k)?;
-        write_frame(&mut f, format, &header, &frame, k).map_err(io)?;
+        match &gsd {
+            Some(g) => g.frame(&mut f, &frame, k, done == 0).map_err(io)?,
+            None => write_frame(&mut f, format, &header, &frame, k).map_err(io)?,
+        }
         progress(done + 1, ix.len());
     }
     let bytes = f.len();

@@ -103,6 +103,10 @@ pub struct Analysis {
     /// The profile.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub profile: Vec<Bin>,
+    /// The hexatic order ψ₆: summaries, its radial profile and its series over the analysed
+    /// frames (absent from analyses written before it existed).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hexatic: Option<super::hexatic::Hexatic>,
     /// Every reported estimate with its error bar and whether the bar can be trusted at this
     /// run length (see [`Reported`]).
     #[serde(default)]
@@ -222,6 +226,18 @@ pub fn analyse(inp: &Input) -> Result<Analysis, AnalysisError> {
         b.density_box.reliable &= bins_long_enough;
         b.density_com.reliable &= bins_long_enough;
     }
+    let times = &inp.frame_times[f0..];
+    let mut order = super::hexatic::analyse(times, &frames, inp.radius, inp.diameter, inp.profile_bins);
+    // The order moves with the cluster's wandering and its core's slow restructuring, as n_max
+    // does: its bars need the same production.
+    for e in [
+        &mut order.mean_abs_psi6,
+        &mut order.core_abs_psi6,
+        &mut order.crystalline_fraction,
+        &mut order.largest_crystal,
+    ] {
+        e.reliable &= bins_long_enough;
+    }
     let (_, peak) = profile::peak(&prof, false);
     let (_, peak_com) = profile::peak(&prof, true);
     let disks = frames[0].0.len().max(1) as f64;
@@ -257,12 +273,24 @@ pub fn analyse(inp: &Input) -> Result<Analysis, AnalysisError> {
         energy_input_rate_error: input_rate.map_or(f64::NAN, |e| e.error),
         core_temperature_over_t0: core_t,
         estimates: {
-            let e = estimates(&com, &peak, &peak_com, &mean_t, input_rate.as_ref(), t_analysed);
+            let mut e = estimates(&com, &peak, &peak_com, &mean_t, input_rate.as_ref(), t_analysed);
             warnings.extend(reliability_warnings(&e));
+            let needs = com.relaxation_time.is_finite().then_some(N_MAX_MIN_T_OVER_TAU * com.relaxation_time);
+            for (key, q) in [
+                ("mean_abs_psi6", &order.mean_abs_psi6),
+                ("core_abs_psi6", &order.core_abs_psi6),
+                ("crystalline_fraction", &order.crystalline_fraction),
+                ("largest_crystal", &order.largest_crystal),
+            ] {
+                let reliable = q.reliable && q.value.is_finite() && q.error.is_finite();
+                let production_needed = if reliable { None } else { needs };
+                e.insert(key.into(), Reported { value: q.value, error: q.error, reliable, production_needed });
+            }
             e
         },
         com,
         profile: prof,
+        hexatic: Some(order),
         warnings,
     })
 }

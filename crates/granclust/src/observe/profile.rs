@@ -88,7 +88,7 @@ pub fn radial_profile(
 }
 
 /// Σnum/Σden with its error from `b` contiguous blocks.
-fn ratio_blocks(num: &[f64], den: &[f64], b: usize) -> (f64, f64) {
+pub(super) fn ratio_blocks(num: &[f64], den: &[f64], b: usize) -> (f64, f64) {
     let total = num.iter().sum::<f64>() / den.iter().sum::<f64>();
     let len = num.len() / b;
     if len == 0 {

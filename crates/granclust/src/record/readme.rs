@@ -31,6 +31,9 @@ const RUN_FILES: &[(&str, &str)] = &[
     ("com_acf.csv", "ρ(t) of the centre of mass and its exponential fit (relaxation time h/k)"),
     ("analysis.md", "the analysis as a table to read"),
     ("profile.png", "the profile figure (also .svg)"),
+    ("hexatic.csv", "the hexatic order ⟨|ψ6|⟩ in annuli, about the box centre and about the centre of mass"),
+    ("hexatic_series.csv", "per analysed snapshot: ⟨|ψ6|⟩, the crystalline fraction and the largest crystal"),
+    ("hexatic.png", "the hexatic order figure (also .svg)"),
     ("com_pdf.png", "the centre-of-mass PDF figure (also .svg)"),
     ("com_acf.png", "the autocorrelation figure (also .svg)"),
     ("snapshot.png", "the last snapshot drawn to scale (also .svg)"),
@@ -174,6 +177,7 @@ impl DirKind {
                 ("fig3_nmax_sigma.png", "Fig. 3, n_max/n_c and σ/R against N (data `fig3_nmax_sigma.csv`)"),
                 ("fig4_com_pdf.png", "Fig. 4, centre-of-mass PDFs (data `fig4_com_pdf.csv`)"),
                 ("fig_relaxation_time.png", "h/k against N (data `fig_relaxation_time.csv`)"),
+                ("fig_hexatic_order.png", "the hexatic order of the core against N (data `fig_hexatic_order.csv`)"),
             ],
             DirKind::Plan => &[
                 (

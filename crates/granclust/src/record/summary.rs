@@ -464,6 +464,10 @@ impl Summary {
         compact.profile.clear();
         compact.com.pdf.clear();
         compact.com.acf.clear();
+        if let Some(h) = compact.hexatic.as_mut() {
+            h.profile.clear();
+            h.series.clear();
+        }
         self.analysis = Some(compact);
     }
 

@@ -41,6 +41,70 @@ pub struct ProfileRow {
     pub t_over_t0_error: f64,
 }
 
+/// One row of `hexatic.csv`: ⟨|ψ₆|⟩ in annuli (docs/guide.md, "Hexatic order").
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct HexaticRow {
+    /// Inner edge r/R.
+    #[serde(rename = "r_lo_over_R")]
+    pub r_lo_over_r: f64,
+    /// Outer edge r/R.
+    #[serde(rename = "r_hi_over_R")]
+    pub r_hi_over_r: f64,
+    /// Bin centre r/R.
+    #[serde(rename = "r_mid_over_R")]
+    pub r_mid_over_r: f64,
+    /// ⟨|ψ₆|⟩ about the box centre.
+    pub abs_psi6_box: f64,
+    /// Its error.
+    pub abs_psi6_box_error: f64,
+    /// ⟨|ψ₆|⟩ about the instantaneous centre of mass.
+    pub abs_psi6_com: f64,
+    /// Its error.
+    pub abs_psi6_com_error: f64,
+}
+
+/// One row of `hexatic_series.csv`: the order of one analysed snapshot.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct HexaticSeriesRow {
+    /// Simulated time.
+    pub time: f64,
+    /// ⟨|ψ₆|⟩ over all disks.
+    pub mean_abs_psi6: f64,
+    /// Fraction of disks with |ψ₆| ≥ the crystalline threshold.
+    pub crystalline_fraction: f64,
+    /// Disks in the largest crystal.
+    pub largest_crystal: u64,
+}
+
+/// The rows of `hexatic.csv` and `hexatic_series.csv` (empty without an order analysis).
+pub fn hexatic_rows(an: &Analysis) -> (Vec<HexaticRow>, Vec<HexaticSeriesRow>) {
+    let Some(h) = &an.hexatic else { return (vec![], vec![]) };
+    let profile = h
+        .profile
+        .iter()
+        .map(|b| HexaticRow {
+            r_lo_over_r: b.r_lo,
+            r_hi_over_r: b.r_hi,
+            r_mid_over_r: 0.5 * (b.r_lo + b.r_hi),
+            abs_psi6_box: b.abs_psi6_box,
+            abs_psi6_box_error: b.abs_psi6_box_error,
+            abs_psi6_com: b.abs_psi6_com,
+            abs_psi6_com_error: b.abs_psi6_com_error,
+        })
+        .collect();
+    let series = h
+        .series
+        .iter()
+        .map(|r| HexaticSeriesRow {
+            time: r[0],
+            mean_abs_psi6: r[1],
+            crystalline_fraction: r[2],
+            largest_crystal: r[3] as u64,
+        })
+        .collect();
+    (profile, series)
+}
+
 /// One row of `com_pdf.csv`.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct ComPdfRow {
@@ -160,6 +224,9 @@ pub fn analyze_and_record(dir: &Path, bins: usize) -> Result<Analysis> {
     table::write(&dir.join("profile.csv"), &profile_rows(&an))?;
     table::write(&dir.join("com_pdf.csv"), &com_pdf_rows(&an))?;
     table::write(&dir.join("com_acf.csv"), &com_acf_rows(&an))?;
+    let (order, order_series) = hexatic_rows(&an);
+    table::write(&dir.join("hexatic.csv"), &order)?;
+    table::write(&dir.join("hexatic_series.csv"), &order_series)?;
     atomic::write(&dir.join("analysis.md"), markdown(&an).as_bytes())?;
     let last = &data.frames[data.frames.len() - 1].0;
     super::figures::draw(dir, &an, last, &data)?;
@@ -195,7 +262,7 @@ type TableRow = (&'static str, &'static str, f64, f64, &'static str, String);
 fn table_rows(an: &Analysis) -> Vec<TableRow> {
     let c = &an.com;
     let time = "d·√(m/T0)";
-    vec![
+    let mut rows = vec![
         (
             "n_max / n_c (box frame)",
             "n_max_over_nc",
@@ -282,7 +349,33 @@ fn table_rows(an: &Analysis) -> Vec<TableRow> {
             format!("at t = {:.1}; an exponential stays ≥ 0", c.acf_minimum_lag),
         ),
         ("independent samples", "", c.independent_samples, f64::NAN, "1", "production / (2 h/k)".into()),
-    ]
+    ];
+    if let Some(h) = &an.hexatic {
+        let cut = format!("neighbours closer than {} d", h.neighbour_cutoff_over_d);
+        let core = format!("within {} d of the centre of mass", crate::observe::hexatic::CORE_RADIUS_OVER_D);
+        let crystal = format!("\\|ψ6\\| ≥ {}", h.crystalline_abs_psi6);
+        rows.extend([
+            ("⟨\\|ψ6\\|⟩, all disks", "mean_abs_psi6", h.mean_abs_psi6.value, h.mean_abs_psi6.error, "1", cut),
+            ("⟨\\|ψ6\\|⟩ in the core", "core_abs_psi6", h.core_abs_psi6.value, h.core_abs_psi6.error, "1", core),
+            (
+                "crystalline fraction",
+                "crystalline_fraction",
+                h.crystalline_fraction.value,
+                h.crystalline_fraction.error,
+                "1",
+                crystal,
+            ),
+            (
+                "largest crystal",
+                "largest_crystal",
+                h.largest_crystal.value,
+                h.largest_crystal.error,
+                "disks",
+                "crystalline disks joined by neighbour bonds".into(),
+            ),
+        ]);
+    }
+    rows
 }
 
 /// `analysis.md`: the table a person reads.

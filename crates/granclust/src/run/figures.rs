@@ -48,6 +48,7 @@ fn figures(
 ) -> Result<()> {
     snapshot_figure(dir, an, last, radius, diameter)?;
     profile_figure(dir, an, theory)?;
+    hexatic_figure(dir, an)?;
     pdf_figure(dir, an)?;
     acf_figure(dir, an)
 }
@@ -67,6 +68,40 @@ fn snapshot_figure(dir: &Path, an: &Analysis, last: &[[f64; 2]], radius: f64, di
         target_px: 800,
     };
     both(dir, "snapshot", snap.size(), &snap)?;
+    Ok(())
+}
+
+/// ⟨|ψ₆|⟩ against r in both frames, with the crystalline threshold (hexatic.png).
+fn hexatic_figure(dir: &Path, an: &Analysis) -> Result<()> {
+    let Some(h) = &an.hexatic else { return Ok(()) };
+    let (blue, red) = (RGBColor(30, 80, 160), RGBColor(200, 40, 40));
+    let r: Vec<f64> = h.profile.iter().map(|b| 0.5 * (b.r_lo + b.r_hi)).collect();
+    let col = |f: fn(&crate::observe::hexatic::OrderBin) -> f64| h.profile.iter().map(f).collect::<Vec<f64>>();
+    let (b, be) = (col(|b| b.abs_psi6_box), col(|b| b.abs_psi6_box_error));
+    let (c, ce) = (col(|b| b.abs_psi6_com), col(|b| b.abs_psi6_com_error));
+    let series = vec![
+        Series { label: "about the box centre", x: &r, y: &b, err: &be, color: blue, style: Style::Points },
+        Series { label: "about the centre of mass", x: &r, y: &c, err: &ce, color: red, style: Style::Points },
+    ];
+    both(
+        dir,
+        "hexatic",
+        (900, 640),
+        &XyFigure {
+            axes: Axes {
+                title: "Hexatic order",
+                x_label: "r / R",
+                y_label: "<|psi_6|>",
+                x: (0.0, 1.0),
+                y: (0.0, 1.05),
+            },
+            series,
+            hlines: vec![h.crystalline_abs_psi6],
+            vlines: vec![],
+            log_x: false,
+            legend: Legend::Below,
+        },
+    )?;
     Ok(())
 }
 

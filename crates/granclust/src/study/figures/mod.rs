@@ -8,6 +8,7 @@ mod fig3;
 mod fig4;
 mod hk;
 mod marginal;
+mod order;
 #[cfg(test)]
 mod tests;
 
@@ -17,6 +18,7 @@ pub use fig3::Fig3Row;
 pub use fig4::Fig4Row;
 pub use hk::FigHkRow;
 pub use marginal::{KmaxRow, MarginalRow};
+pub use order::FigOrderRow;
 
 use super::figure_runs::{self, NRuns, RunKind, time_text};
 use crate::error::{Result, ResultExt};
@@ -324,6 +326,7 @@ pub fn figures(a: &FiguresOptions) -> Result<PathBuf> {
     fig4::fig4(&mut cx)?;
     step();
     hk::fig_hk(&mut cx, &aggs)?;
+    order::fig_order(&mut cx)?;
     step();
     if a.no_stability {
         let _ = writeln!(cx.index, "- Fig. 2b skipped (`--no-stability`).");
