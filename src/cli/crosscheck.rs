@@ -88,6 +88,15 @@ pub struct ModelErrorArgs {
     /// With --collect: the wall_runs.csv to write.
     #[arg(long, value_name = "FILE", requires = "collect")]
     out: Option<PathBuf>,
+    /// A stiffness campaign (`scripts/campaign/stiffness.sh`: DIR/native/ and DIR/lammps-*/,
+    /// each with its summary.json): its runs become the table's `stiffness` study, written
+    /// with the rest of --table (or the shipped table) to --table-out, and the model errors
+    /// printed are derived with it.
+    #[arg(long, value_name = "DIR", requires = "table_out")]
+    stiffness_study: Option<PathBuf>,
+    /// With --stiffness-study: the trade-off table to write.
+    #[arg(long, value_name = "FILE", requires = "stiffness_study")]
+    table_out: Option<PathBuf>,
     /// Print JSON (as in crosscheck.json's `model_errors`) instead of the markdown table.
     #[arg(long)]
     json: bool,
@@ -112,7 +121,26 @@ pub fn model_errors(a: ModelErrorArgs) -> Result<u8> {
         }
         None => None,
     };
-    let m = model_error::for_scene(&scene, a.table.as_deref(), written.as_deref().or(a.wall_runs.as_deref()))?;
+    let table = match (&a.stiffness_study, &a.table_out) {
+        (Some(dir), Some(out)) => {
+            use granclust::record::tradeoff;
+            let rows = granclust::compare::stiffness::rows_from_campaign(dir)?;
+            let base = match &a.table {
+                Some(t) => tradeoff::read(t)?,
+                None => tradeoff::embedded()?,
+            };
+            let n = rows.len();
+            granclust::io::table::write(out, &granclust::compare::stiffness::replace_study(&base, rows))?;
+            eprintln!(
+                "granclust model-errors: the stiffness study ({n} rows from {}) written into {}",
+                dir.display(),
+                out.display()
+            );
+            Some(out.clone())
+        }
+        _ => a.table.clone(),
+    };
+    let m = model_error::for_scene(&scene, table.as_deref(), written.as_deref().or(a.wall_runs.as_deref()))?;
     if a.json {
         println!("{}", serde_json::to_string_pretty(&m)?);
     } else {

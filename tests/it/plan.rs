@@ -37,15 +37,17 @@ fn plan_writes_its_choice_and_rules_out_what_cannot_run() {
         native30["blocker"].as_str().unwrap().starts_with("inelastic collapse at N = 12000 after 1088.6"),
         "{native30}"
     );
-    // Past the collapse: the engine with the calibrated TC model, its accuracy cost on σ
-    // measured only up to N = 8000 and carried as at least that bound (29.4 %), so the closest
-    // to σ to 5 % is LAMMPS (~11 %).
+    // Past the collapse: the engine with the smallest calibrated t_c (1e-6); its elastic
+    // fraction is counted only up to N = 10 000, so the bias law is not carried to 30 000 and
+    // no pair measures it there: its model error is unknown, and the closest to σ to 5 % is
+    // LAMMPS (~11 %).
     let tc = &e[1]["candidates"].as_array().unwrap()[1];
     assert_eq!(
         (tc["engine"].as_str(), tc["tc"].as_f64(), tc["chosen"].as_bool()),
-        (Some("native"), Some(1e-4), Some(false))
+        (Some("native"), Some(1e-6), Some(false))
     );
-    assert!((tc["model_error_relative"].as_f64().unwrap() - 0.294).abs() < 1e-9, "{tc}");
+    assert!(tc["model_error_relative"].is_null(), "{tc}");
+    assert!(tc["blocker"].as_str().unwrap().contains("at t_c = 1e-6 is not measured"), "{tc}");
     assert_eq!(e[1]["chosen"], "lammps");
     assert!(
         e[1]["reason"].as_str().unwrap().starts_with("no engine meets σ/R to 5.000 %; closest: lammps"),
@@ -258,14 +260,14 @@ fn an_auto_sweep_gives_each_n_the_planned_engine() {
     let err = ok(&auto_sweep_to_slurm("15000", "production:1000", &out));
     assert!(
         err.contains(
-            "--engine auto: N = 15000: cheapest that meets 1000 time units of production: native (t_c = 1e-4)"
+            "--engine auto: N = 15000: cheapest that meets 1000 time units of production: native (t_c = 1e-6)"
         ),
         "{err}"
     );
     let plan = json(&out.join("sweep.json"));
     assert_eq!(
         plan["jobs"][0],
-        serde_json::json!({"engine": "native", "n": 15000, "seed": 1, "dir": "runs/native-tc-n15000-s1", "set": ["collisions.tc=1e-4", "run.production=1000"]})
+        serde_json::json!({"engine": "native", "n": 15000, "seed": 1, "dir": "runs/native-tc-n15000-s1", "set": ["collisions.tc=1e-6", "run.production=1000"]})
     );
     assert!(plan.get("lmp_np").is_none(), "no LAMMPS run, no ranks");
     // --target without --engine auto is refused.
@@ -317,16 +319,18 @@ fn run_engine_auto_runs_the_planned_engine() {
         .output()
         .unwrap();
     let err = ok(&o);
-    assert!(err.contains("--engine auto: with --set collisions.tc=1e-4"), "{err}");
+    assert!(err.contains("--engine auto: with --set collisions.tc=1e-6"), "{err}");
     let s = json(&root.join("tc/summary.json"));
-    assert_eq!((s["engine"].as_str(), s["scene"]["collisions"]["tc"].as_f64()), (Some("native"), Some(1e-4)), "{s}");
+    assert_eq!((s["engine"].as_str(), s["scene"]["collisions"]["tc"].as_f64()), (Some("native"), Some(1e-6)), "{s}");
     if !have_lammps() {
         return;
     }
     // A calibration that saw the TC model collapse too leaves LAMMPS, run into the same --out.
     let cal = root.join("cal.toml");
     let mut text = granclust::record::calibration::EMBEDDED_CALIBRATION.to_string();
-    text.push_str("\n[[collapse]]\nn = 12000\ntc = 1e-4\ntime = 0.01\nsource = \"test\"\n");
+    for tc in ["1e-6", "1e-4"] {
+        text.push_str(&format!("\n[[collapse]]\nn = 12000\ntc = {tc}\ntime = 0.01\nsource = \"test\"\n"));
+    }
     std::fs::write(&cal, text).unwrap();
     let o = bin()
         .args(["run", "--engine", "auto", "--calibration", cal.to_str().unwrap()])
@@ -352,7 +356,9 @@ fn cross_check_engine_auto_runs_the_native_variant_the_plan_picks() {
     let root = tmp_dir("cross-auto");
     let cal = root.join("cal.toml");
     let mut text = granclust::record::calibration::EMBEDDED_CALIBRATION.to_string();
-    text.push_str("\n[[collapse]]\nn = 12000\ntc = 1e-4\ntime = 0.01\nsource = \"test\"\n");
+    for tc in ["1e-6", "1e-4"] {
+        text.push_str(&format!("\n[[collapse]]\nn = 12000\ntc = {tc}\ntime = 0.01\nsource = \"test\"\n"));
+    }
     std::fs::write(&cal, text).unwrap();
     let large = ["--set", "particles.n=30000", "--set", "run.warmup=0", "--set", "run.production=0.4"];
     let short = ["--set", "run.series_interval=0.01", "--set", "run.snapshot_interval=0.02"];
@@ -370,7 +376,7 @@ fn cross_check_engine_auto_runs_the_native_variant_the_plan_picks() {
     assert!(err.contains("the native engine cannot run N = 30000: native: the Grossman core's gap is"), "{err}");
     // 0.4 time units against a mean time to collapse of 0.01: 100.0 %.
     assert!(
-        err.contains("native (t_c = 1e-4): inelastic collapse at N = 12000 after 0.01 time units from the lattice (t_c = 1e-4): a run of 0.4 collapses with probability 100.0 %"),
+        err.contains("native (t_c = 1e-6): inelastic collapse at N = 12000 after 0.01 time units from the lattice (t_c = 1e-6): a run of 0.4 collapses with probability 100.0 %"),
         "{err}"
     );
     assert!(!root.join("none").exists());
@@ -394,13 +400,13 @@ fn cross_check_engine_auto_runs_the_native_variant_the_plan_picks() {
         .unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.code() == Some(0) || o.status.code() == Some(1), "{err}");
-    assert!(err.contains("--engine auto: native side: native (t_c = 1e-4)"), "{err}");
+    assert!(err.contains("--engine auto: native side: native (t_c = 1e-6)"), "{err}");
     let native = json(&out.join("native/summary.json"));
     let lammps = json(&out.join("lammps/summary.json"));
-    assert_eq!(native["scene"]["collisions"]["tc"].as_f64(), Some(1e-4), "{native}");
+    assert_eq!(native["scene"]["collisions"]["tc"].as_f64(), Some(1e-6), "{native}");
     assert!(lammps["scene"]["collisions"].get("tc").is_none_or(|t| t.is_null()), "{lammps}");
     assert_eq!((lammps["engine"].as_str(), lammps["n"].as_u64()), (Some("lammps"), Some(30000)));
-    assert_eq!(json(&out.join("crosscheck.json"))["native_tc"].as_f64(), Some(1e-4));
+    assert_eq!(json(&out.join("crosscheck.json"))["native_tc"].as_f64(), Some(1e-6));
     let md = std::fs::read_to_string(out.join("crosscheck.md")).unwrap();
-    assert!(md.contains("The native engine ran with the TC model at t_c = 1e-4"), "{md}");
+    assert!(md.contains("The native engine ran with the TC model at t_c = 1e-6"), "{md}");
 }

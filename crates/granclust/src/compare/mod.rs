@@ -4,6 +4,7 @@
 use crate::record::verdict::{Measured, Outcome, Verdict};
 
 pub mod model_error;
+pub mod stiffness;
 pub mod wall_runs;
 
 /// Welch–Satterthwaite degrees of freedom of a − b (Satterthwaite, Biometrics Bulletin 2, 110

@@ -21,7 +21,7 @@
 //! The model error allowed is their sum (each already a 2σ bound, so the sum is conservative).
 //! Error bars are scaled by the Birge ratio √(χ²/dof) when the line fits worse than its bars.
 
-use super::wall_runs;
+use super::{stiffness, wall_runs};
 use crate::error::Result;
 use crate::record::model_errors::{ModelError, ModelErrors, QUANTITIES};
 use crate::record::tradeoff::{self, TradeoffRow as Row};
@@ -78,19 +78,24 @@ fn reference_error(reference: &Row, value: &str, error: &str) -> f64 {
 }
 
 /// The trade-off table's rows the derivation reads: the native reference, the LAMMPS grid over
-/// kn and n_c (one wall), and the wall study's rows.
+/// kn and n_c (one wall), and the wall study's rows. Where the table holds a `stiffness` study
+/// (long runs over kn with one wall and their own long reference; `compare::stiffness`) of the
+/// scene's wall, that study is the grid.
 struct Measurements<'a> {
     reference: &'a Row,
     grid: Vec<&'a Row>,
     walls: Vec<&'a Row>,
     /// The grid's one wall.
     grid_wall: String,
+    /// The grid's study: `lammps` or `stiffness`.
+    grid_study: &'static str,
 }
 
 impl<'a> Measurements<'a> {
-    /// The rows of `rows`, refused (naming `table`) without a reference, with fewer than three
-    /// grid rows or a grid of several walls.
+    /// The rows of `rows` for a scene with wall `want_wall`, refused (naming `table`) without a
+    /// reference, with fewer than three grid rows or a grid of several walls.
     fn of(rows: &'a [Row], table: &str) -> Result<Measurements<'a>> {
+        let walls: Vec<&Row> = rows.iter().filter(|r| r.study == "wall").collect();
         let regenerate = "regenerate it with `granclust tradeoff --only lammps,wall`";
         let reference = rows.iter().find(|r| r.study == "reference").ok_or_else(|| {
             crate::err!(
@@ -98,7 +103,6 @@ impl<'a> Measurements<'a> {
             )
         })?;
         let grid: Vec<&Row> = rows.iter().filter(|r| r.study == "lammps").collect();
-        let walls: Vec<&Row> = rows.iter().filter(|r| r.study == "wall").collect();
         if grid.len() < 3 {
             crate::fail!(
                 "{table}: {} rows of the `lammps` study, at least 3 needed to fit the stiffness term; {regenerate}",
@@ -114,7 +118,25 @@ impl<'a> Measurements<'a> {
             );
         }
         let grid_wall = grid_walls.iter().next().copied().unwrap_or_default().to_string();
-        Ok(Measurements { reference, grid, walls, grid_wall })
+        Ok(Measurements { reference, grid, walls, grid_wall, grid_study: "lammps" })
+    }
+
+    /// The `stiffness` study of wall `want_wall`, when the table holds at least 3 of its runs
+    /// and its reference.
+    fn stiffness_study(rows: &'a [Row], want_wall: &str) -> Option<Measurements<'a>> {
+        let grid: Vec<&Row> = rows
+            .iter()
+            .filter(|r| r.study == stiffness::STUDY && r.lammps_wall.as_deref() == Some(want_wall))
+            .collect();
+        let reference = rows.iter().find(|r| r.study == stiffness::REFERENCE)?;
+        let walls = rows.iter().filter(|r| r.study == "wall").collect();
+        (grid.len() >= 3).then(|| Measurements {
+            reference,
+            grid,
+            walls,
+            grid_wall: want_wall.to_string(),
+            grid_study: stiffness::STUDY,
+        })
     }
 
     /// Where the scene lies outside what was measured.
@@ -153,14 +175,21 @@ impl<'a> Measurements<'a> {
 /// Derives every quantity's model error for `scene` from the trade-off rows and the long
 /// comparisons of walls (`runs`; none leaves the trade-off study's own wall offsets).
 pub fn derive(rows: &[Row], runs: &[WallRun], scene: &Scene, table: &str) -> Result<ModelErrors> {
+    let want_wall = scene.lammps.wall_name();
     let m = Measurements::of(rows, table)?;
+    let long = Measurements::stiffness_study(rows, &want_wall);
     let deck = crate::lammps::deck::build(scene).map_err(|e| crate::err!("{e}"))?;
     let overlap = deck.contact.typical_overlap;
-    let want_wall = scene.lammps.wall_name();
-    let notes = m.notes(scene, overlap, &want_wall);
+    let notes = long.as_ref().unwrap_or(&m).notes(scene, overlap, &want_wall);
+    // Each quantity from the long stiffness study where it measured it, else the grid.
     let quantities = QUANTITIES
         .iter()
-        .filter_map(|&(name, value, error)| quantity(&m, runs, (name, value, error), overlap, &want_wall))
+        .filter_map(|&(name, value, error)| {
+            let q = (name, value, error);
+            long.as_ref()
+                .and_then(|l| quantity(l, runs, q, overlap, &want_wall))
+                .or_else(|| quantity(&m, runs, q, overlap, &want_wall))
+        })
         .collect();
     Ok(ModelErrors { table: table.into(), quantities, notes })
 }
@@ -205,7 +234,8 @@ fn quantity(
     // study, its stiffness part c·δ removed.
     let (row_label, wall) = if want_wall == m.grid_wall {
         let err = (sa * sa + ref_err * ref_err).sqrt();
-        (format!("{want_wall}: intercept of the {} grid runs", points.len()), Some((a, err, a.abs() + 2.0 * err)))
+        let what = if m.grid_study == "lammps" { "grid" } else { m.grid_study };
+        (format!("{want_wall}: intercept of the {} {what} runs", points.len()), Some((a, err, a.abs() + 2.0 * err)))
     } else {
         match m.wall_row(want_wall) {
             Some(r) => (r.label.clone(), wall_bound(r)),
@@ -244,8 +274,9 @@ fn quantity(
         wall_offset_error: offset_error,
         wall_runs: long.len(),
         source: format!(
-            "stiffness: line through {} `lammps` rows, c = {c:+.3} ± {sc:.3} per unit δ/d (χ²/dof {chi2:.2}), (|c| + 2σ)·{overlap:.4} = {:.2} %; wall: row `{row_label}`, {:+.2} % ± {:.2} % after c·δ, |·| + 2σ = {:.2} %",
+            "stiffness: line through {} `{}` rows, c = {c:+.3} ± {sc:.3} per unit δ/d (χ²/dof {chi2:.2}), (|c| + 2σ)·{overlap:.4} = {:.2} %; wall: row `{row_label}`, {:+.2} % ± {:.2} % after c·δ, |·| + 2σ = {:.2} %",
             points.len(),
+            m.grid_study,
             100.0 * stiffness_term,
             100.0 * offset,
             100.0 * offset_error,
@@ -390,6 +421,49 @@ mod tests {
         s
     }
 
+    /// A long exact-wall stiffness study beside the synthetic grid: T_long (1 + a_l + c_l δ).
+    fn with_stiffness_study(mut rows: Vec<Row>, a_l: f64, c_l: f64) -> Vec<Row> {
+        let t_ref = 0.75;
+        rows.push(row(&[
+            ("study", stiffness::REFERENCE.into()),
+            ("label", "native engine (stiffness reference)".into()),
+            ("mean_temperature_over_T0", format!("{t_ref}")),
+            ("mean_temperature_over_T0_error", "0".into()),
+        ]));
+        for kn in [1e3f64, 1e4, 1e5] {
+            let d = 1.33 * (1.0 / kn).sqrt();
+            rows.push(row(&[
+                ("study", stiffness::STUDY.into()),
+                ("label", format!("long kn{kn}")),
+                ("kn", format!("{kn}")),
+                ("typical_overlap_over_d", format!("{d}")),
+                ("lammps_wall", "exact".into()),
+                ("mean_temperature_over_T0", format!("{}", t_ref * (1.0 + a_l + c_l * d))),
+                ("mean_temperature_over_T0_error", format!("{}", t_ref * 1e-3)),
+            ]));
+        }
+        rows
+    }
+
+    #[test]
+    fn a_stiffness_study_of_the_scenes_wall_replaces_the_grid_for_what_it_measured() {
+        let rows = with_stiffness_study(synthetic(-0.004, 0.5, 0.002), 0.001, -0.2);
+        let t = |m: &ModelErrors, q: &str| m.quantities.iter().find(|x| x.quantity == q).cloned();
+        // Exact wall: the study's line and intercept, its own reference.
+        let exact = derive(&rows, &[], &scene(1e5, true), "synthetic").unwrap();
+        let te = t(&exact, "mean_temperature_over_T0").unwrap();
+        approx::assert_relative_eq!(te.stiffness_slope_per_overlap, -0.2, max_relative = 1e-9);
+        approx::assert_relative_eq!(te.stiffness_intercept, 0.001, max_relative = 1e-9);
+        approx::assert_relative_eq!(te.wall_offset, 0.001, max_relative = 1e-9);
+        assert_eq!(te.stiffness_runs, 3);
+        assert!(te.wall_row.contains("intercept of the 3 stiffness runs"), "{}", te.wall_row);
+        // The layer wall it did not measure: the grid as before.
+        let layer = derive(&rows, &[], &scene(1e5, false), "synthetic").unwrap();
+        let tl = t(&layer, "mean_temperature_over_T0").unwrap();
+        approx::assert_relative_eq!(tl.stiffness_slope_per_overlap, 0.5, max_relative = 1e-9);
+        assert_eq!(tl.stiffness_runs, 4);
+    }
+
     #[test]
     fn the_line_recovers_slope_and_intercept() {
         let pts: Vec<(f64, f64, f64)> = (0..5).map(|i| (i as f64, 0.5 + 2.0 * i as f64, 0.1)).collect();
@@ -532,23 +606,43 @@ mod tests {
                 // Each term is a 2σ bound: at least twice the error of what it bounds.
                 assert!(q.wall_term >= q.wall_offset.abs() + 2.0 * q.wall_offset_error - 1e-15, "{q:?}");
                 assert!(q.stiffness_term >= 2.0 * q.stiffness_slope_error * q.typical_overlap_over_d - 1e-15, "{q:?}");
-                assert_eq!(q.stiffness_runs, 12, "{q:?}");
+                // The exact wall's quantities come from the long stiffness study's five runs;
+                // the profile, which it does not measure, from the layer grid's twelve.
+                let want = if exact && q.quantity != "density" { 5 } else { 12 };
+                assert_eq!(q.stiffness_runs, want, "{q:?}");
             }
-            // The exact wall's T offset: its row's (T/T_ref − 1) less c·δ, recomputed here from
-            // the CSV text; then pooled with the long runs of data/wall_runs.csv by weights 1/σ².
+            // The exact wall's T offset: the intercept of the line through the stiffness study's
+            // (T/T_ref − 1) against δ, recomputed here from the CSV text; then pooled with the
+            // long runs of data/wall_runs.csv by weights 1/σ².
             if exact {
                 let rows = tradeoff::embedded().unwrap();
-                let get = |study: &str, label: &str, k: &str| -> f64 {
-                    rows.iter().find(|r| r.study == study && r.label == label).unwrap().value(k).unwrap()
-                };
+                let t_ref = rows.iter().find(|r| r.study == stiffness::REFERENCE).unwrap();
+                let (tr, tre) = (
+                    t_ref.value("mean_temperature_over_T0").unwrap(),
+                    t_ref.value("mean_temperature_over_T0_error").unwrap(),
+                );
+                let line: Vec<(f64, f64, f64)> = rows
+                    .iter()
+                    .filter(|r| r.study == stiffness::STUDY)
+                    .map(|r| {
+                        let (t, e) = (
+                            r.value("mean_temperature_over_T0").unwrap(),
+                            r.value("mean_temperature_over_T0_error").unwrap(),
+                        );
+                        (r.value("typical_overlap_over_d").unwrap(), t / tr - 1.0, e / tr)
+                    })
+                    .collect();
+                assert_eq!(line.len(), 5);
+                let (a, _, sa, _, _) = fit_line(&line).unwrap();
                 let alone = derive(&rows, &[], &scene(1e5, true), "embedded").unwrap();
                 let t0 = alone.quantities.iter().find(|q| q.quantity == "mean_temperature_over_T0").unwrap();
                 let (c, sc) = (t0.stiffness_slope_per_overlap, t0.stiffness_slope_error);
-                let y = get("wall", "exact", "mean_temperature_over_T0")
-                    / get("reference", "native engine (reference)", "mean_temperature_over_T0")
-                    - 1.0;
-                let off = y - c * get("wall", "exact", "typical_overlap_over_d");
-                approx::assert_relative_eq!(t0.wall_offset, off, max_relative = 1e-12);
+                approx::assert_relative_eq!(t0.wall_offset, a, max_relative = 1e-12);
+                approx::assert_relative_eq!(
+                    t0.wall_offset_error,
+                    (sa * sa + (tre / tr).powi(2)).sqrt(),
+                    max_relative = 1e-12
+                );
                 assert_eq!(t0.wall_runs, 0);
                 let long: Vec<(f64, f64)> = crate::record::wall_runs::embedded()
                     .unwrap()
@@ -562,7 +656,7 @@ mod tests {
                     .collect();
                 assert!(long.len() >= 2, "the N = 1716 long runs: {long:?}");
                 let mut pts = long.clone();
-                pts.push((off, t0.wall_offset_error));
+                pts.push((a, t0.wall_offset_error));
                 let w: f64 = pts.iter().map(|p| p.1.powi(-2)).sum();
                 let mean = pts.iter().map(|p| p.0 * p.1.powi(-2)).sum::<f64>() / w;
                 let t = m.quantities.iter().find(|q| q.quantity == "mean_temperature_over_T0").unwrap();

@@ -81,6 +81,7 @@ pub fn calibrate(scene: &Scene, o: &CalibrateOptions) -> Result<Calibration> {
         relaxation: vec![],
         lammps: vec![],
         tc_accuracy: vec![],
+        tc_bias: vec![],
     };
     let say = |s: String| {
         if o.progress {
@@ -164,6 +165,8 @@ fn native_points(
         tc,
         collisions_per_time_unit: rate,
         wall_seconds_per_time_unit: Some(seconds),
+        elastic_fraction: (tc > 0.0 && collisions > 0.0)
+            .then(|| s.tc_elastic_collisions.unwrap_or(0) as f64 / collisions),
         source: format!("plan --calibrate: {} time units after a warm-up of {}", o.production, warm.run.production),
     });
     if let Some(an) = &r.analysis {

@@ -91,6 +91,14 @@ pub(super) fn native_cost(
         } else {
             notes.extend(fmt_lookup("collisions per time unit", &rate, n));
         }
+    } else if let Some((other, shape)) = (n > largest).then(|| longer_tc_curve(cal, tc, largest, n)).flatten() {
+        // Another t_c measured out to N: this t_c's last rate carried along that curve's shape,
+        // rate(N) = rate(N_last) · rate′(N)/rate′(N_last) (the collision rate's growth towards
+        // close packing is the core's; t_c changes its level).
+        rate.value *= shape;
+        notes.push(format!(
+            "collisions per time unit extrapolated from N = {largest} along the measured t_c = {other:e} curve (× {shape:.3})"
+        ));
     } else if n > largest && rate_pts.len() >= 2 {
         // With the TC model there is no core law to follow (the core stays below close
         // packing): the local power law N^p of the two largest measurements, where p > 0 (the
@@ -128,6 +136,32 @@ pub(super) fn native_cost(
         rate.value / c.value
     };
     Some((rate.value, seconds))
+}
+
+/// For a TC t_c measured only up to `largest` < N: the TC curve measured furthest (to at least
+/// N) at another t_c, and its rate ratio rate′(N)/rate′(largest), both interpolated in log-log.
+fn longer_tc_curve(cal: &Calibration, tc: f64, largest: usize, n: usize) -> Option<(f64, f64)> {
+    if tc <= 0.0 {
+        return None;
+    }
+    let mut others: Vec<f64> = cal.native.iter().map(|p| p.tc).filter(|&t| t > 0.0 && t != tc).collect();
+    others.sort_by(f64::total_cmp);
+    others.dedup();
+    others
+        .into_iter()
+        .filter_map(|t| {
+            let pts: Vec<(usize, f64)> =
+                cal.native.iter().filter(|p| p.tc == t).map(|p| (p.n, p.collisions_per_time_unit)).collect();
+            let top = pts.iter().map(|p| p.0).max()?;
+            let lo = pts.iter().map(|p| p.0).min()?;
+            if top < n || lo > largest {
+                return None;
+            }
+            let (a, b) = (loglog(&pts, largest)?, loglog(&pts, n)?);
+            Some((top, t, b.value / a.value))
+        })
+        .max_by_key(|c| c.0)
+        .map(|(_, t, shape)| (t, shape))
 }
 
 pub(super) fn native(scene: &Scene, n: usize, o: &PlanOptions) -> Prediction {
@@ -230,6 +264,35 @@ pub(super) fn native_with_tc(scene: &Scene, n: usize, o: &PlanOptions) -> Option
     let tc = p.tc;
     p.model_error_relative = None;
     let Some(q) = o.target.quantity() else { return Some(p) };
+    // The bias law in the elastic fraction, where the calibration counted the fraction at
+    // this t_c at N or above (the fraction grows with N: the cautious value) and it lies in
+    // the law's measured range.
+    let law = o.calibration.tc_bias.iter().find(|l| l.quantity == q);
+    let fraction = o
+        .calibration
+        .native
+        .iter()
+        .filter(|pt| pt.tc == tc && pt.n >= n)
+        .filter_map(|pt| pt.elastic_fraction.map(|x| (pt.n, x)))
+        .min_by_key(|&(m, _)| m);
+    if let (Some(l), Some((at, x))) = (law, fraction)
+        && x <= l.elastic_fraction_max
+    {
+        let bound = l.bound(x);
+        let mut with = scene.clone();
+        with.collisions.tc = Some(tc);
+        p = native_with_model_error(&with, n, o, bound);
+        p.notes.push(format!(
+                "the TC model's bias on {q}: {:.2} % ((|{:+.3}| + 2 × {:.3}) × {:.2} % elastic collisions at N = {at}; the law measured at N = {} up to {:.1} % elastic)",
+                100.0 * bound,
+                l.slope_per_elastic_fraction,
+                l.slope_error,
+                100.0 * x,
+                l.n,
+                100.0 * l.elastic_fraction_max
+            ));
+        return Some(p);
+    }
     // The measured accuracy cost at this t_c and quantity, taken from the smallest measured N
     // at or above N: the core gets denser and the share of elastic collisions grows with N
     // (6.7 % at N = 8000, 9.4 % at 10 000, docs/validation/close-packed.md), so a cost measured at a

@@ -160,14 +160,15 @@ mod tests {
         assert_eq!((small.engine, small.tc, small.ranks), (EngineKind::Native, None, 1));
         let big = choose_for_scene(&scene(12_000, 2000.0), 1, Calibration::embedded()).unwrap();
         assert_eq!(big.engine, EngineKind::Native);
-        assert_eq!(big.tc, Some(1e-4), "{big:?}");
-        assert_eq!(big.apply(&scene(12_000, 2000.0)).collisions.tc, Some(1e-4));
+        // (t_c = 1e-6, the smallest calibrated: no collapse is recorded for it.)
+        assert_eq!(big.tc, Some(1e-6), "{big:?}");
+        assert_eq!(big.apply(&scene(12_000, 2000.0)).collisions.tc, Some(1e-6));
         // A scene with its own t_c keeps it: nothing is added.
         let mut own = scene(12_000, 2000.0);
         own.collisions.tc = Some(1e-3);
         assert_eq!(choose_for_scene(&own, 1, Calibration::embedded()).unwrap().tc, None);
         // The cross-check's native side: the same TC model.
-        assert_eq!(choose_native(&scene(12_000, 2000.0), 1, Calibration::embedded()).unwrap().tc, Some(1e-4));
+        assert_eq!(choose_native(&scene(12_000, 2000.0), 1, Calibration::embedded()).unwrap().tc, Some(1e-6));
     }
 
     #[test]

@@ -8,6 +8,16 @@ fn options(ns: &[usize], target: Target, cores: u32) -> PlanOptions {
     PlanOptions { ns: ns.to_vec(), target, cores, calibration: Calibration::embedded() }
 }
 
+/// The embedded calibration as it was before t_c = 1e-6 and the bias law: the TC model at
+/// t_c = 1e-4 only, its accuracy from the measured pairs (`tc_accuracy`), for the tests of
+/// that path.
+fn options_tc4(ns: &[usize], target: Target, cores: u32) -> PlanOptions {
+    let mut o = options(ns, target, cores);
+    o.calibration.native.retain(|p| p.tc == 0.0 || p.tc == 1e-4);
+    o.calibration.tc_bias.clear();
+    o
+}
+
 fn candidate(r: &PlanReport, n: usize, engine: EngineKind, ranks: u32) -> Prediction {
     let e = r.entries.iter().find(|e| e.n == n).unwrap();
     e.candidates.iter().find(|p| p.engine == engine && p.ranks == ranks).unwrap().clone()
@@ -150,7 +160,7 @@ fn the_choice_is_the_cheapest_that_meets_the_target() {
     // nothing meets it: LAMMPS's model error on σ (a 2σ bound, ~11 %) and the TC model's,
     // at least its bound at N = 8000 (|−9.4 %| + 2 × 10.0 %), both exceed 5 %. The closest
     // is the smaller bound, LAMMPS, on two ranks (the same error, sooner).
-    let r = plan(&s, &options(&[2761, 15000], Target::Sigma(0.05), 2)).unwrap();
+    let r = plan(&s, &options_tc4(&[2761, 15000], Target::Sigma(0.05), 2)).unwrap();
     assert_eq!(r.entries[0].chosen, EngineKind::Native);
     assert_eq!(r.entries[0].candidates.len(), 3, "native, lammps ×1, lammps ×2");
     assert!(r.entries[0].reason.starts_with("cheapest that meets"), "{}", r.entries[0].reason);
@@ -161,7 +171,7 @@ fn the_choice_is_the_cheapest_that_meets_the_target() {
     assert!(e.reason.contains("is measured only up to N = 8000: at least its bound there, 29.40 %"), "{}", e.reason);
     // A model error not measured at all is not taken as none: the TC candidate is still
     // ranked after LAMMPS, though it would be cheaper.
-    let mut o = options(&[15000], Target::Sigma(0.05), 2);
+    let mut o = options_tc4(&[15000], Target::Sigma(0.05), 2);
     o.calibration.tc_accuracy.retain(|a| a.quantity != "sigma_over_R");
     let r = plan(&s, &o).unwrap();
     let tc = r.entries[0].candidates.iter().find(|p| p.tc > 0.0).unwrap();
@@ -171,7 +181,7 @@ fn the_choice_is_the_cheapest_that_meets_the_target() {
     assert!(tc.wall_clock_seconds.unwrap() < lammps_seconds, "{tc:?}");
     // A target looser than the model error: LAMMPS meets it, and two ranks are cheaper.
     let me = crate::compare::model_error::for_scene(&s, None, None).unwrap().relative("sigma_over_R").unwrap();
-    let r = plan(&s, &options(&[15000], Target::Sigma(2.0 * me), 2)).unwrap();
+    let r = plan(&s, &options_tc4(&[15000], Target::Sigma(2.0 * me), 2)).unwrap();
     let e = &r.entries[0];
     assert_eq!((e.chosen, e.chosen_ranks), (EngineKind::Lammps, 2), "{}", e.reason);
     let p = candidate(&r, 15000, EngineKind::Lammps, 2);
@@ -190,7 +200,7 @@ fn the_native_candidate_is_the_chosen_native_or_the_fastest_feasible_one() {
     // at N = 15 000 the plain engine collapses, so the calibrated TC model is, whatever
     // engine the plan chose (with a loose target: LAMMPS).
     let me = crate::compare::model_error::for_scene(&s, None, None).unwrap().relative("sigma_over_R").unwrap();
-    let r = plan(&s, &options(&[2761, 15000], Target::Sigma(2.0 * me), 2)).unwrap();
+    let r = plan(&s, &options_tc4(&[2761, 15000], Target::Sigma(2.0 * me), 2)).unwrap();
     let p = r.entries[0].native_candidate().unwrap();
     assert_eq!((p.engine, p.tc, p.feasible), (EngineKind::Native, 0.0, true));
     assert_eq!(r.entries[1].chosen, EngineKind::Lammps, "{}", r.entries[1].reason);
@@ -198,7 +208,7 @@ fn the_native_candidate_is_the_chosen_native_or_the_fastest_feasible_one() {
     assert_eq!((p.engine, p.tc, p.chosen), (EngineKind::Native, 1e-4, false));
     // At N = 30 000 the plain engine is ruled out (collapse, f64 precision), and only its
     // blocker is listed; the TC model is the native candidate.
-    let r = plan(&s, &options(&[30000], Target::Production(10.0), 2)).unwrap();
+    let r = plan(&s, &options_tc4(&[30000], Target::Production(10.0), 2)).unwrap();
     let e = &r.entries[0];
     let p = e.native_candidate().unwrap();
     assert_eq!(p.tc, 1e-4, "{}", e.native_blockers());
@@ -212,13 +222,14 @@ fn the_native_candidate_is_the_chosen_native_or_the_fastest_feasible_one() {
 #[test]
 fn the_tc_candidate_is_the_smallest_calibrated_t_c_that_runs_at_n() {
     let s = Scene::default_scene();
-    let mut o = options(&[10000, 15000], Target::Production(100.0), 1);
+    let mut o = options_tc4(&[10000, 15000], Target::Production(100.0), 1);
     // A smaller t_c measured at N = 10 000 that collapsed at N = 12 000.
     o.calibration.native.push(calibration::NativePoint {
         n: 10000,
         tc: 1e-5,
         collisions_per_time_unit: 2.0e5,
         wall_seconds_per_time_unit: Some(0.3),
+        elastic_fraction: None,
         source: "test".into(),
     });
     let collapse = |n, tc, time| calibration::CollapsePoint { n, tc, time, source: "test".into() };
@@ -240,13 +251,14 @@ fn the_tc_candidate_is_the_smallest_calibrated_t_c_that_runs_at_n() {
 #[test]
 fn the_tc_rate_beyond_the_measured_follows_the_power_law_of_the_last_two() {
     let s = Scene::default_scene();
-    let mut o = options(&[25000], Target::Production(100.0), 1);
+    let mut o = options_tc4(&[25000], Target::Production(100.0), 1);
     o.calibration.native.retain(|p| p.tc != 1e-4);
     let point = |n, rate| calibration::NativePoint {
         n,
         tc: 1e-4,
         collisions_per_time_unit: rate,
         wall_seconds_per_time_unit: Some(rate / 1e6),
+        elastic_fraction: None,
         source: "test".into(),
     };
     // 1e5 at N = 10 000, 8e5 at 20 000: p = 3, so 8e5 × 1.25³ at 25 000.
@@ -272,7 +284,7 @@ fn the_tc_models_measured_accuracy_cost_is_its_model_error() {
     let s = Scene::default_scene();
     // n_max to 12 % at N = 10 000: the measured cost there, |+3.726 %| + 2 × 2.863 % =
     // 9.452 %, leaves √(12² − 9.452²) % to the statistics, and the TC model meets it.
-    let r = plan(&s, &options(&[10000, 12000], Target::NMax(0.12), 1)).unwrap();
+    let r = plan(&s, &options_tc4(&[10000, 12000], Target::NMax(0.12), 1)).unwrap();
     let tc = r.entries[0].candidates.iter().find(|p| p.tc > 0.0).unwrap();
     approx::assert_relative_eq!(tc.model_error_relative.unwrap(), 0.03726 + 2.0 * 0.02863, max_relative = 1e-12);
     assert!(tc.meets_target && tc.chosen, "{tc:?}");
@@ -281,11 +293,11 @@ fn the_tc_models_measured_accuracy_cost_is_its_model_error() {
     assert!(tc.notes.iter().any(|n| n.contains("accuracy cost on n_max_over_nc: 9.45 %")), "{:?}", tc.notes);
     // Below it (9.452 % ≥ 9 %) the cost alone rules it out; beyond N = 10 000 it is not
     // measured, so it is not carried there.
-    let r = plan(&s, &options(&[10000], Target::NMax(0.09), 1)).unwrap();
+    let r = plan(&s, &options_tc4(&[10000], Target::NMax(0.09), 1)).unwrap();
     let tc = r.entries[0].candidates.iter().find(|p| p.tc > 0.0).unwrap();
     assert!(!tc.meets_target, "{tc:?}");
     assert!(tc.blocker.as_deref().unwrap().contains("the model error 9.45 % alone exceeds the target 9.00 %"));
-    let r = plan(&s, &options(&[12000], Target::NMax(0.12), 1)).unwrap();
+    let r = plan(&s, &options_tc4(&[12000], Target::NMax(0.12), 1)).unwrap();
     let tc = r.entries[0].candidates.iter().find(|p| p.tc > 0.0).unwrap();
     assert!(!tc.meets_target);
     assert!(
@@ -319,4 +331,56 @@ fn runs_record_the_prediction_the_plan_makes() {
     assert!(planned.unwrap() > 0.0);
     s.collisions.restitution = 0.9;
     assert_eq!(predict_run_seconds(&s, EngineKind::Native, 1), None);
+}
+
+#[test]
+fn the_tc_bias_law_bounds_the_model_error_by_the_elastic_fraction() {
+    let s = Scene::default_scene();
+    // σ to 5 % at N = 8000: the plain engine collapses in the long run σ needs; t_c = 1e-6,
+    // with 0.209 % of its collisions elastic there, carries (|β| + 2σ_β)·x of the law.
+    let o = options(&[8000], Target::Sigma(0.05), 2);
+    let law = o.calibration.tc_bias.iter().find(|l| l.quantity == "sigma_over_R").unwrap().clone();
+    let x = o.calibration.native.iter().find(|p| p.n == 8000 && p.tc == 1e-6).unwrap().elastic_fraction.unwrap();
+    let r = plan(&s, &o).unwrap();
+    let e = &r.entries[0];
+    let tc = e.candidates.iter().find(|p| p.tc > 0.0).unwrap();
+    assert_eq!(tc.tc, 1e-6);
+    approx::assert_relative_eq!(
+        tc.model_error_relative.unwrap(),
+        (law.slope_per_elastic_fraction.abs() + 2.0 * law.slope_error) * x,
+        max_relative = 1e-12
+    );
+    assert!(tc.model_error_relative.unwrap() < 0.025, "{tc:?}");
+    assert!(tc.meets_target && tc.chosen, "{}", e.reason);
+    assert!(tc.notes.iter().any(|n| n.contains("the TC model's bias on sigma_over_R")), "{:?}", tc.notes);
+    // An elastic fraction beyond the law's measured range is not carried: the pair
+    // measurements bound it instead (t_c = 1e-4 at N = 30 000: 30.7 % elastic).
+    let mut o = options_tc4(&[30000], Target::Sigma(0.05), 2);
+    o.calibration.tc_bias = vec![law.clone()];
+    let r = plan(&s, &o).unwrap();
+    let tc = r.entries[0].candidates.iter().find(|p| p.tc > 0.0).unwrap();
+    assert!(!tc.notes.iter().any(|n| n.contains("bias on sigma_over_R")), "{:?}", tc.notes);
+    // Within it, t_c = 1e-4 at N = 10 000 (9.7 %): 0.589 × 9.7 % > 5 %, so it does not meet σ to 5 %.
+    let mut o = options_tc4(&[10000], Target::Sigma(0.05), 2);
+    o.calibration.tc_bias = vec![law.clone()];
+    let r = plan(&s, &o).unwrap();
+    let tc = r.entries[0].candidates.iter().find(|p| p.tc > 0.0).unwrap();
+    approx::assert_relative_eq!(tc.model_error_relative.unwrap(), law.bound(0.097), max_relative = 1e-12);
+    assert!(!tc.meets_target, "{tc:?}");
+}
+
+#[test]
+fn a_tc_measured_to_a_smaller_n_follows_the_longer_tc_curves_shape() {
+    // t_c = 1e-6 is measured to N = 10 000, t_c = 1e-4 to 30 000: at 30 000 the 1e-6 rate is
+    // its own at 10 000 times the 1e-4 curve's growth from 10 000 to 30 000.
+    let s = Scene::default_scene();
+    let o = options(&[30000], Target::Production(100.0), 1);
+    let rate = |n: usize, tc: f64| {
+        o.calibration.native.iter().find(|p| p.n == n && p.tc == tc).unwrap().collisions_per_time_unit
+    };
+    let want = rate(10000, 1e-6) * rate(30000, 1e-4) / rate(10000, 1e-4);
+    let r = plan(&s, &o).unwrap();
+    let tc = r.entries[0].candidates.iter().find(|p| p.tc == 1e-6).unwrap();
+    approx::assert_relative_eq!(tc.collisions_per_time_unit.unwrap(), want, max_relative = 1e-9);
+    assert!(tc.notes.iter().any(|n| n.contains("along the measured t_c = 1e-4 curve")), "{:?}", tc.notes);
 }

@@ -72,8 +72,37 @@ pub struct NativePoint {
     /// Wall-clock seconds per simulated time unit, when timed.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub wall_seconds_per_time_unit: Option<f64>,
+    /// Fraction of the pair collisions the TC model made elastic (t_c > 0), when counted.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub elastic_fraction: Option<f64>,
     /// Where the numbers come from.
     pub source: String,
+}
+
+/// The TC model's bias on one quantity as a law in the fraction x of collisions it makes
+/// elastic: (with TC − without)/without = β·x, fitted through the origin to paired ensembles
+/// at several t_c from the same formed clusters (docs/validation/close-packed.md).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TcBiasLaw {
+    /// The quantity (`n_max_over_nc`, `sigma_over_R`).
+    pub quantity: String,
+    /// The N it was measured at.
+    pub n: usize,
+    /// β.
+    pub slope_per_elastic_fraction: f64,
+    /// Its one-sigma error (Birge-scaled).
+    pub slope_error: f64,
+    /// The largest elastic fraction measured: the law is not carried beyond it.
+    pub elastic_fraction_max: f64,
+    /// Where the numbers come from.
+    pub source: String,
+}
+
+impl TcBiasLaw {
+    /// The bias bounded as the cross-check's model errors are, (|β| + 2σ_β)·x.
+    pub fn bound(&self, elastic_fraction: f64) -> f64 {
+        (self.slope_per_elastic_fraction.abs() + 2.0 * self.slope_error) * elastic_fraction
+    }
 }
 
 /// An N (and t_c) at which the engine stopped with inelastic collapse.
@@ -172,6 +201,9 @@ pub struct Calibration {
     /// The TC model's measured accuracy cost.
     #[serde(default)]
     pub tc_accuracy: Vec<TcAccuracyPoint>,
+    /// The TC model's bias laws in its elastic fraction.
+    #[serde(default)]
+    pub tc_bias: Vec<TcBiasLaw>,
 }
 
 impl Calibration {
@@ -218,6 +250,28 @@ impl Calibration {
         }
         for p in &c.lammps {
             bad("lammps", p.n, "ns_per_atom_step", p.ns_per_atom_step)?;
+        }
+        for l in &c.tc_bias {
+            bad("tc_bias", l.n, "elastic_fraction_max", l.elastic_fraction_max)?;
+            bad("tc_bias", l.n, "slope_error", l.slope_error)?;
+            if !l.slope_per_elastic_fraction.is_finite()
+                || !["n_max_over_nc", "sigma_over_R"].contains(&l.quantity.as_str())
+            {
+                crate::fail!(
+                    "{origin}: tc_bias law at n = {}: keys `slope_per_elastic_fraction` = {} and `quantity` = {:?}: allowed: a finite number, \"n_max_over_nc\" or \"sigma_over_R\"",
+                    l.n,
+                    l.slope_per_elastic_fraction,
+                    l.quantity
+                );
+            }
+        }
+        for p in &c.native {
+            if let Some(x) = p.elastic_fraction.filter(|x| !(x.is_finite() && (0.0..=1.0).contains(x))) {
+                crate::fail!(
+                    "{origin}: native point at n = {}: key `elastic_fraction` = {x}: allowed: a fraction in [0, 1]",
+                    p.n
+                );
+            }
         }
         for p in &c.tc_accuracy {
             bad("tc_accuracy", p.n, "tc", p.tc)?;
@@ -273,6 +327,7 @@ impl Calibration {
         put(&mut self.collapse, other.collapse, |a, b| a.n == b.n && a.tc == b.tc);
         put(&mut self.relaxation, other.relaxation, |a, b| a.n == b.n);
         put(&mut self.tc_accuracy, other.tc_accuracy, |a, b| a.n == b.n && a.tc == b.tc && a.quantity == b.quantity);
+        put(&mut self.tc_bias, other.tc_bias, |a, b| a.quantity == b.quantity);
         put(&mut self.lammps, other.lammps, same_lammps_point);
         Ok(self)
     }
@@ -360,6 +415,7 @@ mod tests {
             tc: 0.0,
             collisions_per_time_unit: 1200.0,
             wall_seconds_per_time_unit: None,
+            elastic_fraction: None,
             source: "test".into(),
         }];
         new.collapse.clear();
