@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Stops what scripts/slurm-up.sh started (listed in STATE_DIR/started): slurmd and slurmctld
-# by their pid files, munged when it was started too. Daemons that were already running when
-# slurm-up.sh ran are left alone. Usage: scripts/slurm-down.sh [STATE_DIR]
+# by their pid files, munged when it was started too, and removes STATE_DIR once its own
+# daemons are stopped. Daemons that were already running when slurm-up.sh ran are left alone,
+# and so is their state. Usage: scripts/slurm-down.sh [STATE_DIR]
 set -uo pipefail
 dir=${1:-/tmp/granclust-slurm}
 [ -f "$dir/started" ] || exit 0
@@ -22,4 +23,8 @@ if grep -qx munged "$dir/started"; then
     stop_pidfile /run/munge/munged.pid
     pkill -x munged 2>/dev/null || true
 fi
-: >"$dir/started"
+if grep -qx slurm "$dir/started"; then
+    rm -rf "$dir"
+else
+    : >"$dir/started"
+fi

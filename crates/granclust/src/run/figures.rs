@@ -207,7 +207,7 @@ fn pdf_figure(dir: &Path, an: &Analysis) -> Result<()> {
             hlines: vec![],
             vlines: vec![],
             log_x: false,
-            legend: Legend::MiddleRight,
+            legend: Legend::Below,
         },
     )?;
     Ok(())
@@ -248,7 +248,7 @@ fn acf_figure(dir: &Path, an: &Analysis) -> Result<()> {
             hlines: vec![0.0],
             vlines: vec![],
             log_x: false,
-            legend: Legend::MiddleRight,
+            legend: Legend::Below,
         },
     )?;
     Ok(())
