@@ -217,6 +217,8 @@ pub struct Series<'a> {
 pub enum Style {
     /// Points, with error bars when given.
     Points,
+    /// Open points, with error bars when given: values whose bars are not reliable.
+    Hollow,
     /// A solid line.
     Line,
     /// A dashed line.
@@ -390,7 +392,7 @@ fn chart_body<'a, DB: DrawingBackend + 'a, X: Ranged<ValueType = f64>>(
                     }
                 }
             }
-            Style::Points => {
+            Style::Points | Style::Hollow => {
                 if !s.err.is_empty() {
                     let bars: Vec<(f64, f64, f64)> =
                         s.x.iter()
@@ -408,11 +410,11 @@ fn chart_body<'a, DB: DrawingBackend + 'a, X: Ranged<ValueType = f64>>(
                         .map_err(|e| e.to_string())?;
                 }
                 let pts: Vec<(f64, f64)> = runs.into_iter().flatten().collect();
-                let drawn = chart
-                    .draw_series(pts.into_iter().map(|p| Circle::new(p, 3, color.filled())))
-                    .map_err(|e| e.to_string())?;
+                let mark = if s.style == Style::Hollow { color.stroke_width(1) } else { color.filled() };
+                let drawn =
+                    chart.draw_series(pts.into_iter().map(|p| Circle::new(p, 3, mark))).map_err(|e| e.to_string())?;
                 if inline {
-                    drawn.label(s.label).legend(move |(x, y)| Circle::new((x + 9, y), 4, color.filled()));
+                    drawn.label(s.label).legend(move |(x, y)| Circle::new((x + 9, y), 4, mark));
                 }
             }
         }
@@ -449,6 +451,7 @@ fn legend_below<DB: DrawingBackend>(
         let c = *color;
         match style {
             Style::Points => area.draw(&Circle::new((x + 9, y), 4, c.filled())),
+            Style::Hollow => area.draw(&Circle::new((x + 9, y), 4, c.stroke_width(1))),
             Style::Line => area.draw(&PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2))),
             Style::Dashed => area
                 .draw(&PathElement::new(vec![(x, y), (x + 7, y)], c.stroke_width(2)))

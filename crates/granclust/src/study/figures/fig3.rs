@@ -40,6 +40,25 @@ pub struct Fig3Row {
     pub runs: usize,
     /// Production (sampled simulated time) of each run: the bars' length of sampling.
     pub production_per_run: f64,
+    /// Whether every run's σ/R bar is reliable at its length (`analysis.estimates`); drawn
+    /// filled when so, hollow when not.
+    #[serde(rename = "sigma_over_R_reliable", default)]
+    pub sigma_over_r_reliable: bool,
+    /// The same for n_max/n_c about the centre of mass.
+    #[serde(default)]
+    pub n_max_over_nc_com_reliable: bool,
+}
+
+/// Whether every run in `dirs` reports `key`'s bar as reliable (false when a run has no
+/// analysis or no such estimate).
+fn all_reliable(dirs: &[std::path::PathBuf], key: &str) -> bool {
+    !dirs.is_empty()
+        && dirs.iter().all(|d| {
+            crate::record::summary::Summary::read(d)
+                .ok()
+                .and_then(|s| s.analysis.and_then(|a| a.estimates.get(key).map(|e| e.reliable)))
+                .unwrap_or(false)
+        })
 }
 
 /// Fig. 3: n_max/n_c and σ/R versus N.
@@ -71,6 +90,8 @@ pub(super) fn fig3_rows(cx: &Ctx, aggs: &[sweep::Aggregate]) -> Result<Vec<Fig3R
             tc: at.kind.tc(),
             runs: at.dirs.len(),
             production_per_run: at.production,
+            sigma_over_r_reliable: all_reliable(&at.dirs, "sigma_over_R"),
+            n_max_over_nc_com_reliable: all_reliable(&at.dirs, "n_max_over_nc_com"),
         });
     }
     Ok(csv)
@@ -93,6 +114,13 @@ pub(super) fn theory_n_max(cx: &Ctx, ns: &[f64]) -> Result<(Vec<f64>, Vec<f64>)>
     let tg = at(&|n| Ok(hydrostatic::shoot(&g, cx.f_of(n as usize), &[0.0])?.n_max_over_nc))?;
     let te = at(&|n| Ok(hydrostatic::shoot(&e, cx.f_of(n as usize), &[0.0])?.n_max_over_nc))?;
     Ok((tg, te))
+}
+
+/// The points of (x, y, err) whose flag is `keep`.
+type Split = (Vec<f64>, Vec<f64>, Vec<f64>);
+fn split(x: &[f64], y: &[f64], e: &[f64], ok: &[bool], keep: bool) -> Split {
+    let idx: Vec<usize> = (0..x.len()).filter(|&i| ok[i] == keep).collect();
+    (idx.iter().map(|&i| x[i]).collect(), idx.iter().map(|&i| y[i]).collect(), idx.iter().map(|&i| e[i]).collect())
 }
 
 pub(super) fn fig3(cx: &mut Ctx, aggs: &[sweep::Aggregate]) -> Result<()> {
@@ -120,6 +148,8 @@ pub(super) fn fig3(cx: &mut Ctx, aggs: &[sweep::Aggregate]) -> Result<()> {
         nce: Vec<f64>,
         sg: Vec<f64>,
         sge: Vec<f64>,
+        n_ok: Vec<bool>,
+        s_ok: Vec<bool>,
     }
     let groups: Vec<Group> = kinds
         .iter()
@@ -135,9 +165,31 @@ pub(super) fn fig3(cx: &mut Ctx, aggs: &[sweep::Aggregate]) -> Result<()> {
                 nce: c(|r| r.n_max_over_nc_com_error),
                 sg: c(|r| r.sigma_over_r),
                 sge: c(|r| r.sigma_over_r_error),
+                n_ok: rows.iter().map(|r| r.n_max_over_nc_com_reliable).collect(),
+                s_ok: rows.iter().map(|r| r.sigma_over_r_reliable).collect(),
             }
         })
         .collect();
+    // Each kind's points in two series: filled where every run's bar is reliable, hollow
+    // (with the production still needed in the analysis) where not.
+    let parts = |label: &dyn Fn(&Group) -> String, y: fn(&Group) -> (&Vec<f64>, &Vec<f64>, &Vec<bool>)| {
+        groups
+            .iter()
+            .flat_map(|g| {
+                let (v, e, ok) = y(g);
+                [
+                    (label(g), (g.color, Style::Points), split(&g.x, v, e, ok, true)),
+                    (
+                        format!("{} (bar not yet reliable)", label(g)),
+                        (g.color, Style::Hollow),
+                        split(&g.x, v, e, ok, false),
+                    ),
+                ]
+            })
+            .collect::<Vec<(String, (RGBColor, Style), Split)>>()
+    };
+    let n_parts = parts(&|g| g.label_com.clone(), |g| (&g.ncm, &g.nce, &g.n_ok));
+    let s_parts = parts(&|g| g.label_sigma.to_string(), |g| (&g.sg, &g.sge, &g.s_ok));
     let log = spans_decades(&nx);
     let (xlo, xhi) = n_range(&nx, log);
     // Theory curves on a grid that suits the axis (geometric on a log axis), short of the
@@ -169,16 +221,10 @@ pub(super) fn fig3(cx: &mut Ctx, aggs: &[sweep::Aggregate]) -> Result<()> {
                 x: (xlo, xhi),
                 y: ((lo1 - pad1).max(0.0), hi1 + pad1),
             },
-            series: groups
+            series: n_parts
                 .iter()
-                .map(|g| Series {
-                    label: &g.label_com,
-                    x: &g.x,
-                    y: &g.ncm,
-                    err: &g.nce,
-                    color: g.color,
-                    style: Style::Points,
-                })
+                .filter(|p| !p.2.0.is_empty())
+                .map(|(label, (color, style), (x, y, e))| Series { label, x, y, err: e, color: *color, style: *style })
                 .chain([
                     Series {
                         label: "about the box centre",
@@ -205,16 +251,10 @@ pub(super) fn fig3(cx: &mut Ctx, aggs: &[sweep::Aggregate]) -> Result<()> {
                 x: (xlo, xhi),
                 y: (0.0, smax.max(1e-3)),
             },
-            series: groups
+            series: s_parts
                 .iter()
-                .map(|g| Series {
-                    label: &g.label_sigma,
-                    x: &g.x,
-                    y: &g.sg,
-                    err: &g.sge,
-                    color: g.color,
-                    style: Style::Points,
-                })
+                .filter(|p| !p.2.0.is_empty())
+                .map(|(label, (color, style), (x, y, e))| Series { label, x, y, err: e, color: *color, style: *style })
                 .chain([Series {
                     label: "independent disks, (R_w/R)/√(2N)",
                     x: &guide_n,
@@ -239,8 +279,9 @@ pub(super) fn fig3(cx: &mut Ctx, aggs: &[sweep::Aggregate]) -> Result<()> {
          native blue, native with the TC model orange, LAMMPS black; about the box centre purple) \
          and from Grossman and Enskog-type hydrostatics; (b) σ/R versus N with the N^(-1/2) guide of \
          independent disks, ⟨r_m²⟩ = R_w²/(2N). Error bars: the larger of the propagated error and the \
-         seed-to-seed standard error; the CSV gives each point's engine, runs and production per run \
-         (the table above), which set how far the bars can be trusted (docs/validation/coverage.md)",
+         seed-to-seed standard error; filled where every run's bar is reliable at its length, hollow where \
+         not (the runs' analysis.md names the production they still need); the CSV gives each point's \
+         engine, runs, production per run and reliability (docs/validation/coverage.md)",
     );
     Ok(())
 }
