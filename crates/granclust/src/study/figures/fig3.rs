@@ -172,7 +172,8 @@ pub(super) fn fig3(cx: &mut Ctx, aggs: &[sweep::Aggregate]) -> Result<()> {
         .collect();
     // Each kind's points in two series: filled where every run's bar is reliable, hollow
     // (with the production still needed in the analysis) where not.
-    let parts = |label: &dyn Fn(&Group) -> String, y: fn(&Group) -> (&Vec<f64>, &Vec<f64>, &Vec<bool>)| {
+    type Pick = fn(&Group) -> (&Vec<f64>, &Vec<f64>, &Vec<bool>);
+    let parts = |label: &dyn Fn(&Group) -> String, y: Pick| {
         groups
             .iter()
             .flat_map(|g| {
