@@ -83,7 +83,7 @@ pub fn movie(a: MovieArgs) -> Result<u8> {
     granclust::movie::check_fps(a.fps)?;
     let snapshots = snapshots_of(&a.dir)?;
     // Bad frame choices are refused before any directory is made.
-    range.indices(granclust::io::snapshot::SnapshotReader::open(&snapshots)?.frames())?;
+    let chosen = range.indices(granclust::io::snapshot::SnapshotReader::open(&snapshots)?.frames())?.len();
     let target = match (&a.frames_dir, &a.out) {
         (Some(d), _) => Target::Pngs(d.clone()),
         (None, Some(out)) => Target::movie(out)?,
@@ -101,6 +101,13 @@ pub fn movie(a: MovieArgs) -> Result<u8> {
         t => parent_of(t.path()),
     };
     let _lock = granclust::io::lock::DirLock::acquire(out_dir, "movie", false)?;
+    if !matches!(target, Target::Pngs(_)) && (chosen as f64) < 3.0 * a.fps {
+        eprintln!(
+            "granclust movie: note: {chosen} frames make {:.1} s at {} fps; for a smoother movie rerun with a smaller --set run.snapshot_interval (its default is 100 time units)",
+            chosen as f64 / a.fps,
+            a.fps
+        );
+    }
     let bar = std::cell::OnceCell::new();
     let made = granclust::movie::make(&snapshots, &target, range, a.fps, &look, |done, total| {
         bar.get_or_init(|| granclust::progress::Progress::new("granclust movie", "frames", total as f64))
