@@ -123,17 +123,15 @@ fn split(x: &[f64], y: &[f64], e: &[f64], ok: &[bool], keep: bool) -> Split {
     (idx.iter().map(|&i| x[i]).collect(), idx.iter().map(|&i| y[i]).collect(), idx.iter().map(|&i| e[i]).collect())
 }
 
-pub(super) fn fig3(cx: &mut Ctx, aggs: &[sweep::Aggregate]) -> Result<()> {
-    let csv = fig3_rows(cx, aggs)?;
-    let rw = (cx.radius - 0.5 * cx.diameter) / cx.radius;
-    let col = |f: fn(&Fig3Row) -> f64| csv.iter().map(f).collect::<Vec<f64>>();
-    let nx = col(|r| r.n as f64);
-    let (nb, nbe) = (col(|r| r.n_max_over_nc_box), col(|r| r.n_max_over_nc_box_error));
-    let (ncm, nce) = (col(|r| r.n_max_over_nc_com), col(|r| r.n_max_over_nc_com_error));
-    let (sg, sge) = (col(|r| r.sigma_over_r), col(|r| r.sigma_over_r_error));
+/// One labelled series of Fig. 3: (label, (colour, style), points).
+type Part = (String, (RGBColor, Style), Split);
+
+/// The n_max (centre of mass) and σ series of Fig. 3: per kind of run (engine, TC model) in its
+/// own colour, filled where every run's bar is reliable, hollow where not.
+fn kind_series(cx: &Ctx, csv: &[Fig3Row]) -> (Vec<Part>, Vec<Part>) {
     // One series per kind of run (engine, TC model), each in its own colour.
     let mut kinds: Vec<RunKind> = vec![];
-    for r in &csv {
+    for r in csv {
         let k = cx.at(r.n).kind;
         if !kinds.contains(&k) {
             kinds.push(k);
@@ -187,10 +185,23 @@ pub(super) fn fig3(cx: &mut Ctx, aggs: &[sweep::Aggregate]) -> Result<()> {
                     ),
                 ]
             })
-            .collect::<Vec<(String, (RGBColor, Style), Split)>>()
+            .collect::<Vec<Part>>()
     };
-    let n_parts = parts(&|g| g.label_com.clone(), |g| (&g.ncm, &g.nce, &g.n_ok));
-    let s_parts = parts(&|g| g.label_sigma.to_string(), |g| (&g.sg, &g.sge, &g.s_ok));
+    (
+        parts(&|g| g.label_com.clone(), |g| (&g.ncm, &g.nce, &g.n_ok)),
+        parts(&|g| g.label_sigma.to_string(), |g| (&g.sg, &g.sge, &g.s_ok)),
+    )
+}
+
+pub(super) fn fig3(cx: &mut Ctx, aggs: &[sweep::Aggregate]) -> Result<()> {
+    let csv = fig3_rows(cx, aggs)?;
+    let rw = (cx.radius - 0.5 * cx.diameter) / cx.radius;
+    let col = |f: fn(&Fig3Row) -> f64| csv.iter().map(f).collect::<Vec<f64>>();
+    let nx = col(|r| r.n as f64);
+    let (nb, nbe) = (col(|r| r.n_max_over_nc_box), col(|r| r.n_max_over_nc_box_error));
+    let (ncm, nce) = (col(|r| r.n_max_over_nc_com), col(|r| r.n_max_over_nc_com_error));
+    let (sg, sge) = (col(|r| r.sigma_over_r), col(|r| r.sigma_over_r_error));
+    let (n_parts, s_parts) = kind_series(cx, &csv);
     let log = spans_decades(&nx);
     let (xlo, xhi) = n_range(&nx, log);
     // Theory curves on a grid that suits the axis (geometric on a log axis), short of the
