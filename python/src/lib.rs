@@ -217,10 +217,8 @@ fn read_frame(path: PathBuf, k: usize) -> PyResult<(f64, Vec<f64>)> {
 #[pyfunction]
 #[pyo3(signature = (x, cutoff, periodic = None))]
 fn psi6(x: Vec<f64>, cutoff: f64, periodic: Option<f64>) -> PyResult<Vec<f64>> {
-    if x.len() % 2 != 0
-        || !(cutoff.is_finite() && cutoff > 0.0)
-        || periodic.is_some_and(|l| !(l.is_finite() && l > 0.0))
-    {
+    let valid = x.len().is_multiple_of(2) && cutoff.is_finite() && cutoff > 0.0;
+    if !valid || periodic.is_some_and(|l| !(l.is_finite() && l > 0.0)) {
         return Err(py_err(granclust::err!(
             "psi6: positions must come in (x, y) pairs, cutoff = {cutoff} and periodic = {periodic:?} finite and > 0"
         )));

@@ -291,12 +291,12 @@ mod tests {
         let got = with.iter().sum::<f64>() / with.len() as f64;
         // Σ_{n≥1} e^{−λ} λⁿ/n! / n, normalised by 1 − e^{−λ}.
         let mut want = 0.0;
-        let mut term = (-lambda as f64).exp();
+        let mut term = (-lambda).exp();
         for k in 1..60 {
             term *= lambda / k as f64;
             want += term / k as f64;
         }
-        want /= 1.0 - (-lambda as f64).exp();
+        want /= 1.0 - (-lambda).exp();
         // The sample holds ~13 000 disks; |ψ₆|² has a spread of ~0.3: ~0.003 standard error.
         assert!((got - want).abs() < 0.012, "got {got}, want {want}");
     }
