@@ -165,9 +165,12 @@ def test_the_example_computes_the_com_pdf_granclust_computes(tmp):
 
 
 CTRL_C_SCRIPT = """
-import sys, granclust
+import signal, sys, granclust
+# Python leaves SIGINT ignored when its parent ignored it (a shell's background job does);
+# a user's Ctrl-C is what this test stands for, so the child takes the default handler.
+signal.signal(signal.SIGINT, signal.default_int_handler)
 s = granclust.Scene.default()
-for k, v in [("particles.n", 150), ("container.radius", 25), ("run.warmup", 5), ("run.production", 1000000),
+for k, v in [("particles.n", 150), ("container.radius", 25), ("run.warmup", 5), ("run.production", 300000),
              ("run.snapshot_interval", 100)]:
     s = s.set(k, v)
 print("READY", flush=True)
@@ -187,8 +190,8 @@ def test_ctrl_c_stops_a_run_at_a_checkpoint_that_resumes_to_the_same_bytes(tmp):
     out = tmp / "int"
     p = subprocess.Popen([os.sys.executable, "-c", CTRL_C_SCRIPT, str(out)], stdout=subprocess.PIPE, text=True)
     assert p.stdout.readline().strip() == "READY"
-    # The run takes about 27 s on an idle 2-core machine (1e6 time units at ~4e4 per second):
-    # interrupt it once it is writing, a second in; a run of 3e5 once finished first here.
+    # The run takes about 7 s on an idle 2-core machine (3e5 time units at ~4e4 per second):
+    # interrupt it once it is writing, a second in, so a fast machine cannot finish first.
     deadline = time.monotonic() + 60
     while not (out / "timeseries.csv.partial").exists() and time.monotonic() < deadline:
         time.sleep(0.05)
@@ -203,7 +206,7 @@ def test_ctrl_c_stops_a_run_at_a_checkpoint_that_resumes_to_the_same_bytes(tmp):
     # Python works on after the interrupt, and the resumed run is the uninterrupted one.
     summary = granclust.resume(out)
     o = cli("run", "--out", tmp / "whole", "--set", "particles.n=150", "--set", "container.radius=25",
-            "--set", "run.warmup=5", "--set", "run.production=1000000", "--set", "run.snapshot_interval=100")
+            "--set", "run.warmup=5", "--set", "run.production=300000", "--set", "run.snapshot_interval=100")
     assert o.returncode == 0, o.stderr
     for name in ["timeseries.csv", "snapshots.bin", "final_state.bin"]:
         assert (out / name).read_bytes() == (tmp / "whole" / name).read_bytes(), name
