@@ -49,16 +49,19 @@ pub struct Fig3Row {
     pub n_max_over_nc_com_reliable: bool,
 }
 
-/// Whether every run in `dirs` reports `key`'s bar as reliable (false when a run has no
-/// analysis or no such estimate).
-fn all_reliable(dirs: &[std::path::PathBuf], key: &str) -> bool {
-    !dirs.is_empty()
-        && dirs.iter().all(|d| {
-            crate::record::summary::Summary::read(d)
-                .ok()
-                .and_then(|s| s.analysis.and_then(|a| a.estimates.get(key).map(|e| e.reliable)))
-                .unwrap_or(false)
+/// Whether every run in `dirs` reports σ/R's and n_max's (centre of mass) bars as reliable
+/// (false when a run has no analysis or no such estimate); each summary read once.
+fn all_reliable(dirs: &[std::path::PathBuf]) -> (bool, bool) {
+    let verdicts: Vec<(bool, bool)> = dirs
+        .iter()
+        .map(|d| {
+            let an = crate::record::summary::Summary::read(d).ok().and_then(|s| s.analysis);
+            let ok = |k: &str| an.as_ref().and_then(|a| a.estimates.get(k)).is_some_and(|e| e.reliable);
+            (ok("sigma_over_R"), ok("n_max_over_nc_com"))
         })
+        .collect();
+    let all = |f: fn(&(bool, bool)) -> bool| !verdicts.is_empty() && verdicts.iter().all(f);
+    (all(|v| v.0), all(|v| v.1))
 }
 
 /// Fig. 3: n_max/n_c and σ/R versus N.
@@ -74,6 +77,7 @@ pub(super) fn fig3_rows(cx: &Ctx, aggs: &[sweep::Aggregate]) -> Result<Vec<Fig3R
         let (Some(b), Some(c), Some(s)) = (a.n_max_over_nc, a.n_max_over_nc_com, a.sigma_over_r) else { continue };
         let f = cx.f_of(a.n);
         let at = cx.at(a.n);
+        let reliable = all_reliable(&at.dirs);
         csv.push(Fig3Row {
             n: a.n,
             f,
@@ -90,8 +94,8 @@ pub(super) fn fig3_rows(cx: &Ctx, aggs: &[sweep::Aggregate]) -> Result<Vec<Fig3R
             tc: at.kind.tc(),
             runs: at.dirs.len(),
             production_per_run: at.production,
-            sigma_over_r_reliable: all_reliable(&at.dirs, "sigma_over_R"),
-            n_max_over_nc_com_reliable: all_reliable(&at.dirs, "n_max_over_nc_com"),
+            sigma_over_r_reliable: reliable.0,
+            n_max_over_nc_com_reliable: reliable.1,
         });
     }
     Ok(csv)
