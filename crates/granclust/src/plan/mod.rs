@@ -343,8 +343,7 @@ pub fn plan(scene: &Scene, o: &PlanOptions) -> Result<PlanReport> {
             cands.push(lammps(scene, n, r, o, model));
         }
         let cost = |p: &Prediction| p.wall_clock_seconds.unwrap_or(f64::INFINITY);
-        let best_meeting =
-            cands.iter().enumerate().filter(|(_, p)| p.meets_target).min_by(|a, b| cost(a.1).total_cmp(&cost(b.1)));
+        let best_meeting = cheapest_meeting(&cands);
         let (i, reason) = match best_meeting {
             Some((i, p)) => {
                 let others: Vec<String> = cands
@@ -400,6 +399,22 @@ pub fn write(out: &std::path::Path, r: &PlanReport) -> Result<()> {
     crate::io::atomic::write(&out.join("plan.json"), serde_json::to_string_pretty(r)?.as_bytes())?;
     crate::io::atomic::write(&out.join("plan.md"), markdown(r).as_bytes())?;
     crate::record::readme::write_dir_readme(out, crate::record::readme::DirKind::Plan)
+}
+
+/// Predicted wall-clock times this close to the fastest are a tie (the cost laws are good to
+/// about this much: docs/validation/planner.md): the tie goes to the fewest core-hours.
+pub const WALL_CLOCK_TIE: f64 = 0.05;
+
+/// The candidate that meets the target soonest, ties within [`WALL_CLOCK_TIE`] going to the
+/// one that uses the fewest core-hours.
+fn cheapest_meeting(cands: &[Prediction]) -> Option<(usize, &Prediction)> {
+    let cost = |p: &Prediction| p.wall_clock_seconds.unwrap_or(f64::INFINITY);
+    let meeting = || cands.iter().enumerate().filter(|(_, p)| p.meets_target);
+    let fastest = meeting().map(|(_, p)| cost(p)).min_by(f64::total_cmp)?;
+    meeting().filter(|(_, p)| cost(p) <= fastest * (1.0 + WALL_CLOCK_TIE)).min_by(|a, b| {
+        let hours = |p: &Prediction| p.core_hours.unwrap_or(f64::INFINITY);
+        hours(a.1).total_cmp(&hours(b.1)).then(cost(a.1).total_cmp(&cost(b.1)))
+    })
 }
 
 /// The predicted wall-clock seconds of a native run of `scene` (what `summary.json` records

@@ -371,16 +371,43 @@ fn the_tc_bias_law_bounds_the_model_error_by_the_elastic_fraction() {
 
 #[test]
 fn a_tc_measured_to_a_smaller_n_follows_the_longer_tc_curves_shape() {
-    // t_c = 1e-6 is measured to N = 10 000, t_c = 1e-4 to 30 000: at 30 000 the 1e-6 rate is
-    // its own at 10 000 times the 1e-4 curve's growth from 10 000 to 30 000.
+    // t_c = 1e-6 is measured to a smaller N than t_c = 1e-4 (to 30 000): at 30 000 the 1e-6
+    // rate is its own at its largest measured N times the 1e-4 curve's growth from there.
     let s = Scene::default_scene();
     let o = options(&[30000], Target::Production(100.0), 1);
     let rate = |n: usize, tc: f64| {
         o.calibration.native.iter().find(|p| p.n == n && p.tc == tc).unwrap().collisions_per_time_unit
     };
-    let want = rate(10000, 1e-6) * rate(30000, 1e-4) / rate(10000, 1e-4);
+    let last = o.calibration.native.iter().filter(|p| p.tc == 1e-6).map(|p| p.n).max().unwrap();
+    assert!(last < 30000 && o.calibration.native.iter().any(|p| p.n == last && p.tc == 1e-4));
+    let want = rate(last, 1e-6) * rate(30000, 1e-4) / rate(last, 1e-4);
     let r = plan(&s, &o).unwrap();
     let tc = r.entries[0].candidates.iter().find(|p| p.tc == 1e-6).unwrap();
     approx::assert_relative_eq!(tc.collisions_per_time_unit.unwrap(), want, max_relative = 1e-9);
     assert!(tc.notes.iter().any(|n| n.contains("along the measured t_c = 1e-4 curve")), "{:?}", tc.notes);
+}
+
+#[test]
+fn a_wall_clock_tie_goes_to_the_fewest_core_hours() {
+    // Scale one LAMMPS candidate's cost so that two ranks predict a little faster than the TC
+    // engine on one core: within WALL_CLOCK_TIE the single core wins; beyond it, LAMMPS.
+    let s = Scene::default_scene();
+    let pick = |lammps_speedup: f64| {
+        let mut o = options(&[30000], Target::Production(100.0), 2);
+        let r = plan(&s, &o).unwrap();
+        let tc = r.entries[0].candidates.iter().find(|p| p.tc == 1e-6).unwrap().wall_clock_seconds.unwrap();
+        let two = candidate(&r, 30000, EngineKind::Lammps, 2).wall_clock_seconds.unwrap();
+        // LAMMPS's seconds scale with its per-atom-step cost; aim two ranks at tc / speedup.
+        let k = tc / two / lammps_speedup;
+        for p in &mut o.calibration.lammps {
+            p.ns_per_atom_step *= k;
+        }
+        let r = plan(&s, &o).unwrap();
+        let e = &r.entries[0];
+        let two = candidate(&r, 30000, EngineKind::Lammps, 2).wall_clock_seconds.unwrap();
+        approx::assert_relative_eq!(tc / two, lammps_speedup, max_relative = 1e-3);
+        (e.chosen, e.chosen_ranks)
+    };
+    assert_eq!(pick(1.0 + WALL_CLOCK_TIE / 2.0), (EngineKind::Native, 1));
+    assert_eq!(pick(1.0 + 2.0 * WALL_CLOCK_TIE), (EngineKind::Lammps, 2));
 }
