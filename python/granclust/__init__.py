@@ -1,5 +1,6 @@
-"""granclust from Python: scenes, native runs, run directories as numpy arrays, the
-hydrostatic theory and marginal stability.
+"""granclust from Python: scenes, native and LAMMPS runs, cross-checks, sweeps, plans and
+coverage studies, run directories as numpy arrays, the hydrostatic theory and marginal
+stability. Each call is the CLI's subcommand of the same name, run by the same library.
 
 A thin layer over the Rust library (``granclust._native``): every result is the library's,
 errors are subclasses of :class:`GranclustError`, one per kind (:class:`InputError`,
@@ -23,7 +24,8 @@ import json
 import os
 import struct
 from pathlib import Path
-from typing import Any, Dict, List, Optional, Tuple, Union
+from dataclasses import dataclass
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -42,6 +44,7 @@ from ._native import (
 )
 
 __all__ = [
+    "CrossCheck",
     "DamagedDataError",
     "EngineError",
     "FailedError",
@@ -51,13 +54,21 @@ __all__ = [
     "InputError",
     "LammpsError",
     "LammpsNotFoundError",
+    "Plan",
     "RunDir",
     "RunInterrupted",
     "Scene",
+    "Sweep",
+    "Verdict",
+    "coverage",
+    "cross_check",
     "k_max",
+    "lammps_run",
+    "plan",
     "resume",
     "run",
     "stability",
+    "sweep",
     "theory",
 ]
 __version__: str = _native.__version__
@@ -270,3 +281,317 @@ def stability(lambda_: float, f: Any) -> np.ndarray:
 def k_max(lambda_: float, scan: int = 240) -> Optional[Tuple[float, float]]:
     """The largest marginal k over f at Λ and the f of it; None when stable for every k."""
     return _native.k_max(float(lambda_), scan)
+
+
+def _ns(n: Union[str, int, Sequence[int]]) -> str:
+    """N values as the CLI's ``--n`` takes them: a list, one N, or "150,315" / "150:5055:165"."""
+    if isinstance(n, str):
+        return n
+    if isinstance(n, int):
+        return str(n)
+    return ",".join(str(int(v)) for v in n)
+
+
+def _paths(dirs: Optional[Sequence[PathLike]]) -> List[str]:
+    return [os.fspath(d) for d in (dirs or [])]
+
+
+def lammps_run(
+    scene: Optional[Scene],
+    out: PathLike,
+    np: Optional[int] = None,
+    lmp: Optional[PathLike] = None,
+    time_limit: Optional[float] = None,
+    force: bool = False,
+    resume: bool = False,
+    checkpoint_interval: Optional[float] = None,
+    progress: bool = False,
+    max_hours: Optional[float] = 2.0,
+) -> Dict[str, Any]:
+    """``granclust lammps-run``: ``scene`` through LAMMPS (the stiff Hookean deck, on ``np`` MPI
+    ranks through ``mpirun`` above 1) into ``out``, analysed as the CLI analyses it; returns
+    ``summary.json`` as a dict (a :class:`RunDir` opens the directory). With ``resume=True`` the
+    interrupted run in ``out`` continues from its newest restart file (``scene=None``: the run's
+    own). Raises :class:`LammpsNotFoundError` when ``lmp`` is missing, :class:`RunInterrupted`
+    on Ctrl-C (a restart file is written)."""
+    text = scene.text if scene is not None else None
+    overrides = scene.overrides if scene is not None else []
+    summary: Dict[str, Any] = json.loads(
+        _native.lammps_run(
+            text,
+            overrides,
+            os.fspath(out),
+            None if lmp is None else os.fspath(lmp),
+            np,
+            time_limit,
+            force,
+            resume,
+            checkpoint_interval,
+            progress,
+            max_hours,
+        )
+    )
+    return summary
+
+
+@dataclass(frozen=True)
+class Verdict:
+    """One scalar compared by a cross-check (a row of ``crosscheck.md``'s table)."""
+
+    #: What was compared (``n_max_over_nc``, ``sigma_over_R``, ...).
+    quantity: str
+    #: The native engine's value and error.
+    native: float
+    native_error: float
+    #: LAMMPS's value and error.
+    lammps: float
+    lammps_error: float
+    #: native − LAMMPS, its combined error and the systematic difference the models allow.
+    difference: float
+    combined_error: float
+    model_error: float
+    #: ``"agree"``, ``"disagree"`` or ``"inconclusive"`` (an error bar is unreliable).
+    outcome: str
+
+    @property
+    def agree(self) -> bool:
+        """Not a disagreement (inconclusive counts as not disagreeing, as in ``crosscheck.json``)."""
+        return self.outcome != "disagree"
+
+
+class CrossCheck:
+    """A finished cross-check: the verdicts as :class:`Verdict` objects, the radial profile's
+    comparison bin by bin as numpy arrays (``crosscheck.csv``), and ``crosscheck.json`` as
+    :attr:`report`."""
+
+    def __init__(self, out: Path, report: Dict[str, Any], profile_rows: List[Dict[str, Any]]) -> None:
+        #: The cross-check directory (native/, lammps/, crosscheck.md).
+        self.out = out
+        #: ``crosscheck.json``.
+        self.report = report
+        #: One verdict per scalar quantity.
+        self.verdicts: List[Verdict] = [
+            Verdict(
+                quantity=v["quantity"],
+                native=v["a"]["value"],
+                native_error=v["a"]["error"],
+                lammps=v["b"]["value"],
+                lammps_error=v["b"]["error"],
+                difference=v["difference"],
+                combined_error=v["combined_error"],
+                model_error=v["model_error"],
+                outcome=v["outcome"],
+            )
+            for v in report["verdicts"]
+        ]
+        #: The profile comparison: r_mid_over_R, n_over_nc_native, n_over_nc_lammps, ... as
+        #: arrays (nan where a side has no value), each bin's outcome as a list of strings.
+        self.profile: Dict[str, Any] = _mixed_columns(profile_rows)
+
+    @property
+    def outcome(self) -> str:
+        """``"agree"``, ``"disagree"`` or ``"inconclusive"``."""
+        out: str = self.report["outcome"]
+        return out
+
+    @property
+    def agree(self) -> bool:
+        """No quantity and no profile bin disagrees (the CLI's exit code 0)."""
+        return bool(self.report["agree"])
+
+    def __getitem__(self, quantity: str) -> Verdict:
+        """The verdict on one quantity: ``cc["sigma_over_R"]``."""
+        for v in self.verdicts:
+            if v.quantity == quantity:
+                return v
+        raise KeyError(quantity)
+
+    def __repr__(self) -> str:
+        return f"CrossCheck({str(self.out)!r}, outcome={self.outcome!r})"
+
+
+def cross_check(
+    scene: Optional[Scene],
+    out: PathLike,
+    seeds: int = 1,
+    jobs: Optional[int] = None,
+    native: Optional[Sequence[PathLike]] = None,
+    lammps: Optional[Sequence[PathLike]] = None,
+    engine: str = "native",
+    z: float = 3.0,
+    lmp: Optional[PathLike] = None,
+    time_limit: Optional[float] = None,
+    force: bool = False,
+    progress: bool = False,
+    max_hours: Optional[float] = 2.0,
+) -> CrossCheck:
+    """``granclust cross-check``: the native engine and LAMMPS on ``scene`` (``seeds`` seeds
+    each; finished runs given as ``native=[dirs]`` / ``lammps=[dirs]`` are compared instead of
+    run, and then ``scene`` must be None), judged against each other and the theory into
+    ``out``. ``engine="auto"``: the native variant the planner picks. Without LAMMPS on PATH
+    the native run is compared with the theory only (``report["lammps"]`` is False)."""
+    given = scene is not None
+    scene = scene or Scene.default()
+    report, rows = _native.cross_check(
+        scene.text,
+        scene.overrides,
+        given,
+        os.fspath(out),
+        None if lmp is None else os.fspath(lmp),
+        time_limit,
+        z,
+        force,
+        seeds,
+        jobs,
+        _paths(native),
+        _paths(lammps),
+        engine,
+        progress,
+        max_hours,
+    )
+    return CrossCheck(Path(out), json.loads(report), json.loads(rows))
+
+
+class Sweep:
+    """A local sweep's result: ``sweep.csv`` (:attr:`runs`) and ``sweep_by_n.csv``
+    (:attr:`by_n`) as numpy columns, with the runs that failed."""
+
+    def __init__(self, out: Path, result: Dict[str, Any]) -> None:
+        #: The sweep directory (sweep.json, runs/, the tables).
+        self.out = out
+        rows: List[Dict[str, Any]] = result["rows"]
+        #: One row per run: engine and status as lists of strings, the numbers as arrays.
+        self.runs: Dict[str, Any] = _mixed_columns(rows)
+        #: One row per (engine, N): the means over seeds and their errors.
+        self.by_n: Dict[str, Any] = _mixed_columns(result["by_n"])
+        #: The runs that failed, one line each.
+        self.failures: List[str] = list(result["failures"])
+
+    def __repr__(self) -> str:
+        return f"Sweep({str(self.out)!r}, runs={len(self.runs.get('n', []))}, failures={len(self.failures)})"
+
+
+def _mixed_columns(rows: List[Dict[str, Any]]) -> Dict[str, Any]:
+    """Rows as columns: numbers (and None → nan) as float arrays, text as lists."""
+    if not rows:
+        return {}
+    out: Dict[str, Any] = {}
+    for k in rows[0]:
+        values = [r[k] for r in rows]
+        if all(v is None or isinstance(v, (int, float)) and not isinstance(v, bool) for v in values):
+            out[k] = np.array([np.nan if v is None else v for v in values], dtype=float)
+        else:
+            out[k] = values
+    return out
+
+
+def sweep(
+    scene: Optional[Scene],
+    n: Union[str, int, Sequence[int]],
+    out: PathLike,
+    seeds: int = 1,
+    jobs: Optional[int] = None,
+    engine: str = "native",
+    target: Optional[str] = None,
+    lmp: Optional[PathLike] = None,
+    lmp_np: Optional[int] = None,
+    force: bool = False,
+    max_hours: Optional[float] = 2.0,
+) -> Sweep:
+    """``granclust sweep`` on this machine: every N of ``n`` (a list, or the CLI's
+    ``"150,315"`` / ``"150:5055:165"``) × ``seeds`` seeds with ``engine`` (native, lammps, both,
+    or auto: the planner's per N for ``target``) into ``out``, ``jobs`` at once. Finished runs
+    are kept, interrupted ones continued; Ctrl-C raises :class:`RunInterrupted` after the
+    running runs wrote checkpoints (call again to continue)."""
+    scene = scene or Scene.default()
+    result = json.loads(
+        _native.sweep(
+            scene.text,
+            scene.overrides,
+            "(python)",
+            _ns(n),
+            os.fspath(out),
+            seeds,
+            jobs,
+            engine,
+            target,
+            None if lmp is None else os.fspath(lmp),
+            lmp_np,
+            force,
+            max_hours,
+        )
+    )
+    if result["interrupted"]:
+        raise RunInterrupted(
+            f"{os.fspath(out)}: sweep interrupted; the running runs wrote checkpoints. Call sweep() again to continue"
+        )
+    return Sweep(Path(out), result)
+
+
+class Plan:
+    """A plan: ``plan.json`` as :attr:`report`, ``plan.md`` as :attr:`markdown`, and every
+    candidate as a row of :attr:`candidates` (numpy columns)."""
+
+    def __init__(self, report: Dict[str, Any], markdown: str) -> None:
+        #: ``plan.json``.
+        self.report = report
+        #: ``plan.md``: the table and the reasons.
+        self.markdown = markdown
+        rows = [dict(c, n=e["n"]) for e in report["entries"] for c in e["candidates"]]
+        #: One row per (N, candidate): n, engine, ranks, tc, production, wall_clock_seconds,
+        #: core_hours, model_error_relative, meets_target, chosen, ...
+        self.candidates: Dict[str, Any] = _mixed_columns(
+            [{k: v for k, v in r.items() if not isinstance(v, (list, dict))} for r in rows]
+        )
+
+    @property
+    def chosen(self) -> List[Dict[str, Any]]:
+        """The chosen candidate at each N."""
+        return [c for e in self.report["entries"] for c in e["candidates"] if c["chosen"]]
+
+    @property
+    def total_core_hours(self) -> float:
+        """The chosen runs' core-hours, summed."""
+        return float(self.report["total_core_hours"])
+
+    def __repr__(self) -> str:
+        return f"Plan(N={[e['n'] for e in self.report['entries']]}, total_core_hours={self.total_core_hours:.3g})"
+
+
+def plan(
+    scene: Optional[Scene],
+    n: Union[str, int, Sequence[int]],
+    target: Optional[str] = None,
+    cores: Optional[int] = None,
+) -> Plan:
+    """``granclust plan``: each engine's predicted cost to reach ``target`` (``"sigma:0.05"``,
+    ``"nmax:0.01"``, ``"production:T"``; default the scene's production) at each N on ``cores``
+    (default: this machine's), from the embedded calibration, and the choice. Writes nothing."""
+    scene = scene or Scene.default()
+    report, md = _native.plan(scene.text, scene.overrides, _ns(n), target, cores)
+    return Plan(json.loads(report), md)
+
+
+def coverage(
+    scene: Optional[Scene],
+    out: PathLike,
+    seeds: int = 16,
+    production: Optional[float] = None,
+    warmup: Optional[float] = None,
+    jobs: Optional[int] = None,
+    force: bool = False,
+    progress: bool = False,
+    max_hours: Optional[float] = 2.0,
+) -> Dict[str, Any]:
+    """``granclust coverage``: ``seeds`` independent runs of ``scene`` into ``out`` and how often
+    each estimate's own error bar covers the ensemble mean: the columns of ``coverage.csv``
+    (``quantity`` and ``verdict`` as lists, the numbers as arrays)."""
+    scene = scene or Scene.default()
+    if production is not None:
+        scene = scene.set("run.production", production)
+    if warmup is not None:
+        scene = scene.set("run.warmup", warmup)
+    rows = json.loads(
+        _native.coverage(scene.text, scene.overrides, os.fspath(out), seeds, jobs, force, progress, max_hours)
+    )
+    return _mixed_columns(rows)

@@ -61,3 +61,61 @@ def theory(
 ) -> str: ...
 def marginal_k(lambda_: float, f: List[float]) -> List[Optional[float]]: ...
 def k_max(lambda_: float, scan: int = 240) -> Optional[Tuple[float, float]]: ...
+def lammps_run(
+    text: Optional[str],
+    overrides: List[str],
+    out: str,
+    lmp: Optional[str] = None,
+    np: Optional[int] = None,
+    time_limit: Optional[float] = None,
+    force: bool = False,
+    resume: bool = False,
+    checkpoint_interval: Optional[float] = None,
+    progress: bool = False,
+    max_hours: Optional[float] = 2.0,
+) -> str: ...
+def cross_check(
+    text: str,
+    overrides: List[str],
+    scene_given: bool,
+    out: str,
+    lmp: Optional[str] = None,
+    time_limit: Optional[float] = None,
+    z: float = 3.0,
+    force: bool = False,
+    seeds: int = 1,
+    jobs: Optional[int] = None,
+    native: List[str] = ...,
+    lammps: List[str] = ...,
+    engine: str = "native",
+    progress: bool = False,
+    max_hours: Optional[float] = 2.0,
+) -> Tuple[str, str]: ...
+def sweep(
+    text: str,
+    overrides: List[str],
+    origin: str,
+    n: str,
+    out: str,
+    seeds: int = 1,
+    jobs: Optional[int] = None,
+    engine: str = "native",
+    target: Optional[str] = None,
+    lmp: Optional[str] = None,
+    lmp_np: Optional[int] = None,
+    force: bool = False,
+    max_hours: Optional[float] = 2.0,
+) -> str: ...
+def plan(
+    text: str, overrides: List[str], n: str, target: Optional[str] = None, cores: Optional[int] = None
+) -> Tuple[str, str]: ...
+def coverage(
+    text: str,
+    overrides: List[str],
+    out: str,
+    seeds: int = 16,
+    jobs: Optional[int] = None,
+    force: bool = False,
+    progress: bool = False,
+    max_hours: Optional[float] = 2.0,
+) -> str: ...

@@ -66,7 +66,8 @@ pyo3::create_exception!(
 );
 
 /// The library's error as the Python exception of its kind.
-fn py_err(e: Error) -> PyErr {
+fn py_err(e: impl Into<Error>) -> PyErr {
+    let e: Error = e.into();
     let m = e.to_string();
     match e.kind() {
         ErrorKind::Input => InputError::new_err(m),
@@ -94,7 +95,7 @@ fn default_scene_text() -> &'static str {
 /// The scene `text` with `overrides` (`key=value`), validated; as JSON.
 #[pyfunction]
 fn resolve_scene(text: &str, overrides: Vec<String>) -> PyResult<String> {
-    json(&Scene::parse(text, &overrides).map_err(|e| py_err(e.into()))?)
+    json(&Scene::parse(text, &overrides).map_err(py_err)?)
 }
 
 /// Runs `work` on its own thread with the GIL released; Python's signal handlers run every
@@ -141,7 +142,7 @@ fn run(
     analyze: bool,
     max_hours: Option<f64>,
 ) -> PyResult<String> {
-    let scene = Scene::parse(&text, &overrides).map_err(|e| py_err(e.into()))?;
+    let scene = Scene::parse(&text, &overrides).map_err(py_err)?;
     let source = SceneSource { text, overrides };
     let opts = RunOptions {
         out,
@@ -207,8 +208,8 @@ fn analysis(py: Python<'_>, dir: PathBuf, bins: usize) -> PyResult<(String, Stri
 /// flattened).
 #[pyfunction]
 fn read_frame(path: PathBuf, k: usize) -> PyResult<(f64, Vec<f64>)> {
-    let mut r = granclust::io::snapshot::SnapshotReader::open(&path).map_err(|e| py_err(e.into()))?;
-    let f = r.frame(k).map_err(|e| py_err(e.into()))?;
+    let mut r = granclust::io::snapshot::SnapshotReader::open(&path).map_err(py_err)?;
+    let f = r.frame(k).map_err(py_err)?;
     Ok((f.time, f.x.iter().zip(&f.v).flat_map(|(x, v)| [x[0], x[1], v[0], v[1]]).collect()))
 }
 
@@ -253,7 +254,7 @@ fn theory(
     points: usize,
 ) -> PyResult<String> {
     use granclust::study::theory::Relations;
-    let scene = Scene::parse(text, &overrides).map_err(|e| py_err(e.into()))?;
+    let scene = Scene::parse(text, &overrides).map_err(py_err)?;
     let rel = match relations {
         "grossman" => Relations::Grossman,
         "enskog" => Relations::Enskog,
@@ -280,14 +281,266 @@ fn theory(
 /// exists), by the shooting method of `granclust stability`.
 #[pyfunction]
 fn marginal_k(lambda_: f64, f: Vec<f64>) -> PyResult<Vec<Option<f64>>> {
-    f.iter().map(|&f| granclust::theory::stability::k_shooting(lambda_, f).map_err(|e| py_err(e.into()))).collect()
+    f.iter().map(|&f| granclust::theory::stability::k_shooting(lambda_, f).map_err(py_err)).collect()
 }
 
 /// The largest marginal k over f at Λ and the f where it is reached (None: stable for all k).
 #[pyfunction]
 #[pyo3(signature = (lambda_, scan = 240))]
 fn k_max(lambda_: f64, scan: usize) -> PyResult<Option<(f64, f64)>> {
-    granclust::theory::stability::k_max(lambda_, scan).map_err(|e| py_err(e.into()))
+    granclust::theory::stability::k_max(lambda_, scan).map_err(py_err)
+}
+
+/// A job's pricing from Python's `max_hours` (None: no limit), checked as `--max-hours` is.
+fn pricing(max_hours: Option<f64>) -> PyResult<granclust::cost::Pricing> {
+    if let Some(h) = max_hours
+        && !(h.is_finite() && h > 0.0)
+    {
+        return Err(InputError::new_err(format!(
+            "max_hours = {h}: allowed: a positive number of hours (or None for no limit)"
+        )));
+    }
+    Ok(granclust::cost::Pricing::top_level(max_hours))
+}
+
+/// The N values of a sweep or plan: "150,315" or "150:5055:165".
+fn n_list(ns: &str) -> PyResult<Vec<usize>> {
+    granclust::sweep::parse_n_list(ns).map_err(py_err)
+}
+
+/// `granclust lammps-run`: the scene through LAMMPS into `out` (on `np` ranks through
+/// `mpirun`), analysed as the CLI does; `summary.json` as JSON. With `resume`, the scene is the
+/// interrupted run's unless one is given (it must then agree).
+#[pyfunction]
+#[pyo3(signature = (text, overrides, out, lmp = None, np = None, time_limit = None, force = false, resume = false, checkpoint_interval = None, progress = false, max_hours = Some(granclust::cost::DEFAULT_MAX_HOURS)))]
+#[allow(clippy::too_many_arguments)]
+fn lammps_run(
+    py: Python<'_>,
+    text: Option<String>,
+    overrides: Vec<String>,
+    out: PathBuf,
+    lmp: Option<PathBuf>,
+    np: Option<u32>,
+    time_limit: Option<f64>,
+    force: bool,
+    resume: bool,
+    checkpoint_interval: Option<f64>,
+    progress: bool,
+    max_hours: Option<f64>,
+) -> PyResult<String> {
+    use granclust::lammps::run::{LammpsRunOptions, check_ranks, run_lammps};
+    check_ranks("np", np).map_err(py_err)?;
+    if resume && force {
+        return Err(InputError::new_err(
+            "resume=True and force=True: choose one (force starts afresh, resume continues)",
+        ));
+    }
+    let scene = match text {
+        Some(t) => Scene::parse(&t, &overrides).map_err(py_err)?,
+        None if resume => granclust::lammps::segments::SegmentLog::read(&out).map_err(py_err)?.scene,
+        None => Scene::parse(granclust::scene::DEFAULT_SCENE, &overrides).map_err(py_err)?,
+    };
+    let lmp = granclust::lammps::runner::find(lmp.as_deref()).map_err(py_err)?;
+    let opts = LammpsRunOptions {
+        checkpoint_interval,
+        resume,
+        out: out.clone(),
+        lmp,
+        np,
+        time_limit,
+        force,
+        progress,
+        report: None,
+        predicted_wall_clock_seconds: granclust::plan::predict_lammps_seconds(&scene, np),
+        pricing: pricing(max_hours)?,
+    };
+    let circle = matches!(scene.container, granclust::scene::Container::Circle { .. });
+    detached(py, move || -> granclust::error::Result<()> {
+        run_lammps(&scene, &opts)?;
+        if circle && let Err(e) = granclust::run::analyze_and_record(&opts.out, granclust::run::DEFAULT_PROFILE_BINS) {
+            eprintln!("granclust.lammps_run: analysis skipped: {e}");
+        }
+        Ok(())
+    })
+    .map_err(py_err)?;
+    json(&RunDir::finished_summary(&out).map_err(py_err)?)
+}
+
+/// `granclust cross-check`: the native engine against LAMMPS (and the theory) into `out`;
+/// `crosscheck.json` as JSON and the profile's comparison rows (`crosscheck.csv`) as JSON.
+#[pyfunction]
+#[pyo3(signature = (text, overrides, scene_given, out, lmp = None, time_limit = None, z = 3.0, force = false, seeds = 1, jobs = None, native = vec![], lammps = vec![], engine = "native", progress = false, max_hours = Some(granclust::cost::DEFAULT_MAX_HOURS)))]
+#[allow(clippy::too_many_arguments)]
+fn cross_check(
+    py: Python<'_>,
+    text: String,
+    overrides: Vec<String>,
+    scene_given: bool,
+    out: PathBuf,
+    lmp: Option<PathBuf>,
+    time_limit: Option<f64>,
+    z: f64,
+    force: bool,
+    seeds: usize,
+    jobs: Option<usize>,
+    native: Vec<PathBuf>,
+    lammps: Vec<PathBuf>,
+    engine: &str,
+    progress: bool,
+    max_hours: Option<f64>,
+) -> PyResult<(String, String)> {
+    use granclust::crosscheck::{CrossCheckOptions, NativeEngine, cross_check};
+    let scene = Scene::parse(&text, &overrides).map_err(py_err)?;
+    let native_engine = match engine {
+        "native" => NativeEngine::AsGiven,
+        "auto" => NativeEngine::Auto { calibration: vec![] },
+        other => return Err(InputError::new_err(format!("engine = {other:?}: allowed: \"native\" or \"auto\""))),
+    };
+    // As the CLI: an explicit lmp that does not run is an error; a missing `lmp` on PATH
+    // compares the engine with the theory only.
+    let lmp = match granclust::lammps::runner::find(lmp.as_deref()) {
+        _ if !lammps.is_empty() => None,
+        Ok(p) => Some(p),
+        Err(e) if lmp.is_some() => return Err(py_err(e)),
+        Err(_) => None,
+    };
+    let opts = CrossCheckOptions {
+        out: out.clone(),
+        lmp,
+        time_limit,
+        z,
+        force,
+        progress,
+        seeds,
+        jobs: jobs.unwrap_or_else(granclust::pool::cores),
+        model_errors: None,
+        wall_runs: None,
+        native_dirs: native,
+        lammps_dirs: lammps,
+        native_engine,
+        scene_given,
+        pricing: pricing(max_hours)?,
+    };
+    let report = detached(py, move || cross_check(&scene, &opts)).map_err(py_err)?;
+    let rows =
+        granclust::io::table::read::<granclust::record::crosscheck::ProfileComparisonRow>(&out.join("crosscheck.csv"))
+            .map_err(py_err)?;
+    Ok((json(&report)?, json(&rows)?))
+}
+
+/// `granclust sweep` on this machine: every (engine, N, seed) run into `out` (finished runs
+/// skipped, interrupted ones continued), `sweep.csv` and `sweep_by_n.csv` written; JSON of the
+/// rows, the rows by N, the failures and whether a stop request ended it.
+#[pyfunction]
+#[pyo3(signature = (text, overrides, origin, n, out, seeds = 1, jobs = None, engine = "native", target = None, lmp = None, lmp_np = None, force = false, max_hours = Some(granclust::cost::DEFAULT_MAX_HOURS)))]
+#[allow(clippy::too_many_arguments)]
+fn sweep(
+    py: Python<'_>,
+    text: String,
+    overrides: Vec<String>,
+    origin: String,
+    n: &str,
+    out: PathBuf,
+    seeds: u64,
+    jobs: Option<usize>,
+    engine: &str,
+    target: Option<&str>,
+    lmp: Option<PathBuf>,
+    lmp_np: Option<u32>,
+    force: bool,
+    max_hours: Option<f64>,
+) -> PyResult<String> {
+    use granclust::sweep::exec::{self, SweepOptions};
+    use granclust::sweep::{EngineKind, parse_engines};
+    let ns = n_list(n)?;
+    let source = SceneSource { text, overrides };
+    if engine != "auto" && target.is_some() {
+        return Err(InputError::new_err("target chooses the engine: it needs engine=\"auto\""));
+    }
+    let (engines, engine_per_n, lmp_np, report) = if engine == "auto" {
+        let mut first = source.clone();
+        first.overrides.push(format!("particles.n={}", ns.first().copied().unwrap_or(1)));
+        let scene = Scene::parse(&first.text, &first.overrides).map_err(py_err)?;
+        let target = match target {
+            Some(t) => granclust::plan::Target::parse(t).map_err(py_err)?,
+            None => granclust::plan::Target::Production(scene.run.production),
+        };
+        let cores = lmp_np.unwrap_or(granclust::pool::cores() as u32);
+        let calibration = granclust::plan::Calibration::embedded();
+        let (report, choices) = granclust::plan::choose(&scene, &ns, target, cores, calibration).map_err(py_err)?;
+        let (per_n, ranks) = exec::engine_per_n(&choices);
+        (vec![], Some(per_n), lmp_np.or(ranks), Some(report))
+    } else {
+        (parse_engines(engine).map_err(py_err)?, None, lmp_np, None)
+    };
+    let wants_lammps = engines.contains(&EngineKind::Lammps)
+        || engine_per_n.as_ref().is_some_and(|e| e.iter().any(|r| r.engine == EngineKind::Lammps));
+    let lmp = if wants_lammps { Some(granclust::lammps::runner::find(lmp.as_deref()).map_err(py_err)?) } else { None };
+    let opts = SweepOptions { source, origin, ns, seeds, engines, engine_per_n, out, lmp, lmp_np, force };
+    let pricing = pricing(max_hours)?;
+    let o = detached(py, move || exec::sweep_local(&opts, report.as_ref(), jobs, pricing)).map_err(py_err)?;
+    let by_n = granclust::sweep::aggregate_rows(&granclust::sweep::aggregate(&o.rows));
+    json(&serde_json::json!({
+        "rows": o.rows, "by_n": by_n, "failures": o.failures, "interrupted": o.interrupted,
+    }))
+}
+
+/// `granclust plan`: each engine's predicted cost to reach `target` at each N on `cores`, and
+/// the choice; (`plan.json` as JSON, `plan.md`).
+#[pyfunction]
+#[pyo3(signature = (text, overrides, n, target = None, cores = None))]
+fn plan(
+    text: &str,
+    overrides: Vec<String>,
+    n: &str,
+    target: Option<&str>,
+    cores: Option<u32>,
+) -> PyResult<(String, String)> {
+    use granclust::plan::{Calibration, PlanOptions, Target};
+    let scene = Scene::parse(text, &overrides).map_err(py_err)?;
+    let ns = n_list(n)?;
+    let target = match target {
+        Some(t) => Target::parse(t).map_err(py_err)?,
+        None => Target::Production(scene.run.production),
+    };
+    let cores = cores.unwrap_or(granclust::pool::cores() as u32);
+    if cores == 0 {
+        return Err(InputError::new_err("cores = 0: allowed: 1 or more"));
+    }
+    let report =
+        granclust::plan::plan(&scene, &PlanOptions { ns, target, cores, calibration: Calibration::embedded() })
+            .map_err(py_err)?;
+    Ok((json(&report)?, granclust::plan::markdown(&report)))
+}
+
+/// `granclust coverage`: K seeds of the scene into `out`, each estimate's coverage of the
+/// ensemble mean by its own error bar; the rows of `coverage.csv` as JSON.
+#[pyfunction]
+#[pyo3(signature = (text, overrides, out, seeds = 16, jobs = None, force = false, progress = false, max_hours = Some(granclust::cost::DEFAULT_MAX_HOURS)))]
+#[allow(clippy::too_many_arguments)]
+fn coverage(
+    py: Python<'_>,
+    text: String,
+    overrides: Vec<String>,
+    out: PathBuf,
+    seeds: usize,
+    jobs: Option<usize>,
+    force: bool,
+    progress: bool,
+    max_hours: Option<f64>,
+) -> PyResult<String> {
+    use granclust::study::coverage::{CoverageOptions, coverage};
+    let scene = Scene::parse(&text, &overrides).map_err(py_err)?;
+    let opts = CoverageOptions {
+        scene,
+        seeds,
+        out,
+        jobs: jobs.unwrap_or_else(granclust::pool::cores),
+        force,
+        progress,
+        pricing: pricing(max_hours)?,
+    };
+    json(&detached(py, move || coverage(&opts)).map_err(py_err)?)
 }
 
 #[pymodule]
@@ -320,5 +573,10 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(theory, m)?)?;
     m.add_function(wrap_pyfunction!(marginal_k, m)?)?;
     m.add_function(wrap_pyfunction!(k_max, m)?)?;
+    m.add_function(wrap_pyfunction!(lammps_run, m)?)?;
+    m.add_function(wrap_pyfunction!(cross_check, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(plan, m)?)?;
+    m.add_function(wrap_pyfunction!(coverage, m)?)?;
     Ok(())
 }

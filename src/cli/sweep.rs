@@ -102,30 +102,25 @@ pub fn run(a: SweepArgs) -> Result<u8> {
             }
         };
     }
-    // One coordinator per sweep directory (Slurm array tasks lock only their own runs and,
-    // briefly, the tables).
-    let existed = a.out.exists();
-    let lock = granclust::io::lock::DirLock::acquire(&a.out, "sweep", a.force)?;
-    let plan = match make_plan(&a) {
-        Ok(p) => p,
-        Err(e) => {
-            // Bad input leaves nothing behind.
-            drop(lock);
-            if !existed {
-                let _ = std::fs::remove_dir_all(&a.out);
-            }
-            return Err(e);
-        }
-    };
-    match a.executor.as_str() {
-        "local" => local(&a, plan),
-        "slurm" => slurm(&a, plan),
-        other => bail!("--executor = {other:?}: allowed: local or slurm"),
+    if !matches!(a.executor.as_str(), "local" | "slurm") {
+        bail!("--executor = {:?}: allowed: local or slurm", a.executor);
     }
+    let (opts, report) = sweep_options(&a)?;
+    // A scene file's parse errors name the file.
+    let named = |e: granclust::error::Error| match &a.scene.scene {
+        Some(p) if matches!(e.root(), granclust::error::Error::Scene(_)) => anyhow::anyhow!("{}: {e}", p.display()),
+        _ => e.into(),
+    };
+    if a.executor == "local" {
+        let o = exec::sweep_local(&opts, report.as_ref(), a.jobs, a.price.pricing()?).map_err(named)?;
+        return Ok(local(&a, o));
+    }
+    let (_lock, plan) = exec::begin(&opts, report.as_ref()).map_err(named)?;
+    slurm(&a, plan)
 }
 
-/// Builds the requested plan (see [`exec::make_plan`]).
-fn make_plan(a: &SweepArgs) -> Result<SweepPlan> {
+/// The sweep the arguments ask for, and with `--engine auto` the plan that chose its engines.
+fn sweep_options(a: &SweepArgs) -> Result<(SweepOptions, Option<granclust::plan::PlanReport>)> {
     let Some(n_text) = &a.n else {
         bail!("--n is required: the N values of the sweep, e.g. --n 150,315,480 (or --collect DIR)");
     };
@@ -134,11 +129,11 @@ fn make_plan(a: &SweepArgs) -> Result<SweepPlan> {
     if a.engine != "auto" && (a.target.is_some() || !a.calibration.is_empty()) {
         bail!("--target and --calibration choose the engine: they need --engine auto");
     }
-    let (engines, engine_per_n, lmp_np) = if a.engine == "auto" {
-        let (per_n, ranks) = auto_engines(a, &source, &ns)?;
-        (vec![], Some(per_n), a.lmp_np.or(ranks))
+    let (engines, engine_per_n, lmp_np, report) = if a.engine == "auto" {
+        let (report, per_n, ranks) = auto_engines(a, &source, &ns)?;
+        (vec![], Some(per_n), a.lmp_np.or(ranks), Some(report))
     } else {
-        (sweep::parse_engines(&a.engine)?, None, a.lmp_np)
+        (sweep::parse_engines(&a.engine)?, None, a.lmp_np, None)
     };
     let wants_lammps = engines.contains(&EngineKind::Lammps)
         || engine_per_n.as_ref().is_some_and(|e| e.iter().any(|r| r.engine == EngineKind::Lammps));
@@ -155,11 +150,7 @@ fn make_plan(a: &SweepArgs) -> Result<SweepPlan> {
         lmp_np,
         force: a.force,
     };
-    let plan = exec::make_plan(&opts).map_err(|e| match &a.scene.scene {
-        Some(p) if matches!(e.root(), granclust::error::Error::Scene(_)) => anyhow::anyhow!("{}: {e}", p.display()),
-        _ => e.into(),
-    })?;
-    Ok(plan)
+    Ok((opts, report))
 }
 
 /// Prints one line per (engine, N) and the runs that did not complete; the exit code.
@@ -194,12 +185,12 @@ fn print_summary(dir: &Path, rows: &[sweep::Row]) -> u8 {
 }
 
 /// `--engine auto`: the planner's engine for each N (and the LAMMPS ranks, when it picks
-/// LAMMPS somewhere), said on stderr with the reason; plan.json and plan.md into --out.
+/// LAMMPS somewhere), said on stderr with the reason; the plan goes into --out with the sweep.
 fn auto_engines(
     a: &SweepArgs,
     source: &granclust::scene::SceneSource,
     ns: &[usize],
-) -> Result<(exec::EnginePerN, Option<u32>)> {
+) -> Result<(granclust::plan::PlanReport, exec::EnginePerN, Option<u32>)> {
     use granclust::plan::{Calibration, Target};
     let mut first = source.clone();
     first.overrides.push(format!("particles.n={}", ns[0]));
@@ -211,21 +202,16 @@ fn auto_engines(
     let cores = a.lmp_np.unwrap_or_else(super::plan::cores_here);
     let (report, choices) =
         granclust::plan::choose(&scene, ns, target, cores, Calibration::embedded_with(&a.calibration)?)?;
-    granclust::plan::write(&a.out, &report)?;
-    let ranks = choices.iter().filter(|c| c.engine == EngineKind::Lammps && c.ranks > 1).map(|c| c.ranks).max();
-    let per_n = choices
-        .iter()
-        .map(|c| {
-            eprintln!("granclust sweep: --engine auto: N = {}: {}", c.n, c.reason);
-            exec::PlannedRun { engine: c.engine, tc: c.tc, production: c.production }
-        })
-        .collect();
+    for c in &choices {
+        eprintln!("granclust sweep: --engine auto: N = {}: {}", c.n, c.reason);
+    }
     eprintln!(
         "granclust sweep: --engine auto: the plan predicts {:.3} core-hours for one seed per N (plan.md in {})",
         report.total_core_hours,
         a.out.display()
     );
-    Ok((per_n, ranks))
+    let (per_n, ranks) = exec::engine_per_n(&choices);
+    Ok((report, per_n, ranks))
 }
 
 /// One line per job array: its script, engine, ranks, time limit and N values.
@@ -252,21 +238,18 @@ fn collect(dir: &Path) -> Result<u8> {
     Ok(print_summary(dir, &rows))
 }
 
-fn local(a: &SweepArgs, plan: SweepPlan) -> Result<u8> {
-    let cores = granclust::pool::cores();
-    let ranks = plan.lmp_np.unwrap_or(1).max(1) as usize;
-    let jobs = a.jobs.unwrap_or((cores / ranks).max(1));
-    let o = exec::run_local(&a.out, &plan, jobs, a.force, a.price.pricing()?)?;
+/// How a local sweep ended, said on stderr; the exit code.
+fn local(a: &SweepArgs, o: exec::LocalOutcome) -> u8 {
     if o.interrupted {
         eprintln!(
             "granclust sweep: interrupted; running runs wrote checkpoints. Rerun the same command to continue the sweep"
         );
-        return Ok(super::EXIT_INTERRUPTED);
+        return super::EXIT_INTERRUPTED;
     }
     for f in &o.failures {
         eprintln!("granclust sweep: run failed: {f}");
     }
-    Ok(print_summary(&a.out, &o.rows))
+    print_summary(&a.out, &o.rows)
 }
 
 fn slurm(a: &SweepArgs, plan: SweepPlan) -> Result<u8> {

@@ -253,6 +253,48 @@ pub fn price(plan: &SweepPlan, todo: &[usize], jobs: usize) -> crate::cost::Pric
     }
 }
 
+/// `--engine auto`'s runs from the plan's choices, in the order of `ns`, and the LAMMPS ranks
+/// when the plan picks LAMMPS on more than one rank somewhere.
+pub fn engine_per_n(choices: &[crate::plan::EngineChoice]) -> (EnginePerN, Option<u32>) {
+    let ranks = choices.iter().filter(|c| c.engine == EngineKind::Lammps && c.ranks > 1).map(|c| c.ranks).max();
+    let per_n = choices.iter().map(|c| PlannedRun { engine: c.engine, tc: c.tc, production: c.production }).collect();
+    (per_n, ranks)
+}
+
+/// The start of a sweep, on either executor: the directory locked for its one coordinator
+/// (Slurm array tasks lock only their own runs and, briefly, the tables), the planner's report
+/// written when `--engine auto` made one, and the plan built ([`make_plan`]). Bad input leaves
+/// no new directory behind.
+pub fn begin(o: &SweepOptions, report: Option<&crate::plan::PlanReport>) -> Result<(DirLock, SweepPlan)> {
+    let existed = o.out.exists();
+    let lock = DirLock::acquire(&o.out, "sweep", o.force)?;
+    let made = report.map_or(Ok(()), |r| crate::plan::write(&o.out, r)).and_then(|()| make_plan(o));
+    match made {
+        Ok(plan) => Ok((lock, plan)),
+        Err(e) => {
+            drop(lock);
+            if !existed {
+                let _ = std::fs::remove_dir_all(&o.out);
+            }
+            Err(e)
+        }
+    }
+}
+
+/// A whole local sweep, as `granclust sweep --executor local` runs it: [`begin`], then the
+/// pending runs on `jobs` workers (default: the cores over the LAMMPS ranks) by [`run_local`].
+pub fn sweep_local(
+    o: &SweepOptions,
+    report: Option<&crate::plan::PlanReport>,
+    jobs: Option<usize>,
+    pricing: crate::cost::Pricing,
+) -> Result<LocalOutcome> {
+    let (_lock, plan) = begin(o, report)?;
+    let ranks = plan.lmp_np.unwrap_or(1).max(1) as usize;
+    let jobs = jobs.unwrap_or((crate::pool::cores() / ranks).max(1));
+    run_local(&o.out, &plan, jobs, o.force, pricing)
+}
+
 /// How a local sweep ended.
 pub struct LocalOutcome {
     /// The rows of every job.
