@@ -66,11 +66,12 @@ py_env=target/python-env
 start=$SECONDS
 # The readers the exports are tested by (ASE, gsd.hoomd), freud for the hexatic order, and
 # mypy for the type stubs: the versions the tests were written against.
+# nbclient, ipykernel and matplotlib execute examples/tour.ipynb end to end.
 "$py_env/bin/pip" install --quiet --disable-pip-version-check . pytest ase==3.30.0 gsd==5.0.1 \
-    freud-analysis==3.4.0 mypy==1.13.0
+    freud-analysis==3.4.0 mypy==1.13.0 nbclient==0.10.2 nbformat==5.10.4 ipykernel==6.29.5 matplotlib==3.11.2
 echo "scripts/test.sh: pip install took $((SECONDS - start)) s"
 "$py_env/bin/python" -m mypy --strict --no-incremental --cache-dir=/dev/null python/granclust
-GRANCLUST_BIN="$PWD/target/release/granclust" GRANCLUST_REQUIRE_READERS=1 "$py_env/bin/python" -m pytest -q \
+GRANCLUST_BIN="$PWD/target/release/granclust" GRANCLUST_REQUIRE_READERS=1 GRANCLUST_REQUIRE_LAMMPS=1 "$py_env/bin/python" -m pytest -q \
     -p no:cacheprovider python/tests
 
 left_in_checkout=$(find . \( -path ./target -o -path ./.git \) -prune -o -newer "$marker" -print | grep -v '^\.$' || true)

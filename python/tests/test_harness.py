@@ -19,6 +19,8 @@ import granclust
 BIN = os.environ.get("GRANCLUST_BIN", "granclust")
 SCENES = Path(__file__).resolve().parents[2] / "scenes"
 HAVE_LAMMPS = shutil.which("lmp") is not None
+# Skipped without `lmp` only where LAMMPS is not required: under scripts/test.sh a missing
+# `lmp` fails the test instead.
 needs_lammps = pytest.mark.skipif(
     not HAVE_LAMMPS and not os.environ.get("GRANCLUST_REQUIRE_LAMMPS"), reason="lmp is not on PATH"
 )
