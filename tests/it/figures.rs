@@ -42,23 +42,25 @@ fn snapshot_disks_lie_inside_the_wall_at_their_true_size() {
         let dir = tmp_dir("snapshot-geometry");
         both(&dir, "snap", fig.size(), &fig).unwrap();
         let all = circles(&std::fs::read_to_string(dir.join("snap.svg")).unwrap());
-        // The wall: the one unfilled circle.
-        let walls: Vec<_> = all.iter().filter(|c| c.3 == "none").collect();
-        assert_eq!(walls.len(), 1, "N = {n}");
-        let (wx, wy, wr, _) = walls[0];
+        // The wall: a ring of two concentric filled circles, black at R + 1 px and white at
+        // R − 1 px, drawn first.
+        let (outer, inner) = (&all[0], &all[1]);
+        assert_eq!((outer.3.as_str(), inner.3.as_str()), ("#000000", "#FFFFFF"), "N = {n}");
+        assert_eq!((outer.0, outer.1, outer.2 - 1.0), (inner.0, inner.1, inner.2 + 1.0), "N = {n}");
+        let (wx, wy, wr) = (outer.0, outer.1, outer.2 - 1.0);
         let scale = wr / radius; // pixels per unit, in the figure's own coordinates
         assert_eq!(scale, fig.px_per_unit(), "N = {n}");
         // The container's disks: true diameter, exactly N of them, every centre within
         // R − d/2 of the wall's centre (1 px for the rounding of a centre to a pixel).
         let disk_r = 0.5 * scale;
-        let disks: Vec<_> = all.iter().filter(|c| c.3 != "none" && c.2 == disk_r).collect();
+        let disks: Vec<_> = all[2..].iter().filter(|c| c.3 != "none" && c.2 == disk_r).collect();
         assert_eq!(disks.len(), n, "N = {n}: disks of radius {disk_r} px");
         for (cx, cy, _, _) in &disks {
             let r = ((cx - wx).powi(2) + (cy - wy).powi(2)).sqrt();
             assert!(r <= (radius - 0.5) * scale + 1.0, "N = {n}: a disk centre {r} px from the centre, wall {wr}");
         }
         // The magnified disks are larger and all to the right of the container.
-        let inset: Vec<_> = all.iter().filter(|c| c.3 != "none" && c.2 > disk_r).collect();
+        let inset: Vec<_> = all[2..].iter().filter(|c| c.3 != "none" && c.2 > disk_r).collect();
         assert!(!inset.is_empty(), "N = {n}");
         assert!(inset.iter().all(|c| c.0 - c.2 > wx + wr), "N = {n}: the magnified panel overlaps the container");
     }

@@ -172,7 +172,15 @@ impl Figure for SnapshotFigure<'_> {
             return Err(format!("snapshot scale {sx}×{sy} px per unit, expected {}", l.px_per_unit));
         }
         let wall_px = (self.radius * l.px_per_unit).round() as i32;
-        chart.draw_series(std::iter::once(Circle::new((0.0, 0.0), wall_px, BLACK.stroke_width(2)))).map_err(e)?;
+        // The wall as a ring of two filled circles (black, then the white inside it): a filled
+        // circle is rasterised span by span and stays round, where a stroked one is drawn with
+        // notches at its four extremes and at 45°.
+        chart
+            .draw_series([
+                Circle::new((0.0, 0.0), wall_px + 1, BLACK.filled()),
+                Circle::new((0.0, 0.0), wall_px - 1, WHITE.filled()),
+            ])
+            .map_err(e)?;
         chart.draw_series(self.x.iter().map(|p| Circle::new((p[0], p[1]), l.disk_px, blue.filled()))).map_err(e)?;
         let half = 0.5 * inset_side;
         let [ax, ay] = self.inset_at;
@@ -251,6 +259,52 @@ mod tests {
         // R = 1000 d at 800 px: a disk would be 0.4 px wide; drawn 1 px, and said so.
         let l = fig(1000.0, 800).layout();
         assert!(!l.to_scale && l.disk_px == 1 && l.side == 800);
+    }
+
+    /// The wall is a round ring of even width: in every 1° of arc its ink (darkness summed,
+    /// per pixel of arc) is within 20 % of its mean, and its darkness-weighted radius (opposite
+    /// degrees averaged, so the centre's pixel offset cancels) within 0.25 px of the mean. The
+    /// stroked circle this replaced failed both (0.40 px; −22 %): straight runs joined by
+    /// one-pixel steps, notches at the four extremes; the filled ring measures 0.12 px, ±12 %.
+    #[test]
+    fn the_wall_is_drawn_round() {
+        super::super::register_font();
+        let f = fig(100.0, 800);
+        let l = f.layout();
+        let (w, h) = f.size();
+        let mut buf = vec![255u8; (w * h * 3) as usize];
+        {
+            let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+            f.draw(&root).unwrap();
+        }
+        // The wall's centre and radius as drawn: the chart's origin is the panel's centre.
+        let (cx, cy, ring) = ((MARGIN + l.side / 2) as f64, (TITLE_PX + l.side / 2) as f64, 100.0 * l.px_per_unit);
+        // Every pixel within 8 px of R, its darkness (0 white, 1 black) into its 1° bin: the ink
+        // (pixels of black per pixel of arc) and its darkness-weighted radius.
+        let (mut ink, mut moment) = ([0.0f64; 360], [0.0f64; 360]);
+        for y in TITLE_PX..h {
+            for x in 0..w {
+                let (dx, dy) = (x as f64 + 0.5 - cx, cy - (y as f64 + 0.5));
+                let r = dx.hypot(dy);
+                let i = ((y * w + x) * 3) as usize;
+                let d = 1.0 - buf[i..i + 3].iter().map(|&v| v as f64).sum::<f64>() / 765.0;
+                if (r - ring).abs() < 8.0 && d > 0.0 {
+                    let b = (dy.atan2(dx).to_degrees().rem_euclid(360.0) as usize).min(359);
+                    ink[b] += d;
+                    moment[b] += d * r;
+                }
+            }
+        }
+        let arc = ring * 1f64.to_radians();
+        let width: Vec<f64> = ink.iter().map(|i| i / arc).collect();
+        let radius: Vec<f64> = ink.iter().zip(&moment).map(|(i, m)| m / i).collect();
+        let mean_r = radius.iter().sum::<f64>() / 360.0;
+        // Opposite bins: the centre's pixel offset cancels in their sum.
+        let off = (0..180).map(|b| ((radius[b] + radius[b + 180]) / 2.0 - mean_r).abs()).fold(0.0, f64::max);
+        let mean = width.iter().sum::<f64>() / 360.0;
+        let (lo, hi) = width.iter().fold((f64::MAX, 0.0f64), |(a, b), &x| (a.min(x), b.max(x)));
+        assert!(lo > 0.8 * mean && hi < 1.2 * mean, "the wall is {lo:.2} to {hi:.2} px wide about {mean:.2}");
+        assert!(off <= 0.25, "the wall's middle {off:.2} px off round");
     }
 
     /// Every radius from 5 to 120 d (half-d steps) draws at the scale its layout promises:
