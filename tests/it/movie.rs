@@ -170,7 +170,7 @@ fn without_ffmpeg_a_gif_and_png_frames_are_the_snapshots() {
     let svg = root.join("f.svg");
     run_ok(bin().arg("snapshot").arg(&run).args(["--frame", "4", "--out"]).arg(&svg));
     let text = std::fs::read_to_string(&svg).unwrap();
-    assert_eq!(text.matches("<circle").count(), 150 + 1, "150 disks and the wall");
+    assert_eq!(text.matches("<circle").count(), 150 + 2, "150 disks and the wall's two circles");
 }
 
 #[test]

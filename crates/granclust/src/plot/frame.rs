@@ -94,7 +94,7 @@ impl Figure for FramePicture<'_> {
         match self.container {
             Container::Circle(r) => {
                 let r_px = (r * s.px_per_unit).round() as i32;
-                chart.draw_series(std::iter::once(Circle::new((0.0, 0.0), r_px, wall))).map_err(e)?;
+                chart.draw_series(super::wall_ring((0.0, 0.0), r_px)).map_err(e)?;
             }
             Container::Square(l) => {
                 chart.draw_series(std::iter::once(Rectangle::new([(0.0, 0.0), (l, l)], wall))).map_err(e)?;

@@ -102,6 +102,13 @@ pub fn both(dir: &Path, stem: &str, size: (u32, u32), fig: &impl Figure) -> Resu
     Ok(())
 }
 
+/// The circular wall of radius `r_px` pixels about `centre`, 2 px wide, on a white ground: a
+/// ring of two filled circles (black at r + 1, white at r − 1). A filled circle is rasterised
+/// span by span and stays round; a stroked one is drawn with notches at its four extremes.
+pub fn wall_ring(centre: (f64, f64), r_px: i32) -> [Circle<(f64, f64), i32>; 2] {
+    [Circle::new(centre, r_px + 1, BLACK.filled()), Circle::new(centre, r_px - 1, WHITE.filled())]
+}
+
 /// The smallest and largest finite values, widened by `pad` on each side: an axis range.
 /// (±∞, the empty range, when there is no finite value.)
 pub fn padded_range(values: impl IntoIterator<Item = f64>, pad: f64) -> (f64, f64) {

@@ -172,15 +172,7 @@ impl Figure for SnapshotFigure<'_> {
             return Err(format!("snapshot scale {sx}×{sy} px per unit, expected {}", l.px_per_unit));
         }
         let wall_px = (self.radius * l.px_per_unit).round() as i32;
-        // The wall as a ring of two filled circles (black, then the white inside it): a filled
-        // circle is rasterised span by span and stays round, where a stroked one is drawn with
-        // notches at its four extremes and at 45°.
-        chart
-            .draw_series([
-                Circle::new((0.0, 0.0), wall_px + 1, BLACK.filled()),
-                Circle::new((0.0, 0.0), wall_px - 1, WHITE.filled()),
-            ])
-            .map_err(e)?;
+        chart.draw_series(super::wall_ring((0.0, 0.0), wall_px)).map_err(e)?;
         chart.draw_series(self.x.iter().map(|p| Circle::new((p[0], p[1]), l.disk_px, blue.filled()))).map_err(e)?;
         let half = 0.5 * inset_side;
         let [ax, ay] = self.inset_at;
