@@ -204,9 +204,9 @@ fn auto_sweep_to_slurm(ns: &str, target: &str, out: &std::path::Path) -> std::pr
 #[test]
 fn an_auto_sweep_gives_each_n_the_planned_engine() {
     let out = tmp("auto-sweep");
-    let err = ok(&auto_sweep_to_slurm("300,15000", "sigma:0.05", &out));
+    let err = ok(&auto_sweep_to_slurm("300,30000", "sigma:0.05", &out));
     assert!(err.contains("--engine auto: N = 300: cheapest that meets σ/R to 5.000 %: native"), "{err}");
-    assert!(err.contains("--engine auto: N = 15000: no engine meets"), "{err}");
+    assert!(err.contains("--engine auto: N = 30000: no engine meets"), "{err}");
     let plan = json(&out.join("sweep.json"));
     let jobs = plan["jobs"].as_array().unwrap();
     // Each run gets the production the plan says σ to 5 % needs at its N, in whole snapshot
@@ -222,15 +222,15 @@ fn an_auto_sweep_gives_each_n_the_planned_engine() {
         serde_json::json!({"engine": "native", "n": 300, "seed": 1, "dir": "runs/native-n300-s1", "set": [production(0)]})
     );
     assert_ne!(production(0), "run.production=100000", "the plan's production is not the scene's");
-    // N = 15 000: nothing meets σ to 5 %; the closest is LAMMPS (its model error, ~11 %, is
-    // below the TC model's bound carried from N = 8000, 29 %), on two ranks.
+    // N = 30 000: nothing meets σ to 5 %; the closest is LAMMPS (its model error, ~11 %, is
+    // known; the TC model's at t_c = 1e-6 is not measured there), on two ranks.
     assert_eq!(
         jobs[1],
-        serde_json::json!({"engine": "lammps", "n": 15000, "seed": 1, "dir": "runs/lammps-n15000-s1", "set": [production(1)]})
+        serde_json::json!({"engine": "lammps", "n": 30000, "seed": 1, "dir": "runs/lammps-n30000-s1", "set": [production(1)]})
     );
     assert_eq!(plan["lmp_np"], 2, "the plan's ranks");
     assert!(out.join("plan.json").exists() && out.join("plan.md").exists());
-    // One job array per engine and time limit: N = 300 is predicted at seconds, N = 15 000 on
+    // One job array per engine and time limit: N = 300 is predicted at seconds, N = 30 000 on
     // LAMMPS at days, so each asks for what it needs (two tasks for the two ranks).
     assert!(!out.join("slurm/sweep.sbatch").exists(), "two arrays, no single script");
     let small = std::fs::read_to_string(out.join("slurm/sweep-1-native.sbatch")).unwrap();

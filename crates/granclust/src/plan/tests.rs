@@ -360,7 +360,7 @@ fn the_tc_bias_law_bounds_the_model_error_by_the_elastic_fraction() {
     let r = plan(&s, &o).unwrap();
     let tc = r.entries[0].candidates.iter().find(|p| p.tc > 0.0).unwrap();
     assert!(!tc.notes.iter().any(|n| n.contains("bias on sigma_over_R")), "{:?}", tc.notes);
-    // Within it, t_c = 1e-4 at N = 10 000 (9.7 %): 0.589 × 9.7 % > 5 %, so it does not meet σ to 5 %.
+    // Within it, t_c = 1e-4 at N = 10 000 (9.7 %): 0.559 × 9.7 % > 5 %, so it does not meet σ to 5 %.
     let mut o = options_tc4(&[10000], Target::Sigma(0.05), 2);
     o.calibration.tc_bias = vec![law.clone()];
     let r = plan(&s, &o).unwrap();
