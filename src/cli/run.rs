@@ -75,6 +75,8 @@ pub fn run(a: RunArgs) -> Result<u8> {
             let mut a = a;
             a.scene.set.push(format!("collisions.tc={tc:e}"));
             a.engine = "native".into();
+            // The calibration has chosen; the native run does not take it.
+            a.calibration.clear();
             return run(a);
         }
     } else if !a.calibration.is_empty() {

@@ -307,11 +307,20 @@ fn run_engine_auto_runs_the_planned_engine() {
     );
     assert_eq!(json(&root.join("small/summary.json"))["engine"], "native");
     // N = 30 000: the plain engine's f64 resolution rules it out however short the run (a
-    // run this short would outlast no measured collapse), so the calibrated TC model runs.
+    // run this short would outlast no measured collapse), so, where a calibration times the TC
+    // model cheaper than LAMMPS there, the TC model runs. (The embedded one times t_c = 1e-6
+    // only to N = 20 000, and carried to 30 000 it predicts LAMMPS on two ranks faster.)
     let large = ["--set", "particles.n=30000", "--set", "run.warmup=0", "--set", "run.production=0.04"];
     let short = ["--set", "run.series_interval=0.01", "--set", "run.snapshot_interval=0.02"];
+    let cheap_tc = root.join("cheap-tc.toml");
+    std::fs::write(
+        &cheap_tc,
+        "format = \"granclust-calibration\"\n[system]\nradius = 100.0\ndiameter = 1.0\nmass = 1.0\nrestitution = 0.888\nwall_temperature = 1.0\n\
+         [[native]]\nn = 30000\ntc = 1e-6\ncollisions_per_time_unit = 1.0e6\nwall_seconds_per_time_unit = 1.0\nelastic_fraction = 0.05\nsource = \"test\"\n",
+    )
+    .unwrap();
     let o = bin()
-        .args(["run", "--engine", "auto", "--no-analyze"])
+        .args(["run", "--engine", "auto", "--no-analyze", "--calibration", cheap_tc.to_str().unwrap()])
         .args(large)
         .args(short)
         .arg("--out")
