@@ -398,11 +398,10 @@ fn cross_check(
     };
     // As the CLI: an explicit lmp that does not run is an error; a missing `lmp` on PATH
     // compares the engine with the theory only.
-    let lmp = match granclust::lammps::runner::find(lmp.as_deref()) {
-        _ if !lammps.is_empty() => None,
-        Ok(p) => Some(p),
-        Err(e) if lmp.is_some() => return Err(py_err(e)),
-        Err(_) => None,
+    let lmp = if lammps.is_empty() {
+        granclust::lammps::runner::find_or_skip(lmp.as_deref()).map_err(py_err)?.ok()
+    } else {
+        None
     };
     let opts = CrossCheckOptions {
         out: out.clone(),
@@ -450,33 +449,35 @@ fn sweep(
     force: bool,
     max_hours: Option<f64>,
 ) -> PyResult<String> {
-    use granclust::sweep::exec::{self, SweepOptions};
-    use granclust::sweep::{EngineKind, parse_engines};
+    use granclust::sweep::exec::{self, EngineRequest, SweepOptions};
     let ns = n_list(n)?;
     let source = SceneSource { text, overrides };
     if engine != "auto" && target.is_some() {
         return Err(InputError::new_err("target chooses the engine: it needs engine=\"auto\""));
     }
-    let (engines, engine_per_n, lmp_np, report) = if engine == "auto" {
-        let mut first = source.clone();
-        first.overrides.push(format!("particles.n={}", ns.first().copied().unwrap_or(1)));
-        let scene = Scene::parse(&first.text, &first.overrides).map_err(py_err)?;
-        let target = match target {
-            Some(t) => granclust::plan::Target::parse(t).map_err(py_err)?,
-            None => granclust::plan::Target::Production(scene.run.production),
-        };
+    let mut first = source.clone();
+    first.overrides.push(format!("particles.n={}", ns.first().copied().unwrap_or(1)));
+    let scene = Scene::parse(&first.text, &first.overrides).map_err(py_err)?;
+    let request = if engine == "auto" {
         let cores = lmp_np.unwrap_or(granclust::pool::cores() as u32);
-        let calibration = granclust::plan::Calibration::embedded();
-        let (report, choices) = granclust::plan::choose(&scene, &ns, target, cores, calibration).map_err(py_err)?;
-        let (per_n, ranks) = exec::engine_per_n(&choices);
-        (vec![], Some(per_n), lmp_np.or(ranks), Some(report))
+        EngineRequest::Auto { target, calibration: Box::new(granclust::plan::Calibration::embedded()), cores }
     } else {
-        (parse_engines(engine).map_err(py_err)?, None, lmp_np, None)
+        EngineRequest::Fixed(engine)
     };
-    let wants_lammps = engines.contains(&EngineKind::Lammps)
-        || engine_per_n.as_ref().is_some_and(|e| e.iter().any(|r| r.engine == EngineKind::Lammps));
-    let lmp = if wants_lammps { Some(granclust::lammps::runner::find(lmp.as_deref()).map_err(py_err)?) } else { None };
-    let opts = SweepOptions { source, origin, ns, seeds, engines, engine_per_n, out, lmp, lmp_np, force };
+    let chosen = exec::select_engines(&scene, &ns, request, lmp.as_deref(), lmp_np).map_err(py_err)?;
+    let report = chosen.plan.map(|(report, _)| report);
+    let opts = SweepOptions {
+        source,
+        origin,
+        ns,
+        seeds,
+        engines: chosen.engines,
+        engine_per_n: chosen.engine_per_n,
+        out,
+        lmp: chosen.lmp,
+        lmp_np: chosen.lmp_np,
+        force,
+    };
     let pricing = pricing(max_hours)?;
     let o = detached(py, move || exec::sweep_local(&opts, report.as_ref(), jobs, pricing)).map_err(py_err)?;
     let by_n = granclust::sweep::aggregate_rows(&granclust::sweep::aggregate(&o.rows));

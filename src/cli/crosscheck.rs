@@ -158,14 +158,16 @@ pub fn run(a: CrossArgs) -> Result<u8> {
     };
     // LAMMPS: an explicit --lmp that is missing or does not run is an error before any work;
     // only a missing `lmp` on PATH (no --lmp) skips the LAMMPS side.
-    let lmp = match granclust::lammps::runner::find(a.lmp.as_deref()) {
-        _ if !a.lammps.is_empty() => None,
-        Ok(p) => Some(p),
-        Err(e) if a.lmp.is_some() => return Err(e.into()),
-        Err(e) => {
-            eprintln!("granclust cross-check: {e}: skipped; comparing the engine with the theory only");
-            None
+    let lmp = if a.lammps.is_empty() {
+        match granclust::lammps::runner::find_or_skip(a.lmp.as_deref())? {
+            Ok(p) => Some(p),
+            Err(why) => {
+                eprintln!("granclust cross-check: {why}: skipped; comparing the engine with the theory only");
+                None
+            }
         }
+    } else {
+        None
     };
     let jobs = a.jobs.unwrap_or_else(granclust::pool::cores);
     let opts = CrossCheckOptions {

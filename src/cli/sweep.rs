@@ -4,7 +4,7 @@
 use super::{EXIT_OK, SceneArgs};
 use anyhow::{Context, Result, bail};
 use granclust::sweep::exec::{self, SweepOptions, TaskOutcome};
-use granclust::sweep::{self, EngineKind, SlurmOutcome, SlurmResources, SweepPlan};
+use granclust::sweep::{self, SlurmOutcome, SlurmResources, SweepPlan};
 use std::path::{Path, PathBuf};
 
 /// Exit code when some run of the sweep did not complete.
@@ -129,25 +129,31 @@ fn sweep_options(a: &SweepArgs) -> Result<(SweepOptions, Option<granclust::plan:
     if a.engine != "auto" && (a.target.is_some() || !a.calibration.is_empty()) {
         bail!("--target and --calibration choose the engine: they need --engine auto");
     }
-    let (engines, engine_per_n, lmp_np, report) = if a.engine == "auto" {
-        let (report, per_n, ranks) = auto_engines(a, &source, &ns)?;
-        (vec![], Some(per_n), a.lmp_np.or(ranks), Some(report))
+    let mut first = source.clone();
+    first.overrides.push(format!("particles.n={}", ns[0]));
+    let scene = super::parse_source(&a.scene, &first)?;
+    let request = if a.engine == "auto" {
+        let cores = a.lmp_np.unwrap_or_else(super::plan::cores_here);
+        let calibration = Box::new(granclust::plan::Calibration::embedded_with(&a.calibration)?);
+        exec::EngineRequest::Auto { target: a.target.as_deref(), calibration, cores }
     } else {
-        (sweep::parse_engines(&a.engine)?, None, a.lmp_np, None)
+        exec::EngineRequest::Fixed(&a.engine)
     };
-    let wants_lammps = engines.contains(&EngineKind::Lammps)
-        || engine_per_n.as_ref().is_some_and(|e| e.iter().any(|r| r.engine == EngineKind::Lammps));
-    let lmp = if wants_lammps { Some(granclust::lammps::runner::find(a.lmp.as_deref())?) } else { None };
+    let chosen = exec::select_engines(&scene, &ns, request, a.lmp.as_deref(), a.lmp_np)?;
+    let report = chosen.plan.map(|(report, choices)| {
+        say_choices(&report, &choices, &a.out);
+        report
+    });
     let opts = SweepOptions {
         source,
         origin: a.scene.scene.as_ref().map_or_else(|| "(default)".to_string(), |p| p.display().to_string()),
         ns,
         seeds: a.seeds,
-        engines,
-        engine_per_n,
+        engines: chosen.engines,
+        engine_per_n: chosen.engine_per_n,
         out: a.out.clone(),
-        lmp,
-        lmp_np,
+        lmp: chosen.lmp,
+        lmp_np: chosen.lmp_np,
         force: a.force,
     };
     Ok((opts, report))
@@ -184,34 +190,17 @@ fn print_summary(dir: &Path, rows: &[sweep::Row]) -> u8 {
     if bad.is_empty() { EXIT_OK } else { EXIT_INCOMPLETE }
 }
 
-/// `--engine auto`: the planner's engine for each N (and the LAMMPS ranks, when it picks
-/// LAMMPS somewhere), said on stderr with the reason; the plan goes into --out with the sweep.
-fn auto_engines(
-    a: &SweepArgs,
-    source: &granclust::scene::SceneSource,
-    ns: &[usize],
-) -> Result<(granclust::plan::PlanReport, exec::EnginePerN, Option<u32>)> {
-    use granclust::plan::{Calibration, Target};
-    let mut first = source.clone();
-    first.overrides.push(format!("particles.n={}", ns[0]));
-    let scene = super::parse_source(&a.scene, &first)?;
-    let target = match &a.target {
-        Some(t) => Target::parse(t)?,
-        None => Target::Production(scene.run.production),
-    };
-    let cores = a.lmp_np.unwrap_or_else(super::plan::cores_here);
-    let (report, choices) =
-        granclust::plan::choose(&scene, ns, target, cores, Calibration::embedded_with(&a.calibration)?)?;
-    for c in &choices {
+/// `--engine auto`: the planner's engine for each N said on stderr with the reason; the plan
+/// goes into --out with the sweep.
+fn say_choices(report: &granclust::plan::PlanReport, choices: &[granclust::plan::EngineChoice], out: &Path) {
+    for c in choices {
         eprintln!("granclust sweep: --engine auto: N = {}: {}", c.n, c.reason);
     }
     eprintln!(
         "granclust sweep: --engine auto: the plan predicts {:.3} core-hours for one seed per N (plan.md in {})",
         report.total_core_hours,
-        a.out.display()
+        out.display()
     );
-    let (per_n, ranks) = exec::engine_per_n(&choices);
-    Ok((report, per_n, ranks))
 }
 
 /// One line per job array: its script, engine, ranks, time limit and N values.

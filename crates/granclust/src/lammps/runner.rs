@@ -36,6 +36,17 @@ pub fn find(explicit: Option<&Path>) -> Result<PathBuf, LammpsError> {
     on_path("lmp").ok_or_else(|| LammpsError::NotFound("lmp".into()))
 }
 
+/// `lmp` for work that can go on without LAMMPS (a cross-check compares the engine with the
+/// theory alone): an explicit path that is missing or does not run is the error; with none
+/// given, `lmp` on PATH, or `Ok(Err(why))` when PATH has none, for the caller to say it skips
+/// LAMMPS.
+pub fn find_or_skip(explicit: Option<&Path>) -> Result<Result<PathBuf, LammpsError>, LammpsError> {
+    match find(explicit) {
+        Err(e) if explicit.is_some() => Err(e),
+        found => Ok(found),
+    }
+}
+
 /// The first file called `name` in a directory of PATH.
 pub fn on_path(name: &str) -> Option<PathBuf> {
     let path = std::env::var_os("PATH").unwrap_or_default();

@@ -261,6 +261,65 @@ pub fn engine_per_n(choices: &[crate::plan::EngineChoice]) -> (EnginePerN, Optio
     (per_n, ranks)
 }
 
+/// Which simulators a sweep is asked for, in either front end's words.
+pub enum EngineRequest<'a> {
+    /// The same simulators at every N: "native", "lammps" or "both".
+    Fixed(&'a str),
+    /// The planner's choice per N (`--engine auto`).
+    Auto {
+        /// What the runs must reach (`plan --target`); `None`: the scene's production.
+        target: Option<&'a str>,
+        /// The planner's calibration (boxed: it is large beside `Fixed`).
+        calibration: Box<crate::plan::Calibration>,
+        /// The cores it plans for.
+        cores: u32,
+    },
+}
+
+/// The simulators chosen for a sweep: the fields of [`SweepOptions`] they decide, and the
+/// planner's report and reasons when it chose.
+pub struct EngineSelection {
+    /// [`SweepOptions::engines`].
+    pub engines: Vec<EngineKind>,
+    /// [`SweepOptions::engine_per_n`].
+    pub engine_per_n: Option<EnginePerN>,
+    /// [`SweepOptions::lmp_np`]: as asked, else the ranks the planner picked.
+    pub lmp_np: Option<u32>,
+    /// [`SweepOptions::lmp`]: found (an explicit path, else PATH) when a LAMMPS run is planned.
+    pub lmp: Option<PathBuf>,
+    /// The planner's report and its choice per N (with `EngineRequest::Auto`).
+    pub plan: Option<(crate::plan::PlanReport, Vec<crate::plan::EngineChoice>)>,
+}
+
+/// The simulators of a sweep of `ns` over `scene` (the scene at the first N, for the planner),
+/// as the CLI's `--engine/--target/--calibration/--lmp/--lmp-np` and Python's `sweep` ask:
+/// the planner consulted for `Auto`, and `lmp` looked for only when a LAMMPS run is planned
+/// (an explicit `lmp` that is missing or does not run is then the error).
+pub fn select_engines(
+    scene: &Scene,
+    ns: &[usize],
+    request: EngineRequest<'_>,
+    lmp: Option<&Path>,
+    lmp_np: Option<u32>,
+) -> Result<EngineSelection> {
+    let (engines, engine_per_n, lmp_np, plan) = match request {
+        EngineRequest::Fixed(text) => (super::parse_engines(text)?, None, lmp_np, None),
+        EngineRequest::Auto { target, calibration, cores } => {
+            let target = match target {
+                Some(t) => crate::plan::Target::parse(t)?,
+                None => crate::plan::Target::Production(scene.run.production),
+            };
+            let (report, choices) = crate::plan::choose(scene, ns, target, cores, *calibration)?;
+            let (per_n, ranks) = engine_per_n(&choices);
+            (vec![], Some(per_n), lmp_np.or(ranks), Some((report, choices)))
+        }
+    };
+    let wants_lammps = engines.contains(&EngineKind::Lammps)
+        || engine_per_n.as_ref().is_some_and(|e| e.iter().any(|r| r.engine == EngineKind::Lammps));
+    let lmp = if wants_lammps { Some(crate::lammps::runner::find(lmp)?) } else { None };
+    Ok(EngineSelection { engines, engine_per_n, lmp_np, lmp, plan })
+}
+
 /// The start of a sweep, on either executor: the directory locked for its one coordinator
 /// (Slurm array tasks lock only their own runs and, briefly, the tables), the planner's report
 /// written when `--engine auto` made one, and the plan built ([`make_plan`]). Bad input leaves
