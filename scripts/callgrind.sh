@@ -10,6 +10,8 @@
 #   SCALE  `granclust bench --scale` (default 0.02: 4·10⁵ timed collisions at N = 10⁴)
 #   TOP    also print the TOP most expensive functions per collision (default 0)
 #   GRANCLUST  the binary (default: target/release/granclust, built first)
+#   GRANCLUST_LOOP=portable  count the portable build of the event loop where the processor
+#              would run its AVX2 build (the table says which build ran)
 # Needs valgrind (Debian: valgrind). Prints a Markdown table.
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
@@ -24,8 +26,8 @@ fi
 work=$(mktemp -d -t granclust-callgrind-XXXXXX)
 trap 'rm -rf "$work"' EXIT
 mapfile -t cases < <("$GRANCLUST" bench --list)
-echo "| case | timed collisions | events | instructions | instructions per collision |"
-echo "| --- | --- | --- | --- | --- |"
+echo "| case | loop build | timed collisions | events | instructions | instructions per collision |"
+echo "| --- | --- | --- | --- | --- | --- |"
 for c in "${cases[@]}"; do
     if [ -n "$only" ]; then [[ $c == *"$only"* ]] || continue; else [[ $c == *N=1e5* ]] && continue; fi
     out=$work/cg.out
@@ -33,12 +35,12 @@ for c in "${cases[@]}"; do
         --toggle-collect='*timed_stretch*' "$GRANCLUST" bench --only "$c" --scale "$scale" \
         --out "$work/r.json" >/dev/null 2>"$work/vg.log" || { cat "$work/vg.log" >&2; exit 1; }
     ir=$(callgrind_annotate "$out" 2>/dev/null | awk '/PROGRAM TOTALS/ { gsub(",", "", $1); print $1 }')
-    read -r col ev < <(python3 -c "import json,sys; r=json.load(open(sys.argv[1]))[0]; e=r['events']; print(e['pair_collisions'], sum(e.values()) + r['list_rebuilds'])" "$work/r.json")
-    printf '| %s | %s | %s | %s | %.0f |\n' "$c" "$col" "$ev" "$ir" "$(python3 -c "print($ir / $col)")"
+    read -r col ev isa < <(python3 -c "import json,sys; r=json.load(open(sys.argv[1]))[0]; e=r['events']; print(e['pair_collisions'], sum(e.values()) + r['list_rebuilds'], r['loop_isa'])" "$work/r.json")
+    printf '| %s | %s | %s | %s | %s | %.0f |\n' "$c" "$isa" "$col" "$ev" "$ir" "$(python3 -c "print($ir / $col)")"
     if [ "$top" -gt 0 ]; then
         callgrind_annotate "$out" 2>/dev/null | awk -v col="$col" -v top="$top" '
             /file:function/ { on = 1; next }
             on && NF >= 3 && n < top { gsub(",", "", $1); f = $0; sub(/^[^?]*\?\?\?:/, "", f); sub(/ \[.*$/, "", f);
-                printf "|   %s | | | | %.0f |\n", f, $1 / col; n++ }'
+                printf "|   %s | | | | | %.0f |\n", f, $1 / col; n++ }'
     fi
 done

@@ -5,16 +5,25 @@
 use crate::engine_physics::{audit_calendar, elastic_circle_run, queues_agree, virial_z};
 
 const LISTS: &str = "[engine]\nneighbours = \"lists\"\n";
+const LISTS_NARROW: &str = "[engine]\nneighbours = \"lists\"\nshell = 0.1\n";
 
 /// The calendar audit of the cells mode (`engine_physics::audit_calendar`: no pair missed
-/// by brute force, the invariants, every disk within δ of its build centre) on lists; lists
-/// were rebuilt and cells never crossed.
+/// by brute force, the invariants, every disk within δ of its build centre) on lists, at the
+/// default shell and at a narrow one (δ = 0.1, where disks leave their shells ~10 times as
+/// often, so that many rebuilds are audited); lists were rebuilt and cells never crossed.
 #[test]
 fn lists_miss_no_pair_by_brute_force() {
-    for e in audit_calendar(LISTS) {
-        assert!(e.uses_lists());
-        assert!(e.list_rebuilds() > 50 && e.counts().stale_events > 1000, "{:?} {}", e.counts(), e.list_rebuilds());
-        assert_eq!(e.counts().cell_crossings, 0);
+    for (lists, rebuilds) in [(LISTS, 1), (LISTS_NARROW, 50)] {
+        for e in audit_calendar(lists) {
+            assert!(e.uses_lists());
+            assert!(
+                e.list_rebuilds() >= rebuilds && e.counts().stale_events > 1000,
+                "{lists:?}: {:?} {}",
+                e.counts(),
+                e.list_rebuilds()
+            );
+            assert_eq!(e.counts().cell_crossings, 0);
+        }
     }
 }
 
@@ -64,12 +73,13 @@ fn lists_refuse_a_box_too_small_and_a_shell_too_wide() {
     )
     .unwrap_err()
     .to_string();
-    assert!(err.contains("container.side") && err.contains("4.5"), "{err}");
+    // Three cells of d + 2δ = 1.7 d (the default δ = 0.35).
+    assert!(err.contains("container.side") && err.contains("5.1"), "{err}");
     let err = granclust::scene::Scene::parse(
-        &format!("[container]\nradius = 10.0\n[particles]\nn = 4\n[collisions]\nrestitution = 1.0\n[run]\nproduction = 1.0\n{LISTS}shell = 0.3\n"),
+        &format!("[container]\nradius = 10.0\n[particles]\nn = 4\n[collisions]\nrestitution = 1.0\n[run]\nproduction = 1.0\n{LISTS}shell = 0.5\n"),
         &[],
     )
     .unwrap_err()
     .to_string();
-    assert!(err.contains("engine.shell") && err.contains("0.3") && err.contains("(0, 0.25]"), "{err}");
+    assert!(err.contains("engine.shell") && err.contains("0.5") && err.contains("(0, 0.45]"), "{err}");
 }

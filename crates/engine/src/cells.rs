@@ -112,7 +112,9 @@ impl CellGrid {
 
     /// Cell containing a position (used only at set-up; afterwards cells change by events).
     pub fn locate(&self, x: [f64; 2]) -> usize {
-        let f = |v: f64| (((v - self.origin) / self.width).floor() as isize).clamp(0, self.m as isize - 1) as usize;
+        // Truncation, not `floor`: they differ only below 0, which the clamp maps to 0 either
+        // way (and `floor` is a libm call on the portable target).
+        let f = |v: f64| (((v - self.origin) / self.width) as isize).clamp(0, self.m as isize - 1) as usize;
         f(x[1]) * self.m + f(x[0])
     }
 
@@ -189,5 +191,17 @@ mod tests {
             v.dedup();
             assert_eq!(v.len(), 9);
         }
+    }
+
+    /// `locate` (truncation, then the clamp) bins every position as `floor` would.
+    #[test]
+    fn locate_bins_as_floor() {
+        let g = CellGrid::new(7, -3.0, 1.5, None);
+        let floor = |v: f64| (((v + 3.0) / 1.5).floor() as isize).clamp(0, 6) as usize;
+        for k in 0..=4000 {
+            let (x, y) = (-5.0 + 16.0 * k as f64 / 4000.0, 9.0 - 14.0 * ((k * 7919) % 4001) as f64 / 4000.0);
+            assert_eq!(g.locate([x, y]), floor(y) * 7 + floor(x), "at ({x}, {y})");
+        }
+        assert_eq!(g.locate([f64::NAN, -0.0]), floor(-0.0) * 7 + floor(f64::NAN));
     }
 }

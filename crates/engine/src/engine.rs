@@ -10,11 +10,13 @@
 
 mod check;
 mod checkpoint;
+mod isa;
 mod lists;
 mod pair;
 mod precision;
 
 pub use check::CheckReport;
+pub use isa::LoopIsa;
 use lists::{LIST_CAP, Lists};
 use pair::Earliest;
 
@@ -103,6 +105,24 @@ impl EngineConfig {
     }
 }
 
+/// `x` brought into [0, side): `x.rem_euclid(side)` bit for bit, without the call to `fmod`
+/// for a coordinate at most one box away (x ± side is exact there: Sterbenz's lemma for
+/// side ≤ x < 2·side, and the same addition `rem_euclid` makes below 0).
+#[inline]
+fn wrap_into(x: f64, side: f64) -> f64 {
+    if (0.0..side).contains(&x) {
+        x
+    } else if (side..2.0 * side).contains(&x) {
+        x - side
+    } else if x == -side {
+        -0.0 // `rem_euclid` keeps the sign of −side % side = −0
+    } else if (-side..0.0).contains(&x) {
+        x + side
+    } else {
+        x.rem_euclid(side)
+    }
+}
+
 /// Minimum image of a separation in a periodic box of side `l` (one fold suffices: every
 /// separation the engine forms is within 1.5 l).
 #[inline]
@@ -150,6 +170,8 @@ pub struct Engine<Q: EventQueue = Calendar> {
     min_advance: f64,
     mark_time: f64,
     since_mark: u64,
+    /// The build of the event loop that runs ([`LoopIsa`]).
+    isa: LoopIsa,
 }
 
 impl<Q: EventQueue> Engine<Q> {
@@ -167,8 +189,8 @@ impl<Q: EventQueue> Engine<Q> {
         };
         // Cells at least d (1 + 1e-9) wide: two disks in non-adjacent cells are then farther
         // apart than d even when round-off leaves a centre a hair outside its cell.
-        // The scene refuses δ outside (0, 1/4]: LIST_CAP relies on it.
-        let shell = cfg.neighbour_shell.filter(|&s| s > 0.0 && s <= 0.25);
+        // The scene refuses δ outside (0, 0.45]: LIST_CAP and the `wrap` rule rely on it.
+        let shell = cfg.neighbour_shell.filter(|&s| s > 0.0 && s <= 0.45);
         let reach = 1.0 + 2.0 * shell.unwrap_or(0.0);
         let cell = cfg.cell_size.max(reach * (1.0 + 1e-9)) * d;
         let cap = ((MAX_CELLS_PER_DISK * n).max(MAX_CELLS_ANYWAY) as f64).sqrt() as usize;
@@ -229,6 +251,7 @@ impl<Q: EventQueue> Engine<Q> {
             min_advance: cfg.collapse_min_advance,
             mark_time: 0.0,
             since_mark: 0,
+            isa: LoopIsa::detected(),
         };
         for i in 0..n {
             let c = e.grid.coords_to_cell(e.p[i].cx as usize, e.p[i].cy as usize);
@@ -405,12 +428,13 @@ impl<Q: EventQueue> Engine<Q> {
     }
 
     /// Re-predicts particle i: against its neighbour list, or its whole 3×3 neighbourhood.
-    #[inline]
+    #[inline(always)]
     fn predict(&mut self, i: usize) {
         if self.lists.is_some() { self.predict_list(i) } else { self.predict_full(i) }
     }
 
     /// Re-predicts particle i against its whole 3×3 neighbourhood.
+    #[inline(always)]
     fn predict_full(&mut self, i: usize) {
         let xi = self.pos_at(i, self.now);
         let q = self.p[i];
@@ -447,6 +471,7 @@ impl<Q: EventQueue> Engine<Q> {
 
     /// Chooses particle i's earliest event among its best pair, its cell crossing and (in a
     /// wall cell) the wall, and files it in the calendar.
+    #[inline(always)]
     fn schedule(&mut self, i: usize) {
         let mut e = self.best[i];
         let q = self.p[i];
@@ -495,9 +520,9 @@ impl<Q: EventQueue> Engine<Q> {
         q.t = self.now;
     }
 
-    /// Executes the earliest event and says what it was. Returns None when nothing will ever
-    /// happen.
-    pub fn step(&mut self) -> Result<Option<Executed>, EngineError> {
+    /// [`Engine::step`], compiled into each build of the loop (`isa`).
+    #[inline(always)]
+    fn step_body(&mut self) -> Result<Option<Executed>, EngineError> {
         let (i, t) = self.queue.min();
         if t == f64::INFINITY {
             return Ok(None);
@@ -517,6 +542,7 @@ impl<Q: EventQueue> Engine<Q> {
     }
 
     /// Executes particle i's event, due at `t` (the calendar's earliest).
+    #[inline(always)]
     fn execute(&mut self, i: usize, t: f64) -> Result<(), EngineError> {
         debug_assert!(t >= self.now);
         self.now = t;
@@ -551,26 +577,36 @@ impl<Q: EventQueue> Engine<Q> {
         }
     }
 
+    #[inline(always)]
     fn collide(&mut self, i: usize, j: usize) -> Result<(), EngineError> {
-        self.sync(i);
-        self.sync(j);
-        let (dx, dy) = self.min_image(self.p[i].x[0] - self.p[j].x[0], self.p[i].x[1] - self.p[j].x[1]);
+        let (now, periodic, mass) = (self.now, self.periodic, self.mass);
+        // Both disks borrowed at once (one bounds check for the pair; a partner is never the
+        // disk itself), each brought to now as `sync` does.
+        let Ok([pi, pj]) = self.p.get_disjoint_mut([i, j]) else {
+            return Err(EngineError::Invariant { time: now, what: format!("a collision of disks {i} and {j}") });
+        };
+        for q in [&mut *pi, &mut *pj] {
+            let dt = now - q.t;
+            q.x = [q.x[0] + q.v[0] * dt, q.x[1] + q.v[1] * dt];
+            q.t = now;
+        }
+        let (dx, dy) = fold(periodic, pi.x[0] - pj.x[0], pi.x[1] - pj.x[1]);
         let eps = match self.tc.as_mut() {
-            Some(tc) => tc.restitution(i, j, self.now, self.eps),
+            Some(tc) => tc.restitution(i, j, now, self.eps),
             None => self.eps,
         };
-        let o = restitution([dx, dy], self.p[i].v, self.p[j].v, eps, self.mass);
+        let o = restitution([dx, dy], pi.v, pj.v, eps, mass);
         if !(o.vi[0].is_finite() && o.vi[1].is_finite() && o.vj[0].is_finite() && o.vj[1].is_finite()) {
             return Err(EngineError::NonFinite {
                 particle: i,
-                time: self.now,
+                time: now,
                 what: format!("collision with particle {j} at distance {}", dx.hypot(dy)),
             });
         }
-        self.p[i].v = o.vi;
-        self.p[j].v = o.vj;
-        self.p[i].count = self.p[i].count.wrapping_add(1);
-        self.p[j].count = self.p[j].count.wrapping_add(1);
+        pi.v = o.vi;
+        pj.v = o.vj;
+        pi.count = pi.count.wrapping_add(1);
+        pj.count = pj.count.wrapping_add(1);
         self.dissipated += o.dissipated;
         self.virial += o.virial;
         self.counts.pair_collisions += 1;
@@ -579,6 +615,7 @@ impl<Q: EventQueue> Engine<Q> {
         Ok(())
     }
 
+    #[inline(always)]
     fn hit_wall(&mut self, i: usize) -> Result<(), EngineError> {
         let rule = self.wall.expect("wall events are only filed when a wall exists");
         self.sync(i);
@@ -598,6 +635,7 @@ impl<Q: EventQueue> Engine<Q> {
         Ok(())
     }
 
+    #[inline(always)]
     fn cross(&mut self, i: usize, dir: Dir) -> Result<(), EngineError> {
         let (cx, cy) = (self.p[i].cx as usize, self.p[i].cy as usize);
         let (nx, ny, shift) = self.grid.step(cx, cy, dir).ok_or_else(|| EngineError::Invariant {
@@ -643,8 +681,9 @@ impl<Q: EventQueue> Engine<Q> {
         Ok(())
     }
 
-    /// Runs all events up to and including time `t`, then sets the clock to `t`.
-    pub fn advance_to(&mut self, t: f64) -> Result<(), EngineError> {
+    /// [`Engine::advance_to`], compiled into each build of the loop (`isa`).
+    #[inline(always)]
+    fn advance_to_body(&mut self, t: f64) -> Result<(), EngineError> {
         loop {
             let (i, ti) = self.queue.min();
             if ti.is_nan() || ti > t || ti == f64::INFINITY {
@@ -658,8 +697,9 @@ impl<Q: EventQueue> Engine<Q> {
         Ok(())
     }
 
-    /// Runs until `k` more pair collisions have happened (or nothing more can happen).
-    pub fn advance_collisions(&mut self, k: u64) -> Result<(), EngineError> {
+    /// [`Engine::advance_collisions`], compiled into each build of the loop (`isa`).
+    #[inline(always)]
+    fn advance_collisions_body(&mut self, k: u64) -> Result<(), EngineError> {
         let target = self.counts.pair_collisions + k;
         while self.counts.pair_collisions < target {
             let (i, t) = self.queue.min();
@@ -674,5 +714,31 @@ impl<Q: EventQueue> Engine<Q> {
     /// Positions and velocities of all particles at the current time.
     pub fn state(&self) -> (Vec<[f64; 2]>, Vec<[f64; 2]>) {
         ((0..self.len()).map(|i| self.position(i)).collect(), self.p.iter().map(|q| q.v).collect())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::wrap_into;
+
+    /// `wrap_into` is `rem_euclid` bit for bit: at the edges (±0, ±side, 2·side, the
+    /// neighbours of each in ulps) and on a sweep of ordinary values.
+    #[test]
+    fn wrap_into_is_rem_euclid() {
+        for side in [1.0, 3.7, 105.87, 1e-3] {
+            let mut xs: Vec<f64> = vec![0.0, -0.0, side, -side, 2.0 * side, -2.0 * side, 3.5 * side, -7.25 * side];
+            for edge in [0.0, side, -side, 2.0 * side] {
+                for k in 1..4u64 {
+                    let up = f64::from_bits(f64::to_bits(edge.max(f64::MIN_POSITIVE)) + k);
+                    xs.push(up);
+                    xs.push(-up);
+                    xs.push(edge - side * 1e-16 * k as f64);
+                }
+            }
+            xs.extend((0..2000).map(|k| -2.3 * side + 4.6 * side * k as f64 / 1999.0));
+            for x in xs {
+                assert_eq!(wrap_into(x, side).to_bits(), x.rem_euclid(side).to_bits(), "x = {x:e}, side = {side}");
+            }
+        }
     }
 }

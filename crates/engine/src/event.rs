@@ -2,8 +2,10 @@
 
 use super::cells::Dir;
 
-/// What a scheduled event is.
+/// What a scheduled event is. (`repr(C, u32)`: a tag word and the pair's two words, so an
+/// event is filed with three stores rather than byte by byte.)
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(C, u32)]
 pub enum Target {
     /// Nothing will ever happen to this particle.
     Never,

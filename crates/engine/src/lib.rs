@@ -19,7 +19,7 @@ pub use container::Container;
 pub use error::EngineError;
 pub use observer::{Control, Observer, Schedule};
 
-pub use engine::{CheckReport, Engine, EngineConfig, Particle};
+pub use engine::{CheckReport, Engine, EngineConfig, LoopIsa, Particle};
 pub use event::{EventCounts, Executed};
 pub use queue::{BucketCalendar, Calendar, EventQueue, QuadTree, ReferenceQueue, TournamentTree};
 

@@ -63,6 +63,9 @@ pub struct CaseResult {
     /// Temperature at the end (kinetic energy per disk, k_B = 1): collision rates of two
     /// codes compare as rate/√T.
     pub temperature: f64,
+    /// The build of the event loop that ran (`avx2` where the processor has it, else
+    /// `portable`; `GRANCLUST_LOOP=portable` forces the portable one).
+    pub loop_isa: &'static str,
 }
 
 fn periodic_scene(n: usize, phi: f64, seed: u64, neighbours: &str) -> Scene {
@@ -174,6 +177,7 @@ pub fn run_case(case: &Case) -> Result<CaseResult, EngineError> {
     Ok(CaseResult {
         name: case.name.clone(),
         neighbours: if case.scene.neighbours() == Neighbours::Lists { "lists" } else { "cells" },
+        loop_isa: e.loop_isa().name(),
         n: case.scene.particles.n,
         area_fraction: case.scene.area_fraction(),
         events,

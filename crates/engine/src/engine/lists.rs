@@ -2,16 +2,18 @@
 //! prediction, rebuild and scheduling.
 
 use super::pair::Earliest;
-use super::{Engine, fold};
+use super::{Engine, wrap_into};
 use crate::EngineError;
 use crate::cells::NONE;
 use crate::event::{Event, Target};
 use crate::queue::EventQueue;
 use crate::wall::time_to_wall;
 
-/// Most neighbours one disk's list may hold. Build centres stay 0.5 d apart at least (each
-/// disk is within δ ≤ d/4 of its own), so at most ~44 fit within d + 2δ; dense packings
-/// hold ~6–12.
+/// Most neighbours one disk's list may hold. Every disk j on i's list has its build centre
+/// within d + 2δ of i's and is itself within δ of it, so its disk lies inside the circle of
+/// radius 3/2 d + 3δ about i's build centre, which holds at most 4 (3/2 + 3δ)² disjoint disks
+/// of diameter d by area (i's own among them): 25 at δ = 0.35, 40 at the largest δ allowed,
+/// 0.45. Dense fluids hold ~6–12.
 pub(super) const LIST_CAP: usize = 48;
 
 /// Verlet neighbour lists (Verlet 1967; for event-driven hard spheres as in Smallenburg,
@@ -34,24 +36,47 @@ pub(super) struct Lists {
     pub(super) rebuilds: u64,
     /// Whether a pair of disk i's list may need the periodic minimum image (their build
     /// centres' plain difference is within 1 d of half the box on an axis). A disk stays
-    /// within δ ≤ d/4 of its centre, so a pair without the flag never needs the image: most
+    /// within δ < d/2 of its centre, so a pair without the flag never needs the image: most
     /// predictions skip the fold. Set when a pair is linked, cleared when i's list is rebuilt;
     /// it changes the speed only, never a result (the fold is the identity where not needed).
     pub(super) wrap: Vec<bool>,
 }
 
 impl Lists {
-    pub(super) fn push(&mut self, i: usize, j: u32, now: f64) -> Result<(), EngineError> {
-        let k = self.len[i] as usize;
-        if k >= LIST_CAP {
+    /// Links the pair (i, j): each appended to the other's list.
+    #[inline(always)]
+    pub(super) fn link_pair(&mut self, i: usize, j: usize, now: f64) -> Result<(), EngineError> {
+        let (ki, kj) = (self.len[i] as usize, self.len[j] as usize);
+        if ki.max(kj) >= LIST_CAP {
             return Err(EngineError::Invariant {
                 time: now,
-                what: format!("disk {i} has more than {LIST_CAP} neighbours within its list's reach"),
+                what: format!(
+                    "disk {} has more than {LIST_CAP} neighbours within its list's reach",
+                    if ki >= kj { i } else { j }
+                ),
             });
         }
-        self.nb[i * LIST_CAP + k] = j;
+        self.nb[i * LIST_CAP + ki] = j as u32;
+        self.nb[j * LIST_CAP + kj] = i as u32;
         self.len[i] += 1;
+        self.len[j] += 1;
         Ok(())
+    }
+
+    /// Empties i's list and drops i from the list of each disk it named (by moving that
+    /// list's last entry into i's place).
+    #[inline(always)]
+    pub(super) fn unlink_all(&mut self, i: usize) {
+        for k in 0..self.len[i] as usize {
+            let j = self.nb[i * LIST_CAP + k] as usize;
+            let theirs = &mut self.nb[j * LIST_CAP..j * LIST_CAP + self.len[j] as usize];
+            if let Some(p) = theirs.iter().position(|&x| x as usize == i) {
+                let last = theirs.len() - 1;
+                theirs[p] = theirs[last];
+                self.len[j] -= 1;
+            }
+        }
+        self.len[i] = 0;
     }
 
     /// Every disk's `wrap` flag from the lists as they are (after a checkpoint is read).
@@ -66,15 +91,6 @@ impl Lists {
             });
         }
     }
-
-    pub(super) fn remove(&mut self, i: usize, j: u32) {
-        let base = i * LIST_CAP;
-        let n = self.len[i] as usize;
-        if let Some(k) = self.nb[base..base + n].iter().position(|&x| x == j) {
-            self.nb[base + k] = self.nb[base + n - 1];
-            self.len[i] -= 1;
-        }
-    }
 }
 
 impl<Q: EventQueue> Engine<Q> {
@@ -83,13 +99,25 @@ impl<Q: EventQueue> Engine<Q> {
     /// soon as it cannot come before the earliest event known ([`Earliest::test`]). The
     /// earliest pair is found in list order, first on a tie, and a pair wins a tie with the
     /// shell exit or the wall.
+    #[inline(always)]
     pub(super) fn predict_list(&mut self, i: usize) {
         let now = self.now;
-        let q = self.p[i];
+        assert!(i < self.p.len(), "disk {i} of {}", self.p.len());
         let l = self.lists.as_ref().expect("list mode");
+        // SAFETY: every per-disk vector (`p`, `ev`, the lists' `centre`, `len`, `wrap`, and `nb`
+        // with LIST_CAP slots a disk) holds one entry per disk from `Engine::new` on and is
+        // never resized, i is a disk (asserted above), and `push` keeps len ≤ LIST_CAP.
+        let (q, r0, list, wrap) = unsafe {
+            let k = i * LIST_CAP;
+            (
+                *self.p.get_unchecked(i),
+                *l.centre.get_unchecked(i),
+                l.nb.get_unchecked(k..k + *l.len.get_unchecked(i) as usize),
+                *l.wrap.get_unchecked(i),
+            )
+        };
         // The shell exit and the wall, as times after `now`.
         let xi = [q.x[0] + q.v[0] * (now - q.t), q.x[1] + q.v[1] * (now - q.t)];
-        let r0 = l.centre[i];
         let (rx, ry) = (xi[0] - r0[0], xi[1] - r0[1]);
         let a = q.v[0] * q.v[0] + q.v[1] * q.v[1];
         let mut other = Event::NEVER;
@@ -109,22 +137,24 @@ impl<Q: EventQueue> Engine<Q> {
         }
         // Near the wall: the build centre within δ of the circle open to centres (as squares:
         // no call to `hypot` on every prediction).
-        let reach = self.rw * (1.0 - 1e-12) - l.delta;
-        if self.wall.is_some() && (reach <= 0.0 || r0[0] * r0[0] + r0[1] * r0[1] > reach * reach) {
-            let tw = (q.t + time_to_wall(q.x, q.v, self.rw)).max(now);
-            if tw < other.time {
-                other = Event { time: tw, target: Target::Wall };
+        if self.wall.is_some() {
+            let reach = self.rw * (1.0 - 1e-12) - l.delta;
+            if reach <= 0.0 || r0[0] * r0[0] + r0[1] * r0[1] > reach * reach {
+                let tw = (q.t + time_to_wall(q.x, q.v, self.rw)).max(now);
+                if tw < other.time {
+                    other = Event { time: tw, target: Target::Wall };
+                }
             }
         }
-        let list = &l.nb[i * LIST_CAP..i * LIST_CAP + l.len[i] as usize];
-        let pair = if l.wrap[i] {
+        let pair = if wrap {
             self.earliest_pair::<true>(list, xi, q.v, other.time - now)
         } else {
             self.earliest_pair::<false>(list, xi, q.v, other.time - now)
         };
         // (`best` is read in cell mode only: a cell crossing keeps the old cells' candidate.)
         let e = if pair.time <= other.time { pair } else { other };
-        self.ev[i] = e;
+        // SAFETY: as above.
+        unsafe { *self.ev.get_unchecked_mut(i) = e };
         self.queue.update(i, e.time);
     }
 
@@ -145,7 +175,7 @@ impl<Q: EventQueue> Engine<Q> {
     /// Every disk's list from scratch (the build centres set): each pair found once.
     pub(super) fn build_all_lists(&mut self) -> Result<(), EngineError> {
         for i in 0..self.len() {
-            self.link_list(i, true)?;
+            self.link_list::<true>(i)?;
         }
         Ok(())
     }
@@ -153,26 +183,35 @@ impl<Q: EventQueue> Engine<Q> {
     /// Adds to i's list, and i to theirs, every disk in the 3×3 cells about i's cell whose
     /// build centre is within d + 2δ of i's: all of them, or (`only_higher`, when every list
     /// is built at once) those of higher index, so that each pair is added once.
-    // Cold (list rebuilds are rare where lists pay): kept out of line, which measured 6 %
-    // faster on cells at φ = 0.85 than letting it inline into the event loop.
-    #[inline(never)]
-    pub(super) fn link_list(&mut self, i: usize, only_higher: bool) -> Result<(), EngineError> {
-        let (periodic, now, d) = (self.periodic, self.now, self.diameter);
-        let c = self.grid.coords_to_cell(self.p[i].cx as usize, self.p[i].cy as usize);
+    #[inline(always)]
+    pub(super) fn link_list<const ONLY_HIGHER: bool>(&mut self, i: usize) -> Result<(), EngineError> {
+        let (now, m) = (self.now, self.grid.m);
+        // Rows and columns of the 3×3 block with the periodic image shift of each (no modulo
+        // per cell, no minimum-image test per candidate): (R_i − R_j) + shift is the folded
+        // difference, rounded exactly as `fold` rounds it.
+        let (cols, rows) =
+            (self.grid.span_shifted(self.p[i].cx as usize), self.grid.span_shifted(self.p[i].cy as usize));
+        // A pair whose plain difference exceeds this on an axis may need the image (`wrap`).
+        let wrap_from = self.periodic.map_or(f64::INFINITY, |side| 0.5 * side - self.diameter);
         let l = self.lists.as_mut().expect("list mode");
         let ri = l.centre[i];
-        for dy in -1..=1 {
-            for dx in -1..=1 {
-                let mut j = self.grid.head[self.grid.neighbour(c, dx, dy)];
+        for &(row, sy) in &rows {
+            if row == usize::MAX {
+                continue;
+            }
+            for &(col, sx) in &cols {
+                if col == usize::MAX {
+                    continue;
+                }
+                let mut j = self.grid.head[row * m + col];
                 while j != NONE {
                     let ju = j as usize;
-                    if ju > i || (!only_higher && ju != i) {
+                    if if ONLY_HIGHER { ju > i } else { ju != i } {
                         let (px, py) = (ri[0] - l.centre[ju][0], ri[1] - l.centre[ju][1]);
-                        let (rx, ry) = fold(periodic, px, py);
+                        let (rx, ry) = (px + sx, py + sy);
                         if rx * rx + ry * ry < l.rc2 {
-                            l.push(i, j, now)?;
-                            l.push(ju, i as u32, now)?;
-                            if periodic.is_some_and(|side| px.abs().max(py.abs()) > 0.5 * side - d) {
+                            l.link_pair(i, ju, now)?;
+                            if px.abs().max(py.abs()) > wrap_from {
                                 l.wrap[i] = true;
                                 l.wrap[ju] = true;
                             }
@@ -186,13 +225,15 @@ impl<Q: EventQueue> Engine<Q> {
     }
 
     /// Disk i left its shell: a new build centre where it is, its cell moved to match, its
-    /// list rebuilt (and the neighbours' kept symmetric), then re-predicted.
-    #[inline(never)]
-    pub(super) fn rebuild(&mut self, i: usize) -> Result<(), EngineError> {
+    /// list rebuilt (and the neighbours' kept symmetric), then re-predicted. Out of the event
+    /// loop's line (in each build of it: `isa`), which measured 6 % faster on cells at
+    /// φ = 0.85 than inlining it.
+    #[inline(always)]
+    pub(super) fn rebuild_body(&mut self, i: usize) -> Result<(), EngineError> {
         self.sync(i);
         if let Some(side) = self.periodic {
             let x = &mut self.p[i].x;
-            *x = [x[0].rem_euclid(side), x[1].rem_euclid(side)];
+            *x = [wrap_into(x[0], side), wrap_into(x[1], side)];
         }
         let x = self.p[i].x;
         let old = self.grid.coords_to_cell(self.p[i].cx as usize, self.p[i].cy as usize);
@@ -205,15 +246,11 @@ impl<Q: EventQueue> Engine<Q> {
             self.p[i].cy = cy as u32;
         }
         let l = self.lists.as_mut().expect("list mode");
-        for k in 0..l.len[i] as usize {
-            let j = l.nb[i * LIST_CAP + k];
-            l.remove(j as usize, i as u32);
-        }
-        l.len[i] = 0;
+        l.unlink_all(i);
         l.wrap[i] = false;
         l.centre[i] = x;
         l.rebuilds += 1;
-        self.link_list(i, false)?;
+        self.link_list::<false>(i)?;
         self.predict_list(i);
         Ok(())
     }

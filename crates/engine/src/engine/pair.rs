@@ -20,7 +20,8 @@ impl Earliest {
     /// (+∞: every collision is).
     #[inline(always)]
     pub(super) fn within(bound: f64) -> Earliest {
-        Earliest { two_bound: 2.0 * bound, lead: f64::INFINITY, partner: NONE, partner_count: 0 }
+        // No bound (+∞) as the largest finite one, so that b·2·bound is never ∞·0.
+        Earliest { two_bound: (2.0 * bound).min(f64::MAX), lead: f64::INFINITY, partner: NONE, partner_count: 0 }
     }
 
     /// Starts from a pair event already known (a cell crossing keeps its old cells' best).
@@ -29,7 +30,7 @@ impl Earliest {
         match e.target {
             Target::Pair { partner, partner_count } => {
                 let lead = e.time - now;
-                Earliest { two_bound: 2.0 * lead, lead, partner, partner_count }
+                Earliest { two_bound: (2.0 * lead).min(f64::MAX), lead, partner, partner_count }
             }
             _ => Earliest::within(f64::INFINITY),
         }
@@ -37,8 +38,8 @@ impl Earliest {
 
     /// Tests disk `j` (state `q`) against a disk at `xi` now with velocity `vi`, `d2` = d².
     /// A pair that separates (b = r·v ≥ 0) cannot collide; one that approaches satisfies
-    /// 2b·t ≤ d² − r² at its contact time t (|r + v t|² = d² gives 2b·t = d² − r² − v²t²), so
-    /// 2b·bound > d² − r² proves it collides after the bound, without a square root
+    /// 2b·t < d² − r² at its contact time t (|r + v t|² = d² gives 2b·t = d² − r² − v²t²), so
+    /// 2b·bound ≥ d² − r² proves it collides after the bound, without a square root
     /// (Smallenburg, EPJE 45, 22 (2022), §2). The rest take the smaller root of |r + v t| = d
     /// as (r² − d²)/(−b + √disc), free of cancellation (Allen & Tildesley, Computer Simulation
     /// of Liquids, 2nd ed., §3.7.1); a pair found overlapped (round-off) collides at once.
@@ -63,12 +64,17 @@ impl Earliest {
         }
         let (dvx, dvy) = (vi[0] - q.v[0], vi[1] - q.v[1]);
         let b = dx * dvx + dy * dvy;
-        if b >= 0.0 {
-            return;
-        }
         // A = d² − r² (negative while apart).
         let big_a = d2 - (dx * dx + dy * dy);
-        if b * self.two_bound > big_a {
+        // Receding (b ≥ 0), or colliding after the bound (2b·bound ≥ A, then the contact time
+        // exceeds A/2b ≥ bound): both tested as one comparison of the larger of b and
+        // 2b·bound − A with 0 (a `maxsd`, no branch between them). Whether a pair recedes is
+        // a coin toss; one branch that ~80 % of candidates take is predicted far better
+        // than two such tosses.
+        // (`two_bound` is finite, so b·2·bound is never NaN: a disk tested against itself,
+        // b = 0, is rejected as receding.)
+        let late = b * self.two_bound - big_a;
+        if (if b > late { b } else { late }) >= 0.0 {
             return;
         }
         let v2 = dvx * dvx + dvy * dvy;

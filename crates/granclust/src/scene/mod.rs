@@ -176,7 +176,10 @@ pub struct EngineOptions {
     #[serde(default)]
     pub neighbours: Neighbours,
     /// Shell half-width δ of the neighbour lists, in d: a disk rebuilds its list after moving
-    /// δ from where it was last built.
+    /// δ from where it was last built. The default 0.35 keeps the list's reach d + 2δ = 1.7 d
+    /// inside the second neighbour shell of the triangular lattice even at close packing
+    /// (√3 d ≈ 1.73 d), so a dense disk lists its ~6 touching neighbours and few more; the
+    /// measurements that chose it are in docs/validation/performance.md.
     #[serde(default = "default_shell")]
     pub shell: f64,
 }
@@ -187,7 +190,7 @@ pub struct EngineOptions {
 pub const AUTO_LISTS_FROM: f64 = 0.6;
 
 fn default_shell() -> f64 {
-    0.25
+    0.35
 }
 
 /// `engine.neighbours`.
@@ -421,12 +424,15 @@ impl Scene {
                     self.engine.cell_size
                 };
                 let min = 3.0 * d * cell * (1.0 + 1e-8);
+                // The bound as a person types it, rounded up (a side of exactly 3 cells is
+                // a hair short of the margin).
+                let shown = (min * 1e4).ceil() / 1e4;
                 if side < min && lists {
                     return Err(SceneError::BadValue {
                         key: "container.side".into(),
                         value: side.to_string(),
                         allowed: format!(
-                            "with engine.neighbours = \"lists\" must be at least 3 cells of (1 + 2 engine.shell) diameters: >= {min}; or use engine.neighbours = \"cells\""
+                            "with engine.neighbours = \"lists\" must be at least 3 cells of (1 + 2 engine.shell) diameters: >= {shown}; or use engine.neighbours = \"cells\""
                         ),
                     });
                 }
@@ -435,7 +441,7 @@ impl Scene {
                         key: "container.side".into(),
                         value: side.to_string(),
                         allowed: format!(
-                            "must be at least 3 cells wide: >= {min} (3 x engine.cell_size x particles.diameter)"
+                            "must be at least 3 cells wide: >= {shown} (3 x engine.cell_size x particles.diameter)"
                         ),
                     });
                 }

@@ -144,9 +144,10 @@ pub(super) fn read_engine(root: &Table) -> Result<EngineOptions, SceneError> {
         },
         shell: e.positive("shell", Some(default_shell()), false)?,
     };
-    if engine.shell > 0.25 {
-        // Build centres then stay ≥ d/2 apart, which bounds a list's length (engine::LIST_CAP).
-        return Err(e.bad("shell", "must be in (0, 0.25] diameters"));
+    if engine.shell > 0.45 {
+        // Below d/2, with a margin: a disk then stays nearer its build centre than the
+        // minimum-image rule and the bound on a list's length assume (engine::LIST_CAP).
+        return Err(e.bad("shell", "must be in (0, 0.45] diameters"));
     }
     Ok(engine)
 }
