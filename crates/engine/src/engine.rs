@@ -59,6 +59,22 @@ pub struct Particle {
     pub cy: u32,
 }
 
+impl Particle {
+    /// Where the disk is at time `t` (free flight from its stored position).
+    #[inline(always)]
+    fn position_at(&self, t: f64) -> [f64; 2] {
+        let dt = t - self.t;
+        [self.x[0] + self.v[0] * dt, self.x[1] + self.v[1] * dt]
+    }
+
+    /// Brings the stored position to time `t`.
+    #[inline(always)]
+    fn move_to(&mut self, t: f64) {
+        self.x = self.position_at(t);
+        self.t = t;
+    }
+}
+
 /// What the engine is built from: exactly the parts a scene declares.
 #[derive(Debug, Clone, PartialEq)]
 pub struct EngineConfig {
@@ -403,9 +419,7 @@ impl<Q: EventQueue> Engine<Q> {
 
     #[inline]
     fn pos_at(&self, i: usize, t: f64) -> [f64; 2] {
-        let q = &self.p[i];
-        let dt = t - q.t;
-        [q.x[0] + q.v[0] * dt, q.x[1] + q.v[1] * dt]
+        self.p[i].position_at(t)
     }
 
     #[inline]
@@ -514,10 +528,8 @@ impl<Q: EventQueue> Engine<Q> {
 
     #[inline]
     fn sync(&mut self, i: usize) {
-        let x = self.pos_at(i, self.now);
-        let q = &mut self.p[i];
-        q.x = x;
-        q.t = self.now;
+        let now = self.now;
+        self.p[i].move_to(now);
     }
 
     /// [`Engine::step`], compiled into each build of the loop (`isa`).
@@ -581,15 +593,12 @@ impl<Q: EventQueue> Engine<Q> {
     fn collide(&mut self, i: usize, j: usize) -> Result<(), EngineError> {
         let (now, periodic, mass) = (self.now, self.periodic, self.mass);
         // Both disks borrowed at once (one bounds check for the pair; a partner is never the
-        // disk itself), each brought to now as `sync` does.
+        // disk itself), each brought to now.
         let Ok([pi, pj]) = self.p.get_disjoint_mut([i, j]) else {
             return Err(EngineError::Invariant { time: now, what: format!("a collision of disks {i} and {j}") });
         };
-        for q in [&mut *pi, &mut *pj] {
-            let dt = now - q.t;
-            q.x = [q.x[0] + q.v[0] * dt, q.x[1] + q.v[1] * dt];
-            q.t = now;
-        }
+        pi.move_to(now);
+        pj.move_to(now);
         let (dx, dy) = fold(periodic, pi.x[0] - pj.x[0], pi.x[1] - pj.x[1]);
         let eps = match self.tc.as_mut() {
             Some(tc) => tc.restitution(i, j, now, self.eps),

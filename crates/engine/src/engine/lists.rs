@@ -12,8 +12,8 @@ use crate::wall::time_to_wall;
 /// Most neighbours one disk's list may hold. Every disk j on i's list has its build centre
 /// within d + 2δ of i's and is itself within δ of it, so its disk lies inside the circle of
 /// radius 3/2 d + 3δ about i's build centre, which holds at most 4 (3/2 + 3δ)² disjoint disks
-/// of diameter d by area (i's own among them): 25 at δ = 0.35, 40 at the largest δ allowed,
-/// 0.45. Dense fluids hold ~6–12.
+/// of diameter d by area (i's own among them): 25 neighbours at δ = 0.35, 31 at the largest
+/// δ allowed, 0.45. Dense fluids hold ~6–12.
 pub(super) const LIST_CAP: usize = 48;
 
 /// Verlet neighbour lists (Verlet 1967; for event-driven hard spheres as in Smallenburg,
@@ -22,7 +22,7 @@ pub(super) const LIST_CAP: usize = 48;
 /// d + 2δ apart or more cannot touch while both stay in their shells, so i's list holds
 /// exactly the disks j with |R_i − R_j| < d + 2δ, kept symmetric. The cell grid then holds
 /// the build centres (cells at least d + 2δ wide) and is only read when a list is rebuilt:
-/// no cell crossings, and a prediction tests ~7 candidates at φ = 0.85 instead of ~10.
+/// no cell crossings, and a prediction tests only the disks within reach of its build centre.
 #[derive(Debug, Clone)]
 pub(super) struct Lists {
     /// δ, absolute.
@@ -106,7 +106,7 @@ impl<Q: EventQueue> Engine<Q> {
         let l = self.lists.as_ref().expect("list mode");
         // SAFETY: every per-disk vector (`p`, `ev`, the lists' `centre`, `len`, `wrap`, and `nb`
         // with LIST_CAP slots a disk) holds one entry per disk from `Engine::new` on and is
-        // never resized, i is a disk (asserted above), and `push` keeps len ≤ LIST_CAP.
+        // never resized, i is a disk (asserted above), and `link_pair` keeps len ≤ LIST_CAP.
         let (q, r0, list, wrap) = unsafe {
             let k = i * LIST_CAP;
             (
@@ -117,7 +117,7 @@ impl<Q: EventQueue> Engine<Q> {
             )
         };
         // The shell exit and the wall, as times after `now`.
-        let xi = [q.x[0] + q.v[0] * (now - q.t), q.x[1] + q.v[1] * (now - q.t)];
+        let xi = q.position_at(now);
         let (rx, ry) = (xi[0] - r0[0], xi[1] - r0[1]);
         let a = q.v[0] * q.v[0] + q.v[1] * q.v[1];
         let mut other = Event::NEVER;
@@ -225,9 +225,8 @@ impl<Q: EventQueue> Engine<Q> {
     }
 
     /// Disk i left its shell: a new build centre where it is, its cell moved to match, its
-    /// list rebuilt (and the neighbours' kept symmetric), then re-predicted. Out of the event
-    /// loop's line (in each build of it: `isa`), which measured 6 % faster on cells at
-    /// φ = 0.85 than inlining it.
+    /// list rebuilt (and the neighbours' kept symmetric), then re-predicted. Called out of the
+    /// event loop's line through `Engine::rebuild` (engine::isa), in the loop's build.
     #[inline(always)]
     pub(super) fn rebuild_body(&mut self, i: usize) -> Result<(), EngineError> {
         self.sync(i);

@@ -57,8 +57,8 @@ impl Earliest {
         d2: f64,
         periodic: Option<f64>,
     ) {
-        let dtj = now - q.t;
-        let (mut dx, mut dy) = (xi[0] - (q.x[0] + q.v[0] * dtj), xi[1] - (q.x[1] + q.v[1] * dtj));
+        let xj = q.position_at(now);
+        let (mut dx, mut dy) = (xi[0] - xj[0], xi[1] - xj[1]);
         if WRAP {
             (dx, dy) = fold(periodic, dx, dy);
         }
