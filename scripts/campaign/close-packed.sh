@@ -105,10 +105,11 @@ ensemble lattice-n20000-tc1e-6 lattice 20000 1 1000 300 1e-6 lattice
 ensemble sigma-n12000-tc1e-6 sigma 12000 8 2000 12500 1e-6
 ensemble lattice-n30000-tc1e-6 lattice 30000 1 800 200 1e-6 lattice
 # t_c = 1e-6 where the plain engine collapses: a formed cluster with the TC model (WARMUP time
-# units from the lattice), then a probe of 300 time units from it, whose summary.json gives the
-# calibration's rate, cost and elastic fraction at that N (data/calibration.toml).
+# units from the lattice), then a probe of PRODUCTION time units from it (300 unless given),
+# analysed, whose summary.json gives the calibration's rate, cost and elastic fraction at that N
+# (data/calibration.toml) and the t_c = 1e-6 points of Fig. 3 (docs/validation/close-packed.md).
 probe_tc6() {
-    local n=$1 warmup=$2 name=tc6-probe-n$1
+    local n=$1 warmup=$2 production=${3:-300} name=tc6-probe-n$1
     # shellcheck disable=SC2053
     [[ $name == $pattern ]] || return 0
     [ -f "$data/tc6/probe-$n/summary.json" ] && return 0
@@ -120,11 +121,13 @@ probe_tc6() {
         --set run.snapshot_interval=10 >"$work/logs/tc6-start-n$n.log" 2>&1
     "$bin" run --force --no-analyze --out "$dir/probe-$n" --set particles.n="$n" --set collisions.tc=1e-6 \
         --set particles.placement=file --set particles.state="$dir/start-$n/final_state.bin" \
-        --set run.warmup=0 --set run.production=300 --set run.snapshot_interval=10 >"$work/logs/$name.log" 2>&1
+        --set run.warmup=0 --set run.production="$production" --set run.snapshot_interval=10 >"$work/logs/$name.log" 2>&1
+    "$bin" analyze "$dir/probe-$n" >>"$work/logs/$name.log" 2>&1
     mkdir -p "$data/tc6/probe-$n" && cp "$dir/probe-$n/summary.json" "$data/tc6/probe-$n/"
     say "done $name"
 }
-for spec in 8000:5000 10000:5000 12000:3000 15000:2000 20000:1500; do
-    probe_tc6 "${spec%%:*}" "${spec##*:}"
+for spec in 8000:5000 10000:5000 12000:3000 15000:2000 20000:1500 25000:1200:200 30000:1000:150; do
+    IFS=: read -r n warmup production <<<"$spec"
+    probe_tc6 "$n" "$warmup" "$production"
 done
 say "campaign: every entry matching '$pattern' done"

@@ -1,9 +1,9 @@
-//! `granclust figures DIR...`: the arguments turned into [`FiguresOptions`], the figures drawn by
+//! `granclust figures DIR...` (and `--fig3-from`): the arguments turned into [`FiguresOptions`], the figures drawn by
 //! the library.
 
 use super::EXIT_OK;
 use anyhow::{Result, bail};
-use granclust::study::figures::{FiguresOptions, figures};
+use granclust::study::figures::{Fig3FromOptions, FiguresOptions, fig3_from, figures};
 use granclust::sweep::EngineKind;
 use std::path::PathBuf;
 
@@ -13,8 +13,13 @@ pub struct FiguresArgs {
     /// Sweep directories (`granclust sweep --out DIR`): one, or several of the same box, disks,
     /// restitution and wall, e.g. a long small-N sweep and a short large-N one (each N is drawn
     /// from one sweep: native before LAMMPS, then the most runs, then the longest production).
-    #[arg(required = true, value_name = "DIR")]
+    #[arg(required_unless_present = "fig3_from", conflicts_with = "fig3_from", value_name = "DIR")]
     dirs: Vec<PathBuf>,
+    /// Fig. 3 only, from tables and single runs instead of sweeps: `fig3_nmax_sigma.csv` files
+    /// and analysed run directories, merged one row per N (each N given once; the box is the
+    /// runs', or the default scene's with tables only; needs --out).
+    #[arg(long, num_args = 1.., value_name = "CSV|RUN")]
+    fig3_from: Vec<PathBuf>,
     /// Where the figures go (default DIR/figures; required with several directories).
     #[arg(long)]
     out: Option<PathBuf>,
@@ -38,6 +43,12 @@ pub struct FiguresArgs {
 }
 
 pub fn run(a: FiguresArgs) -> Result<u8> {
+    if !a.fig3_from.is_empty() {
+        let Some(out) = a.out else { bail!("--fig3-from needs --out (where the figure goes)") };
+        let out = fig3_from(&Fig3FromOptions { inputs: a.fig3_from, out })?;
+        eprintln!("granclust figures: {} (index figures.md)", out.display());
+        return Ok(EXIT_OK);
+    }
     let engine = match a.engine.as_str() {
         "native" => Some(EngineKind::Native),
         "lammps" => Some(EngineKind::Lammps),

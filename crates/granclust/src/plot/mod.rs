@@ -232,6 +232,9 @@ pub enum Style {
     Dashed,
 }
 
+/// Radius in pixels of an open point (a filled one is 3).
+const HOLLOW_RADIUS: i32 = 4;
+
 /// A range plotters can draw: `r` when its ends are finite and apart (and positive on a log
 /// axis: the low end is clamped to the smallest positive f64 when drawn); one value widened to ±0.5 (×/÷ 2 on a log axis); otherwise the unit range.
 fn drawable_range(r: (f64, f64), log: bool) -> (f64, f64) {
@@ -309,8 +312,9 @@ pub fn xy_chart<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, fig: &XyFigur
     let axes = &Axes { x, y, ..fig.axes };
     let (w, h) = root.dim_in_pixel();
     // A legend below the chart gets a band of its own, so it never covers data.
-    let shown = fig.series.iter().filter(|s| !finite_runs(s.x, s.y).is_empty()).count() as u32;
-    let legend_rows = if fig.legend == Legend::Below { shown.div_ceil(2) } else { 0 };
+    let shown: Vec<&str> = fig.series.iter().filter(|s| !finite_runs(s.x, s.y).is_empty()).map(|s| s.label).collect();
+    let columns = legend_columns(&shown, w);
+    let legend_rows = if fig.legend == Legend::Below { (shown.len() as u32).div_ceil(columns) } else { 0 };
     let (area, legend_area) = if legend_rows > 0 {
         let (a, b) = root.split_vertically(h.saturating_sub(12 + 22 * legend_rows));
         (a, Some(b))
@@ -417,9 +421,19 @@ fn chart_body<'a, DB: DrawingBackend + 'a, X: Ranged<ValueType = f64>>(
                         .map_err(|e| e.to_string())?;
                 }
                 let pts: Vec<(f64, f64)> = runs.into_iter().flatten().collect();
-                let mark = if s.style == Style::Hollow { color.stroke_width(1) } else { color.filled() };
-                let drawn =
-                    chart.draw_series(pts.into_iter().map(|p| Circle::new(p, 3, mark))).map_err(|e| e.to_string())?;
+                let (mark, size) = if s.style == Style::Hollow {
+                    // Open: a white disk under a ring, so that the error bar behind it does not
+                    // fill it in.
+                    chart
+                        .draw_series(pts.iter().map(|&p| Circle::new(p, HOLLOW_RADIUS, WHITE.filled())))
+                        .map_err(|e| e.to_string())?;
+                    (color.stroke_width(2), HOLLOW_RADIUS)
+                } else {
+                    (color.filled(), 3)
+                };
+                let drawn = chart
+                    .draw_series(pts.into_iter().map(|p| Circle::new(p, size, mark)))
+                    .map_err(|e| e.to_string())?;
                 if inline {
                     drawn.label(s.label).legend(move |(x, y)| Circle::new((x + 9, y), 4, mark));
                 }
@@ -446,19 +460,29 @@ fn chart_body<'a, DB: DrawingBackend + 'a, X: Ranged<ValueType = f64>>(
     Ok(())
 }
 
-/// A legend in its own band under the chart, two entries to a row.
+/// Entries to a row of a legend below a chart `width` pixels wide: two, unless a label would
+/// run into the next column (~8 px a character at the legend's 15 px font, after its 26 px
+/// mark), then one.
+fn legend_columns(labels: &[&str], width: u32) -> u32 {
+    let col = (width as i32 - 100) / 2;
+    if labels.iter().all(|l| 26 + 8 * l.chars().count() as i32 <= col) { 2 } else { 1 }
+}
+
+/// A legend in its own band under the chart, [`legend_columns`] entries to a row.
 fn legend_below<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     items: &[(&str, RGBColor, Style)],
 ) -> Result<(), String> {
     let (w, _) = area.dim_in_pixel();
-    let col = (w as i32 - 100) / 2;
+    let labels: Vec<&str> = items.iter().map(|i| i.0).collect();
+    let columns = legend_columns(&labels, w);
+    let (columns, col) = (columns as i32, (w as i32 - 100) / columns as i32);
     for (k, (label, color, style)) in items.iter().enumerate() {
-        let (x, y) = (80 + (k as i32 % 2) * col, 14 + (k as i32 / 2) * 22);
+        let (x, y) = (80 + (k as i32 % columns) * col, 14 + (k as i32 / columns) * 22);
         let c = *color;
         match style {
             Style::Points => area.draw(&Circle::new((x + 9, y), 4, c.filled())),
-            Style::Hollow => area.draw(&Circle::new((x + 9, y), 4, c.stroke_width(1))),
+            Style::Hollow => area.draw(&Circle::new((x + 9, y), HOLLOW_RADIUS, c.stroke_width(2))),
             Style::Line => area.draw(&PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2))),
             Style::Dashed => area
                 .draw(&PathElement::new(vec![(x, y), (x + 7, y)], c.stroke_width(2)))

@@ -49,6 +49,17 @@ pub struct Fig3Row {
     pub n_max_over_nc_com_reliable: bool,
 }
 
+impl Fig3Row {
+    /// The kind of run the row holds, from its `engine` and `tc` columns.
+    pub(super) fn kind(&self) -> RunKind {
+        match (self.engine.as_str(), self.tc) {
+            ("lammps", _) => RunKind::Lammps,
+            (_, Some(tc)) => RunKind::NativeTc(tc),
+            _ => RunKind::Native,
+        }
+    }
+}
+
 /// Whether every run in `dirs` reports σ/R's and n_max's (centre of mass) bars as reliable
 /// (false when a run has no analysis or no such estimate); each summary read once.
 fn all_reliable(dirs: &[std::path::PathBuf]) -> (bool, bool) {
@@ -110,8 +121,23 @@ pub(super) fn theory_grid(xlo: f64, xhi: f64, log: bool, f: impl Fn(usize) -> f6
         .collect()
 }
 
+/// The box, disks and restitution Fig. 3 is drawn for (its theories and guide).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct Sys {
+    pub(super) radius: f64,
+    pub(super) diameter: f64,
+    pub(super) eps: f64,
+}
+
+impl Sys {
+    /// Mean density over close packing at N.
+    pub(super) fn f_of(&self, n: usize) -> f64 {
+        crate::theory::mean_density_over_close_packing(n, self.radius, self.diameter)
+    }
+}
+
 /// Grossman's and Enskog's n_max/n_c at each N of `ns`.
-pub(super) fn theory_n_max(cx: &Ctx, ns: &[f64]) -> Result<(Vec<f64>, Vec<f64>)> {
+pub(super) fn theory_n_max(cx: &Sys, ns: &[f64]) -> Result<(Vec<f64>, Vec<f64>)> {
     let g = Grossman::from_system(cx.radius / cx.diameter, cx.eps);
     let e = Enskog::from_system(cx.radius / cx.diameter, cx.eps);
     let at = |c: &dyn Fn(f64) -> Result<f64>| ns.iter().map(|&n| c(n)).collect::<Result<Vec<f64>>>();
@@ -132,11 +158,11 @@ type Part = (String, (RGBColor, Style), Split);
 
 /// The n_max (centre of mass) and σ series of Fig. 3: per kind of run (engine, TC model) in its
 /// own colour, filled where every run's bar is reliable, hollow where not.
-fn kind_series(cx: &Ctx, csv: &[Fig3Row]) -> (Vec<Part>, Vec<Part>) {
+fn kind_series(csv: &[Fig3Row]) -> (Vec<Part>, Vec<Part>) {
     // One series per kind of run (engine, TC model), each in its own colour.
     let mut kinds: Vec<RunKind> = vec![];
     for r in csv {
-        let k = cx.at(r.n).kind;
+        let k = r.kind();
         if !kinds.contains(&k) {
             kinds.push(k);
         }
@@ -156,7 +182,7 @@ fn kind_series(cx: &Ctx, csv: &[Fig3Row]) -> (Vec<Part>, Vec<Part>) {
     let groups: Vec<Group> = kinds
         .iter()
         .map(|&k| {
-            let rows: Vec<&Fig3Row> = csv.iter().filter(|r| cx.at(r.n).kind == k).collect();
+            let rows: Vec<&Fig3Row> = csv.iter().filter(|r| r.kind() == k).collect();
             let c = |f: fn(&Fig3Row) -> f64| rows.iter().map(|r| f(r)).collect::<Vec<f64>>();
             Group {
                 label_com: format!("{}, about the centre of mass", k.label()),
@@ -199,13 +225,30 @@ fn kind_series(cx: &Ctx, csv: &[Fig3Row]) -> (Vec<Part>, Vec<Part>) {
 
 pub(super) fn fig3(cx: &mut Ctx, aggs: &[sweep::Aggregate]) -> Result<()> {
     let csv = fig3_rows(cx, aggs)?;
+    draw(&cx.out, &cx.sys(), &csv)?;
+    cx.entry("fig3_nmax_sigma", "fig3_nmax_sigma.csv", CAPTION);
+    Ok(())
+}
+
+/// What `figures.md` says of Fig. 3.
+pub(super) const CAPTION: &str = "Fig. 3: (a) n_max/n_c versus N from the runs (about the centre of mass, one colour per engine: \
+     native blue, native with the TC model orange, LAMMPS black; about the box centre purple) \
+     and from Grossman and Enskog-type hydrostatics; (b) σ/R versus N with the N^(-1/2) guide of \
+     independent disks, ⟨r_m²⟩ = R_w²/(2N). Error bars: the larger of the propagated error and the \
+     seed-to-seed standard error; filled where every run's bar is reliable at its length, hollow where \
+     not (the runs' analysis.md names the production they still need); the CSV gives each point's \
+     engine, runs, production per run and reliability (docs/validation/coverage.md)";
+
+/// Draws `fig3_nmax_sigma.png`/`.svg` in `out` from its rows and writes them as
+/// `fig3_nmax_sigma.csv`.
+pub(super) fn draw(out: &Path, cx: &Sys, csv: &[Fig3Row]) -> Result<()> {
     let rw = (cx.radius - 0.5 * cx.diameter) / cx.radius;
     let col = |f: fn(&Fig3Row) -> f64| csv.iter().map(f).collect::<Vec<f64>>();
     let nx = col(|r| r.n as f64);
     let (nb, nbe) = (col(|r| r.n_max_over_nc_box), col(|r| r.n_max_over_nc_box_error));
     let (ncm, nce) = (col(|r| r.n_max_over_nc_com), col(|r| r.n_max_over_nc_com_error));
     let (sg, sge) = (col(|r| r.sigma_over_r), col(|r| r.sigma_over_r_error));
-    let (n_parts, s_parts) = kind_series(cx, &csv);
+    let (n_parts, s_parts) = kind_series(csv);
     let log = spans_decades(&nx);
     let (xlo, xhi) = n_range(&nx, log);
     // Theory curves on a grid that suits the axis (geometric on a log axis), short of the
@@ -286,18 +329,7 @@ pub(super) fn fig3(cx: &mut Ctx, aggs: &[sweep::Aggregate]) -> Result<()> {
             legend: Legend::Below,
         },
     ];
-    both(&cx.out, "fig3_nmax_sigma", (1300, 520), &Panels { panels: figs })?;
-    table::write(&cx.out.join("fig3_nmax_sigma.csv"), &csv)?;
-    cx.entry(
-        "fig3_nmax_sigma",
-        "fig3_nmax_sigma.csv",
-        "Fig. 3: (a) n_max/n_c versus N from the runs (about the centre of mass, one colour per engine: \
-         native blue, native with the TC model orange, LAMMPS black; about the box centre purple) \
-         and from Grossman and Enskog-type hydrostatics; (b) σ/R versus N with the N^(-1/2) guide of \
-         independent disks, ⟨r_m²⟩ = R_w²/(2N). Error bars: the larger of the propagated error and the \
-         seed-to-seed standard error; filled where every run's bar is reliable at its length, hollow where \
-         not (the runs' analysis.md names the production they still need); the CSV gives each point's \
-         engine, runs, production per run and reliability (docs/validation/coverage.md)",
-    );
+    both(out, "fig3_nmax_sigma", (1300, 520), &Panels { panels: figs })?;
+    table::write(&out.join("fig3_nmax_sigma.csv"), csv)?;
     Ok(())
 }

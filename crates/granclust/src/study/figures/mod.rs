@@ -5,6 +5,7 @@
 mod fig1;
 mod fig2;
 mod fig3;
+mod fig3_from;
 mod fig4;
 mod hk;
 mod marginal;
@@ -15,6 +16,7 @@ mod tests;
 pub use fig1::Fig1Row;
 pub use fig2::Fig2Row;
 pub use fig3::Fig3Row;
+pub use fig3_from::{Fig3FromOptions, fig3_from};
 pub use fig4::Fig4Row;
 pub use hk::FigHkRow;
 pub use marginal::{KmaxRow, MarginalRow};
@@ -135,6 +137,11 @@ struct Ctx {
 }
 
 impl Ctx {
+    /// The box, disks and restitution of the sweeps.
+    fn sys(&self) -> fig3::Sys {
+        fig3::Sys { radius: self.radius, diameter: self.diameter, eps: self.eps }
+    }
+
     fn f_of(&self, n: usize) -> f64 {
         crate::theory::mean_density_over_close_packing(n, self.radius, self.diameter)
     }
