@@ -12,12 +12,14 @@
 #   GRANCLUST  the binary (default: target/release/granclust, copied into WORK/bin first)
 #   KNS        stiffnesses (default: "1e3 3e3 1e4 3e4 1e5")
 #   PRODUCTION LAMMPS production per run in time units (default 30000)
+#   SEEDS      runs per stiffness (default 1); run k > 1 is lammps-kn<kn>-s<k>, seed + 100 (k − 1)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 repo=$PWD
 work=${1:-$HOME/granclust-stiffness}
 kns=${KNS:-1e3 3e3 1e4 3e4 1e5}
 production=${PRODUCTION:-30000}
+seeds=${SEEDS:-1}
 data=$repo/data/campaigns/stiffness
 scene=$repo/scenes/tradeoff-n150.toml
 mkdir -p "$work/bin" "$work/logs" "$data"
@@ -35,13 +37,26 @@ if [ ! -f "$native/summary.json" ]; then
     "$bin" run "$scene" --force --out "$native" --set run.production=300000 --yes >"$work/logs/native.log" 2>&1
     say "done native"
 fi
-mkdir -p "$data/native" && cp "$native/summary.json" "$data/native/"
+# The stored reference stays the study's (a rerun on another binary is the same physics, not the
+# same numbers): it is written only when there is none.
+[ -f "$data/native/summary.json" ] || { mkdir -p "$data/native" && cp "$native/summary.json" "$data/native/"; }
 
-seed=11
+extra=5
 for kn in $kns; do
+  # Each stiffness's first seed is its place in the default list plus 11 (12 for 1e3 ... 16 for
+  # 1e5; others 17, 18, ... in KNS order), so that other KNS or more SEEDS keep the stored runs.
+  case $kn in
+    1e3) first=1 ;; 3e3) first=2 ;; 1e4) first=3 ;; 3e4) first=4 ;; 1e5) first=5 ;;
+    *) extra=$((extra + 1)); first=$extra ;;
+  esac
+  for k in $(seq 1 "$seeds"); do
     name=lammps-kn$kn
+    [ "$k" -gt 1 ] && name=lammps-kn$kn-s$k
+    seed=$((11 + first + 100 * (k - 1)))
     out=$work/$name
-    seed=$((seed + 1))
+    if [ ! -f "$out/summary.json" ] && [ -f "$data/$name/summary.json" ]; then
+        continue
+    fi
     if [ ! -f "$out/summary.json" ]; then
         resume=()
         [ -f "$out/lammps_segments.json" ] && resume=(--resume)
@@ -56,6 +71,7 @@ for kn in $kns; do
     mkdir -p "$data/$name"
     cp "$out/summary.json" "$data/$name/"
     [ -f "$xc/crosscheck.json" ] && cp "$xc/crosscheck.json" "$data/$name/"
+  done
 done
 say "stiffness campaign done"
 
