@@ -55,8 +55,8 @@ fn plan_writes_its_choice_and_rules_out_what_cannot_run() {
         e[1]
     );
     // Every candidate of each N, one chosen: native (with TC where the plain engine cannot
-    // run), lammps ×1, lammps ×2.
-    for (entry, want) in e.iter().zip([3, 4]) {
+    // run), lammps ×1, lammps ×2, and both again with the exact wall in place of the layer.
+    for (entry, want) in e.iter().zip([5, 6]) {
         let c = entry["candidates"].as_array().unwrap();
         assert_eq!(c.len(), want, "{entry}");
         assert_eq!(c.iter().filter(|p| p["chosen"] == true).count(), 1);
@@ -222,11 +222,13 @@ fn an_auto_sweep_gives_each_n_the_planned_engine() {
         serde_json::json!({"engine": "native", "n": 300, "seed": 1, "dir": "runs/native-n300-s1", "set": [production(0)]})
     );
     assert_ne!(production(0), "run.production=100000", "the plan's production is not the scene's");
-    // N = 30 000: nothing meets σ to 5 %; the closest is LAMMPS (its model error, ~11 %, is
-    // known; the TC model's at t_c = 1e-6 is not measured there), on two ranks.
+    // N = 30 000: nothing meets σ to 5 %; the closest is LAMMPS with the exact wall (its model
+    // error, ~5 %, is known; the TC model's at t_c = 1e-6 is not measured there), on two
+    // ranks: the job runs the exact wall in place of the scene's layer.
     assert_eq!(
         jobs[1],
-        serde_json::json!({"engine": "lammps", "n": 30000, "seed": 1, "dir": "runs/lammps-n30000-s1", "set": [production(1)]})
+        serde_json::json!({"engine": "lammps", "n": 30000, "seed": 1, "dir": "runs/lammps-n30000-s1",
+            "set": [production(1), "lammps.wall=exact"]})
     );
     assert_eq!(plan["lmp_np"], 2, "the plan's ranks");
     assert!(out.join("plan.json").exists() && out.join("plan.md").exists());

@@ -23,6 +23,9 @@ pub struct EngineChoice {
     /// The production the target needs, rounded up to whole snapshot intervals; `None` where
     /// it is the scene's own `run.production`.
     pub production: Option<f64>,
+    /// The LAMMPS wall to run with in place of the scene's, when the plan picked the exact
+    /// wall for a scene with the layer.
+    pub lammps_wall: Option<crate::scene::LammpsWall>,
     /// The predicted wall-clock seconds of the run.
     pub predicted_seconds: Option<f64>,
     /// One line: why this engine.
@@ -45,14 +48,19 @@ impl EngineChoice {
             ranks: if entry.chosen == EngineKind::Lammps { entry.chosen_ranks } else { 1 },
             tc: added_tc(chosen, scene),
             production,
+            lammps_wall: chosen.lammps_wall.filter(|_| entry.chosen == EngineKind::Lammps),
             predicted_seconds: chosen.wall_clock_seconds,
             reason: entry.reason.clone(),
         }
     }
 
-    /// `scene` as this choice runs it: the t_c added and the production the target needs.
+    /// `scene` as this choice runs it: the t_c added, the LAMMPS wall replaced and the
+    /// production the target needs.
     pub fn apply(&self, scene: &Scene) -> Scene {
         let mut s = scene.clone();
+        if let Some(w) = self.lammps_wall {
+            s.lammps.wall = w;
+        }
         if let Some(tc) = self.tc {
             s.collisions.tc = Some(tc);
         }

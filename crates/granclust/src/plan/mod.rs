@@ -43,7 +43,7 @@ use candidates::{lammps, native, native_with_tc, statistics};
 
 use crate::error::Result;
 use crate::record::EngineKind;
-use crate::scene::Scene;
+use crate::scene::{LammpsWall, Scene};
 use serde::{Deserialize, Serialize};
 
 /// Resident memory of a native run: a fixed part and bytes per disk (measured with
@@ -150,6 +150,10 @@ pub struct Prediction {
     pub blocker: Option<String>,
     /// Why infeasible, what was extrapolated, what the choice rests on.
     pub notes: Vec<String>,
+    /// The LAMMPS wall this candidate runs with in place of the scene's `lammps.wall` (the
+    /// exact thermal wall priced beside the scene's layer); absent: the scene's own.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lammps_wall: Option<crate::scene::LammpsWall>,
 }
 
 impl Prediction {
@@ -183,6 +187,7 @@ impl Prediction {
             chosen: false,
             blocker: None,
             notes: vec![],
+            lammps_wall: None,
         }
     }
 
@@ -326,6 +331,15 @@ pub fn plan(scene: &Scene, o: &PlanOptions) -> Result<PlanReport> {
         Some(q) => crate::compare::model_error::for_scene(scene, None, None).ok().and_then(|m| m.relative(q)),
         None => None,
     };
+    let exact_wall = (scene.lammps.wall != LammpsWall::Exact).then(|| {
+        let mut s = scene.clone();
+        s.lammps.wall = LammpsWall::Exact;
+        let m = o
+            .target
+            .quantity()
+            .and_then(|q| crate::compare::model_error::for_scene(&s, None, None).ok().and_then(|m| m.relative(q)));
+        (s, m)
+    });
     let mut ranks: Vec<u32> = vec![1];
     if cores >= 2 {
         ranks.push(2);
@@ -341,6 +355,20 @@ pub fn plan(scene: &Scene, o: &PlanOptions) -> Result<PlanReport> {
         }
         for &r in &ranks {
             cands.push(lammps(scene, n, r, o, model));
+        }
+        // The exact thermal wall beside a scene's layer: its model errors are measured apart
+        // (docs/validation/lammps-walls.md, section 8) and its steps cost no more at these N
+        // (docs/validation/dem-cost.md), so it is priced as the same deck with its own error.
+        if let Some((exact, model_exact)) = &exact_wall {
+            for &r in &ranks {
+                let mut p = lammps(exact, n, r, o, *model_exact);
+                p.lammps_wall = Some(LammpsWall::Exact);
+                p.notes.push(
+                    "the exact thermal wall (`lammps.wall = \"exact\"`, needs LAMMPS's Python module) in place of the scene's layer"
+                        .into(),
+                );
+                cands.push(p);
+            }
         }
         let cost = |p: &Prediction| p.wall_clock_seconds.unwrap_or(f64::INFINITY);
         let best_meeting = cheapest_meeting(&cands);

@@ -10,6 +10,7 @@ pub fn label(p: &Prediction) -> String {
     match p.engine {
         EngineKind::Native if p.tc > 0.0 => format!("native (t_c = {:e})", p.tc),
         EngineKind::Native => "native".into(),
+        EngineKind::Lammps if p.lammps_wall.is_some() => format!("lammps exact wall ×{}", p.ranks),
         EngineKind::Lammps => format!("lammps ×{}", p.ranks),
     }
 }

@@ -157,15 +157,17 @@ fn the_native_engine_is_ruled_out_by_collapse_and_by_f64_resolution() {
 fn the_choice_is_the_cheapest_that_meets_the_target() {
     let s = Scene::default_scene();
     // σ to 5 %: the native engine at N = 2761 (no TC candidate where it runs). At N = 15 000
-    // nothing meets it: LAMMPS's model error on σ (a 2σ bound, ~11 %) and the TC model's,
-    // at least its bound at N = 8000 (|−9.4 %| + 2 × 10.0 %), both exceed 5 %. The closest
-    // is the smaller bound, LAMMPS, on two ranks (the same error, sooner).
+    // nothing meets it: LAMMPS's model error on σ (a 2σ bound: ~11 % with the layer, ~5.1 %
+    // with the exact wall) and the TC model's, at least its bound at N = 8000
+    // (|−9.4 %| + 2 × 10.0 %), all exceed 5 %. The closest is the smallest bound, LAMMPS with
+    // the exact wall, on two ranks (the same error, sooner).
     let r = plan(&s, &options_tc4(&[2761, 15000], Target::Sigma(0.05), 2)).unwrap();
     assert_eq!(r.entries[0].chosen, EngineKind::Native);
-    assert_eq!(r.entries[0].candidates.len(), 3, "native, lammps ×1, lammps ×2");
+    let labels: Vec<String> = r.entries[0].candidates.iter().map(report::label).collect();
+    assert_eq!(labels, ["native", "lammps ×1", "lammps ×2", "lammps exact wall ×1", "lammps exact wall ×2"]);
     assert!(r.entries[0].reason.starts_with("cheapest that meets"), "{}", r.entries[0].reason);
     let e = &r.entries[1];
-    assert!(e.reason.starts_with("no engine meets σ/R to 5.000 %; closest: lammps ×2"), "{}", e.reason);
+    assert!(e.reason.starts_with("no engine meets σ/R to 5.000 %; closest: lammps exact wall ×2"), "{}", e.reason);
     let tc = e.candidates.iter().find(|p| p.tc > 0.0).unwrap();
     approx::assert_relative_eq!(tc.model_error_relative.unwrap(), 0.094 + 2.0 * 0.100, max_relative = 1e-12);
     assert!(e.reason.contains("is measured only up to N = 8000: at least its bound there, 29.40 %"), "{}", e.reason);
@@ -410,4 +412,43 @@ fn a_wall_clock_tie_goes_to_the_fewest_core_hours() {
     };
     assert_eq!(pick(1.0 + WALL_CLOCK_TIE / 2.0), (EngineKind::Native, 1));
     assert_eq!(pick(1.0 + 2.0 * WALL_CLOCK_TIE), (EngineKind::Lammps, 2));
+}
+
+#[test]
+fn the_exact_wall_is_priced_beside_the_layer_with_its_own_model_error_and_runs_so_when_chosen() {
+    let s = Scene::default_scene();
+    assert_eq!(s.lammps.wall, LammpsWall::Layer);
+    let mut exact = s.clone();
+    exact.lammps.wall = LammpsWall::Exact;
+    let m =
+        |sc: &Scene| crate::compare::model_error::for_scene(sc, None, None).unwrap().relative("n_max_over_nc").unwrap();
+    let (m_layer, m_exact) = (m(&s), m(&exact));
+    let r = plan(&s, &options(&[25000], Target::NMax(0.05), 2)).unwrap();
+    let e = &r.entries[0];
+    for ranks in [1, 2] {
+        let of = |wall: Option<LammpsWall>| {
+            e.candidates
+                .iter()
+                .find(|p| p.engine == EngineKind::Lammps && p.ranks == ranks && p.lammps_wall == wall)
+                .unwrap()
+        };
+        let (layer, ex) = (of(None), of(Some(LammpsWall::Exact)));
+        assert_eq!((layer.model_error_relative, ex.model_error_relative), (Some(m_layer), Some(m_exact)));
+        // The same deck's cost: the walls differ in what they measure, not in a step's price.
+        assert_eq!(layer.wall_seconds_per_time_unit, ex.wall_seconds_per_time_unit);
+        assert!(!layer.meets_target && ex.meets_target, "layer {m_layer}, exact {m_exact}");
+        assert_eq!(report::label(ex), format!("lammps exact wall ×{ranks}"));
+    }
+    // Where it is the one that meets the target, it is chosen, and its run has the exact wall.
+    let chosen = e.candidates.iter().find(|p| p.chosen).unwrap();
+    assert_eq!((chosen.engine, chosen.lammps_wall), (EngineKind::Lammps, Some(LammpsWall::Exact)), "{}", e.reason);
+    let c = EngineChoice::of(e, &s);
+    assert_eq!(c.lammps_wall, Some(LammpsWall::Exact));
+    assert_eq!(c.apply(&s).lammps.wall, LammpsWall::Exact);
+    let (per_n, _) = crate::sweep::exec::engine_per_n(&[c]);
+    assert_eq!(per_n[0].lammps_wall, Some(LammpsWall::Exact));
+    // A scene with the exact wall already gets no second set of LAMMPS candidates.
+    let r = plan(&exact, &options(&[25000], Target::NMax(0.05), 2)).unwrap();
+    assert_eq!(r.entries[0].candidates.iter().filter(|p| p.engine == EngineKind::Lammps).count(), 2);
+    assert!(r.entries[0].candidates.iter().all(|p| p.lammps_wall.is_none()));
 }

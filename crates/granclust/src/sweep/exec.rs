@@ -31,6 +31,8 @@ pub struct PlannedRun {
     /// The production the target needs (`run.production` of these runs), where it differs
     /// from the scene's.
     pub production: Option<f64>,
+    /// The LAMMPS wall in place of the scene's (`lammps.wall` of these runs).
+    pub lammps_wall: Option<crate::scene::LammpsWall>,
 }
 
 /// One planned run per N.
@@ -113,6 +115,9 @@ pub fn make_plan(o: &SweepOptions) -> Result<SweepPlan> {
                     };
                     if let Some(t) = r.production {
                         j.set.push(format!("run.production={t}"));
+                    }
+                    if r.lammps_wall == Some(crate::scene::LammpsWall::Exact) {
+                        j.set.push("lammps.wall=exact".into());
                     }
                     j
                 }));
@@ -257,7 +262,10 @@ pub fn price(plan: &SweepPlan, todo: &[usize], jobs: usize) -> crate::cost::Pric
 /// when the plan picks LAMMPS on more than one rank somewhere.
 pub fn engine_per_n(choices: &[crate::plan::EngineChoice]) -> (EnginePerN, Option<u32>) {
     let ranks = choices.iter().filter(|c| c.engine == EngineKind::Lammps && c.ranks > 1).map(|c| c.ranks).max();
-    let per_n = choices.iter().map(|c| PlannedRun { engine: c.engine, tc: c.tc, production: c.production }).collect();
+    let per_n = choices
+        .iter()
+        .map(|c| PlannedRun { engine: c.engine, tc: c.tc, production: c.production, lammps_wall: c.lammps_wall })
+        .collect();
     (per_n, ranks)
 }
 
