@@ -376,7 +376,9 @@ fn a_tc_measured_to_a_smaller_n_follows_the_longer_tc_curves_shape() {
     // t_c = 1e-6 is measured to a smaller N than t_c = 1e-4 (to 30 000): at 30 000 the 1e-6
     // rate is its own at its largest measured N times the 1e-4 curve's growth from there.
     let s = Scene::default_scene();
-    let o = options(&[30000], Target::Production(100.0), 1);
+    let mut o = options(&[30000], Target::Production(100.0), 1);
+    // t_c = 1e-6 as far as the t_c = 1e-4 curve has a point at its largest N.
+    o.calibration.native.retain(|p| !(p.tc == 1e-6 && p.n > 20000));
     let rate = |n: usize, tc: f64| {
         o.calibration.native.iter().find(|p| p.n == n && p.tc == tc).unwrap().collisions_per_time_unit
     };
@@ -423,7 +425,9 @@ fn the_exact_wall_is_priced_beside_the_layer_with_its_own_model_error_and_runs_s
     let m =
         |sc: &Scene| crate::compare::model_error::for_scene(sc, None, None).unwrap().relative("n_max_over_nc").unwrap();
     let (m_layer, m_exact) = (m(&s), m(&exact));
-    let r = plan(&s, &options(&[25000], Target::NMax(0.05), 2)).unwrap();
+    // N = 30 000: the TC model's elastic fraction is measured to 25 000 only, so its model
+    // error is not known there.
+    let r = plan(&s, &options(&[30000], Target::NMax(0.05), 2)).unwrap();
     let e = &r.entries[0];
     for ranks in [1, 2] {
         let of = |wall: Option<LammpsWall>| {
@@ -448,7 +452,7 @@ fn the_exact_wall_is_priced_beside_the_layer_with_its_own_model_error_and_runs_s
     let (per_n, _) = crate::sweep::exec::engine_per_n(&[c]);
     assert_eq!(per_n[0].lammps_wall, Some(LammpsWall::Exact));
     // A scene with the exact wall already gets no second set of LAMMPS candidates.
-    let r = plan(&exact, &options(&[25000], Target::NMax(0.05), 2)).unwrap();
+    let r = plan(&exact, &options(&[30000], Target::NMax(0.05), 2)).unwrap();
     assert_eq!(r.entries[0].candidates.iter().filter(|p| p.engine == EngineKind::Lammps).count(), 2);
     assert!(r.entries[0].candidates.iter().all(|p| p.lammps_wall.is_none()));
 }
