@@ -126,8 +126,36 @@ probe_tc6() {
     mkdir -p "$data/tc6/probe-$n" && cp "$dir/probe-$n/summary.json" "$data/tc6/probe-$n/"
     say "done $name"
 }
-for spec in 8000:5000 10000:5000 12000:3000 15000:2000 20000:1500 25000:1200:200 30000:1000:150; do
+for spec in 8000:5000 10000:5000 12000:3000 15000:2000 20000:1500 25000:1200:200; do
     IFS=: read -r n warmup production <<<"$spec"
     probe_tc6 "$n" "$warmup" "$production"
+done
+# t_c = 1e-7 where t_c = 1e-6 makes more than the 4.5 % of the collisions elastic that σ's 2.5 %
+# allows (5.9 % at N = 25 000): from a cluster formed with t_c = 1e-6 (the probe's final state, or
+# WARMUP time units from the lattice), 50 time units at 1e-7, then PRODUCTION counted, analysed.
+probe_tc7() {
+    local n=$1 warmup=$2 production=$3 name=tc7-probe-n$1
+    # shellcheck disable=SC2053
+    [[ $name == $pattern ]] || return 0
+    [ -f "$data/tc7/probe-$n/summary.json" ] && return 0
+    local dir=$work/tc7 state=$work/tc6/probe-$1/final_state.bin
+    mkdir -p "$dir"
+    say "start $name"
+    if [ ! -f "$state" ]; then
+        state=$dir/start-$n/final_state.bin
+        [ -f "$state" ] || "$bin" run --force --no-analyze --out "$dir/start-$n" --set particles.n="$n" \
+            --set collisions.tc=1e-6 --set run.warmup="$warmup" --set run.production=50 \
+            --set run.snapshot_interval=10 >"$work/logs/tc7-start-n$n.log" 2>&1
+    fi
+    "$bin" run --force --no-analyze --out "$dir/probe-$n" --set particles.n="$n" --set collisions.tc=1e-7 \
+        --set particles.placement=file --set particles.state="$state" --set run.warmup=50 \
+        --set run.production="$production" --set run.snapshot_interval=10 >"$work/logs/$name.log" 2>&1
+    "$bin" analyze "$dir/probe-$n" >>"$work/logs/$name.log" 2>&1
+    mkdir -p "$data/tc7/probe-$n" && cp "$dir/probe-$n/summary.json" "$data/tc7/probe-$n/"
+    say "done $name"
+}
+for spec in 25000:1200:200 30000:1000:150; do
+    IFS=: read -r n warmup production <<<"$spec"
+    probe_tc7 "$n" "$warmup" "$production"
 done
 say "campaign: every entry matching '$pattern' done"
