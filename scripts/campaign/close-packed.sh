@@ -131,24 +131,23 @@ for spec in 8000:5000 10000:5000 12000:3000 15000:2000 20000:1500 25000:1200:200
     probe_tc6 "$n" "$warmup" "$production"
 done
 # t_c = 1e-7 where t_c = 1e-6 makes more than the 4.5 % of the collisions elastic that σ's 2.5 %
-# allows (5.9 % at N = 25 000): from a cluster formed with t_c = 1e-6 (the probe's final state, or
-# WARMUP time units from the lattice), 50 time units at 1e-7, then PRODUCTION counted, analysed.
+# allows (5.9 % at N = 25 000), as probe_tc6 does it: a cluster formed with t_c = 1e-7 from the
+# lattice (WARMUP time units; only a run that formed its cluster counts against collapse), then
+# PRODUCTION counted from it, analysed. `tc7/formed-n25000` beside it is the cost and elastic
+# fraction of t_c = 1e-7 in the t_c = 1e-6 cluster (50 + 200 time units from tc6/probe-25000).
 probe_tc7() {
     local n=$1 warmup=$2 production=$3 name=tc7-probe-n$1
     # shellcheck disable=SC2053
     [[ $name == $pattern ]] || return 0
     [ -f "$data/tc7/probe-$n/summary.json" ] && return 0
-    local dir=$work/tc7 state=$work/tc6/probe-$1/final_state.bin
+    local dir=$work/tc7
     mkdir -p "$dir"
     say "start $name"
-    if [ ! -f "$state" ]; then
-        state=$dir/start-$n/final_state.bin
-        [ -f "$state" ] || "$bin" run --force --no-analyze --out "$dir/start-$n" --set particles.n="$n" \
-            --set collisions.tc=1e-6 --set run.warmup="$warmup" --set run.production=50 \
-            --set run.snapshot_interval=10 >"$work/logs/tc7-start-n$n.log" 2>&1
-    fi
+    [ -f "$dir/start-$n/final_state.bin" ] || "$bin" run --force --no-analyze --out "$dir/start-$n" \
+        --set particles.n="$n" --set collisions.tc=1e-7 --set run.warmup="$warmup" --set run.production=100 \
+        --set run.snapshot_interval=10 >"$work/logs/tc7-start-n$n.log" 2>&1
     "$bin" run --force --no-analyze --out "$dir/probe-$n" --set particles.n="$n" --set collisions.tc=1e-7 \
-        --set particles.placement=file --set particles.state="$state" --set run.warmup=50 \
+        --set particles.placement=file --set particles.state="$dir/start-$n/final_state.bin" --set run.warmup=0 \
         --set run.production="$production" --set run.snapshot_interval=10 >"$work/logs/$name.log" 2>&1
     "$bin" analyze "$dir/probe-$n" >>"$work/logs/$name.log" 2>&1
     mkdir -p "$data/tc7/probe-$n" && cp "$dir/probe-$n/summary.json" "$data/tc7/probe-$n/"
