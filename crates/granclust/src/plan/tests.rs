@@ -157,7 +157,7 @@ fn the_native_engine_is_ruled_out_by_collapse_and_by_f64_resolution() {
 fn the_choice_is_the_cheapest_that_meets_the_target() {
     let s = Scene::default_scene();
     // σ to 5 %: the native engine at N = 2761 (no TC candidate where it runs). At N = 15 000
-    // nothing meets it: LAMMPS's model error on σ (a 2σ bound: ~11 % with the layer, ~5.1 %
+    // nothing meets it: LAMMPS's model error on σ (a 2σ bound: ~11 % with the layer, ~4.2 %
     // with the exact wall) and the TC model's, at least its bound at N = 8000
     // (|−9.4 %| + 2 × 10.0 %), all exceed 5 %. The closest is the smallest bound, LAMMPS with
     // the exact wall, on two ranks (the same error, sooner).
