@@ -222,13 +222,13 @@ fn an_auto_sweep_gives_each_n_the_planned_engine() {
         serde_json::json!({"engine": "native", "n": 300, "seed": 1, "dir": "runs/native-n300-s1", "set": [production(0)]})
     );
     assert_ne!(production(0), "run.production=100000", "the plan's production is not the scene's");
-    // N = 30 000: nothing meets σ to 5 %; the closest is LAMMPS with the exact wall (its model
-    // error, ~5 %, is known; the TC model's at t_c = 1e-6 is not measured there), on two
-    // ranks: the job runs the exact wall in place of the scene's layer.
+    // N = 30 000: nothing meets σ to 5 %; the closest is LAMMPS with the layer (its model
+    // error, ~11 %, is known; the TC model's at t_c = 1e-6 is not measured there; the exact
+    // wall's ~4 % would leave the statistics a production longer than one deck's 10⁹ steps),
+    // on two ranks.
     assert_eq!(
         jobs[1],
-        serde_json::json!({"engine": "lammps", "n": 30000, "seed": 1, "dir": "runs/lammps-n30000-s1",
-            "set": [production(1), "lammps.wall=exact"]})
+        serde_json::json!({"engine": "lammps", "n": 30000, "seed": 1, "dir": "runs/lammps-n30000-s1", "set": [production(1)]})
     );
     assert_eq!(plan["lmp_np"], 2, "the plan's ranks");
     assert!(out.join("plan.json").exists() && out.join("plan.md").exists());

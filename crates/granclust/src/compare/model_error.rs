@@ -606,9 +606,9 @@ mod tests {
                 // Each term is a 2σ bound: at least twice the error of what it bounds.
                 assert!(q.wall_term >= q.wall_offset.abs() + 2.0 * q.wall_offset_error - 1e-15, "{q:?}");
                 assert!(q.stiffness_term >= 2.0 * q.stiffness_slope_error * q.typical_overlap_over_d - 1e-15, "{q:?}");
-                // The exact wall's quantities come from the long stiffness study's five runs;
+                // The exact wall's quantities come from the long stiffness study's ten runs;
                 // the profile, which it does not measure, from the layer grid's twelve.
-                let want = if exact && q.quantity != "density" { 5 } else { 12 };
+                let want = if exact && q.quantity != "density" { 10 } else { 12 };
                 assert_eq!(q.stiffness_runs, want, "{q:?}");
             }
             // The exact wall's T offset: the intercept of the line through the stiffness study's
@@ -632,7 +632,7 @@ mod tests {
                         (r.value("typical_overlap_over_d").unwrap(), t / tr - 1.0, e / tr)
                     })
                     .collect();
-                assert_eq!(line.len(), 5);
+                assert_eq!(line.len(), 10);
                 let (a, _, sa, _, _) = fit_line(&line).unwrap();
                 let alone = derive(&rows, &[], &scene(1e5, true), "embedded").unwrap();
                 let t0 = alone.quantities.iter().find(|q| q.quantity == "mean_temperature_over_T0").unwrap();

@@ -392,5 +392,14 @@ pub(super) fn lammps(scene: &Scene, n: usize, ranks: u32, o: &PlanOptions, model
         ));
     }
     finish(&mut p, cal, o.target, model.unwrap_or(0.0));
+    // One deck runs at most `MAX_STEPS` steps (its builder refuses more): a longer run cannot
+    // be built, however well it would meet the target.
+    let max = crate::lammps::deck::MAX_STEPS;
+    if let Some(steps) = p.production.map(|t| ((p.warmup + t) / dt).ceil()).filter(|&s| s > max as f64) {
+        p.block_first(format!(
+            "warm-up and production need {steps:.3e} steps of dt = {dt:.3e}, more than the {max} one LAMMPS deck allows (lower lammps.kn or run it in parts)"
+        ));
+        p.meets_target = false;
+    }
     p
 }

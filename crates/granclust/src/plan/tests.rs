@@ -157,20 +157,21 @@ fn the_native_engine_is_ruled_out_by_collapse_and_by_f64_resolution() {
 fn the_choice_is_the_cheapest_that_meets_the_target() {
     let s = Scene::default_scene();
     // σ to 5 %: the native engine at N = 2761 (no TC candidate where it runs). At N = 15 000
-    // nothing meets it: LAMMPS's model error on σ (a 2σ bound: ~11 % with the layer, ~4.2 %
-    // with the exact wall) and the TC model's, at least its bound at N = 8000
-    // (|−9.4 %| + 2 × 10.0 %), all exceed 5 %. The closest is the smallest bound, LAMMPS with
-    // the exact wall, on two ranks (the same error, sooner).
+    // nothing meets it: the layer's model error on σ (a 2σ bound, ~11 %) and the TC model's,
+    // at least its bound at N = 8000 (|−9.4 %| + 2 × 10.0 %), exceed 5 %, and LAMMPS with the
+    // exact wall (~4.2 %) would leave the statistics a run longer than one deck's 10⁹ steps.
+    // The closest is the layer on two ranks (the same error, sooner).
     let r = plan(&s, &options_tc4(&[2761, 15000], Target::Sigma(0.05), 2)).unwrap();
     assert_eq!(r.entries[0].chosen, EngineKind::Native);
     let labels: Vec<String> = r.entries[0].candidates.iter().map(report::label).collect();
     assert_eq!(labels, ["native", "lammps ×1", "lammps ×2", "lammps exact wall ×1", "lammps exact wall ×2"]);
     assert!(r.entries[0].reason.starts_with("cheapest that meets"), "{}", r.entries[0].reason);
     let e = &r.entries[1];
-    assert!(e.reason.starts_with("no engine meets σ/R to 5.000 %; closest: lammps exact wall ×2"), "{}", e.reason);
+    assert!(e.reason.starts_with("no engine meets σ/R to 5.000 %; closest: lammps ×2"), "{}", e.reason);
     let tc = e.candidates.iter().find(|p| p.tc > 0.0).unwrap();
     approx::assert_relative_eq!(tc.model_error_relative.unwrap(), 0.094 + 2.0 * 0.100, max_relative = 1e-12);
     assert!(e.reason.contains("is measured only up to N = 8000: at least its bound there, 29.40 %"), "{}", e.reason);
+    assert!(e.reason.contains("lammps exact wall ×2: warm-up and production need"), "{}", e.reason);
     // A model error not measured at all is not taken as none: the TC candidate is still
     // ranked after LAMMPS, though it would be cheaper.
     let mut o = options_tc4(&[15000], Target::Sigma(0.05), 2);
@@ -455,4 +456,23 @@ fn the_exact_wall_is_priced_beside_the_layer_with_its_own_model_error_and_runs_s
     let r = plan(&exact, &options(&[30000], Target::NMax(0.05), 2)).unwrap();
     assert_eq!(r.entries[0].candidates.iter().filter(|p| p.engine == EngineKind::Lammps).count(), 2);
     assert!(r.entries[0].candidates.iter().all(|p| p.lammps_wall.is_none()));
+}
+
+#[test]
+fn a_lammps_run_longer_than_one_deck_allows_is_not_planned() {
+    // σ to 5 % at N = 30 000 with the exact wall (model error ~4 %) leaves the statistics
+    // ~2.7 %: a production of ~4·10⁵ time units, ~2.9·10⁹ steps of dt = 1.4·10⁻⁴ at kn = 10⁵,
+    // beyond the 10⁹ one deck runs.
+    let s = Scene::default_scene();
+    let r = plan(&s, &options(&[30000], Target::Sigma(0.05), 2)).unwrap();
+    let dt = crate::lammps::params::contact(1e5, 0.888, 1.0, 1.0, 1.0, 50.0).dt;
+    for p in r.entries[0].candidates.iter().filter(|p| p.lammps_wall == Some(LammpsWall::Exact)) {
+        let steps = (p.warmup + p.production.unwrap()) / dt;
+        assert!(steps > crate::lammps::deck::MAX_STEPS as f64, "{steps}");
+        assert!(!p.feasible && !p.meets_target && !p.chosen, "{p:?}");
+        assert!(p.blocker.as_deref().unwrap().contains("more than the 1000000000 one LAMMPS deck allows"), "{p:?}");
+    }
+    // The layer's run, shorter (its model error leaves the statistics the whole 5 %), is built.
+    let layer = candidate(&r, 30000, EngineKind::Lammps, 2);
+    assert!(layer.feasible && (layer.warmup + layer.production.unwrap()) / dt < 1e9, "{layer:?}");
 }
