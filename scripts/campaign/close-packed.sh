@@ -104,57 +104,39 @@ ensemble lattice-n15000-tc1e-6 lattice 15000 1 1500 500 1e-6 lattice
 ensemble lattice-n20000-tc1e-6 lattice 20000 1 1000 300 1e-6 lattice
 ensemble sigma-n12000-tc1e-6 sigma 12000 8 2000 12500 1e-6
 ensemble lattice-n30000-tc1e-6 lattice 30000 1 800 200 1e-6 lattice
-# t_c = 1e-6 where the plain engine collapses: a formed cluster with the TC model (WARMUP time
-# units from the lattice), then a probe of PRODUCTION time units from it (300 unless given),
-# analysed, whose summary.json gives the calibration's rate, cost and elastic fraction at that N
-# (data/calibration.toml) and the t_c = 1e-6 points of Fig. 3 (docs/validation/close-packed.md).
-probe_tc6() {
-    local n=$1 warmup=$2 production=${3:-300} name=tc6-probe-n$1
+# The TC model where the plain engine collapses: a cluster formed with it from the lattice
+# (WARMUP time units; only a run that formed its cluster counts against collapse), then a probe of
+# PRODUCTION time units from it, analysed, whose summary.json gives the calibration's rate, cost
+# and elastic fraction at that N (data/calibration.toml) and the TC points of Fig. 3
+# (docs/validation/close-packed.md). Stored as data/campaigns/close-packed/TAG/probe-N.
+probe_tc() {
+    local tag=$1 tc=$2 n=$3 warmup=$4 production=$5 name=$1-probe-n$3
     # shellcheck disable=SC2053
     [[ $name == $pattern ]] || return 0
-    [ -f "$data/tc6/probe-$n/summary.json" ] && return 0
-    local dir=$work/tc6
+    [ -f "$data/$tag/probe-$n/summary.json" ] && return 0
+    local dir=$work/$tag
     mkdir -p "$dir"
     say "start $name"
     [ -f "$dir/start-$n/final_state.bin" ] || "$bin" run --force --no-analyze --out "$dir/start-$n" \
-        --set particles.n="$n" --set collisions.tc=1e-6 --set run.warmup="$warmup" --set run.production=100 \
-        --set run.snapshot_interval=10 >"$work/logs/tc6-start-n$n.log" 2>&1
-    "$bin" run --force --no-analyze --out "$dir/probe-$n" --set particles.n="$n" --set collisions.tc=1e-6 \
+        --set particles.n="$n" --set collisions.tc="$tc" --set run.warmup="$warmup" --set run.production=100 \
+        --set run.snapshot_interval=10 >"$work/logs/$tag-start-n$n.log" 2>&1
+    "$bin" run --force --no-analyze --out "$dir/probe-$n" --set particles.n="$n" --set collisions.tc="$tc" \
         --set particles.placement=file --set particles.state="$dir/start-$n/final_state.bin" \
         --set run.warmup=0 --set run.production="$production" --set run.snapshot_interval=10 >"$work/logs/$name.log" 2>&1
     "$bin" analyze "$dir/probe-$n" >>"$work/logs/$name.log" 2>&1
-    mkdir -p "$data/tc6/probe-$n" && cp "$dir/probe-$n/summary.json" "$data/tc6/probe-$n/"
+    mkdir -p "$data/$tag/probe-$n" && cp "$dir/probe-$n/summary.json" "$data/$tag/probe-$n/"
     say "done $name"
 }
-for spec in 8000:5000 10000:5000 12000:3000 15000:2000 20000:1500 25000:1200:200; do
+# t_c = 1e-6: N = 8000 to 25 000.
+for spec in 8000:5000:300 10000:5000:300 12000:3000:300 15000:2000:300 20000:1500:300 25000:1200:200; do
     IFS=: read -r n warmup production <<<"$spec"
-    probe_tc6 "$n" "$warmup" "$production"
+    probe_tc tc6 1e-6 "$n" "$warmup" "$production"
 done
 # t_c = 1e-7 where t_c = 1e-6 makes more than the 4.5 % of the collisions elastic that σ's 2.5 %
-# allows (5.9 % at N = 25 000), as probe_tc6 does it: a cluster formed with t_c = 1e-7 from the
-# lattice (WARMUP time units; only a run that formed its cluster counts against collapse), then
-# PRODUCTION counted from it, analysed. `tc7/formed-n25000` beside it is the cost and elastic
-# fraction of t_c = 1e-7 in the t_c = 1e-6 cluster (50 + 200 time units from tc6/probe-25000).
-probe_tc7() {
-    local n=$1 warmup=$2 production=$3 name=tc7-probe-n$1
-    # shellcheck disable=SC2053
-    [[ $name == $pattern ]] || return 0
-    [ -f "$data/tc7/probe-$n/summary.json" ] && return 0
-    local dir=$work/tc7
-    mkdir -p "$dir"
-    say "start $name"
-    [ -f "$dir/start-$n/final_state.bin" ] || "$bin" run --force --no-analyze --out "$dir/start-$n" \
-        --set particles.n="$n" --set collisions.tc=1e-7 --set run.warmup="$warmup" --set run.production=100 \
-        --set run.snapshot_interval=10 >"$work/logs/tc7-start-n$n.log" 2>&1
-    "$bin" run --force --no-analyze --out "$dir/probe-$n" --set particles.n="$n" --set collisions.tc=1e-7 \
-        --set particles.placement=file --set particles.state="$dir/start-$n/final_state.bin" --set run.warmup=0 \
-        --set run.production="$production" --set run.snapshot_interval=10 >"$work/logs/$name.log" 2>&1
-    "$bin" analyze "$dir/probe-$n" >>"$work/logs/$name.log" 2>&1
-    mkdir -p "$data/tc7/probe-$n" && cp "$dir/probe-$n/summary.json" "$data/tc7/probe-$n/"
-    say "done $name"
-}
+# allows (5.9 % at N = 25 000). `tc7/formed-n25000` beside them is the cost and elastic fraction
+# of t_c = 1e-7 in the t_c = 1e-6 cluster (50 + 200 time units from tc6/probe-25000).
 for spec in 25000:1200:200 30000:1000:150; do
     IFS=: read -r n warmup production <<<"$spec"
-    probe_tc7 "$n" "$warmup" "$production"
+    probe_tc tc7 1e-7 "$n" "$warmup" "$production"
 done
 say "campaign: every entry matching '$pattern' done"
