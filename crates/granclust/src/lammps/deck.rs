@@ -5,7 +5,7 @@
 use super::params::{Contact, contact};
 use crate::edmd;
 use crate::error::EngineError;
-use crate::scene::{Container, LammpsWall, Scene, Wall};
+use crate::scene::{Container, LammpsWall, RunControl, Scene, Wall};
 use std::fmt::Write;
 
 /// The template, embedded so that a deck can be written anywhere.
@@ -187,14 +187,26 @@ struct Timing {
     checkpoint_every: u64,
 }
 
+/// The time step a run takes from the contact's `contact_dt` (shrunk slightly, to a whole number
+/// of steps per series row), with its steps per series row.
+fn run_dt(rc: &RunControl, contact_dt: f64) -> (f64, u64) {
+    let series_every = (rc.series_interval / contact_dt).ceil().max(1.0) as u64;
+    (rc.series_interval / series_every as f64, series_every)
+}
+
+/// The time step of a run at the contact's `contact_dt` and the steps of its warm-up and of its
+/// production, as its deck counts them (a deck is refused above [`MAX_STEPS`] of both together).
+pub fn run_steps(rc: &RunControl, contact_dt: f64) -> (f64, u64, u64) {
+    let (dt, _) = run_dt(rc, contact_dt);
+    (dt, (rc.warmup / dt).round() as u64, (rc.production / dt).round() as u64)
+}
+
 fn timing(scene: &Scene, c: &Contact, seg: &Segment) -> Result<Timing, DeckError> {
     let rc = &scene.run;
     // Integral steps per series row and per snapshot: dt shrinks slightly below t_c/n_c.
-    let series_every = (rc.series_interval / c.dt).ceil().max(1.0) as u64;
-    let dt = rc.series_interval / series_every as f64;
+    let (dt, series_every) = run_dt(rc, c.dt);
     let snapshot_every = ((rc.snapshot_interval / dt).round() as u64).max(1);
-    let warmup_steps = (rc.warmup / dt).round() as u64;
-    let production_steps = (rc.production / dt).round() as u64;
+    let (_, warmup_steps, production_steps) = run_steps(rc, c.dt);
     if warmup_steps.saturating_add(production_steps) > MAX_STEPS {
         return Err(DeckError::Unsupported(format!(
             "scene keys `lammps.kn` = {}, `lammps.steps_per_contact` = {}, `run.warmup` + `run.production` = {}: \

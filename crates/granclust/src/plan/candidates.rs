@@ -393,13 +393,16 @@ pub(super) fn lammps(scene: &Scene, n: usize, ranks: u32, o: &PlanOptions, model
     }
     finish(&mut p, cal, o.target, model.unwrap_or(0.0));
     // One deck runs at most `MAX_STEPS` steps (its builder refuses more): a longer run cannot
-    // be built, however well it would meet the target.
+    // be built, however well it would meet the target. Counted as the deck counts them.
     let max = crate::lammps::deck::MAX_STEPS;
-    if let Some(steps) = p.production.map(|t| ((p.warmup + t) / dt).ceil()).filter(|&s| s > max as f64) {
+    let run = p.production.map(|production| crate::scene::RunControl { production, ..scene.run.clone() });
+    if let Some((run_dt, warmup, production)) = run.map(|rc| crate::lammps::deck::run_steps(&rc, dt))
+        && warmup.saturating_add(production) > max
+    {
         p.block_first(format!(
-            "warm-up and production need {steps:.3e} steps of dt = {dt:.3e}, more than the {max} one LAMMPS deck allows (lower lammps.kn or run it in parts)"
+            "warm-up and production need {:.3e} steps of dt = {run_dt:.3e}, more than the {max} one LAMMPS deck allows (lower lammps.kn or run it in parts)",
+            warmup.saturating_add(production) as f64
         ));
-        p.meets_target = false;
     }
     p
 }

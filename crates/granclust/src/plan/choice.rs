@@ -48,7 +48,7 @@ impl EngineChoice {
             ranks: if entry.chosen == EngineKind::Lammps { entry.chosen_ranks } else { 1 },
             tc: added_tc(chosen, scene),
             production,
-            lammps_wall: chosen.lammps_wall.filter(|_| entry.chosen == EngineKind::Lammps),
+            lammps_wall: chosen.lammps_wall,
             predicted_seconds: chosen.wall_clock_seconds,
             reason: entry.reason.clone(),
         }

@@ -116,8 +116,10 @@ pub fn make_plan(o: &SweepOptions) -> Result<SweepPlan> {
                     if let Some(t) = r.production {
                         j.set.push(format!("run.production={t}"));
                     }
-                    if r.lammps_wall == Some(crate::scene::LammpsWall::Exact) {
-                        j.set.push("lammps.wall=exact".into());
+                    match r.lammps_wall {
+                        Some(crate::scene::LammpsWall::Exact) => j.set.push("lammps.wall=exact".into()),
+                        Some(crate::scene::LammpsWall::Layer) => j.set.push("lammps.wall=layer".into()),
+                        None => {}
                     }
                     j
                 }));

@@ -79,14 +79,11 @@ fn all_reliable(dirs: &[std::path::PathBuf]) -> (bool, bool) {
 /// The rows of fig3_nmax_sigma.csv: each N's combined numbers with both theories and the
 /// independent-disk guide.
 pub(super) fn fig3_rows(cx: &Ctx, aggs: &[sweep::Aggregate]) -> Result<Vec<Fig3Row>> {
-    let g = Grossman::from_system(cx.radius / cx.diameter, cx.eps);
-    let e = Enskog::from_system(cx.radius / cx.diameter, cx.eps);
-    // Independent disks uniform in the disk of radius R_w = R − d/2: ⟨r_m²⟩ = R_w²/(2N).
-    let rw = (cx.radius - 0.5 * cx.diameter) / cx.radius;
+    let sys = cx.sys();
     let mut csv = vec![];
     for a in aggs {
         let (Some(b), Some(c), Some(s)) = (a.n_max_over_nc, a.n_max_over_nc_com, a.sigma_over_r) else { continue };
-        let f = cx.f_of(a.n);
+        let (f, grossman, enskog, independent) = sys.theory_at(a.n)?;
         let at = cx.at(a.n);
         let reliable = all_reliable(&at.dirs);
         csv.push(Fig3Row {
@@ -96,11 +93,11 @@ pub(super) fn fig3_rows(cx: &Ctx, aggs: &[sweep::Aggregate]) -> Result<Vec<Fig3R
             n_max_over_nc_box_error: honest(&b),
             n_max_over_nc_com: c.mean,
             n_max_over_nc_com_error: honest(&c),
-            n_max_over_nc_grossman: hydrostatic::shoot(&g, f, &[0.0])?.n_max_over_nc,
-            n_max_over_nc_enskog: hydrostatic::shoot(&e, f, &[0.0])?.n_max_over_nc,
+            n_max_over_nc_grossman: grossman,
+            n_max_over_nc_enskog: enskog,
             sigma_over_r: s.mean,
             sigma_over_r_error: honest(&s),
-            sigma_over_r_independent: rw / (2.0 * a.n as f64).sqrt(),
+            sigma_over_r_independent: independent,
             engine: at.kind.key().into(),
             tc: at.kind.tc(),
             runs: at.dirs.len(),
@@ -133,6 +130,17 @@ impl Sys {
     /// Mean density over close packing at N.
     pub(super) fn f_of(&self, n: usize) -> f64 {
         crate::theory::mean_density_over_close_packing(n, self.radius, self.diameter)
+    }
+
+    /// A row's theory columns at N: f, Grossman's and Enskog's n_max/n_c, and σ/R of
+    /// independent disks uniform in the disk of radius R_w = R − d/2, ⟨r_m²⟩ = R_w²/(2N).
+    pub(super) fn theory_at(&self, n: usize) -> Result<(f64, f64, f64, f64)> {
+        let r_over_d = self.radius / self.diameter;
+        let f = self.f_of(n);
+        let g = hydrostatic::shoot(&Grossman::from_system(r_over_d, self.eps), f, &[0.0])?.n_max_over_nc;
+        let e = hydrostatic::shoot(&Enskog::from_system(r_over_d, self.eps), f, &[0.0])?.n_max_over_nc;
+        let rw = (self.radius - 0.5 * self.diameter) / self.radius;
+        Ok((f, g, e, rw / (2.0 * n as f64).sqrt()))
     }
 }
 

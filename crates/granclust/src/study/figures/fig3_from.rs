@@ -6,8 +6,6 @@ use crate::error::{Result, ResultExt};
 use crate::io::{atomic, table};
 use crate::record::summary::{Status, Summary};
 use crate::sweep::EngineKind;
-use crate::theory::constitutive::{Enskog, Grossman};
-use crate::theory::hydrostatic;
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
 
@@ -114,17 +112,13 @@ fn row_of_run(dir: &Path) -> Result<(Fig3Row, Sys)> {
     let need = |v: Option<f64>, what: &str| {
         v.filter(|x| x.is_finite()).ok_or_else(|| crate::err!("{}: summary.json has no finite {what}", dir.display()))
     };
-    let f = sys.f_of(s.n);
-    let (g, e) =
-        (Grossman::from_system(radius / sys.diameter, sys.eps), Enskog::from_system(radius / sys.diameter, sys.eps));
+    let (f, grossman, enskog, independent) = sys.theory_at(s.n)?;
     let reliable = |k: &str| an.estimates.get(k).is_some_and(|e| e.reliable);
     let (engine, tc) = match (s.engine, s.scene.collisions.tc) {
         (EngineKind::Lammps, _) => ("lammps", None),
         (_, Some(tc)) => ("native_tc", Some(tc)),
         _ => ("native", None),
     };
-    // Independent disks uniform in the disk of radius R_w = R − d/2: ⟨r_m²⟩ = R_w²/(2N).
-    let rw = (radius - 0.5 * sys.diameter) / radius;
     let row = Fig3Row {
         n: s.n,
         f,
@@ -135,11 +129,11 @@ fn row_of_run(dir: &Path) -> Result<(Fig3Row, Sys)> {
             Some(an.n_max_over_nc_com_frame_error),
             "analysis.n_max_over_nc_com_frame_error",
         )?,
-        n_max_over_nc_grossman: hydrostatic::shoot(&g, f, &[0.0])?.n_max_over_nc,
-        n_max_over_nc_enskog: hydrostatic::shoot(&e, f, &[0.0])?.n_max_over_nc,
+        n_max_over_nc_grossman: grossman,
+        n_max_over_nc_enskog: enskog,
         sigma_over_r: need(s.sigma_over_r, "sigma_over_R")?,
         sigma_over_r_error: need(s.sigma_over_r_error, "sigma_over_R_error")?,
-        sigma_over_r_independent: rw / (2.0 * s.n as f64).sqrt(),
+        sigma_over_r_independent: independent,
         engine: engine.into(),
         tc,
         runs: 1,
