@@ -298,20 +298,27 @@ fn figures_from_a_sweep() {
     assert_eq!(f(at340, "sigma_over_R"), f(a340, "sigma_over_R"));
     let honest = f(a340, "sigma_over_R_error").max(f(a340, "sigma_over_R_spread_error"));
     assert_eq!(f(at340, "sigma_over_R_error"), honest);
-    // Each point's reliability is its runs' own verdict (filled only if every run's is yes).
+    // Each point's reliability is its runs' own verdict (filled only if every run's is yes),
+    // for σ/R and for n_max about the centre of mass and about the box centre.
     for row in &fig3 {
-        let runs: Vec<bool> = std::fs::read_dir(out.join("runs"))
-            .unwrap()
-            .filter_map(|e| e.ok().map(|e| e.path()))
-            .filter(|p| p.file_name().unwrap().to_string_lossy().contains(&format!("-n{}-", row["n"])))
-            .filter_map(|p| std::fs::read_to_string(p.join("summary.json")).ok())
-            .map(|t| {
-                let v: serde_json::Value = serde_json::from_str(&t).unwrap();
-                v["analysis"]["estimates"]["sigma_over_R"]["reliable"].as_bool().unwrap()
-            })
-            .collect();
-        assert!(!runs.is_empty(), "{row:?}");
-        assert_eq!(row["sigma_over_R_reliable"], runs.iter().all(|&r| r).to_string(), "{row:?}");
+        for (col, key) in [
+            ("sigma_over_R_reliable", "sigma_over_R"),
+            ("n_max_over_nc_com_reliable", "n_max_over_nc_com"),
+            ("n_max_over_nc_box_reliable", "n_max_over_nc"),
+        ] {
+            let runs: Vec<bool> = std::fs::read_dir(out.join("runs"))
+                .unwrap()
+                .filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|p| p.file_name().unwrap().to_string_lossy().contains(&format!("-n{}-", row["n"])))
+                .filter_map(|p| std::fs::read_to_string(p.join("summary.json")).ok())
+                .map(|t| {
+                    let v: serde_json::Value = serde_json::from_str(&t).unwrap();
+                    v["analysis"]["estimates"][key]["reliable"].as_bool().unwrap()
+                })
+                .collect();
+            assert!(!runs.is_empty(), "{row:?}");
+            assert_eq!(row[col], runs.iter().all(|&r| r).to_string(), "{col}: {row:?}");
+        }
     }
     assert_eq!(
         column(&figs.join("fig_relaxation_time.csv"), "relaxation_time"),

@@ -51,12 +51,46 @@ pub fn from_text<T: DeserializeOwned + Serialize + Default>(path: &Path, text: &
     if got.trim_end() != want {
         return Err(corrupt(path, format!("unexpected header (not the table granclust writes here): expected {want}")));
     }
+    rows_by_name(path, text)
+}
+
+/// The rows of CSV text, each field taken by its header's name.
+fn rows_by_name<T: DeserializeOwned>(path: &Path, text: &str) -> Result<Vec<T>, FormatError> {
     let mut r = csv::ReaderBuilder::new().has_headers(true).from_reader(text.as_bytes());
     let mut rows = vec![];
     for (k, rec) in r.deserialize::<T>().enumerate() {
         rows.push(rec.map_err(|e| corrupt(path, format!("line {}: {e}", k + 2)))?);
     }
     Ok(rows)
+}
+
+/// Reads `path` as [`read`] does, also when it was written before the row type's last columns
+/// were added (its header a leading part of the type's, cut at a column): those columns read as
+/// their `#[serde(default)]`; a missing column without one makes the header unexpected.
+pub fn read_with_later_columns_defaulted<T: DeserializeOwned + Serialize + Default>(
+    path: &Path,
+) -> Result<Vec<T>, FormatError> {
+    let text = std::fs::read_to_string(path).map_err(|e| FormatError::Io { path: path.to_path_buf(), error: e })?;
+    from_text_with_later_columns_defaulted(path, &text)
+}
+
+/// [`read_with_later_columns_defaulted`] of CSV text read from `path` (named in errors).
+pub fn from_text_with_later_columns_defaulted<T: DeserializeOwned + Serialize + Default>(
+    path: &Path,
+    text: &str,
+) -> Result<Vec<T>, FormatError> {
+    let want = header::<T>();
+    let got = text.lines().next().unwrap_or_default().trim_end();
+    if got == want || got.is_empty() || !want.strip_prefix(got).is_some_and(|rest| rest.starts_with(',')) {
+        return from_text(path, text);
+    }
+    rows_by_name(path, text).map_err(|e| match e {
+        // A dropped column that has no default: not a table of this type from before.
+        FormatError::Corrupt { what, .. } if what.contains("missing field") => {
+            corrupt(path, format!("unexpected header (not the table granclust writes here, {what}): expected {want}"))
+        }
+        e => e,
+    })
 }
 
 #[cfg(test)]
@@ -69,6 +103,37 @@ mod tests {
         #[serde(rename = "sigma_over_R")]
         sigma_over_r: Option<f64>,
         note: String,
+    }
+
+    #[derive(Debug, Default, PartialEq, Serialize, serde::Deserialize)]
+    struct Later {
+        time: f64,
+        #[serde(default)]
+        added: bool,
+    }
+
+    #[test]
+    fn a_table_from_before_a_column_was_added_reads_it_as_its_default_and_nothing_else_passes() {
+        let tmp = tempfile::tempdir().unwrap();
+        let p = tmp.path().join("t.csv");
+        std::fs::write(&p, "time\n0.5\n").unwrap();
+        assert_eq!(read_with_later_columns_defaulted::<Later>(&p).unwrap(), [Later { time: 0.5, added: false }]);
+        assert!(read::<Later>(&p).unwrap_err().to_string().contains("unexpected header"));
+        // Not a leading part at a column (a renamed or truncated name), or another table: refused.
+        for head in ["tim", "added", "time,other"] {
+            std::fs::write(&p, format!("{head}\n0.5\n")).unwrap();
+            let e = read_with_later_columns_defaulted::<Later>(&p).unwrap_err().to_string();
+            assert!(e.contains("unexpected header"), "{head}: {e}");
+        }
+        // A missing column without a default makes the header unexpected, naming the column.
+        let p2 = tmp.path().join("r.csv");
+        std::fs::write(&p2, "time\n0.5\n").unwrap();
+        let e = read_with_later_columns_defaulted::<Row>(&p2).unwrap_err().to_string();
+        assert!(e.contains("unexpected header") && e.contains("note"), "{e}");
+        // A bad row of a table from before is refused with its line.
+        std::fs::write(&p, "time\nfast\n").unwrap();
+        let e = read_with_later_columns_defaulted::<Later>(&p).unwrap_err().to_string();
+        assert!(e.contains("line 2"), "{e}");
     }
 
     #[test]

@@ -1,7 +1,7 @@
 //! `wall_runs.csv`: long native-against-LAMMPS comparisons of a thermal wall, one row per
 //! quantity (collected by `granclust model-errors --collect`, pooled by `compare::wall_runs`).
 
-use crate::error::{Result, ResultExt};
+use crate::error::Result;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -59,20 +59,12 @@ pub struct WallRun {
 /// Parses a wall-runs table (the text of `wall_runs.csv`).
 pub fn parse(text: &str, origin: &str) -> Result<Vec<WallRun>> {
     // Tables written before the `seeds` column (all of two-run comparisons) read as seeds = 1.
-    let legacy = crate::io::table::header::<WallRun>().strip_suffix(",seeds").map(str::to_string);
-    if legacy.as_deref() == text.lines().next().map(str::trim_end) {
-        let mut rd = csv::Reader::from_reader(text.as_bytes());
-        return rd
-            .deserialize::<WallRun>()
-            .collect::<std::result::Result<Vec<_>, _>>()
-            .with_context(|| format!("{origin}: not a wall-runs table"));
-    }
-    Ok(crate::io::table::from_text(Path::new(origin), text)?)
+    Ok(crate::io::table::from_text_with_later_columns_defaulted(Path::new(origin), text)?)
 }
 
-/// Reads a wall-runs table.
+/// Reads a wall-runs table (also one from before the `seeds` column, as [`parse`]).
 pub fn read(path: &Path) -> Result<Vec<WallRun>> {
-    Ok(crate::io::table::read(path)?)
+    Ok(crate::io::table::read_with_later_columns_defaulted(path)?)
 }
 
 /// Writes a wall-runs table atomically.

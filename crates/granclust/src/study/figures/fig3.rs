@@ -47,6 +47,10 @@ pub struct Fig3Row {
     /// The same for n_max/n_c about the centre of mass.
     #[serde(default)]
     pub n_max_over_nc_com_reliable: bool,
+    /// The same for n_max/n_c about the box centre (false in a table written without it: drawn
+    /// hollow).
+    #[serde(default)]
+    pub n_max_over_nc_box_reliable: bool,
 }
 
 impl Fig3Row {
@@ -60,19 +64,21 @@ impl Fig3Row {
     }
 }
 
-/// Whether every run in `dirs` reports σ/R's and n_max's (centre of mass) bars as reliable
-/// (false when a run has no analysis or no such estimate); each summary read once.
-fn all_reliable(dirs: &[std::path::PathBuf]) -> (bool, bool) {
-    let verdicts: Vec<(bool, bool)> = dirs
+/// The estimates whose reliability Fig. 3 draws: σ/R, n_max/n_c about the centre of mass and
+/// about the box centre.
+pub(super) const RELIABILITY_KEYS: [&str; 3] = ["sigma_over_R", "n_max_over_nc_com", "n_max_over_nc"];
+
+/// Whether every run in `dirs` reports each of [`RELIABILITY_KEYS`]' bars as reliable (false
+/// when a run has no analysis or no such estimate); each summary read once.
+fn all_reliable(dirs: &[std::path::PathBuf]) -> [bool; 3] {
+    let verdicts: Vec<[bool; 3]> = dirs
         .iter()
         .map(|d| {
             let an = crate::record::summary::Summary::read(d).ok().and_then(|s| s.analysis);
-            let ok = |k: &str| an.as_ref().and_then(|a| a.estimates.get(k)).is_some_and(|e| e.reliable);
-            (ok("sigma_over_R"), ok("n_max_over_nc_com"))
+            RELIABILITY_KEYS.map(|k| an.as_ref().and_then(|a| a.estimates.get(k)).is_some_and(|e| e.reliable))
         })
         .collect();
-    let all = |f: fn(&(bool, bool)) -> bool| !verdicts.is_empty() && verdicts.iter().all(f);
-    (all(|v| v.0), all(|v| v.1))
+    std::array::from_fn(|i| !verdicts.is_empty() && verdicts.iter().all(|v| v[i]))
 }
 
 /// Fig. 3: n_max/n_c and σ/R versus N.
@@ -102,8 +108,9 @@ pub(super) fn fig3_rows(cx: &Ctx, aggs: &[sweep::Aggregate]) -> Result<Vec<Fig3R
             tc: at.kind.tc(),
             runs: at.dirs.len(),
             production_per_run: at.production,
-            sigma_over_r_reliable: reliable.0,
-            n_max_over_nc_com_reliable: reliable.1,
+            sigma_over_r_reliable: reliable[0],
+            n_max_over_nc_com_reliable: reliable[1],
+            n_max_over_nc_box_reliable: reliable[2],
         });
     }
     Ok(csv)
@@ -257,6 +264,12 @@ pub(super) fn draw(out: &Path, cx: &Sys, csv: &[Fig3Row]) -> Result<()> {
     let (ncm, nce) = (col(|r| r.n_max_over_nc_com), col(|r| r.n_max_over_nc_com_error));
     let (sg, sge) = (col(|r| r.sigma_over_r), col(|r| r.sigma_over_r_error));
     let (n_parts, s_parts) = kind_series(csv);
+    // About the box centre: one colour for every kind, filled where every run's bar is reliable.
+    let nb_ok: Vec<bool> = csv.iter().map(|r| r.n_max_over_nc_box_reliable).collect();
+    let box_parts = [
+        ("about the box centre", split(&nx, &nb, &nbe, &nb_ok, true), Style::Points),
+        ("about the box centre (bar not yet reliable)", split(&nx, &nb, &nbe, &nb_ok, false), Style::Hollow),
+    ];
     let log = spans_decades(&nx);
     let (xlo, xhi) = n_range(&nx, log);
     // Theory curves on a grid that suits the axis (geometric on a log axis), short of the
@@ -292,15 +305,15 @@ pub(super) fn draw(out: &Path, cx: &Sys, csv: &[Fig3Row]) -> Result<()> {
                 .iter()
                 .filter(|p| !p.2.0.is_empty())
                 .map(|(label, (color, style), (x, y, e))| Series { label, x, y, err: e, color: *color, style: *style })
+                .chain(box_parts.iter().filter(|p| !p.1.0.is_empty()).map(|(label, (x, y, e), style)| Series {
+                    label,
+                    x,
+                    y,
+                    err: e,
+                    color: COLORS[3],
+                    style: *style,
+                }))
                 .chain([
-                    Series {
-                        label: "about the box centre",
-                        x: &nx,
-                        y: &nb,
-                        err: &nbe,
-                        color: COLORS[3],
-                        style: Style::Points,
-                    },
                     Series { label: "Grossman", x: &tn, y: &tg, err: &[], color: COLORS[1], style: Style::Line },
                     Series { label: "Enskog-type", x: &tn, y: &te, err: &[], color: COLORS[2], style: Style::Dashed },
                 ])

@@ -55,7 +55,7 @@ pub fn fig3_from(o: &Fig3FromOptions) -> Result<PathBuf> {
     }
     let sys = sys.map_or_else(default_sys, |s| s.0);
     for p in o.inputs.iter().filter(|p| !p.is_dir()) {
-        let read: Vec<Fig3Row> = table::read(p)?;
+        let read: Vec<Fig3Row> = table::read_with_later_columns_defaulted(p)?;
         for r in read {
             let f = sys.f_of(r.n);
             if r.f.is_nan() || (r.f - f).abs() > F_TOLERANCE * f {
@@ -140,6 +140,7 @@ fn row_of_run(dir: &Path) -> Result<(Fig3Row, Sys)> {
         production_per_run: s.production_time,
         sigma_over_r_reliable: reliable("sigma_over_R"),
         n_max_over_nc_com_reliable: reliable("n_max_over_nc_com"),
+        n_max_over_nc_box_reliable: reliable("n_max_over_nc"),
     };
     Ok((row, sys))
 }
@@ -150,8 +151,8 @@ fn index(o: &Fig3FromOptions, sys: &Sys, rows: &[(Fig3Row, &Path)]) -> String {
     let mut s = format!(
         "# Fig. 3 from tables and runs\n\nR = {}, d = {}, ε = {}. Regenerate with \
          `granclust figures --fig3-from {} --out {}`.\n\n\
-         | N | from | engine | t_c | runs | production per run | σ/R reliable | n_max reliable |\n\
-         | --- | --- | --- | --- | --- | --- | --- | --- |\n",
+         | N | from | engine | t_c | runs | production per run | σ/R reliable | n_max reliable (centre of mass) | n_max reliable (box centre) |\n\
+         | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n",
         sys.radius,
         sys.diameter,
         sys.eps,
@@ -162,7 +163,7 @@ fn index(o: &Fig3FromOptions, sys: &Sys, rows: &[(Fig3Row, &Path)]) -> String {
         let yes = |b: bool| if b { "yes" } else { "no" };
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} |",
             r.n,
             p.display(),
             r.engine,
@@ -170,7 +171,8 @@ fn index(o: &Fig3FromOptions, sys: &Sys, rows: &[(Fig3Row, &Path)]) -> String {
             r.runs,
             r.production_per_run,
             yes(r.sigma_over_r_reliable),
-            yes(r.n_max_over_nc_com_reliable)
+            yes(r.n_max_over_nc_com_reliable),
+            yes(r.n_max_over_nc_box_reliable)
         );
     }
     let _ = writeln!(
@@ -205,6 +207,7 @@ mod tests {
             production_per_run: 1000.0,
             sigma_over_r_reliable: reliable,
             n_max_over_nc_com_reliable: reliable,
+            n_max_over_nc_box_reliable: reliable,
             ..Default::default()
         }
     }
@@ -227,6 +230,29 @@ mod tests {
         let index = std::fs::read_to_string(out.join("figures.md")).unwrap();
         assert!(index.contains("| 10000 | ") && index.contains("| native_tc | 1e-6 |"), "{index}");
         assert!(out.join("fig3_nmax_sigma.png").is_file() && out.join("fig3_nmax_sigma.svg").is_file());
+    }
+
+    #[test]
+    fn the_box_centre_verdict_is_its_own_and_a_table_without_it_reads_unreliable() {
+        let tmp = tempfile::tempdir().unwrap();
+        let (a, legacy) = (tmp.path().join("a.csv"), tmp.path().join("legacy.csv"));
+        let mut r = row(4300, 0.074, true);
+        r.n_max_over_nc_box_reliable = false;
+        table::write(&a, &[r]).unwrap();
+        // A table written before the box-centre column: its last column dropped.
+        table::write(&legacy, &[row(3500, 0.074, true)]).unwrap();
+        let text = std::fs::read_to_string(&legacy).unwrap();
+        let cut: String = text.lines().map(|l| format!("{}\n", &l[..l.rfind(',').unwrap()])).collect();
+        assert!(!cut.contains("n_max_over_nc_box_reliable") && text.contains("n_max_over_nc_box_reliable"));
+        std::fs::write(&legacy, cut).unwrap();
+        let out = tmp.path().join("fig");
+        fig3_from(&Fig3FromOptions { inputs: vec![a, legacy], out: out.clone() }).unwrap();
+        let merged: Vec<Fig3Row> = table::read(&out.join("fig3_nmax_sigma.csv")).unwrap();
+        let verdicts: Vec<_> =
+            merged.iter().map(|r| (r.n, r.n_max_over_nc_com_reliable, r.n_max_over_nc_box_reliable)).collect();
+        assert_eq!(verdicts, [(3500, true, false), (4300, true, false)]);
+        let index = std::fs::read_to_string(out.join("figures.md")).unwrap();
+        assert!(index.contains("| yes | yes | no |"), "{index}");
     }
 
     #[test]
