@@ -347,7 +347,7 @@ pub fn xy_chart<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, fig: &XyFigur
                 .label_style(font)
                 .draw()
                 .map_err(|e| e.to_string())?;
-            chart_body(&mut chart, fig, axes, legend_area.as_ref())
+            chart_body(&mut chart, fig, axes, legend_area.as_ref().map(|a| (a, columns)))
         }};
     }
     if fig.log_x {
@@ -363,7 +363,7 @@ fn chart_body<'a, DB: DrawingBackend + 'a, X: Ranged<ValueType = f64>>(
     chart: &mut ChartContext<'a, DB, Cartesian2d<X, plotters::coord::types::RangedCoordf64>>,
     fig: &XyFigure,
     axes: &Axes,
-    legend_area: Option<&DrawingArea<DB, Shift>>,
+    legend_band: Option<(&DrawingArea<DB, Shift>, u32)>,
 ) -> Result<(), String> {
     let grey = RGBColor(120, 120, 120).stroke_width(1);
     let inside = |v: f64, r: (f64, f64)| v >= r.0.min(r.1) && v <= r.0.max(r.1);
@@ -442,7 +442,10 @@ fn chart_body<'a, DB: DrawingBackend + 'a, X: Ranged<ValueType = f64>>(
     }
     let position = match fig.legend {
         Legend::Hidden => return Ok(()),
-        Legend::Below => return legend_below(legend_area.expect("split off with the band"), &below),
+        Legend::Below => {
+            let (area, columns) = legend_band.expect("split off with the band");
+            return legend_below(area, &below, columns);
+        }
         Legend::MiddleRight => SeriesLabelPosition::MiddleRight,
         Legend::UpperLeft => SeriesLabelPosition::UpperLeft,
         Legend::UpperRight => SeriesLabelPosition::UpperRight,
@@ -468,14 +471,14 @@ fn legend_columns(labels: &[&str], width: u32) -> u32 {
     if labels.iter().all(|l| 26 + 8 * l.chars().count() as i32 <= col) { 2 } else { 1 }
 }
 
-/// A legend in its own band under the chart, [`legend_columns`] entries to a row.
+/// A legend in its own band under the chart, `columns` entries to a row (the
+/// [`legend_columns`] that sized the band).
 fn legend_below<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     items: &[(&str, RGBColor, Style)],
+    columns: u32,
 ) -> Result<(), String> {
     let (w, _) = area.dim_in_pixel();
-    let labels: Vec<&str> = items.iter().map(|i| i.0).collect();
-    let columns = legend_columns(&labels, w);
     let (columns, col) = (columns as i32, (w as i32 - 100) / columns as i32);
     for (k, (label, color, style)) in items.iter().enumerate() {
         let (x, y) = (80 + (k as i32 % columns) * col, 14 + (k as i32 / columns) * 22);
