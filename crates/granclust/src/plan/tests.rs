@@ -111,18 +111,29 @@ fn measured_sigma_errors_follow_the_ornstein_uhlenbeck_law() {
 
 #[test]
 fn the_native_engine_is_ruled_out_by_collapse_and_by_f64_resolution() {
-    // The embedded calibration saw the plain engine collapse at N = 8000 after 17 355 time
-    // units from the lattice, at 10 000 after 4732 and at 12 000 after 1088.6.
+    // The embedded calibration saw the plain engine collapse at N = 6000 after 22 346 time
+    // units from the lattice, at 8000 after 17 355, at 10 000 after 4732 and at 12 000 after
+    // 1088.6.
     let risk_in = |p: &Prediction| {
         let why = p.notes.iter().find(|n| n.starts_with("inelastic collapse")).unwrap();
         let pct = why.split("with probability ").nth(1).unwrap().split(' ').next().unwrap();
         pct.parse::<f64>().unwrap() / 100.0
     };
-    let r = plan(&Scene::default_scene(), &options(&[6000, 8000, 12000, 30000], Target::Sigma(0.05), 2)).unwrap();
-    // No collapse measured at or below N = 6000: feasible however long the run.
+    let r = plan(&Scene::default_scene(), &options(&[5055, 6000, 8000, 12000, 30000], Target::Sigma(0.05), 2)).unwrap();
+    // No collapse measured at or below N = 5055: feasible however long the run.
+    let at5 = candidate(&r, 5055, EngineKind::Native, 1);
+    assert!(at5.feasible && at5.production.unwrap() > 1e4, "{at5:?}");
+    assert!(!at5.notes.iter().any(|n| n.contains("inelastic collapse")), "{at5:?}");
+    // At N = 6000 its own collapse bounds the mean: ~10⁵ time units would collapse.
     let at6 = candidate(&r, 6000, EngineKind::Native, 1);
-    assert!(at6.feasible && at6.production.unwrap() > 1e4, "{at6:?}");
-    assert!(!at6.notes.iter().any(|n| n.contains("inelastic collapse")), "{at6:?}");
+    assert!(
+        !at6.feasible && at6.blocker.as_ref().unwrap().starts_with("inelastic collapse at N = 6000 after 22345.84")
+    );
+    approx::assert_relative_eq!(
+        risk_in(&at6),
+        1.0 - (-(at6.warmup + at6.production.unwrap()) / 22345.84).exp(),
+        epsilon = 1e-3
+    );
     // σ to 5 % at N = 8000 needs ~10⁵ time units: collapse is all but certain.
     let at8 = candidate(&r, 8000, EngineKind::Native, 1);
     let length = at8.warmup + at8.production.unwrap();
