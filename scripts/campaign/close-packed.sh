@@ -61,22 +61,43 @@ ensemble() {
     "$bin" sweep --n "$n" --seeds "$seeds" --jobs "$jobs" --out "$out" "${sets[@]}" \
         >"$work/logs/$name.log" 2>&1 || rc=$?
     say "done $name rc=$rc"
-    # A collapse is a result (its summary says when); only a sweep with every run finished
-    # is copied.
-    if [ -f "$out/sweep_by_n.csv" ]; then
-        rm -rf "$data/$name.partial"
-        mkdir -p "$data/$name.partial/runs"
-        cp "$out/sweep.csv" "$out/sweep_by_n.csv" "$data/$name.partial/"
-        for r in "$out"/runs/*/; do
-            r=${r%/}
-            [ -f "$r/summary.json" ] || continue
-            mkdir -p "$data/$name.partial/runs/${r##*/}"
-            cp "$r/summary.json" "$data/$name.partial/runs/${r##*/}/"
-            [ -f "$r/profile.csv" ] && cp "$r/profile.csv" "$data/$name.partial/runs/${r##*/}/"
-        done
-        rm -rf "${data:?}/$name"
-        mv "$data/$name.partial" "$data/$name"
-    fi
+    keep "$name" "$out"
+}
+
+# Copies a finished sweep OUT's small results into data/NAME (sweep.csv, sweep_by_n.csv, every
+# run's summary.json and profile.csv). A collapse is a result (its summary says when); only a
+# sweep with every run finished is copied.
+keep() {
+    local name=$1 out=$2
+    [ -f "$out/sweep_by_n.csv" ] || return 0
+    rm -rf "$data/$name.partial"
+    mkdir -p "$data/$name.partial/runs"
+    cp "$out/sweep.csv" "$out/sweep_by_n.csv" "$data/$name.partial/"
+    for r in "$out"/runs/*/; do
+        r=${r%/}
+        [ -f "$r/summary.json" ] || continue
+        mkdir -p "$data/$name.partial/runs/${r##*/}"
+        cp "$r/summary.json" "$data/$name.partial/runs/${r##*/}/"
+        [ -f "$r/profile.csv" ] && cp "$r/profile.csv" "$data/$name.partial/runs/${r##*/}/"
+    done
+    rm -rf "${data:?}/$name"
+    mv "$data/$name.partial" "$data/$name"
+}
+
+# σ/R to ±5 % as the planner sizes it: NAME Ns, one seed per N from the lattice, each N with
+# the engine `granclust plan --target sigma:0.05` picks (the plain engine where a run of that
+# length is not expected to collapse, the TC model at the smallest certified t_c where it is).
+auto_sigma() {
+    local name=$1 ns=$2 out=$work/sigma-5pc/$1
+    # shellcheck disable=SC2053
+    [[ $name == $pattern ]] || return 0
+    [ -f "$data/$name/sweep_by_n.csv" ] && return 0
+    say "start $name"
+    local rc=0
+    "$bin" sweep --engine auto --target sigma:0.05 --n "$ns" --jobs "$jobs" --yes --out "$out" \
+        >"$work/logs/$name.log" 2>&1 || rc=$?
+    say "done $name rc=$rc"
+    keep "$name" "$out"
 }
 
 # The TC model's bias as t_c -> 0: paired ensembles from one formed cluster per N, 8 seeds of
@@ -95,6 +116,12 @@ ensemble sigma-n5055-plain sigma 5055 8 2000 12500 -
 ensemble sigma-n6000-plain sigma 6000 8 2000 12500 -
 ensemble sigma-n8000-tc1e-6 sigma 8000 8 2000 12500 1e-6
 ensemble sigma-n10000-tc1e-6 sigma 10000 8 2000 12500 1e-6
+# Reliable σ points beyond N = 4300 (Fig. 3): 5055 plain, 8000 with t_c = 1e-6. At 6000 the
+# first sweep ran the plain engine, which collapsed (t = 22 346); that collapse is in
+# data/calibration.toml since, so the planner gives 6000 the TC model (the second entry, and
+# the first one's 6000 on a rerun).
+auto_sigma sigma5-n5055-8000 5055,6000,8000
+auto_sigma sigma5-n6000 6000
 # The law at a close-packed core: N = 6000, 4 seeds of 2000 + 50 000 per side.
 for tc in - 1e-4 1e-3; do
     ensemble "tc-n6000-${tc/-/plain}" tcbias 6000 4 2000 50000 "$tc"
