@@ -121,3 +121,73 @@ fn the_cli_reference_is_generated_from_the_definitions() {
         "docs/reference/cli.md is stale: regenerate it with `granclust reference > docs/reference/cli.md`"
     );
 }
+
+/// The Markdown files a user reads: README, CONTRIBUTING and everything under docs/.
+fn user_documents() -> Vec<std::path::PathBuf> {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut files = vec![root.join("README.md"), root.join("CONTRIBUTING.md")];
+    let mut dirs = vec![root.join("docs")];
+    while let Some(d) = dirs.pop() {
+        for e in std::fs::read_dir(&d).unwrap().map(|e| e.unwrap().path()) {
+            if e.is_dir() {
+                dirs.push(e);
+            } else if e.extension().is_some_and(|x| x == "md") {
+                files.push(e);
+            }
+        }
+    }
+    files
+}
+
+/// Text outside fenced code blocks (commands there name files a user creates).
+fn prose(text: &str) -> String {
+    let mut inside = false;
+    let mut out = String::new();
+    for line in text.lines() {
+        if line.trim_start().starts_with("```") {
+            inside = !inside;
+        } else if !inside {
+            out.push_str(line);
+            out.push('\n');
+        }
+    }
+    out
+}
+
+/// Every relative link or image (`](path)`, relative to its file) and every repository path
+/// quoted in code spans (`` `docs/…` ``, `` `data/…` ``, …, relative to the root; ones with a
+/// placeholder such as N, KEY or `<…>` excepted) names a file or directory that exists.
+#[test]
+fn every_link_and_path_in_the_documents_resolves() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let tops = ["docs/", "data/", "scripts/", "scenes/", "examples/", "crates/", "tests/", "python/", "lammps_inputs/"];
+    let placeholder = |p: &str| {
+        p.contains(['<', '>', '*', '{', '}', '$', '…'])
+            || p.contains("...")
+            || p.split(|c: char| !c.is_ascii_alphanumeric()).any(|w| ["N", "TAG", "KEY", "NAME"].contains(&w))
+    };
+    let mut broken = vec![];
+    for f in user_documents() {
+        let text = prose(&std::fs::read_to_string(&f).unwrap());
+        let name = f.strip_prefix(root).unwrap().display().to_string();
+        for (k, _) in text.match_indices("](") {
+            let rest = &text[k + 2..];
+            let target = &rest[..rest.find([')', ' ']).unwrap_or(rest.len())];
+            let path = target.split('#').next().unwrap();
+            if path.is_empty() || target.contains("://") || target.starts_with("mailto:") {
+                continue;
+            }
+            if !f.parent().unwrap().join(path).exists() {
+                broken.push(format!("{name}: link ({target})"));
+            }
+        }
+        for span in text.split('`').skip(1).step_by(2) {
+            let path = span.trim_end_matches(['/', '.', ',']);
+            let quoted = tops.iter().any(|t| path.starts_with(t)) && !path.contains(' ') && !placeholder(path);
+            if quoted && !root.join(path).exists() {
+                broken.push(format!("{name}: `{path}`"));
+            }
+        }
+    }
+    assert!(broken.is_empty(), "paths that do not exist:\n{}", broken.join("\n"));
+}
