@@ -122,6 +122,7 @@ ensemble sigma-n10000-tc1e-6 sigma 10000 8 2000 12500 1e-6
 # the first one's 6000 on a rerun).
 auto_sigma sigma5-n5055-8000 5055,6000,8000
 auto_sigma sigma5-n6000 6000
+auto_sigma sigma5-n10000 10000
 # The law at a close-packed core: N = 6000, 4 seeds of 2000 + 50 000 per side.
 for tc in - 1e-4 1e-3; do
     ensemble "tc-n6000-${tc/-/plain}" tcbias 6000 4 2000 50000 "$tc"
