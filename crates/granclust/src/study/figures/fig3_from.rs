@@ -113,7 +113,7 @@ fn row_of_run(dir: &Path) -> Result<(Fig3Row, Sys)> {
         v.filter(|x| x.is_finite()).ok_or_else(|| crate::err!("{}: summary.json has no finite {what}", dir.display()))
     };
     let (f, grossman, enskog, independent) = sys.theory_at(s.n)?;
-    let reliable = |k: &str| an.estimates.get(k).is_some_and(|e| e.reliable);
+    let [sigma_ok, com_ok, box_ok] = fig3::RELIABILITY_KEYS.map(|k| an.estimates.get(k).is_some_and(|e| e.reliable));
     let (engine, tc) = match (s.engine, s.scene.collisions.tc) {
         (EngineKind::Lammps, _) => ("lammps", None),
         (_, Some(tc)) => ("native_tc", Some(tc)),
@@ -138,9 +138,9 @@ fn row_of_run(dir: &Path) -> Result<(Fig3Row, Sys)> {
         tc,
         runs: 1,
         production_per_run: s.production_time,
-        sigma_over_r_reliable: reliable("sigma_over_R"),
-        n_max_over_nc_com_reliable: reliable("n_max_over_nc_com"),
-        n_max_over_nc_box_reliable: reliable("n_max_over_nc"),
+        sigma_over_r_reliable: sigma_ok,
+        n_max_over_nc_com_reliable: com_ok,
+        n_max_over_nc_box_reliable: box_ok,
     };
     Ok((row, sys))
 }
