@@ -78,6 +78,16 @@ pub struct LammpsOptions {
     pub layer_damping: f64,
 }
 
+impl LammpsWall {
+    /// The value of the scene key `lammps.wall` that selects this wall.
+    pub fn key(self) -> &'static str {
+        match self {
+            LammpsWall::Layer => "layer",
+            LammpsWall::Exact => "exact",
+        }
+    }
+}
+
 impl LammpsOptions {
     /// The thermal wall as the trade-off's wall study labels it (its `lammps_wall` column):
     /// `exact`, or `layer w=W damping=G`.
@@ -320,13 +330,7 @@ impl Scene {
             table(vec![
                 ("kn", f(l.kn)),
                 ("steps_per_contact", f(l.steps_per_contact)),
-                (
-                    "wall",
-                    s(match l.wall {
-                        LammpsWall::Layer => "layer",
-                        LammpsWall::Exact => "exact",
-                    }),
-                ),
+                ("wall", s(l.wall.key())),
                 ("layer_width", f(l.layer_width)),
                 ("layer_damping", f(l.layer_damping)),
             ]),

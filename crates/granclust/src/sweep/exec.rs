@@ -116,10 +116,8 @@ pub fn make_plan(o: &SweepOptions) -> Result<SweepPlan> {
                     if let Some(t) = r.production {
                         j.set.push(format!("run.production={t}"));
                     }
-                    match r.lammps_wall {
-                        Some(crate::scene::LammpsWall::Exact) => j.set.push("lammps.wall=exact".into()),
-                        Some(crate::scene::LammpsWall::Layer) => j.set.push("lammps.wall=layer".into()),
-                        None => {}
+                    if let Some(w) = r.lammps_wall {
+                        j.set.push(format!("lammps.wall={}", w.key()));
                     }
                     j
                 }));
