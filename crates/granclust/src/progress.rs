@@ -31,6 +31,8 @@ struct Lines {
     last: Mutex<Option<Instant>>,
     /// The last reported amount done and rate text (what a heartbeat repeats).
     latest: Mutex<(f64, String)>,
+    /// The first report: when and how much was done (a resumed run starts part-way).
+    first: Mutex<Option<(Instant, f64)>>,
     stop: AtomicBool,
 }
 
@@ -41,6 +43,8 @@ pub struct Progress {
     total: f64,
     started: Instant,
     sink: Sink,
+    /// Whether anything has been reported yet (the bar's estimate restarts at the first report).
+    reported: AtomicBool,
     heartbeat: Option<std::thread::JoinHandle<()>>,
 }
 
@@ -83,6 +87,7 @@ impl Progress {
                 interval: plain_interval(),
                 last: Mutex::new(None),
                 latest: Mutex::new((0.0, String::new())),
+                first: Mutex::new(None),
                 stop: AtomicBool::new(false),
             }))
         };
@@ -92,6 +97,7 @@ impl Progress {
             total,
             started: Instant::now(),
             sink,
+            reported: AtomicBool::new(false),
             heartbeat: None,
         }
     }
@@ -104,6 +110,7 @@ impl Progress {
             total: 1.0,
             started: Instant::now(),
             sink: Sink::Hidden,
+            reported: AtomicBool::new(false),
             heartbeat: None,
         }
     }
@@ -129,12 +136,17 @@ impl Progress {
 
     /// Reports `done` of the total; `rate` says how fast (e.g. "2.1e6 collisions/s"), empty for
     /// nothing. A plain line is printed only when the interval has passed since the last one.
+    /// The estimate of the time left counts from the first report, so a run resumed part-way
+    /// is not credited with the work done before it started.
     pub fn set(&self, done: f64, rate: impl FnOnce() -> String) {
         let fraction = if self.total > 0.0 { (done / self.total).clamp(0.0, 1.0) } else { 1.0 };
         match &self.sink {
             Sink::Hidden => {}
             Sink::Bar(pb) => {
                 pb.set_position((fraction * 1000.0) as u64);
+                if !self.reported.swap(true, Ordering::Relaxed) {
+                    pb.reset_eta();
+                }
                 let r = rate();
                 let sep = if r.is_empty() { "" } else { ", " };
                 pb.set_message(format!("{} = {} of {}{sep}{r}", self.unit, short(done), short(self.total)));
@@ -142,6 +154,7 @@ impl Progress {
             Sink::Lines(lines) => {
                 let r = rate();
                 *lines.latest.lock().unwrap_or_else(|e| e.into_inner()) = (done, r.clone());
+                lines.first.lock().unwrap_or_else(|e| e.into_inner()).get_or_insert((Instant::now(), done));
                 print_line(lines, &self.label, &self.unit, self.total, self.started, done, || r);
             }
         }
@@ -192,7 +205,8 @@ fn print_line(
     *last = Some(now);
     let fraction = if total > 0.0 { (done / total).clamp(0.0, 1.0) } else { 1.0 };
     let elapsed = now.duration_since(started).as_secs_f64();
-    let eta = if fraction > 0.0 { elapsed * (1.0 - fraction) / fraction } else { f64::NAN };
+    let (since, done0) = lines.first.lock().unwrap_or_else(|e| e.into_inner()).unwrap_or((started, 0.0));
+    let eta = time_left(now.duration_since(since).as_secs_f64(), done - done0, total - done);
     let r = rate();
     let sep = if r.is_empty() { "" } else { ", " };
     eprintln!(
@@ -203,6 +217,18 @@ fn print_line(
         duration_text(elapsed),
         duration_text(eta)
     );
+}
+
+/// Seconds left at the rate since the first report: `seconds` to do `progressed`, `left` to go
+/// (unknown until something has been done).
+fn time_left(seconds: f64, progressed: f64, left: f64) -> f64 {
+    if left <= 0.0 {
+        0.0
+    } else if progressed > 0.0 {
+        seconds * left / progressed
+    } else {
+        f64::NAN
+    }
 }
 
 /// A number as a progress line shows it: integers plainly, others with 4 significant digits.
@@ -220,5 +246,14 @@ mod tests {
         assert_eq!(duration_text(62.0), "1m02s");
         assert_eq!(duration_text(3.0 * 3600.0 + 5.0 * 60.0), "3h05m");
         assert_eq!(duration_text(f64::NAN), "?");
+    }
+
+    #[test]
+    fn the_time_left_counts_from_the_first_report() {
+        // A run resumed at 60 % that took 36 s for the next 3 % has 37 % left: 444 s, not the
+        // 24 s that the whole fraction done would claim.
+        assert!((time_left(36.0, 3.0, 37.0) - 444.0).abs() < 1e-9);
+        assert!(time_left(10.0, 0.0, 50.0).is_nan());
+        assert_eq!(time_left(10.0, 5.0, 0.0), 0.0);
     }
 }
