@@ -49,20 +49,20 @@ pub fn run(a: BenchArgs) -> Result<u8> {
         if !(events.is_finite() && (1e3..=1e13).contains(&events)) {
             anyhow::bail!("--long = {events}: allowed: 1e3 to 1e13 events");
         }
-        let (name, scene) = match &a.only {
-            None => ("default scene".to_string(), granclust::scene::Scene::default_scene()),
+        let (name, scene, start) = match &a.only {
+            None => ("default scene".to_string(), granclust::scene::Scene::default_scene(), None),
             Some(o) => {
                 let all = standard_cases(1.0);
                 let names: Vec<String> = all.iter().map(|c| c.name.clone()).collect();
                 let case = all.into_iter().find(|c| c.name.contains(o.as_str())).ok_or_else(|| {
                     anyhow::anyhow!("--only = {o:?}: no standard case matches; allowed: {}", names.join(", "))
                 })?;
-                (case.name, case.scene)
+                (case.name, case.scene, case.start)
             }
         };
         let target = events as u64;
         let progress = granclust::progress::Progress::new("granclust bench --long", "events", target as f64);
-        let r = granclust::bench::long_run(&name, &scene, target, 10_000_000, |k| {
+        let r = granclust::bench::long_run(&name, &scene, start, target, 10_000_000, |k| {
             progress.set(k.min(target) as f64, String::new)
         })?;
         progress.finish();

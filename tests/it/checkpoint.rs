@@ -286,3 +286,64 @@ fn full_disk_is_reported_not_hidden() {
     assert!(e.contains("No space left on device"), "{e}");
     assert_eq!(e.matches("No space left on device").count(), 1, "said once: {e}");
 }
+
+#[test]
+fn a_checkpoint_keeps_its_way_of_finding_neighbours_when_auto_resolves_otherwise() {
+    use granclust::record::RunCheckpoint;
+    use granclust::run::{Checkpointing, RunOptions, run_scene};
+    use granclust::scene::{Neighbours, SceneSource};
+    // N = 400 in R = 25: "auto" takes cells here. A checkpoint written on lists (as another
+    // version's rule for "auto" might have) is resumed under "auto" and continues on lists,
+    // the same run bit for bit as one that ran through on lists.
+    let sets = |mode: &str| -> Vec<String> {
+        ["particles.n=400", "container.radius=25", "run.warmup=100", "run.production=300", "run.snapshots=false"]
+            .iter()
+            .map(|s| s.to_string())
+            .chain([format!("engine.neighbours={mode}")])
+            .collect()
+    };
+    let scene_of = |mode: &str| granclust::scene::Scene::parse(granclust::scene::DEFAULT_SCENE, &sets(mode)).unwrap();
+    let (lists, auto) = (scene_of("lists"), scene_of("auto"));
+    assert_eq!(auto.neighbours(), Neighbours::Cells);
+    let options = |out: &Path, scene: &granclust::scene::Scene, resume, stop_at| {
+        let mut o = RunOptions::quiet(out.to_path_buf(), None, None);
+        o.analyze = false;
+        let source = SceneSource::default_with(&sets(if scene.engine.neighbours == Neighbours::Auto {
+            "auto"
+        } else {
+            "lists"
+        }));
+        o.checkpoints = Some(Checkpointing { source, interval: 0.0, resume, stop_at });
+        o
+    };
+    let (a, b) = (tmp("mode-ref"), tmp("mode-int"));
+    run_scene(&lists, &options(&a, &lists, None, None)).unwrap();
+    let e = run_scene(&lists, &options(&b, &lists, None, Some(211.0))).err().unwrap().to_string();
+    assert!(e.contains("interrupted"), "{e}");
+    let cp = RunCheckpoint::read(&b).unwrap();
+    let mut cells: Engine<Calendar> = edmd::build_fresh(&auto).unwrap();
+    assert!(cells.restore(&cp.engine).is_err(), "a lists checkpoint does not fit a cells engine");
+    run_scene(&auto, &options(&b, &auto, Some(cp), None)).unwrap();
+    for f in ["timeseries.csv", "final_state.bin"] {
+        assert!(std::fs::read(a.join(f)).unwrap() == std::fs::read(b.join(f)).unwrap(), "{f} differs");
+    }
+}
+
+#[test]
+fn a_state_from_the_other_neighbour_mode_is_refused_by_name() {
+    // engine.cell_size = 2 gives both modes the same grid: only the lists section differs.
+    let text = |mode: &str| {
+        format!(
+            "[container]\nradius = 15.0\n[particles]\nn = 300\n[collisions]\nrestitution = 0.8\n[wall]\nkind = \"thermal\"\n\
+             [run]\nproduction = 1.0\n[engine]\ncell_size = 2.0\nneighbours = \"{mode}\"\n"
+        )
+    };
+    let (lists, cells) = (common::scene(&text("lists")), common::scene(&text("cells")));
+    let (mut a, mut b) = (common::engine(&lists), common::engine(&cells));
+    a.advance_to(5.0).unwrap();
+    b.advance_to(5.0).unwrap();
+    let e = common::engine(&cells).restore(&a.save()).unwrap_err().to_string();
+    assert!(e.contains("written with neighbour lists and the scene uses cells (engine.neighbours)"), "{e}");
+    let e = common::engine(&lists).restore(&b.save()).unwrap_err().to_string();
+    assert!(e.contains("written with cells and the scene uses neighbour lists (engine.neighbours)"), "{e}");
+}

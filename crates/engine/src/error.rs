@@ -35,6 +35,17 @@ pub enum EngineError {
     /// A checkpoint's engine state does not fit the scene or is inconsistent.
     #[error("checkpoint cannot be restored: {0}")]
     Checkpoint(String),
+    /// A checkpoint written in the other way of finding neighbours than the scene's (a scene
+    /// whose `engine.neighbours = "auto"` resolves differently in another version).
+    #[error(
+        "checkpoint cannot be restored: it was written with {} and the scene uses {} (engine.neighbours)",
+        if *lists_in_checkpoint { "neighbour lists" } else { "cells" },
+        if *lists_in_checkpoint { "cells" } else { "neighbour lists" }
+    )]
+    NeighbourMode {
+        /// Whether the checkpoint holds neighbour lists.
+        lists_in_checkpoint: bool,
+    },
     /// An invariant check failed.
     #[error("invariant violated at t = {time}: {what}")]
     Invariant {

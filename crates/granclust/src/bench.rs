@@ -27,6 +27,9 @@ pub struct Case {
     pub warmup: Span,
     /// What is timed.
     pub measure: Span,
+    /// Start from this state file's disks (built into the program: a formed cluster), not from
+    /// the scene's placement.
+    pub start: Option<&'static [u8]>,
 }
 
 /// One benchmark result.
@@ -77,6 +80,12 @@ fn periodic_scene(n: usize, phi: f64, seed: u64, neighbours: &str) -> Scene {
     Scene::parse(&text, &[]).expect("benchmark scene is valid")
 }
 
+/// A formed cluster of the seed system at N = 8000 (R = 100 d, ε = 0.888, thermal wall), the
+/// clustered case's start: the final state of `granclust run --set particles.n=8000 --set
+/// collisions.tc=1e-6 --set run.warmup=5000 --set run.production=100` (data/bench/README.md).
+pub const FORMED_CLUSTER: &[u8] = include_bytes!("../../../data/bench/clustered-n8000-state.bin");
+const FORMED_CLUSTER_NAME: &str = "data/bench/clustered-n8000-state.bin";
+
 /// The ways of finding neighbours every standard case runs in: the engine's own choice and
 /// both fixed modes, so that `auto` is measured against the better of the two.
 pub const MODES: [&str; 3] = ["auto", "cells", "lists"];
@@ -94,12 +103,14 @@ pub fn standard_cases(scale: f64) -> Vec<Case> {
         .expect("valid"),
         warmup: Span::Time(warmup),
         measure,
+        start: None,
     };
     let periodic = |phi: f64, n: usize, mode: &str| Case {
         name: format!("periodic elastic phi={phi} N=1e{} {mode}", (n as f64).log10().round()),
         scene: periodic_scene(n, phi, 1, mode),
         warmup: Span::Collisions(c(if n > 10_000 { 1e7 } else { 2e6 })),
         measure: Span::Collisions(c(if n > 10_000 { 3e7 } else { 2e7 })),
+        start: None,
     };
     let mut cases = Vec::new();
     for (phi, n) in [(0.5, 10_000), (0.7, 10_000), (0.85, 10_000), (0.7, 100_000)] {
@@ -107,7 +118,9 @@ pub fn standard_cases(scale: f64) -> Vec<Case> {
     }
     cases.extend(MODES.map(|m| {
         let name = format!("clustered seed scene N=8000 {m}");
-        circle(8000, m, name, 1000.0 * scale.max(0.1), Span::Collisions(c(2e7)))
+        let mut case = circle(8000, m, name, 50.0 * scale.max(0.1), Span::Collisions(c(2e7)));
+        case.start = Some(FORMED_CLUSTER);
+        case
     }));
     cases.extend(MODES.map(|m| {
         let name = format!("seed scene N=2761 steady state {m}");
@@ -154,10 +167,22 @@ pub fn timed_stretch(e: &mut Engine<Calendar>, span: Span) -> Result<(), EngineE
     advance(e, span)
 }
 
+/// The engine a case starts from: the disks of its built-in state, or the scene's placement.
+pub fn start_engine(scene: &Scene, start: Option<&'static [u8]>) -> Result<Engine<Calendar>, EngineError> {
+    let Some(bytes) = start else { return edmd::build_fresh(scene) };
+    let name = std::path::Path::new(FORMED_CLUSTER_NAME);
+    let (h, f) = crate::io::snapshot::state_from_bytes(bytes, name)
+        .map_err(|e| EngineError::Placement(format!("the built-in state: {e}")))?;
+    if h.n != scene.particles.n as u64 {
+        return Err(EngineError::Placement(format!("{FORMED_CLUSTER_NAME} holds {} disks", h.n)));
+    }
+    edmd::build(scene, &f.x, &f.v, edmd::rng_for(scene))
+}
+
 /// Runs one case.
 pub fn run_case(case: &Case) -> Result<CaseResult, EngineError> {
     let t0 = Instant::now();
-    let mut e: Engine<Calendar> = edmd::build_fresh(&case.scene)?;
+    let mut e = start_engine(&case.scene, case.start)?;
     advance(&mut e, case.warmup)?;
     let warmup_seconds = t0.elapsed().as_secs_f64();
     let before = e.counts();
@@ -228,16 +253,18 @@ pub struct LongResult {
     pub collisions_per_second_by_tenth: Vec<f64>,
 }
 
-/// Runs `scene` until at least `events` events, checking overlaps, the wall and the energy
-/// budget about every `chunk` pair collisions; `progress` gets the events done so far.
+/// Runs `scene` (from `start`, as [`start_engine`]) until at least `events` events, checking
+/// overlaps, the wall and the energy budget about every `chunk` pair collisions; `progress`
+/// gets the events done so far.
 pub fn long_run(
     name: &str,
     scene: &Scene,
+    start: Option<&'static [u8]>,
     events: u64,
     chunk: u64,
     mut progress: impl FnMut(u64),
 ) -> Result<LongResult, EngineError> {
-    let mut e: Engine<Calendar> = edmd::build_fresh(scene)?;
+    let mut e = start_engine(scene, start)?;
     let ke0 = e.kinetic_energy();
     let (mut checks, mut overlap, mut wall, mut budget) = (0u64, 0.0f64, 0.0f64, 0.0f64);
     let t0 = Instant::now();
@@ -284,4 +311,29 @@ pub fn long_run(
         max_energy_budget_residual: budget,
         collisions_per_second_by_tenth: tenths,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_clustered_case_starts_from_a_formed_cluster() {
+        let case = standard_cases(1.0).into_iter().find(|c| c.name == "clustered seed scene N=8000 auto").unwrap();
+        let e = start_engine(&case.scene, case.start).unwrap();
+        let (x, _) = e.state();
+        assert_eq!(x.len(), 8000);
+        // A formed cluster: its core, within 15 d of the centre of mass, is close-packed
+        // (area fraction above 0.85; hexagonal packing is 0.9069), where the mean over the
+        // box is 0.2.
+        let n = x.len() as f64;
+        let c = x.iter().fold([0.0, 0.0], |a, p| [a[0] + p[0] / n, a[1] + p[1] / n]);
+        let r = 15.0;
+        let inside = x.iter().filter(|p| (p[0] - c[0]).hypot(p[1] - c[1]) < r).count() as f64;
+        let phi = inside * std::f64::consts::PI / 4.0 / (std::f64::consts::PI * r * r);
+        assert!(phi > 0.85 && phi < 0.91, "core area fraction {phi}");
+        assert!((case.scene.area_fraction() - 0.2).abs() < 1e-12);
+        // "auto" takes lists for it (the theory's dense share is above one half).
+        assert_eq!(case.scene.neighbours(), Neighbours::Lists);
+    }
 }

@@ -35,9 +35,9 @@
 //! 1. the engine crate [`granclust_engine`] (re-exported with the scene's constructors as
 //!    [`edmd`]), and [`error`], [`interrupt`], [`pool`], [`progress`], [`io`] (atomic files,
 //!    locks, the snapshot format, CSV tables);
-//! 2. [`scene`], the only module that knows TOML;
-//! 3. [`observe`] (statistics with error bars) and [`theory`] (hydrostatics and stability, no
-//!    engine);
+//! 2. [`theory`] (hydrostatics and stability: no engine, no scene), then [`scene`], the only
+//!    module that knows TOML (its `"auto"` neighbour rule reads the theory's profile);
+//! 3. [`observe`] (statistics with error bars);
 //! 4. [`record`]: every on-disk record as a typed read and write, verified on reading;
 //! 5. [`plot`] and [`movie`] (figures), [`run`] (the native driver: engine, observers,
 //!    checkpoints → a run directory), [`lammps`] (decks, runner, parsing → a run directory);

@@ -276,8 +276,6 @@ fn read_lists(r: &mut ByteReader, n: usize, model: Option<&Lists>) -> Result<Opt
             l.rebuilds = r.u64(what).map_err(bad)?;
             Ok(Some(l))
         }
-        _ => Err(EngineError::Checkpoint(
-            "the scene and the checkpoint disagree on neighbour lists (engine.neighbour_shell)".into(),
-        )),
+        (model, _) => Err(EngineError::NeighbourMode { lists_in_checkpoint: model.is_none() }),
     }
 }

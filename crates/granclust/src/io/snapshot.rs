@@ -261,31 +261,47 @@ impl SnapshotReader {
         let io = |error| FormatError::Io { path: path.clone(), error };
         self.file.seek(SeekFrom::Start(HEADER_LEN as u64 + k as u64 * flen)).map_err(io)?;
         self.file.read_exact(&mut self.buf).map_err(io)?;
-        let f = &self.buf;
-        let header = self.header;
-        let time = f64::from_le_bytes(f[0..8].try_into().expect("8 bytes"));
-        let mut vals = f[8..].chunks_exact(header.precision as usize).map(|c| {
-            if header.precision == 4 {
-                f32::from_le_bytes(c.try_into().expect("4 bytes")) as f64
-            } else {
-                f64::from_le_bytes(c.try_into().expect("8 bytes"))
-            }
-        });
-        let n = header.n as usize;
-        let (mut x, mut v) = (Vec::with_capacity(n), Vec::with_capacity(n));
-        for _ in 0..n {
-            let mut next = || vals.next().expect("frame length checked");
-            x.push([next(), next()]);
-            v.push([next(), next()]);
-        }
-        if !time.is_finite() || x.iter().chain(&v).any(|p| !p[0].is_finite() || !p[1].is_finite()) {
-            return Err(FormatError::Corrupt {
-                path: path.clone(),
-                what: format!("frame {k} holds non-finite numbers"),
-            });
-        }
-        Ok(Frame { time, x, v })
+        decode_frame(&self.header, &self.buf, path, k)
     }
+}
+
+/// Frame `k` from its bytes (`header.frame_len()` of them); non-finite numbers are a format
+/// error.
+fn decode_frame(header: &Header, f: &[u8], path: &Path, k: usize) -> Result<Frame, FormatError> {
+    let time = f64::from_le_bytes(f[0..8].try_into().expect("8 bytes"));
+    let mut vals = f[8..].chunks_exact(header.precision as usize).map(|c| {
+        if header.precision == 4 {
+            f32::from_le_bytes(c.try_into().expect("4 bytes")) as f64
+        } else {
+            f64::from_le_bytes(c.try_into().expect("8 bytes"))
+        }
+    });
+    let n = header.n as usize;
+    let (mut x, mut v) = (Vec::with_capacity(n), Vec::with_capacity(n));
+    for _ in 0..n {
+        let mut next = || vals.next().expect("frame length checked");
+        x.push([next(), next()]);
+        v.push([next(), next()]);
+    }
+    if !time.is_finite() || x.iter().chain(&v).any(|p| !p[0].is_finite() || !p[1].is_finite()) {
+        return Err(FormatError::Corrupt {
+            path: path.to_path_buf(),
+            what: format!("frame {k} holds non-finite numbers"),
+        });
+    }
+    Ok(Frame { time, x, v })
+}
+
+/// A state file's header and its one frame from the file's bytes (a state built into the
+/// program); `name` names it in errors.
+pub fn state_from_bytes(bytes: &[u8], name: &Path) -> Result<(Header, Frame), FormatError> {
+    let corrupt = |what: &str| FormatError::Corrupt { path: name.to_path_buf(), what: what.into() };
+    let header = Header::decode(&bytes[..HEADER_LEN.min(bytes.len())], name)?;
+    let flen = header.frame_len();
+    if header.precision != 8 || bytes.len() != HEADER_LEN + flen {
+        return Err(corrupt("not a one-frame double-precision state"));
+    }
+    Ok((header, decode_frame(&header, &bytes[HEADER_LEN..], name, 0)?))
 }
 
 /// Writes a one-frame double-precision state file.
@@ -309,6 +325,24 @@ pub fn read_state(path: &Path) -> Result<(Header, Frame), FormatError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_state_reads_the_same_from_its_bytes_as_from_its_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("state.bin");
+        let header = Header { n: 3, periodic: false, size: 10.0, diameter: 1.0, precision: 8, run_tag: 7 };
+        let x = [[0.5, -1.0], [2.0, 3.25], [-4.0, 0.0]];
+        let v = [[0.1, 0.2], [-0.3, 0.4], [1e-9, -5.0]];
+        write_state(&path, header, 12.5, &x, &v).unwrap();
+        let bytes = std::fs::read(&path).unwrap();
+        let (h, f) = state_from_bytes(&bytes, &path).unwrap();
+        let (h2, f2) = read_state(&path).unwrap();
+        assert_eq!((h, f.time, &f.x, &f.v), (h2, f2.time, &f2.x, &f2.v));
+        assert_eq!(f.x, x.to_vec());
+        for cut in [0, 10, bytes.len() - 1] {
+            assert!(state_from_bytes(&bytes[..cut], &path).is_err(), "cut at {cut}");
+        }
+    }
 
     #[test]
     fn round_trip_and_truncation() {

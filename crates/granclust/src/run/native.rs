@@ -12,7 +12,7 @@ use crate::io::snapshot;
 use crate::observe::analysis::Analysis;
 use crate::record::EngineKind;
 use crate::record::{RunCheckpoint, Status, Summary, checkpoint};
-use crate::scene::{Container, Scene, SceneSource};
+use crate::scene::{Container, Neighbours, Scene, SceneSource};
 use std::path::{Path, PathBuf};
 
 /// Wall-clock seconds between checkpoints unless asked otherwise.
@@ -181,6 +181,28 @@ fn build_run(scene: &Scene, engine: Engine, a: &RunOptions, report: Option<Repor
     run
 }
 
+/// A run resumed under `engine.neighbours = "auto"` continues in the way of finding
+/// neighbours its checkpoint was written in, which the rule for "auto" may resolve
+/// differently in another version: the scene with the other mode fixed when only that one
+/// takes the checkpoint, else None (the checkpoint fits as it is, or its error is reported
+/// when it is restored).
+fn mode_of_checkpoint(scene: &Scene, c: &RunCheckpoint) -> Option<Scene> {
+    if scene.engine.neighbours != Neighbours::Auto {
+        return None;
+    }
+    let fits = |s: &Scene| edmd::from_scene::<edmd::Calendar>(s).is_ok_and(|mut e| e.restore(&c.engine).is_ok());
+    if fits(scene) {
+        return None;
+    }
+    let mut other = scene.clone();
+    other.engine.neighbours = match scene.neighbours() {
+        Neighbours::Lists => Neighbours::Cells,
+        _ => Neighbours::Lists,
+    };
+    let other = other.validated().ok()?;
+    fits(&other).then_some(other)
+}
+
 /// Runs the native engine on a scene into `a.out`: `timeseries.csv`, `snapshots.bin`,
 /// `final_state.bin` (or `collapse_state.bin`), `summary.json`, and the analysis when asked.
 /// After an error the series, the snapshots so far and the state are still written; after a
@@ -191,6 +213,8 @@ pub fn run_scene(scene: &Scene, a: &RunOptions) -> Result<RunReport> {
         refuse_finished(&a.out, a.force)?;
         price(scene, a.predicted_wall_clock_seconds).apply(a.pricing)?;
     }
+    let pinned = resume.and_then(|c| mode_of_checkpoint(scene, c));
+    let scene = pinned.as_ref().unwrap_or(scene);
     // The engine is built (a state file read, the disks placed) before the output directory
     // exists, so bad inputs leave nothing behind.
     let engine: Engine = edmd::from_scene(scene)?;

@@ -199,6 +199,13 @@ pub struct EngineOptions {
 /// docs/validation/performance.md.
 pub const AUTO_LISTS_FROM: f64 = 0.6;
 
+/// The share of a cluster's disks at an area fraction of at least [`AUTO_LISTS_FROM`]
+/// ([`Scene::dense_share`]) from which `engine.neighbours = "auto"` takes Verlet lists in a
+/// circle with a thermal wall: measured on formed clusters of the seed system (cells faster at
+/// N = 2761, share 0.29; even at 4300, 0.48; lists faster from 6000, 0.59), in
+/// docs/validation/performance.md.
+pub const AUTO_LISTS_DENSE_SHARE: f64 = 0.5;
+
 fn default_shell() -> f64 {
     0.35
 }
@@ -463,10 +470,11 @@ impl Scene {
     }
 
     /// How the engine finds collision candidates for this scene: `engine.neighbours` when it
-    /// names a mode; for `auto`, Verlet lists from an area fraction of
-    /// [`AUTO_LISTS_FROM`] on (where nearly every event is a collision in a dense phase, so
-    /// a list is scanned many times per rebuild), cell scans below it (a gas, and a cluster
-    /// in a mostly empty box, where disks leave their shells often), and cell scans in a
+    /// names a mode; for `auto`, Verlet lists where most collisions are in a dense phase (so
+    /// a list is scanned many times per rebuild): in a cluster when the theory's
+    /// [`Scene::dense_share`] is at least [`AUTO_LISTS_DENSE_SHARE`], in any other scene from
+    /// a mean area fraction of [`AUTO_LISTS_FROM`] on; cell scans otherwise (a gas, and a
+    /// small cluster whose gas holds many disks that leave their shells often), and in a
     /// periodic box under 3 list cells wide, which cannot hold lists.
     pub fn neighbours(&self) -> Neighbours {
         match self.engine.neighbours {
@@ -478,10 +486,45 @@ impl Scene {
                     }
                     Container::Circle { .. } => true,
                 };
-                if fits && self.area_fraction() >= AUTO_LISTS_FROM { Neighbours::Lists } else { Neighbours::Cells }
+                let dense = match self.dense_share() {
+                    Some(share) => share >= AUTO_LISTS_DENSE_SHARE,
+                    None => self.area_fraction() >= AUTO_LISTS_FROM,
+                };
+                if fits && dense { Neighbours::Lists } else { Neighbours::Cells }
             }
             fixed => fixed,
         }
+    }
+
+    /// For a cluster (a circle with a thermal wall and ε < 1): the share of the disks the
+    /// hydrostatic theory (Grossman, Zhou & Ben-Naim, PRE 55, 4200 (1997) relations; docs/physics.md §3)
+    /// puts where the area fraction is at least [`AUTO_LISTS_FROM`], the density from which
+    /// lists beat cells in a uniform box. None for any other scene, or where the theory has no
+    /// solution (the mean area fraction decides there).
+    pub fn dense_share(&self) -> Option<f64> {
+        use crate::theory::{constitutive::Grossman, hydrostatic};
+        let Container::Circle { radius } = self.container else { return None };
+        let thermal = matches!(self.wall, Some(Wall::Thermal { .. }));
+        if !thermal || self.collisions.restitution >= 1.0 {
+            return None;
+        }
+        let d = self.particles.diameter;
+        let f = crate::theory::mean_density_over_close_packing(self.particles.n, radius, d);
+        let c = Grossman::from_system(radius / d, self.collisions.restitution);
+        let p = hydrostatic::shoot(&c, f, &hydrostatic::default_grid(400)).ok()?;
+        // n/n_c at area fraction φ: n_c = 2/(√3 d²) covers φ_c = π/(2√3) (hexagonal packing).
+        let dense_from = AUTO_LISTS_FROM / (std::f64::consts::PI / (2.0 * 3f64.sqrt()));
+        let (mut all, mut dense) = (0.0, 0.0);
+        for k in 1..p.r.len() {
+            // Disks in the ring [r_{k-1}, r_k]: n 2πr dr, by the midpoint rule.
+            let n = 0.5 * (p.density[k - 1] + p.density[k]);
+            let w = n * 0.5 * (p.r[k - 1] + p.r[k]) * (p.r[k] - p.r[k - 1]);
+            all += w;
+            if n >= dense_from {
+                dense += w;
+            }
+        }
+        (all > 0.0).then(|| dense / all)
     }
 
     /// Area fraction covered by the disks (for the circle: of the area open to disk centres
@@ -519,6 +562,27 @@ mod tests {
     }
 
     #[test]
+    fn auto_neighbours_in_a_cluster_follow_the_share_of_disks_in_its_dense_core() {
+        let at = |sets: &[&str]| {
+            let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+            Scene::parse(DEFAULT_SCENE, &sets).unwrap()
+        };
+        // The seed system (R = 100 d, ε = 0.888): the theory's share of disks at φ ≥ 0.6
+        // rises with N through the measured crossover (cells faster at 2761, lists from 6000).
+        let share = |n: usize| at(&[&format!("particles.n={n}")]).dense_share().unwrap();
+        let (s2761, s4300, s6000) = (share(2761), share(4300), share(6000));
+        assert!((0.25..0.33).contains(&s2761) && (0.45..0.5).contains(&s4300) && (0.55..0.65).contains(&s6000));
+        assert_eq!(at(&["particles.n=2761"]).neighbours(), Neighbours::Cells);
+        assert_eq!(at(&["particles.n=6000"]).neighbours(), Neighbours::Lists);
+        // Mean area fraction 0.15 at 6000: without the cluster's core the gas rule takes cells.
+        assert_eq!(at(&["particles.n=6000", "collisions.restitution=1"]).dense_share(), None);
+        assert_eq!(at(&["particles.n=6000", "collisions.restitution=1"]).neighbours(), Neighbours::Cells);
+        assert_eq!(at(&["particles.n=6000", "wall.kind=elastic"]).neighbours(), Neighbours::Cells);
+        // A fixed mode is kept.
+        assert_eq!(at(&["particles.n=6000", "engine.neighbours=cells"]).neighbours(), Neighbours::Cells);
+    }
+
+    #[test]
     fn override_sets_a_key() {
         let s = Scene::parse(DEFAULT_SCENE, &["particles.n=2761".into()]).unwrap();
         assert_eq!(s.particles.n, 2761);
@@ -552,6 +616,8 @@ mod tests {
         // A dense box under 3 list cells (3 × 1.5 d) wide cannot hold lists: auto takes cells
         // where an explicit "lists" is refused.
         assert_eq!(periodic(14, 4.4, "auto").neighbours(), Neighbours::Cells);
+        // A periodic box has no cluster: the mean area fraction decides.
+        assert_eq!(periodic(8913, 100.0, "auto").dense_share(), None);
         let refused = Scene::parse(&periodic_text(14, 4.4, "lists"), &[]).unwrap_err().to_string();
         assert!(refused.contains("container.side"), "{refused}");
         // Written back as it was given.
