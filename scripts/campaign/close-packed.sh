@@ -61,7 +61,9 @@ ensemble() {
     "$bin" sweep --n "$n" --seeds "$seeds" --jobs "$jobs" --out "$out" "${sets[@]}" \
         >"$work/logs/$name.log" 2>&1 || rc=$?
     say "done $name rc=$rc"
-    keep "$name" "$out"
+    # An interrupted sweep (exit 130, or killed by a signal) is continued by the next call:
+    # its partial table must not stand in data/ for a finished one.
+    if [ "$rc" -lt 128 ]; then keep "$name" "$out"; fi
 }
 
 # Copies a finished sweep OUT's small results into data/NAME (sweep.csv, sweep_by_n.csv, every
@@ -97,7 +99,9 @@ auto_sigma() {
     "$bin" sweep --engine auto --target sigma:0.05 --n "$ns" --jobs "$jobs" --yes --out "$out" \
         >"$work/logs/$name.log" 2>&1 || rc=$?
     say "done $name rc=$rc"
-    keep "$name" "$out"
+    # An interrupted sweep (exit 130, or killed by a signal) is continued by the next call:
+    # its partial table must not stand in data/ for a finished one.
+    if [ "$rc" -lt 128 ]; then keep "$name" "$out"; fi
 }
 
 # The TC model's bias as t_c -> 0: paired ensembles from one formed cluster per N, 8 seeds of
