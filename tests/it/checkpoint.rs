@@ -324,6 +324,8 @@ fn a_checkpoint_keeps_its_way_of_finding_neighbours_when_auto_resolves_otherwise
     let mut cells: Engine<Calendar> = edmd::build_fresh(&auto).unwrap();
     assert!(cells.restore(&cp.engine).is_err(), "a lists checkpoint does not fit a cells engine");
     run_scene(&auto, &options(&b, &auto, Some(cp), None)).unwrap();
+    let mode = |dir: &Path| granclust::record::Summary::read(dir).unwrap().neighbours;
+    assert_eq!((mode(&a), mode(&b)), (Some("lists".to_string()), Some("lists".to_string())));
     for f in ["timeseries.csv", "final_state.bin"] {
         assert!(std::fs::read(a.join(f)).unwrap() == std::fs::read(b.join(f)).unwrap(), "{f} differs");
     }

@@ -295,6 +295,10 @@ pub struct Summary {
     /// Cell crossings (native).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub cell_crossings: Option<u64>,
+    /// How the engine found collision candidates, `cells` or `lists` (native): the mode
+    /// `engine.neighbours = "auto"` took. Absent in files written before it existed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub neighbours: Option<String>,
     /// Simulated time reached.
     pub simulated_time: f64,
     /// The scene's warm-up.
@@ -407,6 +411,7 @@ impl Summary {
             collisions: None,
             wall_hits: None,
             cell_crossings: None,
+            neighbours: None,
             simulated_time: 0.0,
             warmup_time: scene.run.warmup,
             production_time: scene.run.production,

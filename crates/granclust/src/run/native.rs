@@ -272,6 +272,7 @@ pub fn run_scene(scene: &Scene, a: &RunOptions) -> Result<RunReport> {
     summary.collisions = Some(c.pair_collisions);
     summary.wall_hits = Some(c.wall_hits);
     summary.cell_crossings = Some(c.cell_crossings);
+    summary.neighbours = Some(if scene.neighbours() == Neighbours::Lists { "lists" } else { "cells" }.to_string());
     summary.simulated_time = e.now();
     summary.kinetic_energy_initial = Some(ke0);
     summary.kinetic_energy_final = Some(e.kinetic_energy());
