@@ -27,9 +27,9 @@ pub struct Case {
     pub warmup: Span,
     /// What is timed.
     pub measure: Span,
-    /// Start from this state file's disks (built into the program: a formed cluster), not from
-    /// the scene's placement.
-    pub start: Option<&'static [u8]>,
+    /// Start from this state's disks (built into the program: a formed cluster), not from the
+    /// scene's placement.
+    pub start: Option<BuiltInState>,
 }
 
 /// One benchmark result.
@@ -80,11 +80,22 @@ fn periodic_scene(n: usize, phi: f64, seed: u64, neighbours: &str) -> Scene {
     Scene::parse(&text, &[]).expect("benchmark scene is valid")
 }
 
+/// A state file built into the program: its name in the repository and its bytes.
+#[derive(Debug, Clone, Copy)]
+pub struct BuiltInState {
+    /// Where it is in the repository (named in errors).
+    pub name: &'static str,
+    /// The file's bytes (the state format of `final_state.bin`).
+    pub bytes: &'static [u8],
+}
+
 /// A formed cluster of the seed system at N = 8000 (R = 100 d, ε = 0.888, thermal wall), the
 /// clustered case's start: the final state of `granclust run --set particles.n=8000 --set
 /// collisions.tc=1e-6 --set run.warmup=5000 --set run.production=100` (data/bench/README.md).
-pub const FORMED_CLUSTER: &[u8] = include_bytes!("../../../data/bench/clustered-n8000-state.bin");
-const FORMED_CLUSTER_NAME: &str = "data/bench/clustered-n8000-state.bin";
+pub const FORMED_CLUSTER: BuiltInState = BuiltInState {
+    name: "data/bench/clustered-n8000-state.bin",
+    bytes: include_bytes!("../../../data/bench/clustered-n8000-state.bin"),
+};
 
 /// The ways of finding neighbours every standard case runs in: the engine's own choice and
 /// both fixed modes, so that `auto` is measured against the better of the two.
@@ -168,13 +179,15 @@ pub fn timed_stretch(e: &mut Engine<Calendar>, span: Span) -> Result<(), EngineE
 }
 
 /// The engine a case starts from: the disks of its built-in state, or the scene's placement.
-pub fn start_engine(scene: &Scene, start: Option<&'static [u8]>) -> Result<Engine<Calendar>, EngineError> {
-    let Some(bytes) = start else { return edmd::build_fresh(scene) };
-    let name = std::path::Path::new(FORMED_CLUSTER_NAME);
-    let (h, f) = crate::io::snapshot::state_from_bytes(bytes, name)
+pub fn start_engine(scene: &Scene, start: Option<BuiltInState>) -> Result<Engine<Calendar>, EngineError> {
+    let Some(state) = start else { return edmd::build_fresh(scene) };
+    let (h, f) = crate::io::snapshot::state_from_bytes(state.bytes, std::path::Path::new(state.name))
         .map_err(|e| EngineError::Placement(format!("the built-in state: {e}")))?;
     if h.n != scene.particles.n as u64 {
-        return Err(EngineError::Placement(format!("{FORMED_CLUSTER_NAME} holds {} disks", h.n)));
+        return Err(EngineError::Placement(format!(
+            "the built-in state {} holds {} disks, the scene {}",
+            state.name, h.n, scene.particles.n
+        )));
     }
     edmd::build(scene, &f.x, &f.v, edmd::rng_for(scene))
 }
@@ -259,7 +272,7 @@ pub struct LongResult {
 pub fn long_run(
     name: &str,
     scene: &Scene,
-    start: Option<&'static [u8]>,
+    start: Option<BuiltInState>,
     events: u64,
     chunk: u64,
     mut progress: impl FnMut(u64),
