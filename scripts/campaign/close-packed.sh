@@ -56,13 +56,18 @@ ensemble() {
     fi
     sets+=(--set run.warmup="$warmup" --set run.production="$production")
     [ "$tc" != - ] && sets+=(--set collisions.tc="$tc")
+    sweep_and_keep "$name" "$out" --n "$n" --seeds "$seeds" "${sets[@]}"
+}
+
+# Runs `granclust sweep ARGS... --out OUT` for entry NAME (its log in WORK/logs/NAME.log) and
+# keeps its results. An interrupted sweep (exit 130, or killed by a signal) is continued by the
+# next call: its partial table must not stand in data/ for a finished one.
+sweep_and_keep() {
+    local name=$1 out=$2 rc=0
+    shift 2
     say "start $name"
-    local rc=0
-    "$bin" sweep --n "$n" --seeds "$seeds" --jobs "$jobs" --out "$out" "${sets[@]}" \
-        >"$work/logs/$name.log" 2>&1 || rc=$?
+    "$bin" sweep "$@" --jobs "$jobs" --out "$out" >"$work/logs/$name.log" 2>&1 || rc=$?
     say "done $name rc=$rc"
-    # An interrupted sweep (exit 130, or killed by a signal) is continued by the next call:
-    # its partial table must not stand in data/ for a finished one.
     if [ "$rc" -lt 128 ]; then keep "$name" "$out"; fi
 }
 
@@ -94,14 +99,7 @@ auto_sigma() {
     # shellcheck disable=SC2053
     [[ $name == $pattern ]] || return 0
     [ -f "$data/$name/sweep_by_n.csv" ] && return 0
-    say "start $name"
-    local rc=0
-    "$bin" sweep --engine auto --target sigma:0.05 --n "$ns" --jobs "$jobs" --yes --out "$out" \
-        >"$work/logs/$name.log" 2>&1 || rc=$?
-    say "done $name rc=$rc"
-    # An interrupted sweep (exit 130, or killed by a signal) is continued by the next call:
-    # its partial table must not stand in data/ for a finished one.
-    if [ "$rc" -lt 128 ]; then keep "$name" "$out"; fi
+    sweep_and_keep "$name" "$out" --engine auto --target sigma:0.05 --n "$ns" --yes
 }
 
 # The TC model's bias as t_c -> 0: paired ensembles from one formed cluster per N, 8 seeds of

@@ -3,7 +3,7 @@
 
 use crate::edmd::{self, Calendar, Engine, EventCounts};
 use crate::error::EngineError;
-use crate::scene::{Neighbours, Scene};
+use crate::scene::Scene;
 use serde::Serialize;
 use std::time::Instant;
 
@@ -214,7 +214,7 @@ pub fn run_case(case: &Case) -> Result<CaseResult, EngineError> {
     let sim = e.now() - sim0;
     Ok(CaseResult {
         name: case.name.clone(),
-        neighbours: if case.scene.neighbours() == Neighbours::Lists { "lists" } else { "cells" },
+        neighbours: if e.uses_lists() { "lists" } else { "cells" },
         loop_isa: e.loop_isa().name(),
         n: case.scene.particles.n,
         area_fraction: case.scene.area_fraction(),
@@ -329,6 +329,7 @@ pub fn long_run(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::scene::Neighbours;
 
     #[test]
     fn the_clustered_case_starts_from_a_formed_cluster() {

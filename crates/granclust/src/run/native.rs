@@ -13,6 +13,7 @@ use crate::observe::analysis::Analysis;
 use crate::record::EngineKind;
 use crate::record::{RunCheckpoint, Status, Summary, checkpoint};
 use crate::scene::{Container, Neighbours, Scene, SceneSource};
+use std::borrow::Cow;
 use std::path::{Path, PathBuf};
 
 /// Wall-clock seconds between checkpoints unless asked otherwise.
@@ -181,26 +182,28 @@ fn build_run(scene: &Scene, engine: Engine, a: &RunOptions, report: Option<Repor
     run
 }
 
-/// A run resumed under `engine.neighbours = "auto"` continues in the way of finding
-/// neighbours its checkpoint was written in, which the rule for "auto" may resolve
-/// differently in another version: the scene with the other mode fixed when only that one
-/// takes the checkpoint, else None (the checkpoint fits as it is, or its error is reported
-/// when it is restored).
-fn mode_of_checkpoint(scene: &Scene, c: &RunCheckpoint) -> Option<Scene> {
-    if scene.engine.neighbours != Neighbours::Auto {
-        return None;
-    }
-    let fits = |s: &Scene| edmd::from_scene::<edmd::Calendar>(s).is_ok_and(|mut e| e.restore(&c.engine).is_ok());
-    if fits(scene) {
-        return None;
+/// The scene a run is built from, and its engine (a state file read, the disks placed). A run
+/// resumed under `engine.neighbours = "auto"` continues in the way of finding neighbours its
+/// checkpoint was written in, which the rule for "auto" may resolve differently in another
+/// version: when the engine built from the scene does not take the checkpoint and one built
+/// with the other mode fixed does, that scene and engine (a checkpoint that fits neither is
+/// reported when it is restored).
+fn scene_and_engine<'s>(scene: &'s Scene, resume: Option<&RunCheckpoint>) -> Result<(Cow<'s, Scene>, Engine)> {
+    let mut engine: Engine = edmd::from_scene(scene)?;
+    let Some(c) = resume.filter(|_| scene.engine.neighbours == Neighbours::Auto) else {
+        return Ok((Cow::Borrowed(scene), engine));
+    };
+    if engine.restore(&c.engine).is_ok() {
+        return Ok((Cow::Borrowed(scene), engine));
     }
     let mut other = scene.clone();
-    other.engine.neighbours = match scene.neighbours() {
-        Neighbours::Lists => Neighbours::Cells,
-        _ => Neighbours::Lists,
-    };
-    let other = other.validated().ok()?;
-    fits(&other).then_some(other)
+    other.engine.neighbours = if engine.uses_lists() { Neighbours::Cells } else { Neighbours::Lists };
+    let pinned = other.validated().ok().and_then(|s| {
+        let mut e: Engine = edmd::from_scene(&s).ok()?;
+        e.restore(&c.engine).ok()?;
+        Some((Cow::Owned(s), e))
+    });
+    Ok(pinned.unwrap_or((Cow::Borrowed(scene), engine)))
 }
 
 /// Runs the native engine on a scene into `a.out`: `timeseries.csv`, `snapshots.bin`,
@@ -213,11 +216,10 @@ pub fn run_scene(scene: &Scene, a: &RunOptions) -> Result<RunReport> {
         refuse_finished(&a.out, a.force)?;
         price(scene, a.predicted_wall_clock_seconds).apply(a.pricing)?;
     }
-    let pinned = resume.and_then(|c| mode_of_checkpoint(scene, c));
-    let scene = pinned.as_ref().unwrap_or(scene);
-    // The engine is built (a state file read, the disks placed) before the output directory
-    // exists, so bad inputs leave nothing behind.
-    let engine: Engine = edmd::from_scene(scene)?;
+    // The engine is built before the output directory exists, so bad inputs leave nothing
+    // behind.
+    let (scene, engine) = scene_and_engine(scene, resume)?;
+    let scene = scene.as_ref();
     // One writer: a second run, or a resume while this one runs, is refused here.
     let live = serde_json::json!({ "engine": EngineKind::Native, "scene": scene });
     let mut lock = DirLock::acquire_run(&a.out, "run", a.force, Some(live))?;
@@ -272,7 +274,7 @@ pub fn run_scene(scene: &Scene, a: &RunOptions) -> Result<RunReport> {
     summary.collisions = Some(c.pair_collisions);
     summary.wall_hits = Some(c.wall_hits);
     summary.cell_crossings = Some(c.cell_crossings);
-    summary.neighbours = Some(if scene.neighbours() == Neighbours::Lists { "lists" } else { "cells" }.to_string());
+    summary.neighbours = Some(if e.uses_lists() { "lists" } else { "cells" }.to_string());
     summary.simulated_time = e.now();
     summary.kinetic_energy_initial = Some(ke0);
     summary.kinetic_energy_final = Some(e.kinetic_energy());
