@@ -33,6 +33,9 @@ struct Lines {
     latest: Mutex<(f64, String)>,
     /// The first report: when and how much was done (a resumed run starts part-way).
     first: Mutex<Option<(Instant, f64)>>,
+    /// Work done before this process that appeared in the amount done after the first report
+    /// (a sweep's run resumed from its checkpoint), left out of the rate.
+    resumed: Mutex<f64>,
     stop: AtomicBool,
 }
 
@@ -88,6 +91,7 @@ impl Progress {
                 last: Mutex::new(None),
                 latest: Mutex::new((0.0, String::new())),
                 first: Mutex::new(None),
+                resumed: Mutex::new(0.0),
                 stop: AtomicBool::new(false),
             }))
         };
@@ -160,6 +164,22 @@ impl Progress {
         }
     }
 
+    /// Says that `before` of the amount reported (in total, so far) was done before this
+    /// process started, though it appeared after the first report: a sweep's runs that resume
+    /// from their checkpoints one after another. The time left is then estimated from the work
+    /// done here only.
+    pub fn set_resumed(&self, before: f64) {
+        match &self.sink {
+            Sink::Hidden => {}
+            Sink::Bar(pb) => {
+                if before > 0.0 {
+                    pb.reset_eta();
+                }
+            }
+            Sink::Lines(lines) => *lines.resumed.lock().unwrap_or_else(|e| e.into_inner()) = before,
+        }
+    }
+
     /// Prints a message without tearing the bar.
     pub fn println(&self, line: &str) {
         match &self.sink {
@@ -205,8 +225,7 @@ fn print_line(
     *last = Some(now);
     let fraction = if total > 0.0 { (done / total).clamp(0.0, 1.0) } else { 1.0 };
     let elapsed = now.duration_since(started).as_secs_f64();
-    let (since, done0) = lines.first.lock().unwrap_or_else(|e| e.into_inner()).unwrap_or((started, 0.0));
-    let eta = time_left(now.duration_since(since).as_secs_f64(), done - done0, total - done);
+    let eta = seconds_left(lines, started, now, done, total);
     let r = rate();
     let sep = if r.is_empty() { "" } else { ", " };
     eprintln!(
@@ -217,6 +236,14 @@ fn print_line(
         duration_text(elapsed),
         duration_text(eta)
     );
+}
+
+/// Seconds left at `now` with `done` of `total`, at the rate of the work done in this process:
+/// since the first report, less what resumed runs had done before it.
+fn seconds_left(lines: &Lines, started: Instant, now: Instant, done: f64, total: f64) -> f64 {
+    let (since, done0) = lines.first.lock().unwrap_or_else(|e| e.into_inner()).unwrap_or((started, 0.0));
+    let before = *lines.resumed.lock().unwrap_or_else(|e| e.into_inner());
+    time_left(now.duration_since(since).as_secs_f64(), done - done0 - before, total - done)
 }
 
 /// Seconds left at the rate since the first report: `seconds` to do `progressed`, `left` to go
@@ -255,5 +282,33 @@ mod tests {
         assert!((time_left(36.0, 3.0, 37.0) - 444.0).abs() < 1e-9);
         assert!(time_left(10.0, 0.0, 50.0).is_nan());
         assert_eq!(time_left(10.0, 5.0, 0.0), 0.0);
+    }
+
+    #[test]
+    fn work_resumed_after_the_first_report_is_not_counted_as_done_here() {
+        let lines = Lines {
+            interval: Duration::ZERO,
+            last: Mutex::new(None),
+            latest: Mutex::new((0.0, String::new())),
+            first: Mutex::new(Some((Instant::now(), 0.0))),
+            resumed: Mutex::new(0.0),
+            stop: AtomicBool::new(false),
+        };
+        let progress = Progress {
+            label: "test".into(),
+            unit: "t".into(),
+            total: 1000.0,
+            started: Instant::now(),
+            sink: Sink::Lines(Arc::new(lines)),
+            reported: AtomicBool::new(true),
+            heartbeat: None,
+        };
+        // A sweep reported 0 at its start; its run then resumed at t = 600 and reached 630 in
+        // 30 s: 370 to go at 1 per second, not the 30 s that 630 in 30 s would give.
+        progress.set_resumed(600.0);
+        let Sink::Lines(l) = &progress.sink else { unreachable!() };
+        let (since, _) = l.first.lock().unwrap().unwrap();
+        let eta = seconds_left(l, since, since + Duration::from_secs(30), 630.0, 1000.0);
+        assert!((eta - 370.0).abs() < 1e-9, "eta {eta}");
     }
 }

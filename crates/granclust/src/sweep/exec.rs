@@ -401,6 +401,10 @@ pub fn run_local(
     let pb = Progress::new("granclust sweep", "t", total);
     let done_time = AtomicU64::new(0); // milli time units of finished runs
     let running: Vec<Arc<AtomicU64>> = todo.iter().map(|_| Arc::new(AtomicU64::new(0))).collect();
+    // Where each run's first report found it (milli time units; u64::MAX until it reports):
+    // t = 0 for a fresh run, its checkpoint's time for a resumed one, which this process did
+    // not simulate and the time left must not be estimated from.
+    let resumed_at: Vec<Arc<AtomicU64>> = todo.iter().map(|_| Arc::new(AtomicU64::new(u64::MAX))).collect();
     let finished = AtomicUsize::new(0);
     let table_lock = Mutex::new(());
     let failures = Mutex::new(Vec::<String>::new());
@@ -408,6 +412,8 @@ pub fn run_local(
     let show = || {
         let live: u64 = running.iter().map(|r| r.load(Ordering::Relaxed)).sum();
         let t = (done_time.load(Ordering::Relaxed) + live) as f64 / 1000.0;
+        let before: u64 = resumed_at.iter().map(|r| r.load(Ordering::Relaxed)).filter(|&r| r != u64::MAX).sum();
+        pb.set_resumed(before as f64 / 1000.0);
         pb.set(t, || format!("{}/{} runs", finished.load(Ordering::Relaxed), n_todo));
     };
     show();
@@ -418,7 +424,12 @@ pub fn run_local(
         }
         let j = &plan.jobs[todo[k]];
         let slot = Arc::clone(&running[k]);
-        let report: Report = Arc::new(move |t: f64| slot.store((t * 1000.0) as u64, Ordering::Relaxed));
+        let start = Arc::clone(&resumed_at[k]);
+        let report: Report = Arc::new(move |t: f64| {
+            let milli = (t * 1000.0) as u64;
+            let _ = start.compare_exchange(u64::MAX, milli, Ordering::Relaxed, Ordering::Relaxed);
+            slot.store(milli, Ordering::Relaxed)
+        });
         let run_started = std::time::Instant::now();
         let result = run_job(dir, plan, j, Some(report));
         let s = &scenes[k];
