@@ -12,6 +12,10 @@
 #   GRANCLUST  the binary (default: target/release/granclust, built first)
 #   GRANCLUST_LOOP=portable  count the portable build of the event loop where the processor
 #              would run its AVX2 build (the table says which build ran)
+#   CACHE=1    also simulate the caches (last level 1 MiB, 16-way, 64-byte lines: an L2 of
+#              1 MiB per core) and the branch predictor, and add their counts per collision:
+#              L1 data misses (reads and writes), last-level misses, conditional branches and
+#              mispredicted ones (callgrind's `--cache-sim=yes --branch-sim=yes`)
 # Needs valgrind (Debian: valgrind). Prints a Markdown table.
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
@@ -26,17 +30,41 @@ fi
 work=$(mktemp -d -t granclust-callgrind-XXXXXX)
 trap 'rm -rf "$work"' EXIT
 mapfile -t cases < <("$GRANCLUST" bench --list)
-echo "| case | loop build | timed collisions | events | instructions | instructions per collision |"
-echo "| --- | --- | --- | --- | --- | --- |"
+sim=()
+if [ "${CACHE:-0}" = 1 ]; then
+    sim=(--cache-sim=yes --branch-sim=yes --LL=1048576,16,64)
+    echo "| case | loop build | timed collisions | events | instructions | instructions per collision | L1 data misses | last-level misses | conditional branches | mispredicted |"
+    echo "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"
+else
+    echo "| case | loop build | timed collisions | events | instructions | instructions per collision |"
+    echo "| --- | --- | --- | --- | --- | --- |"
+fi
 for c in "${cases[@]}"; do
     if [ -n "$only" ]; then [[ $c == *"$only"* ]] || continue; else [[ $c == *N=1e5* ]] && continue; fi
     out=$work/cg.out
-    valgrind --tool=callgrind --callgrind-out-file="$out" --collect-atstart=no \
+    valgrind --tool=callgrind "${sim[@]}" --callgrind-out-file="$out" --collect-atstart=no \
         --toggle-collect='*timed_stretch*' "$GRANCLUST" bench --only "$c" --scale "$scale" \
         --out "$work/r.json" >/dev/null 2>"$work/vg.log" || { cat "$work/vg.log" >&2; exit 1; }
-    ir=$(callgrind_annotate "$out" 2>/dev/null | awk '/PROGRAM TOTALS/ { gsub(",", "", $1); print $1 }')
+    # The totals line of callgrind_annotate, by event name (Ir, and with CACHE=1 also D1mr,
+    # D1mw, DLmr, DLmw, ILmr, Bc, Bcm, ...).
+    totals=$(callgrind_annotate "$out" 2>/dev/null | awk '
+        /^Events shown:/ { for (i = 3; i <= NF; i++) name[i - 2] = $i }
+        /PROGRAM TOTALS/ { for (i = 1; i < NF; i++) { v = $i; gsub(",", "", v); if (v ~ /^[0-9]+$/) { k++; printf "%s=%s ", name[k], v } } }')
+    ir=$(tr ' ' '\n' <<<"$totals" | awk -F= '$1 == "Ir" { print $2 }')
     read -r col ev isa < <(python3 -c "import json,sys; r=json.load(open(sys.argv[1]))[0]; e=r['events']; print(e['pair_collisions'], sum(e.values()) + r['list_rebuilds'], r['loop_isa'])" "$work/r.json")
-    printf '| %s | %s | %s | %s | %s | %.0f |\n' "$c" "$isa" "$col" "$ev" "$ir" "$(python3 -c "print($ir / $col)")"
+    if [ ${#sim[@]} -gt 0 ]; then
+        python3 - "$c" "$isa" "$col" "$ev" "$totals" <<'PY'
+import sys
+case, isa, col, ev, totals = sys.argv[1:]
+t = {k: int(v) for k, v in (kv.split("=") for kv in totals.split())}
+col = int(col)
+per = lambda *ks: sum(t.get(k, 0) for k in ks) / col
+print(f"| {case} | {isa} | {col} | {ev} | {t['Ir']} | {t['Ir'] / col:.0f} | {per('D1mr', 'D1mw'):.1f} "
+      f"| {per('DLmr', 'DLmw'):.1f} | {per('Bc'):.1f} | {per('Bcm'):.1f} |")
+PY
+    else
+        printf '| %s | %s | %s | %s | %s | %.0f |\n' "$c" "$isa" "$col" "$ev" "$ir" "$(python3 -c "print($ir / $col)")"
+    fi
     if [ "$top" -gt 0 ]; then
         callgrind_annotate "$out" 2>/dev/null | awk -v col="$col" -v top="$top" '
             /file:function/ { on = 1; next }

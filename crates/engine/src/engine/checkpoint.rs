@@ -102,19 +102,9 @@ impl<Q: EventQueue> Engine<Q> {
         for k in [c.pair_collisions, c.wall_hits, c.cell_crossings, c.stale_events, self.since_mark] {
             w.u64(k);
         }
-        // List mode only (a trailing section, so cell-mode states are unchanged): the build
-        // centres, the lists in their order, the rebuild count.
+        // List mode only (a trailing section, so cell-mode states are unchanged).
         if let Some(l) = &self.lists {
-            w.u8(1);
-            for (c, &len) in l.centre.iter().zip(&l.len) {
-                w.f64(c[0]);
-                w.f64(c[1]);
-                w.u32(len);
-            }
-            for &j in &l.nb {
-                w.u32(j);
-            }
-            w.u64(l.rebuilds);
+            save_lists(w, l);
         }
     }
 
@@ -250,13 +240,40 @@ fn read_rng(r: &mut ByteReader) -> Result<ChaCha8Rng, EngineError> {
     Ok(rng)
 }
 
-/// The neighbour lists (a trailing section), when the scene uses them.
+/// The lists section's marker: each disk's build centre and list length, then each list's
+/// entries only, then the rebuild count.
+const LISTS_COMPACT: u8 = 2;
+/// The marker of the section granclust 0.1 wrote before the lists had 32 slots a disk: every
+/// disk's 48 slots, the ones past its length included (never read). Still read.
+const LISTS_48_SLOTS: u8 = 1;
+const SLOTS_48: usize = 48;
+
+/// Appends the lists section: the build centres with the lists' lengths, the lists in their
+/// order, the rebuild count.
+fn save_lists(w: &mut ByteWriter, l: &Lists) {
+    w.u8(LISTS_COMPACT);
+    for (c, &len) in l.centre.iter().zip(&l.len) {
+        w.f64(c[0]);
+        w.f64(c[1]);
+        w.u32(len);
+    }
+    for (i, &len) in l.len.iter().enumerate() {
+        for &j in &l.nb[i * super::LIST_CAP..i * super::LIST_CAP + len as usize] {
+            w.u32(j);
+        }
+    }
+    w.u64(l.rebuilds);
+}
+
+/// The neighbour lists (a trailing section), when the scene uses them: the compact section,
+/// or the 48-slot one of earlier checkpoints.
 fn read_lists(r: &mut ByteReader, n: usize, model: Option<&Lists>) -> Result<Option<Lists>, EngineError> {
     match (model, r.at_end()) {
         (None, true) => Ok(None),
         (Some(model), false) => {
             let what = "neighbour lists";
-            if r.u8(what).map_err(bad)? != 1 {
+            let layout = r.u8(what).map_err(bad)?;
+            if layout != LISTS_COMPACT && layout != LISTS_48_SLOTS {
                 return Err(EngineError::Checkpoint("unknown engine section".into()));
             }
             let mut l = model.clone();
@@ -267,15 +284,99 @@ fn read_lists(r: &mut ByteReader, n: usize, model: Option<&Lists>) -> Result<Opt
                     return Err(EngineError::Checkpoint(format!("disk {i}: neighbour list too long")));
                 }
             }
-            for slot in l.nb.iter_mut() {
-                *slot = r.u32(what).map_err(bad)?;
-                if *slot != NONE && *slot as usize >= n {
-                    return Err(EngineError::Checkpoint("a neighbour list names a disk that does not exist".into()));
+            for i in 0..n {
+                let (len, stored) =
+                    (l.len[i] as usize, if layout == LISTS_48_SLOTS { SLOTS_48 } else { l.len[i] as usize });
+                for k in 0..stored {
+                    let j = r.u32(what).map_err(bad)?;
+                    if k < len {
+                        if j as usize >= n || j as usize == i {
+                            return Err(EngineError::Checkpoint(format!(
+                                "disk {i}'s neighbour list names disk {j} (allowed: another of the {n} disks)"
+                            )));
+                        }
+                        l.nb[i * super::LIST_CAP + k] = j;
+                    }
                 }
             }
             l.rebuilds = r.u64(what).map_err(bad)?;
             Ok(Some(l))
         }
         (model, _) => Err(EngineError::NeighbourMode { lists_in_checkpoint: model.is_none() }),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::placement::lattice;
+    use crate::{Container, EngineConfig, RunRng, maxwellian_velocities};
+
+    /// The lists section as granclust 0.1 wrote it with 48 slots a disk (the slots past a
+    /// list's length filled as that version left them: here with "no disk").
+    fn lists_in_48_slots(l: &Lists) -> Vec<u8> {
+        let mut w = ByteWriter::default();
+        w.u8(LISTS_48_SLOTS);
+        for (c, &len) in l.centre.iter().zip(&l.len) {
+            w.f64(c[0]);
+            w.f64(c[1]);
+            w.u32(len);
+        }
+        for (i, &len) in l.len.iter().enumerate() {
+            for k in 0..SLOTS_48 {
+                w.u32(if k < len as usize { l.nb[i * super::super::LIST_CAP + k] } else { NONE });
+            }
+        }
+        w.u64(l.rebuilds);
+        w.buf
+    }
+
+    #[test]
+    fn a_checkpoint_with_48_list_slots_a_disk_continues_as_the_compact_one() {
+        let mut cfg = EngineConfig::new(Container::Periodic { side: 40.0 }, 1.0, None);
+        cfg.neighbour_shell = Some(0.35);
+        let n = 1400;
+        let mut rng = RunRng::from_seed(3);
+        let x = lattice(&cfg.container, n, cfg.diameter, &mut rng).expect("placed");
+        let v = maxwellian_velocities(n, 1.0, true, &mut rng);
+        let mut a: Engine = Engine::new(&cfg, &x, &v, RunRng::from_seed(5)).expect("built");
+        a.advance_collisions(50_000).expect("ran");
+        let compact = a.save();
+        let l = a.lists.as_ref().expect("list mode");
+        let mut section = ByteWriter::default();
+        save_lists(&mut section, l);
+        assert!(compact.ends_with(&section.buf), "the lists are the trailing section");
+        let entries: usize = l.len.iter().map(|&k| k as usize).sum();
+        assert_eq!(section.buf.len(), 1 + 20 * n + 4 * entries + 8, "each list's entries only");
+        let mut legacy = compact[..compact.len() - section.buf.len()].to_vec();
+        legacy.extend(lists_in_48_slots(l));
+        assert_eq!(legacy.len() - compact.len(), 4 * (SLOTS_48 * n - entries));
+
+        let run_on = |bytes: &[u8]| {
+            let mut e: Engine = Engine::new(&cfg, &x, &v, RunRng::from_seed(5)).expect("built");
+            e.restore(bytes).expect("restored");
+            e.advance_collisions(50_000).expect("ran");
+            let (x, v) = e.state();
+            let bits = x.iter().chain(&v).flat_map(|p| [p[0].to_bits(), p[1].to_bits()]).collect::<Vec<_>>();
+            (bits, e.now().to_bits(), e.counts(), e.list_rebuilds())
+        };
+        a.advance_collisions(50_000).expect("ran");
+        let (ax, av) = a.state();
+        let a_bits = ax.iter().chain(&av).flat_map(|p| [p[0].to_bits(), p[1].to_bits()]).collect::<Vec<_>>();
+        let uninterrupted = (a_bits, a.now().to_bits(), a.counts(), a.list_rebuilds());
+        assert_eq!(run_on(&compact), uninterrupted);
+        assert_eq!(run_on(&legacy), uninterrupted);
+
+        // A list naming a disk that does not exist, in either layout, is refused by name.
+        let first_entry = compact.len() - section.buf.len() + 1 + 20 * n;
+        let mut bad = compact.clone();
+        bad[first_entry..first_entry + 4].copy_from_slice(&(n as u32 + 7).to_le_bytes());
+        let mut e: Engine = Engine::new(&cfg, &x, &v, RunRng::from_seed(5)).expect("built");
+        let err = e.restore(&bad).unwrap_err().to_string();
+        assert!(err.contains("names disk 1407"), "{err}");
+        // Every cut of the compact section is refused.
+        for cut in [first_entry - 3, first_entry + 2, compact.len() - 1] {
+            assert!(e.restore(&compact[..cut]).is_err(), "cut at {cut}");
+        }
     }
 }
