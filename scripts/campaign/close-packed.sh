@@ -164,8 +164,10 @@ for spec in 8000:5000:300 10000:5000:300 12000:3000:300 15000:2000:300 20000:150
 done
 # t_c = 1e-7 where t_c = 1e-6 makes more than the 4.5 % of the collisions elastic that σ's 2.5 %
 # allows (5.9 % at N = 25 000). `tc7/formed-n25000` beside them is the cost and elastic fraction
-# of t_c = 1e-7 in the t_c = 1e-6 cluster (50 + 200 time units from tc6/probe-25000).
-for spec in 25000:1200:200 30000:1000:150; do
+# of t_c = 1e-7 in the t_c = 1e-6 cluster (50 + 200 time units from tc6/probe-25000). At
+# N = 25 000 f64 no longer resolves the t_c = 1e-7 core (the precision watch warns, the energy
+# budget drifts; docs/validation/close-packed.md), so no larger N is run with it.
+for spec in 25000:1200:200; do
     IFS=: read -r n warmup production <<<"$spec"
     probe_tc tc7 1e-7 "$n" "$warmup" "$production"
 done

@@ -106,6 +106,21 @@ impl CheckObserver {
     }
 }
 
+/// The energy budget's violation as the check reports it: the residual, and per collision, so
+/// that a slow drift over billions of collisions reads as what it is. Where f64 barely resolves
+/// the core's gaps (the precision watch's warning, docs/guide.md), each contact's geometry is
+/// rounded at ~10⁻¹⁸ of the energy per collision, one way: measured at N = 25 000 with
+/// t_c = 10⁻⁷ (1 % of the disks within 720 ulps of a neighbour), 1.0·10⁻⁹ after 2.3·10⁹
+/// collisions (docs/validation/close-packed.md).
+fn budget_violation(residual: f64, collisions: u64) -> String {
+    let per =
+        if collisions > 0 { format!(" ({:.1e} per collision)", residual / collisions as f64) } else { String::new() };
+    format!(
+        "energy budget residual {residual:e} > {CHECK_TOLERANCE:e} after {collisions} collisions{per}; a slow drift where \
+         the precision watch warns is f64 round-off at contacts (raise collisions.tc), a jump is a bookkeeping fault"
+    )
+}
+
 impl Observer<Error> for CheckObserver {
     fn name(&self) -> &'static str {
         "checks"
@@ -130,7 +145,7 @@ impl Observer<Error> for CheckObserver {
         if res > CHECK_TOLERANCE {
             return Err(EngineError::Invariant {
                 time: r.time,
-                what: format!("energy budget residual {res:e} > 1e-9"),
+                what: budget_violation(res, e.counts().pair_collisions),
             }
             .into());
         }
@@ -284,3 +299,21 @@ impl Observer<Error> for CheckpointTrigger {
 }
 
 impl RunObserver for CheckpointTrigger {}
+
+#[cfg(test)]
+mod tests {
+    use super::budget_violation;
+
+    #[test]
+    fn a_budget_violation_names_its_drift_per_collision() {
+        let m = budget_violation(1.0094e-9, 2_349_550_939);
+        assert!(
+            m.starts_with(
+                "energy budget residual 1.0094e-9 > 1e-9 after 2349550939 collisions (4.3e-19 per collision)"
+            ),
+            "{m}"
+        );
+        assert!(m.contains("raise collisions.tc"), "{m}");
+        assert!(!budget_violation(2e-9, 0).contains("per collision"));
+    }
+}
