@@ -171,4 +171,7 @@ for spec in 25000:1200:200; do
     IFS=: read -r n warmup production <<<"$spec"
     probe_tc tc7 1e-7 "$n" "$warmup" "$production"
 done
+# t_c = 4e-7 between them at N = 25 000, where in the t_c = 1e-6 cluster it makes 3.5 % of the
+# collisions elastic and f64 still resolves the core (`tc4e7/formed-n25000`): from the lattice.
+probe_tc tc4e7 4e-7 25000 1200 200
 say "campaign: every entry matching '$pattern' done"

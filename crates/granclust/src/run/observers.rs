@@ -107,17 +107,17 @@ impl CheckObserver {
 }
 
 /// The energy budget's violation as the check reports it: the residual, and per collision, so
-/// that a slow drift over billions of collisions reads as what it is. Where f64 barely resolves
-/// the core's gaps (the precision watch's warning, docs/guide.md), each contact's geometry is
-/// rounded at ~10⁻¹⁸ of the energy per collision, one way: measured at N = 25 000 with
-/// t_c = 10⁻⁷ (1 % of the disks within 720 ulps of a neighbour), 1.0·10⁻⁹ after 2.3·10⁹
-/// collisions (docs/validation/close-packed.md).
+/// that a slow drift over billions of collisions reads as what it is. In a dense core each
+/// contact's geometry is rounded one way, the more the smaller the gaps in ulps: measured from
+/// 10⁻²¹ of the energy per collision (N = 8000, t_c = 10⁻⁶) to 2·10⁻¹⁹ (N = 25 000, 10⁻⁶) and
+/// 6·10⁻¹⁸ (N = 25 000, 10⁻⁷, where the precision watch warns); docs/validation/close-packed.md.
 fn budget_violation(residual: f64, collisions: u64) -> String {
     let per =
         if collisions > 0 { format!(" ({:.1e} per collision)", residual / collisions as f64) } else { String::new() };
     format!(
-        "energy budget residual {residual:e} > {CHECK_TOLERANCE:e} after {collisions} collisions{per}; a slow drift where \
-         the precision watch warns is f64 round-off at contacts (raise collisions.tc), a jump is a bookkeeping fault"
+        "energy budget residual {residual:e} > {CHECK_TOLERANCE:e} after {collisions} collisions{per}; a drift of \
+         1e-21 to 1e-17 per collision is f64 round-off at the contacts of a dense core (larger collisions.tc, or no \
+         --check and summary.json's energy_budget_residual), a jump is a bookkeeping fault"
     )
 }
 
@@ -313,7 +313,7 @@ mod tests {
             ),
             "{m}"
         );
-        assert!(m.contains("raise collisions.tc"), "{m}");
-        assert!(!budget_violation(2e-9, 0).contains("per collision"));
+        assert!(m.contains("larger collisions.tc"), "{m}");
+        assert!(budget_violation(2e-9, 0).contains("after 0 collisions;"));
     }
 }
