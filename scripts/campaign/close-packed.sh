@@ -29,6 +29,19 @@ bin=$work/bin/granclust-$version
 [ -x "$bin" ] || cp "$src" "$bin"
 say() { echo "$(date -Is) $*" | tee -a "$work/campaign.log" >&2; }
 
+# One run into DIR (log LOG) with the given arguments, resumed from its checkpoint when an
+# earlier call was interrupted (a formation of N = 25 000 takes hours); a finished one is kept.
+run_once() {
+    local dir=$1 log=$2
+    shift 2
+    [ -f "$dir/summary.json" ] && grep -q '"status": *"completed"' "$dir/summary.json" && return 0
+    if [ -f "$dir/checkpoint.bin" ]; then
+        "$bin" run --resume --yes --no-analyze --out "$dir" >>"$log" 2>&1
+    else
+        "$bin" run --force --yes --no-analyze --out "$dir" "$@" >"$log" 2>&1
+    fi
+}
+
 # A formed cluster at N: 6000 time units from the lattice (the TC model where the plain engine
 # collapses during the formation: N >= 10 000), its final state the ensembles start from.
 start() {
@@ -37,8 +50,8 @@ start() {
     local tc=()
     [ "$n" -ge 10000 ] && tc=(--set collisions.tc=1e-6)
     say "formed start N = $n"
-    "$bin" run --force --no-analyze --out "$dir" --set particles.n="$n" --set run.warmup=6000 \
-        --set run.production=100 --set run.snapshot_interval=10 "${tc[@]}" >"$work/logs/start-n$n.log" 2>&1
+    run_once "$dir" "$work/logs/start-n$n.log" --set particles.n="$n" --set run.warmup=6000 \
+        --set run.production=100 --set run.snapshot_interval=10 "${tc[@]}"
 }
 
 # One ensemble: NAME GROUP N SEEDS WARMUP PRODUCTION TC (- for none) [FROM: formed|lattice].
@@ -147,12 +160,12 @@ probe_tc() {
     local dir=$work/$tag
     mkdir -p "$dir"
     say "start $name"
-    [ -f "$dir/start-$n/final_state.bin" ] || "$bin" run --force --no-analyze --out "$dir/start-$n" \
+    [ -f "$dir/start-$n/final_state.bin" ] || run_once "$dir/start-$n" "$work/logs/$tag-start-n$n.log" \
         --set particles.n="$n" --set collisions.tc="$tc" --set run.warmup="$warmup" --set run.production=100 \
-        --set run.snapshot_interval=10 >"$work/logs/$tag-start-n$n.log" 2>&1
-    "$bin" run --force --no-analyze --out "$dir/probe-$n" --set particles.n="$n" --set collisions.tc="$tc" \
+        --set run.snapshot_interval=10 || return 1
+    run_once "$dir/probe-$n" "$work/logs/$name.log" --set particles.n="$n" --set collisions.tc="$tc" \
         --set particles.placement=file --set particles.state="$dir/start-$n/final_state.bin" \
-        --set run.warmup=0 --set run.production="$production" --set run.snapshot_interval=10 >"$work/logs/$name.log" 2>&1
+        --set run.warmup=0 --set run.production="$production" --set run.snapshot_interval=10 || return 1
     "$bin" analyze "$dir/probe-$n" >>"$work/logs/$name.log" 2>&1
     mkdir -p "$data/$tag/probe-$n" && cp "$dir/probe-$n/summary.json" "$data/$tag/probe-$n/"
     say "done $name"
