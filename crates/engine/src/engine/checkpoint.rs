@@ -243,8 +243,8 @@ fn read_rng(r: &mut ByteReader) -> Result<ChaCha8Rng, EngineError> {
 /// The lists section's marker: each disk's build centre and list length, then each list's
 /// entries only, then the rebuild count.
 const LISTS_COMPACT: u8 = 2;
-/// The marker of the section granclust 0.1 wrote before the lists had 32 slots a disk: every
-/// disk's 48 slots, the ones past its length included (never read). Still read.
+/// The marker of the section earlier versions wrote: every disk's 48 slots, the ones past its
+/// length included (never read). Still read.
 const LISTS_48_SLOTS: u8 = 1;
 const SLOTS_48: usize = 48;
 
@@ -312,8 +312,8 @@ mod tests {
     use crate::placement::lattice;
     use crate::{Container, EngineConfig, RunRng, maxwellian_velocities};
 
-    /// The lists section as granclust 0.1 wrote it with 48 slots a disk (the slots past a
-    /// list's length filled as that version left them: here with "no disk").
+    /// The lists section as earlier versions wrote it, 48 slots a disk (the slots past a
+    /// list's length filled as those versions left them: here with "no disk").
     fn lists_in_48_slots(l: &Lists) -> Vec<u8> {
         let mut w = ByteWriter::default();
         w.u8(LISTS_48_SLOTS);

@@ -13,9 +13,9 @@ use crate::wall::time_to_wall;
 /// within d + 2δ of i's and is itself within δ of it, so its disk lies inside the circle of
 /// radius 3/2 d + 3δ about i's build centre, which holds at most 4 (3/2 + 3δ)² disjoint disks
 /// of diameter d by area (i's own among them): 25 neighbours at δ = 0.35, 31 at the largest
-/// δ allowed, 0.45, so 32 slots always suffice. Dense fluids hold ~6–12, which the first
-/// 64-byte line of a disk's 128 bytes holds: a prediction reads one line of its list.
-pub(super) const LIST_CAP: usize = 32;
+/// δ allowed, 0.45. Dense fluids hold ~6–12. (32 slots would hold every list too; measured
+/// slower at N = 10⁵, docs/validation/performance.md.)
+pub(super) const LIST_CAP: usize = 48;
 
 /// Verlet neighbour lists (Verlet 1967; for event-driven hard spheres as in Smallenburg,
 /// EPJE 45, 22 (2022), §2): disk i keeps a build centre R_i and stays within δ of it (leaving
