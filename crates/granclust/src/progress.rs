@@ -7,7 +7,7 @@
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
@@ -48,6 +48,8 @@ pub struct Progress {
     sink: Sink,
     /// Whether anything has been reported yet (the bar's estimate restarts at the first report).
     reported: AtomicBool,
+    /// The bar's last `set_resumed` amount, as f64 bits (its estimate restarts when it grows).
+    bar_resumed: AtomicU64,
     heartbeat: Option<std::thread::JoinHandle<()>>,
 }
 
@@ -102,6 +104,7 @@ impl Progress {
             started: Instant::now(),
             sink,
             reported: AtomicBool::new(false),
+            bar_resumed: AtomicU64::new(0),
             heartbeat: None,
         }
     }
@@ -115,6 +118,7 @@ impl Progress {
             started: Instant::now(),
             sink: Sink::Hidden,
             reported: AtomicBool::new(false),
+            bar_resumed: AtomicU64::new(0),
             heartbeat: None,
         }
     }
@@ -172,7 +176,7 @@ impl Progress {
         match &self.sink {
             Sink::Hidden => {}
             Sink::Bar(pb) => {
-                if before > 0.0 {
+                if self.bar_resumed.swap(before.to_bits(), Ordering::Relaxed) != before.to_bits() {
                     pb.reset_eta();
                 }
             }
@@ -301,6 +305,7 @@ mod tests {
             started: Instant::now(),
             sink: Sink::Lines(Arc::new(lines)),
             reported: AtomicBool::new(true),
+            bar_resumed: AtomicU64::new(0),
             heartbeat: None,
         };
         // A sweep reported 0 at its start; its run then resumed at t = 600 and reached 630 in
