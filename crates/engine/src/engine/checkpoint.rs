@@ -252,17 +252,22 @@ const SLOTS_48: usize = 48;
 /// order, the rebuild count.
 fn save_lists(w: &mut ByteWriter, l: &Lists) {
     w.u8(LISTS_COMPACT);
-    for (c, &len) in l.centre.iter().zip(&l.len) {
-        w.f64(c[0]);
-        w.f64(c[1]);
-        w.u32(len);
-    }
+    put_centres_and_lengths(w, l);
     for (i, &len) in l.len.iter().enumerate() {
         for &j in &l.nb[i * super::LIST_CAP..i * super::LIST_CAP + len as usize] {
             w.u32(j);
         }
     }
     w.u64(l.rebuilds);
+}
+
+/// Each disk's build centre and list length (the head of the lists section in either layout).
+fn put_centres_and_lengths(w: &mut ByteWriter, l: &Lists) {
+    for (c, &len) in l.centre.iter().zip(&l.len) {
+        w.f64(c[0]);
+        w.f64(c[1]);
+        w.u32(len);
+    }
 }
 
 /// The neighbour lists (a trailing section), when the scene uses them: the compact section,
@@ -317,11 +322,7 @@ mod tests {
     fn lists_in_48_slots(l: &Lists) -> Vec<u8> {
         let mut w = ByteWriter::default();
         w.u8(LISTS_48_SLOTS);
-        for (c, &len) in l.centre.iter().zip(&l.len) {
-            w.f64(c[0]);
-            w.f64(c[1]);
-            w.u32(len);
-        }
+        put_centres_and_lengths(&mut w, l);
         for (i, &len) in l.len.iter().enumerate() {
             for k in 0..SLOTS_48 {
                 w.u32(if k < len as usize { l.nb[i * super::super::LIST_CAP + k] } else { NONE });
