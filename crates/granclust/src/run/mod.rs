@@ -111,6 +111,12 @@ impl Run {
     /// Continues from a checkpoint: the engine's state and every observer's.
     pub fn resume(&mut self, c: &RunCheckpoint) -> Result<()> {
         self.engine.restore(&c.engine)?;
+        self.resume_around_engine(c)
+    }
+
+    /// [`Run::resume`] for an engine that already holds the checkpoint's state: the run's own
+    /// sums and the observers' states only.
+    pub fn resume_around_engine(&mut self, c: &RunCheckpoint) -> Result<()> {
         self.ke0 = c.ke0;
         self.wall_before = c.wall_before;
         for o in self.observers.observers_mut() {

@@ -187,23 +187,24 @@ fn build_run(scene: &Scene, engine: Engine, a: &RunOptions, report: Option<Repor
 /// checkpoint was written in, which the rule for "auto" may resolve differently in another
 /// version: when the engine built from the scene does not take the checkpoint and one built
 /// with the other mode fixed does, that scene and engine (a checkpoint that fits neither is
-/// reported when it is restored).
-fn scene_and_engine<'s>(scene: &'s Scene, resume: Option<&RunCheckpoint>) -> Result<(Cow<'s, Scene>, Engine)> {
+/// reported when it is restored). The flag says whether the engine already holds the
+/// checkpoint's state, so that it is not restored twice.
+fn scene_and_engine<'s>(scene: &'s Scene, resume: Option<&RunCheckpoint>) -> Result<(Cow<'s, Scene>, Engine, bool)> {
     let mut engine: Engine = edmd::from_scene(scene)?;
     let Some(c) = resume.filter(|_| scene.engine.neighbours == Neighbours::Auto) else {
-        return Ok((Cow::Borrowed(scene), engine));
+        return Ok((Cow::Borrowed(scene), engine, false));
     };
     if engine.restore(&c.engine).is_ok() {
-        return Ok((Cow::Borrowed(scene), engine));
+        return Ok((Cow::Borrowed(scene), engine, true));
     }
     let mut other = scene.clone();
     other.engine.neighbours = if engine.uses_lists() { Neighbours::Cells } else { Neighbours::Lists };
     let pinned = other.validated().ok().and_then(|s| {
         let mut e: Engine = edmd::from_scene(&s).ok()?;
         e.restore(&c.engine).ok()?;
-        Some((Cow::Owned(s), e))
+        Some((Cow::Owned(s), e, true))
     });
-    Ok(pinned.unwrap_or((Cow::Borrowed(scene), engine)))
+    Ok(pinned.unwrap_or((Cow::Borrowed(scene), engine, false)))
 }
 
 /// Runs the native engine on a scene into `a.out`: `timeseries.csv`, `snapshots.bin`,
@@ -218,7 +219,7 @@ pub fn run_scene(scene: &Scene, a: &RunOptions) -> Result<RunReport> {
     }
     // The engine is built before the output directory exists, so bad inputs leave nothing
     // behind.
-    let (scene, engine) = scene_and_engine(scene, resume)?;
+    let (scene, engine, restored) = scene_and_engine(scene, resume)?;
     let scene = scene.as_ref();
     // One writer: a second run, or a resume while this one runs, is refused here.
     let live = serde_json::json!({ "engine": EngineKind::Native, "scene": scene });
@@ -235,7 +236,8 @@ pub fn run_scene(scene: &Scene, a: &RunOptions) -> Result<RunReport> {
     let mut run = build_run(scene, engine, a, a.report.clone());
     match resume {
         Some(c) => {
-            run.resume(c).with_context(|| format!("{}/{}", a.out.display(), checkpoint::FILE))?;
+            if restored { run.resume_around_engine(c) } else { run.resume(c) }
+                .with_context(|| format!("{}/{}", a.out.display(), checkpoint::FILE))?;
             if a.progress {
                 eprintln!(
                     "granclust: resuming {} at t = {} ({} collisions so far)",
